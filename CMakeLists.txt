@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+# C is needed because Debian's VTK links MPI::MPI_C.
+project(rasor VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# --- Dependencies -----------------------------------------------------------------------------
+# Order matters: Qt 6 first, then VTK with explicit rendering components, then PCL with VTK
+# lookups disabled. PCL's config otherwise re-finds VTK including GUISupportQt, which drags
+# Qt 5 targets into the link and overwrites VTK_LIBRARIES.
+find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Charts Svg Test Concurrent)
+find_package(VTK REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonExecutionModel CommonMath CommonTransforms
+  FiltersCore FiltersGeneral FiltersSources
+  InteractionStyle InteractionWidgets
+  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation RenderingLabel
+  IOImage)
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
+  sample_consensus segmentation surface octree)
+unset(CMAKE_DISABLE_FIND_PACKAGE_VTK)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(SQLite3 REQUIRED)
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(widgets)
+add_subdirectory(app)
+add_subdirectory(tests)

@@ -1,0 +1,14 @@
+#pragma once
+/// Each rasor-cli subcommand lives in its own file and registers itself on the CLI11 app here.
+#include <CLI/CLI.hpp>
+
+namespace rasor::cli {
+
+void addInfoCommand(CLI::App& app);
+void addSynthCommand(CLI::App& app);
+void addSegmentCommand(CLI::App& app);
+void addAlgorithmsCommand(CLI::App& app);
+void addEvaluateCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
+
+}  // namespace rasor::cli

@@ -1,0 +1,31 @@
+// rasor-cli: every capability of RASOR from the command line. Each subcommand lives in its own
+// file (see commands.h); this main only assembles them and turns errors into one stderr line.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "app/rasor-cli/commands.h"
+#include "core/common/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"RASOR - Recurring Adaptive Segmentation and Object Recognition (version " RASOR_VERSION ")"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(RASOR_VERSION));
+  rasor::cli::addInfoCommand(app);
+  rasor::cli::addAlgorithmsCommand(app);
+  rasor::cli::addSegmentCommand(app);
+  rasor::cli::addSynthCommand(app);
+  rasor::cli::addEvaluateCommand(app);
+  rasor::cli::addBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const rasor::Error& e) {
+    std::cerr << "rasor-cli: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "rasor-cli: internal error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,28 @@
+// rasor-cli synth: render a scene description with the virtual Kinect into a scene folder.
+#include <iostream>
+
+#include "app/rasor-cli/commands.h"
+#include "core/io/scene.h"
+
+namespace rasor::cli {
+
+void addSynthCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("synth", "Render a scene description into a scene folder (scene.json + PCDs)");
+  static std::string description, out;
+  static int scans = 10;
+  static long long seed = -1;
+  cmd->add_option("scene", description, "Scene description JSON (scenes/<group>/<scene>.json)")->required();
+  cmd->add_option("-o,--out", out, "Output folder")->required();
+  cmd->add_option("-n,--scans", scans, "Number of scans")->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", seed, "Seed (default: the description's)")->check(CLI::Range(0LL, 4294967295LL));
+  cmd->callback([] {
+    Scene scene = openScene(description, scans);
+    if (!scene.description) throw FormatError(description, "camera", "not a scene description");
+    if (seed >= 0) scene.seed = static_cast<std::uint32_t>(seed);
+    writeScene(scene, out, [](std::size_t i, std::size_t n) { std::cerr << "\rsynth: " << i << "/" << n << std::flush; });
+    std::cerr << "\n";
+    std::cout << out << ": " << scans << " scans of " << scene.name << "\n";
+  });
+}
+
+}  // namespace rasor::cli

@@ -1,0 +1,200 @@
+#include "core/io/scene.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/common/error.h"
+#include "core/synth/virtual_kinect.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace rasor {
+
+namespace {
+
+json readJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
+  }
+}
+
+Eigen::Vector3f readUp(const json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 3) throw FormatError(path, "up", "must be an array of three numbers");
+  Eigen::Vector3f v;
+  for (int k = 0; k < 3; ++k) {
+    if (!j[k].is_number()) throw FormatError(path, "up", "must be an array of three numbers");
+    v[k] = j[k].get<float>();
+  }
+  if (v.norm() < 1e-6f) throw FormatError(path, "up", "must not be the zero vector");
+  return v.normalized();
+}
+
+Scene sceneFromJson(const json& j, const std::string& file) {
+  if (!j.is_object()) throw FormatError(file, "", "scene.json must be a JSON object");
+  Scene s;
+  s.path = fs::path(file).parent_path().string();
+  auto str = [&](const char* key, const std::string& def) {
+    if (!j.contains(key)) return def;
+    if (!j[key].is_string()) throw FormatError(file, key, "must be a string");
+    return j[key].get<std::string>();
+  };
+  s.name = str("name", fs::path(s.path).filename().string());
+  s.group = str("group", "");
+  if (j.contains("up")) {
+    s.up = readUp(j["up"], file);
+    s.up_known = true;
+  }
+  if (j.contains("annotation")) {
+    if (!j["annotation"].is_array()) throw FormatError(file, "annotation", "must be an array of object names");
+    for (const auto& a : j["annotation"]) {
+      if (!a.is_string()) throw FormatError(file, "annotation", "must be an array of object names");
+      s.annotation.push_back(a.get<std::string>());
+    }
+  }
+  if (j.contains("object_names")) {
+    if (!j["object_names"].is_object()) throw FormatError(file, "object_names", "must map object ids to names");
+    for (auto it = j["object_names"].begin(); it != j["object_names"].end(); ++it) {
+      if (!it.value().is_string()) throw FormatError(file, "object_names." + it.key(), "must be a string");
+      try {
+        s.object_names[static_cast<std::uint32_t>(std::stoul(it.key()))] = it.value().get<std::string>();
+      } catch (const std::exception&) {
+        throw FormatError(file, "object_names." + it.key(), "key must be an object id");
+      }
+    }
+  }
+  if (!j.contains("scans") || !j["scans"].is_array()) throw FormatError(file, "scans", "must be an array of scan file names");
+  for (const auto& f : j["scans"]) {
+    if (!f.is_string()) throw FormatError(file, "scans", "entries must be file names");
+    s.scan_files.push_back(f.get<std::string>());
+  }
+  return s;
+}
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+std::string Scene::scanPath(std::size_t i) const {
+  if (i >= scan_files.size()) throw Error(path, "scans", "scan " + std::to_string(i) + " does not exist");
+  const fs::path p(scan_files[i]);
+  return p.is_absolute() ? p.string() : (fs::path(path) / p).string();
+}
+
+Scan Scene::scan(std::size_t i) const {
+  if (i >= scanCount()) throw Error(path, "scans", "scan " + std::to_string(i) + " of " + std::to_string(scanCount()) + " does not exist");
+  Scan s = description ? synth::renderScan(*description, static_cast<int>(i), seed) : loadScan(scanPath(i));
+  if (up_known) {
+    s.up = up;
+    s.up_known = true;
+  }
+  for (const auto& [id, n] : object_names) s.object_names[id] = n;
+  return s;
+}
+
+Scene openScene(const std::string& path, int synthetic_scans) {
+  if (!fs::exists(path)) throw IoError(path, "", "does not exist");
+  if (fs::is_directory(path)) {
+    const fs::path sj = fs::path(path) / "scene.json";
+    if (fs::exists(sj)) return sceneFromJson(readJson(sj.string()), sj.string());
+    Scene s;
+    s.path = path;
+    s.name = fs::path(path).filename().string();
+    for (const auto& e : fs::directory_iterator(path)) {
+      const std::string ext = lower(e.path().extension().string());
+      if (e.is_regular_file() && (ext == ".pcd" || ext == ".ply")) s.scan_files.push_back(e.path().filename().string());
+    }
+    std::sort(s.scan_files.begin(), s.scan_files.end());
+    if (s.scan_files.empty()) throw IoError(path, "", "folder has no scene.json and no .pcd or .ply files");
+    return s;
+  }
+  const std::string ext = lower(fs::path(path).extension().string());
+  if (ext == ".json") {
+    const json j = readJson(path);
+    if (synth::isSceneDescription(j)) {
+      Scene s;
+      s.path = path;
+      s.description = synth::parseSceneDescription(j, path);
+      s.name = synth::sceneName(*s.description);
+      s.group = synth::sceneGroup(*s.description);
+      s.annotation = synth::sceneAnnotation(*s.description);
+      s.seed = synth::sceneSeed(*s.description);
+      s.synthetic_scans = std::max(1, synthetic_scans);
+      return s;
+    }
+    return sceneFromJson(j, path);
+  }
+  if (ext == ".pcd" || ext == ".ply") {
+    Scene s;
+    s.path = fs::path(path).parent_path().string();
+    s.name = fs::path(path).stem().string();
+    s.scan_files.push_back(fs::absolute(path).string());
+    return s;
+  }
+  throw FormatError(path, "", "not a scene: expected a folder, scene.json, scene description, .pcd or .ply");
+}
+
+void saveSceneJson(const Scene& s, const std::string& folder) {
+  json j;
+  j["name"] = s.name;
+  j["group"] = s.group;
+  if (s.up_known) j["up"] = {s.up.x(), s.up.y(), s.up.z()};
+  j["annotation"] = s.annotation;
+  json names = json::object();
+  for (const auto& [id, n] : s.object_names) names[std::to_string(id)] = n;
+  j["object_names"] = names;
+  j["scans"] = s.scan_files;
+  const fs::path target = fs::path(folder) / "scene.json";
+  const std::string tmp = target.string() + ".part";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw IoError(target.string(), "", "cannot write file");
+    out << j.dump(2) << "\n";
+    out.flush();
+    if (!out) throw IoError(target.string(), "", "write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) throw IoError(target.string(), "", "cannot move finished file into place: " + ec.message());
+}
+
+Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(std::size_t, std::size_t)) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw IoError(folder, "", "cannot create folder: " + ec.message());
+  Scene out = scene;
+  out.description.reset();
+  out.synthetic_scans = 0;
+  out.path = folder;
+  out.scan_files.clear();
+  const std::size_t n = scene.scanCount();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Scan s = scene.scan(i);
+    char name[32];
+    std::snprintf(name, sizeof name, "scan_%03zu.pcd", i);
+    std::vector<LabelField> fields;
+    if (s.hasGroundTruth()) fields.push_back({"label", &s.gt_labels});
+    saveLabelledPcd((fs::path(folder) / name).string(), *s.cloud, fields);
+    out.scan_files.push_back(name);
+    if (i == 0) {
+      out.up = s.up;
+      out.up_known = s.up_known;
+      for (const auto& [id, nm] : s.object_names) out.object_names[id] = nm;
+    }
+    if (on_scan) on_scan(i + 1, n);
+  }
+  saveSceneJson(out, folder);
+  return out;
+}
+
+}  // namespace rasor

@@ -1,0 +1,160 @@
+#include "core/preprocess/preprocess.h"
+
+#include <cmath>
+#include <unordered_map>
+
+namespace rasor {
+
+std::vector<ParameterSpec> preprocessSpecs() {
+  auto spec = [](const char* key, const char* label, double min, double max, double step, double def, const char* help) {
+    ParameterSpec s;
+    s.key = key; s.label = label; s.unit = "m"; s.type = ParamType::Double;
+    s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help; s.group = "preprocess";
+    return s;
+  };
+  ParameterSpec crop;
+  crop.key = "crop";
+  crop.label = "Crop to field of view";
+  crop.type = ParamType::Bool;
+  crop.default_number = 1;
+  crop.help = "Keep only points inside the axis-aligned field-of-view box (sensor frame).";
+  crop.group = "preprocess";
+  return {
+      crop,
+      spec("crop_x_min", "Crop x min", -5, 5, 0.05, -0.5, "Left edge of the field-of-view box (sensor x, right is positive)."),
+      spec("crop_x_max", "Crop x max", -5, 5, 0.05, 0.5, "Right edge of the field-of-view box."),
+      spec("crop_y_min", "Crop y min", -5, 5, 0.05, -0.5, "Top edge of the box (sensor y points down)."),
+      spec("crop_y_max", "Crop y max", -5, 5, 0.05, 0.5, "Bottom edge of the box."),
+      spec("crop_z_min", "Crop z min", 0, 10, 0.05, 0.4, "Nearest depth kept; the Kinect is unreliable below 0.4 m."),
+      spec("crop_z_max", "Crop z max", 0, 10, 0.05, 1.5, "Farthest depth kept."),
+      spec("leaf_size", "Voxel size", 0, 0.1, 0.001, 0.01, "Edge of the voxel grid that averages position and colour; 0 disables it."),
+  };
+}
+
+PreprocessParams preprocessParams(const ParameterSet& s) {
+  PreprocessParams p;
+  p.crop = s.flag("crop");
+  p.box_min = {static_cast<float>(s.number("crop_x_min")), static_cast<float>(s.number("crop_y_min")), static_cast<float>(s.number("crop_z_min"))};
+  p.box_max = {static_cast<float>(s.number("crop_x_max")), static_cast<float>(s.number("crop_y_max")), static_cast<float>(s.number("crop_z_max"))};
+  p.leaf = static_cast<float>(s.number("leaf_size"));
+  return p;
+}
+
+std::vector<std::uint32_t> Preprocessed::backProject(const std::vector<std::uint32_t>& voxel_labels) const {
+  std::vector<std::uint32_t> out(point_to_voxel.size(), 0);
+  for (std::size_t i = 0; i < point_to_voxel.size(); ++i) {
+    const int v = point_to_voxel[i];
+    if (v >= 0 && static_cast<std::size_t>(v) < voxel_labels.size()) out[i] = voxel_labels[v];
+  }
+  return out;
+}
+
+std::vector<std::vector<int>> Preprocessed::expand(const std::vector<std::vector<int>>& voxel_sets) const {
+  std::vector<int> owner(cloud->size(), -1);
+  for (std::size_t s = 0; s < voxel_sets.size(); ++s)
+    for (int v : voxel_sets[s]) owner[v] = static_cast<int>(s);
+  std::vector<std::vector<int>> out(voxel_sets.size());
+  for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
+    std::size_t n = 0;
+    for (int v : voxel_sets[s]) n += voxel_size[v];
+    out[s].reserve(n);
+  }
+  for (std::size_t i = 0; i < point_to_voxel.size(); ++i) {
+    const int v = point_to_voxel[i];
+    if (v >= 0 && owner[v] >= 0) out[owner[v]].push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+Preprocessed preprocess(const Cloud& input, const PreprocessParams& params) {
+  Preprocessed out;
+  const std::size_t n = input.size();
+  out.point_to_voxel.assign(n, -1);
+
+  // Pass 1: which points survive, and their bounds (needed for the voxel index).
+  Eigen::Vector3f lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+  std::vector<int> keep;
+  keep.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = input.points[i];
+    if (!isFinite(p)) continue;
+    if (params.crop && (p.x < params.box_min.x() || p.x > params.box_max.x() || p.y < params.box_min.y() ||
+                        p.y > params.box_max.y() || p.z < params.box_min.z() || p.z > params.box_max.z()))
+      continue;
+    keep.push_back(static_cast<int>(i));
+    lo = lo.cwiseMin(p.getVector3fMap());
+    hi = hi.cwiseMax(p.getVector3fMap());
+  }
+  if (keep.empty()) return out;
+
+  struct Acc {
+    double x = 0, y = 0, z = 0, r = 0, g = 0, b = 0;
+    int n = 0;
+  };
+  std::vector<Acc> acc;
+  auto add = [&](int voxel, const PointT& p) {
+    Acc& a = acc[voxel];
+    a.x += p.x; a.y += p.y; a.z += p.z; a.r += p.r; a.g += p.g; a.b += p.b; ++a.n;
+  };
+
+  if (params.leaf <= 0.f) {
+    acc.resize(keep.size());
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      out.point_to_voxel[keep[k]] = static_cast<int>(k);
+      add(static_cast<int>(k), input.points[keep[k]]);
+    }
+  } else {
+    const float inv = 1.f / params.leaf;
+    const Eigen::Vector3i dims = ((hi - lo) * inv).array().floor().cast<int>() + 1;
+    const std::uint64_t cells = static_cast<std::uint64_t>(dims.x()) * dims.y() * dims.z();
+    auto cell = [&](const PointT& p) {
+      const int ix = std::min(dims.x() - 1, static_cast<int>((p.x - lo.x()) * inv));
+      const int iy = std::min(dims.y() - 1, static_cast<int>((p.y - lo.y()) * inv));
+      const int iz = std::min(dims.z() - 1, static_cast<int>((p.z - lo.z()) * inv));
+      return (static_cast<std::uint64_t>(iz) * dims.y() + iy) * dims.x() + ix;
+    };
+    acc.reserve(keep.size() / 4 + 16);
+    if (cells <= (1ull << 25)) {  // dense grid: 128 MB at most, O(n) with no hashing
+      std::vector<int> grid(cells, -1);
+      for (int i : keep) {
+        const auto& p = input.points[i];
+        int& v = grid[cell(p)];
+        if (v < 0) { v = static_cast<int>(acc.size()); acc.emplace_back(); }
+        out.point_to_voxel[i] = v;
+        add(v, p);
+      }
+    } else {
+      std::unordered_map<std::uint64_t, int> grid;
+      grid.reserve(keep.size() / 4);
+      for (int i : keep) {
+        const auto& p = input.points[i];
+        auto [it, inserted] = grid.try_emplace(cell(p), static_cast<int>(acc.size()));
+        if (inserted) acc.emplace_back();
+        out.point_to_voxel[i] = it->second;
+        add(it->second, p);
+      }
+    }
+  }
+
+  out.cloud->resize(acc.size());
+  out.cloud->width = static_cast<std::uint32_t>(acc.size());
+  out.cloud->height = 1;
+  out.cloud->is_dense = true;
+  out.voxel_size.resize(acc.size());
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    const Acc& a = acc[v];
+    const double inv = 1.0 / a.n;
+    PointT& p = out.cloud->points[v];
+    p.x = static_cast<float>(a.x * inv);
+    p.y = static_cast<float>(a.y * inv);
+    p.z = static_cast<float>(a.z * inv);
+    p.r = static_cast<std::uint8_t>(std::lround(a.r * inv));
+    p.g = static_cast<std::uint8_t>(std::lround(a.g * inv));
+    p.b = static_cast<std::uint8_t>(std::lround(a.b * inv));
+    p.a = 255;
+    out.voxel_size[v] = a.n;
+  }
+  return out;
+}
+
+}  // namespace rasor
