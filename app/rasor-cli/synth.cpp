@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/error.h"
 #include "core/io/scene.h"
 
 namespace rasor::cli {

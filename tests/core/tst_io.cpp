@@ -5,7 +5,9 @@
 #include <pcl/io/pcd_io.h>
 #include <set>
 #include <filesystem>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "common/testdata.h"
 #include "core/common/error.h"
@@ -106,7 +108,14 @@ class TestIo : public QObject {
     const auto path = tmpFile("truncated_compressed.pcd");
     std::vector<std::uint32_t> l(c.size(), 1);
     saveLabelledPcd(path, c, {{"label", &l}});
-    std::filesystem::resize_file(path, std::filesystem::file_size(path) - 40);
+    // PCL pads compressed files to a page; cut inside the compressed block itself.
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const std::string tag = "DATA binary_compressed\n";
+    const auto start = bytes.find(tag) + tag.size();
+    std::uint32_t compressed = 0;
+    std::memcpy(&compressed, bytes.data() + start, 4);
+    std::filesystem::resize_file(path, start + 8 + compressed / 2);
     QCOMPARE(expectError<FormatError>(path, "truncated"), QString());
   }
 
