@@ -1,6 +1,8 @@
 #pragma once
 /// The virtual Kinect: a deterministic ray caster over analytic primitives that produces
 /// organized 640x480 XYZRGBA scans with Kinect v1 noise and per-point ground truth.
+/// The scene description format is documented at the top of scene_parser.cpp; the sensor and
+/// noise model (and its literature) in kinect_model.h.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
