@@ -5,6 +5,8 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
+# Lets clones in other folders share the ccache (paths under the checkout become relative).
+export CCACHE_BASEDIR := $(CURDIR)
 
 .PHONY: all deps configure build run test bench clean
 

@@ -6,6 +6,8 @@ namespace rasor::cli {
 
 void addInfoCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
+void addSynthTurntableCommand(CLI::App& app);
+void addRenderPngCommand(CLI::App& app);
 void addSegmentCommand(CLI::App& app);
 void addAlgorithmsCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);

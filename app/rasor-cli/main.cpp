@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   rasor::cli::addAlgorithmsCommand(app);
   rasor::cli::addSegmentCommand(app);
   rasor::cli::addSynthCommand(app);
+  rasor::cli::addSynthTurntableCommand(app);
+  rasor::cli::addRenderPngCommand(app);
   rasor::cli::addEvaluateCommand(app);
   rasor::cli::addBenchCommand(app);
   try {

@@ -7,4 +7,6 @@ class Segmenter;
 std::unique_ptr<Segmenter> makeEuclideanSegmenter();
 std::unique_ptr<Segmenter> makeCbsSegmenter();
 std::unique_ptr<Segmenter> makeLccpSegmenter();
+std::unique_ptr<Segmenter> makeSciSegmenter();
+std::unique_ptr<Segmenter> makeSpcSegmenter();
 }  // namespace rasor

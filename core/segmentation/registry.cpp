@@ -7,6 +7,8 @@ SegmenterRegistry::SegmenterRegistry() {
   algorithms_.push_back(makeEuclideanSegmenter());
   algorithms_.push_back(makeCbsSegmenter());
   algorithms_.push_back(makeLccpSegmenter());
+  algorithms_.push_back(makeSciSegmenter());
+  algorithms_.push_back(makeSpcSegmenter());
 }
 
 const SegmenterRegistry& SegmenterRegistry::instance() {

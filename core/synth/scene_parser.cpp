@@ -29,7 +29,16 @@
 //       "primitives": [ PRIMITIVE, ... ] in object coordinates (origin e.g. at the base centre)
 //          or the fields of a single PRIMITIVE inline ("type", "size", ...)
 //       "in_annotation": true           false for distractors left out of the annotation
+//     } or, reusing a model, {
+//       "model": "PRINGLES",            resources/objects/PRINGLES.json of the source tree, or a
+//                                       path ("objects/x.json", relative to this file's folder)
+//       "name": "PRINGLES",             optional: defaults to the model name
+//       "position": [x,y,z], "yaw_deg": a | "rotation_deg": [...]   (or "pose": {...})
+//       "in_annotation": true
 //   } ],
+//   Model file: { "name": "PRINGLES", "size": [sx,sy,sz] (informative, m), "known": true|false,
+//                 "primitives": [ PRIMITIVE, ... ] } in object coordinates, origin at the base
+//                 centre, +z up, front (-y) towards a sensor at azimuth 0.
 //   "annotation": ["PRINGLES", ...]     optional; computed when absent: the annotated objects'
 //                                       names sorted by the image x of their centroids
 // }
@@ -53,6 +62,7 @@
 //   surface (u around / along, v up on box sides and cylinder mantles).
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -428,7 +438,33 @@ void parseSensor(const Node& n, SensorModel& s) {
   }
 }
 
+json readJsonFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "", "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
+  }
+}
+
+/// A bare name (letters, digits, '-', '_') is a model of the source tree's resources/objects;
+/// anything else is a file path, relative to the directory of the scene description.
+std::string resolveModelPath(const Node& n, const std::string& scene_source) {
+  const std::string model = n.string();
+  if (model.empty()) n.fail("must not be empty");
+  const bool bare = std::all_of(model.begin(), model.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; });
+  if (bare) return objectModelPath(model);
+  if (model.front() == '/') return model;
+  const auto slash = scene_source.find_last_of('/');
+  return slash == std::string::npos ? model : scene_source.substr(0, slash + 1) + model;
+}
+
 }  // namespace
+
+std::string objectModelPath(const std::string& name) { return std::string(RASOR_SOURCE_DIR) + "/resources/objects/" + name + ".json"; }
 
 float imageX(const SceneDescription& d, const Eigen::Vector3f& world_point) {
   const Eigen::Vector3f c = d.camera.rotation.transpose() * (world_point - d.camera.position);
@@ -477,7 +513,13 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
       const int k = static_cast<int>(i) + 1;
       const auto label = static_cast<std::uint32_t>(10 * (k + 1));
       ObjectInfo info;
-      info.name = o["name"].string();
+      info.name = o.has("name") || !o.has("model") ? o["name"].string() : o["model"].string();
+      // A model given as a path is named after its file: resources/objects/MUG.json -> MUG.
+      if (!o.has("name")) {
+        const auto slash = info.name.find_last_of('/');
+        if (slash != std::string::npos) info.name = info.name.substr(slash + 1);
+        if (info.name.size() > 5 && info.name.compare(info.name.size() - 5, 5, ".json") == 0) info.name.resize(info.name.size() - 5);
+      }
       if (info.name.empty()) o["name"].fail("must not be empty");
       if (o.has("in_annotation")) info.in_annotation = o["in_annotation"].boolean();
       Pose pose;
@@ -488,7 +530,23 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
         pose.rotation = orientation(p);
       }
       const std::size_t first = d->primitives.size();
-      if (o.has("primitives")) {
+      if (o.has("model")) {
+        // A reusable model from resources/objects (or a file): pose keys may sit in the object.
+        o.allowKeys({"name", "model", "pose", "position", "yaw_deg", "rotation_deg", "in_annotation"});
+        if (o.has("pose") && (o.has("position") || o.has("yaw_deg") || o.has("rotation_deg")))
+          o.fail("give the pose either in \"pose\" or as position / yaw_deg / rotation_deg, not both");
+        if (!o.has("pose")) {
+          if (o.has("position")) pose.position = o["position"].vec3();
+          pose.rotation = orientation(o);
+        }
+        const std::string model_path = resolveModelPath(o["model"], source);
+        const json model = readJsonFile(model_path);
+        const Node m{model, "", model_path};
+        m.allowKeys({"name", "size", "known", "primitives"}, "object model");
+        const Node prims = m["primitives"];
+        if (!prims.j.is_array() || prims.j.empty()) prims.fail("must be a non-empty array of primitives");
+        for (std::size_t q = 0; q < prims.j.size(); ++q) d->primitives.push_back(parsePrimitive(prims.at(q), pose, label, k, *d));
+      } else if (o.has("primitives")) {
         o.allowKeys({"name", "pose", "primitives", "in_annotation"});
         const Node prims = o["primitives"];
         if (!prims.j.is_array() || prims.j.empty()) prims.fail("must be a non-empty array of primitives");

@@ -1,0 +1,80 @@
+// rasor-cli bench: speed (and, with ground truth, quality) of RASOR's algorithms and the PCL
+// baselines on the same clouds in one process. The logic lives in core/experiments/bench.h; this
+// file parses options, loads the scans and prints.
+#include <chrono>
+#include <iostream>
+
+#include "app/rasor-cli/commands.h"
+#include "core/common/timer.h"
+#include "core/experiments/bench.h"
+
+namespace rasor::cli {
+
+namespace {
+
+/// Progress lines on stderr: when the algorithm changes and at most every 2 s otherwise, so a
+/// long run shows it is alive without flooding logs.
+class StderrProgress : public ProgressSink {
+ public:
+  void report(double fraction, const std::string& stage) override {
+    const std::string algorithm = stage.substr(0, stage.find(' '));
+    if (algorithm == last_algorithm_ && since_.ms() < 2000 && fraction < 1.0) return;
+    last_algorithm_ = algorithm;
+    since_.lap();
+    std::cerr << "bench: " << static_cast<int>(fraction * 100 + 0.5) << "% " << stage << "\n";
+  }
+
+ private:
+  std::string last_algorithm_;
+  Stopwatch since_;
+};
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("bench", "Time algorithms and PCL baselines on the same scans (median/min ms, "
+                                          "per stage, quality when ground truth exists)");
+  static std::string input, params_dir;
+  static std::vector<std::string> algorithms;
+  static int repeat = 3, baseline_limit = 0;
+  static bool as_json = false, quiet = false;
+  cmd->add_option("-i,--input", input, "Scan file (PCD/PLY) or folder of scans")->required();
+  cmd->add_option("-a,--algorithms", algorithms,
+                  "Comma-separated algorithm and baseline names (default: all registered algorithms and "
+                  "pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full)")
+      ->delimiter(',');
+  cmd->add_option("-r,--repeat", repeat, "Runs per scan and algorithm")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--params-dir", params_dir, "Folder with <algorithm>.json parameter sets (others use defaults)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--baseline-limit", baseline_limit, "Run the PCL baselines on the first N scans only (0 = all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_flag("--json", as_json, "Print the full report as JSON");
+  cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
+  cmd->callback([] {
+    BenchOptions options;
+    options.algorithms = resolveBenchAlgorithms(algorithms);  // unknown names fail before loading
+    options.repeat = repeat;
+    options.params_dir = params_dir;
+    options.baseline_limit = baseline_limit;
+    const auto files = listScanFiles(input);
+    Stopwatch load;
+    std::vector<Scan> scans;
+    scans.reserve(files.size());
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      if (!quiet && files.size() > 1 && (i == 0 || i + 1 == files.size() || i % 10 == 0))
+        std::cerr << "bench: loading " << i + 1 << "/" << files.size() << " " << files[i] << "\n";
+      scans.push_back(loadScan(files[i]));
+    }
+    const double load_ms = load.ms();
+    StderrProgress progress;
+    BenchReport report = runBench(scans, options, quiet ? nullptr : &progress);
+    report.load_ms = load_ms;
+    if (as_json)
+      std::cout << toJson(report).dump(2) << "\n";
+    else
+      std::cout << formatBenchTable(report);
+  });
+}
+
+}  // namespace rasor::cli

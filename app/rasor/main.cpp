@@ -1,0 +1,104 @@
+// rasor: the GUI. Opens the scan or scene given on the command line, or the bundled default scene.
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QSurfaceFormat>
+#include <QTimer>
+
+#include <iostream>
+
+#include "widgets/cloud_view.h"
+#include "widgets/main_window.h"
+
+int main(int argc, char** argv) {
+  QCoreApplication::setApplicationName("rasor");
+  QCoreApplication::setApplicationVersion(RASOR_VERSION);
+  QCoreApplication::setOrganizationName("RASOR");
+
+  QCommandLineParser parser;
+  parser.setApplicationDescription("RASOR: segmentation of RGB-D point clouds (PCD, PLY, scene folders)");
+  const QCommandLineOption help = parser.addHelpOption();
+  const QCommandLineOption version = parser.addVersionOption();
+  parser.addPositionalArgument("path", "Scan (.pcd, .ply), scene folder, scene.json or scene description "
+                                       "(default: the bundled tabletop scene)",
+                               "[path]");
+  QCommandLineOption screenshot("screenshot", "Render, save the window as a PNG to FILE and quit.", "FILE");
+  QCommandLineOption algorithm("algorithm", "Segmentation algorithm (registry name).", "NAME");
+  QCommandLineOption mode("mode", "Colour by rgb, segments or gt (default: segments).", "MODE", "segments");
+  QCommandLineOption size("size", "Window size WxH (default 1280x800).", "WxH", "1280x800");
+  parser.addOptions({screenshot, algorithm, mode, size});
+
+  // --help and --version must work without a display, i.e. before the QApplication exists.
+  for (int i = 1; i < argc; ++i) {
+    const QString a = QString::fromLocal8Bit(argv[i]);
+    if (help.names().contains(a.mid(a.startsWith("--") ? 2 : 1)) && a.startsWith('-')) {
+      std::cout << parser.helpText().replace("<executable_name>", "rasor").toStdString();
+      return 0;
+    }
+    if (a == "--version" || a == "-v") {
+      std::cout << "rasor " << RASOR_VERSION << std::endl;
+      return 0;
+    }
+  }
+
+  // Must precede the QApplication so that every context Qt creates has this format.
+  QSurfaceFormat::setDefaultFormat(rasor::CloudView::defaultFormat());
+  QApplication app(argc, argv);
+  parser.process(app);
+
+  const QString path = parser.positionalArguments().isEmpty()
+                           ? QString(RASOR_SOURCE_DIR "/scenes/tabletop/default.json")
+                           : parser.positionalArguments().front();
+  const QString shot = parser.value(screenshot);
+  const bool batch = !shot.isEmpty();
+
+  rasor::MainWindow window;
+  window.setErrorDialogsEnabled(!batch);
+  const QStringList wh = parser.value(size).split('x');
+  if (wh.size() == 2 && wh[0].toInt() > 0 && wh[1].toInt() > 0) window.resize(wh[0].toInt(), wh[1].toInt());
+  if (parser.isSet(algorithm) && !window.setAlgorithm(parser.value(algorithm))) {
+    std::cerr << "rasor: unknown algorithm '" << parser.value(algorithm).toStdString() << "'" << std::endl;
+    return 2;
+  }
+  const QString m = parser.value(mode).toLower();
+  if (m == "rgb")
+    window.setDisplayMode(rasor::MainWindow::DisplayMode::Rgb);
+  else if (m == "gt")
+    window.setDisplayMode(rasor::MainWindow::DisplayMode::GroundTruth);
+  else if (m != "segments") {
+    std::cerr << "rasor: --mode must be rgb, segments or gt" << std::endl;
+    return 2;
+  }
+  window.show();
+
+  const bool opened = window.openPath(path);
+  if (!batch) return app.exec();
+  if (!opened) return 1;
+
+  // Screenshot mode: wait for the first segmentation (or its failure), let the view paint, save.
+  int rc = 0;
+  auto save = [&] {
+    window.cloudView()->grabImage();  // forces a GL frame before the window is grabbed
+    const QImage img = window.grab().toImage();
+    if (img.isNull() || !img.save(shot, "PNG")) {
+      std::cerr << "rasor: " << shot.toStdString() << ": cannot write the screenshot" << std::endl;
+      rc = 1;
+    } else {
+      std::cout << "wrote " << shot.toStdString() << " (" << img.width() << "x" << img.height() << ")" << std::endl;
+    }
+    app.quit();
+  };
+  QObject::connect(&window, &rasor::MainWindow::segmentationShown, &app, [&] { QTimer::singleShot(300, &app, save); });
+  QObject::connect(&window, &rasor::MainWindow::errorReported, &app, [&](const QString&) {
+    rc = 1;
+    app.quit();
+  });
+  QTimer::singleShot(120000, &app, [&] {
+    std::cerr << "rasor: no segmentation within 120 s; screenshot not written" << std::endl;
+    rc = 1;
+    app.quit();
+  });
+  app.exec();
+  return rc;
+}

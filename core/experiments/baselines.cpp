@@ -1,0 +1,293 @@
+#include "core/experiments/baselines.h"
+
+#include <pcl/filters/crop_box.h>
+#include <pcl/filters/filter.h>
+#include <pcl/filters/project_inliers.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/extract_polygonal_prism_data.h>
+#include <pcl/segmentation/region_growing_rgb.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/surface/convex_hull.h>
+
+#include <cmath>
+
+#include "core/common/error.h"
+#include "core/common/timer.h"
+
+namespace rasor {
+
+namespace {
+
+/// NaN removal, crop box and voxel grid, all PCL; keeps what is needed to label input points.
+struct Front {
+  Cloud::Ptr voxels{new Cloud};
+  pcl::IndicesPtr kept{new pcl::Indices};  ///< input indices that survived NaN removal and the crop
+  pcl::VoxelGrid<PointT> grid;
+  bool gridded = false;
+};
+
+void runFront(const Scan& scan, const BaselineParams& p, Front& f, Segmentation& out, Stopwatch& sw) {
+  const Cloud::ConstPtr cloud = scan.cloud;
+  pcl::IndicesPtr finite(new pcl::Indices);
+  pcl::removeNaNFromPointCloud(*cloud, *finite);
+  out.addTiming("nan", sw.lap());
+  if (p.pre.crop) {
+    pcl::CropBox<PointT> box;
+    box.setInputCloud(cloud);
+    box.setIndices(finite);
+    box.setMin(Eigen::Vector4f(p.pre.box_min.x(), p.pre.box_min.y(), p.pre.box_min.z(), 1.f));
+    box.setMax(Eigen::Vector4f(p.pre.box_max.x(), p.pre.box_max.y(), p.pre.box_max.z(), 1.f));
+    box.filter(*f.kept);
+  } else {
+    f.kept = finite;
+  }
+  out.addTiming("crop", sw.lap());
+  if (f.kept->empty()) return;
+  if (p.pre.leaf > 0) {
+    f.grid.setInputCloud(cloud);
+    f.grid.setIndices(f.kept);
+    f.grid.setLeafSize(p.pre.leaf, p.pre.leaf, p.pre.leaf);
+    f.grid.setSaveLeafLayout(true);  // needed to carry voxel labels back to the input points
+    f.grid.filter(*f.voxels);
+    f.gridded = true;
+  } else {
+    pcl::copyPointCloud(*cloud, *f.kept, *f.voxels);
+  }
+  out.addTiming(p.pre.leaf > 0 ? "voxel" : "copy", sw.lap());
+}
+
+/// Voxel index of every input point (-1 when dropped), from the grid's saved leaf layout.
+std::vector<int> inputToVoxel(const Scan& scan, const Front& f) {
+  std::vector<int> map(scan.size(), -1);
+  if (!f.gridded) {
+    for (std::size_t k = 0; k < f.kept->size(); ++k) map[static_cast<std::size_t>((*f.kept)[k])] = static_cast<int>(k);
+    return map;
+  }
+  const Eigen::Array3f inv = f.grid.getLeafSize().cwiseInverse().array();
+  for (const auto i : *f.kept) {
+    const auto& p = scan.cloud->points[static_cast<std::size_t>(i)];
+    const Eigen::Vector3i ijk = (p.getArray3fMap() * inv).floor().cast<int>().matrix();
+    map[static_cast<std::size_t>(i)] = f.grid.getCentroidIndexAt(ijk);
+  }
+  return map;
+}
+
+/// Voxel segments -> input-point segments and labels.
+void finish(const Scan& scan, const Front& f, const std::vector<pcl::Indices>& voxel_sets,
+            const std::vector<std::string>& kinds, Segmentation& out) {
+  std::vector<int> owner(f.voxels->size(), -1);
+  for (std::size_t s = 0; s < voxel_sets.size(); ++s)
+    for (const auto v : voxel_sets[s]) owner[static_cast<std::size_t>(v)] = static_cast<int>(s);
+  out.segments.resize(voxel_sets.size());
+  for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
+    out.segments[s].kind = kinds[s];
+    out.segments[s].object = kinds[s] == "object";
+  }
+  const auto map = inputToVoxel(scan, f);
+  for (std::size_t i = 0; i < map.size(); ++i)
+    if (map[i] >= 0 && owner[static_cast<std::size_t>(map[i])] >= 0)
+      out.segments[static_cast<std::size_t>(owner[static_cast<std::size_t>(map[i])])].indices.push_back(static_cast<int>(i));
+  out.finalizeLabels(scan.size());
+}
+
+/// One RANSAC plane with PCL (deterministic: PCL seeds its sampler with a constant).
+void dominantPlane(const Cloud::ConstPtr& voxels, const BaselineParams& p, pcl::PointIndices& inliers,
+                   pcl::ModelCoefficients& coefficients) {
+  pcl::SACSegmentation<PointT> sac;
+  sac.setOptimizeCoefficients(true);
+  sac.setModelType(pcl::SACMODEL_PLANE);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(p.plane_distance);
+  sac.setMaxIterations(p.plane_iterations);
+  sac.setInputCloud(voxels);
+  sac.segment(inliers, coefficients);
+}
+
+Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
+  Segmentation out;
+  out.width = scan.cloud->width;
+  out.height = scan.cloud->height;
+  Stopwatch sw;
+  Front f;
+  runFront(scan, p, f, out, sw);
+  if (f.voxels->size() < 3) {
+    out.finalizeLabels(scan.size());
+    return out;
+  }
+
+  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+  pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
+  dominantPlane(f.voxels, p, *inliers, *coefficients);
+  out.addTiming("plane", sw.lap());
+
+  pcl::IndicesPtr rest(new pcl::Indices);
+  {
+    std::vector<char> in(f.voxels->size(), 0);
+    for (const auto i : inliers->indices) in[static_cast<std::size_t>(i)] = 1;
+    for (std::size_t i = 0; i < in.size(); ++i)
+      if (!in[i]) rest->push_back(static_cast<pcl::index_t>(i));
+  }
+  pcl::IndicesPtr candidates = rest;
+  if (inliers->indices.size() >= 3) {
+    Cloud::Ptr projected(new Cloud), hull(new Cloud);
+    pcl::ProjectInliers<PointT> project;
+    project.setModelType(pcl::SACMODEL_PLANE);
+    project.setInputCloud(f.voxels);
+    project.setIndices(inliers);
+    project.setModelCoefficients(coefficients);
+    project.filter(*projected);
+    pcl::ConvexHull<PointT> chull;
+    chull.setInputCloud(projected);
+    chull.setDimension(2);
+    chull.reconstruct(*hull);
+    out.addTiming("hull", sw.lap());
+    if (hull->size() >= 3) {
+      pcl::PointIndices above;
+      pcl::ExtractPolygonalPrismData<PointT> prism;
+      prism.setInputCloud(f.voxels);
+      prism.setIndices(rest);
+      prism.setInputPlanarHull(hull);
+      prism.setHeightLimits(p.prism_min_height, p.prism_max_height);
+      prism.segment(above);
+      candidates.reset(new pcl::Indices(above.indices));
+    }
+    out.addTiming("prism", sw.lap());
+  }
+
+  std::vector<pcl::PointIndices> clusters;
+  if (!candidates->empty()) {
+    pcl::search::KdTree<PointT>::Ptr tree(new pcl::search::KdTree<PointT>);
+    pcl::EuclideanClusterExtraction<PointT> ec;
+    ec.setClusterTolerance(p.cluster_tolerance);
+    ec.setMinClusterSize(p.min_cluster_size);
+    ec.setMaxClusterSize(p.max_cluster_size);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(f.voxels);
+    ec.setIndices(candidates);
+    ec.extract(clusters);
+  }
+  out.addTiming("clustering", sw.lap());
+
+  std::vector<pcl::Indices> sets;
+  std::vector<std::string> kinds;
+  if (!inliers->indices.empty()) {
+    sets.push_back(inliers->indices);
+    kinds.push_back("plane");
+    PlaneDiagnostic d;
+    if (coefficients->values.size() == 4)
+      d.coefficients = Eigen::Vector4f(coefficients->values[0], coefficients->values[1], coefficients->values[2],
+                                       coefficients->values[3]);
+    d.inliers = static_cast<int>(inliers->indices.size());
+    out.diagnostics.planes.push_back(d);
+  }
+  for (auto& c : clusters) {
+    sets.push_back(std::move(c.indices));
+    kinds.push_back("object");
+  }
+  finish(scan, f, sets, kinds, out);
+  out.addTiming("labels", sw.lap());
+  return out;
+}
+
+Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
+  Segmentation out;
+  out.width = scan.cloud->width;
+  out.height = scan.cloud->height;
+  Stopwatch sw;
+  Front f;
+  runFront(scan, p, f, out, sw);
+  if (f.voxels->size() < 3) {
+    out.finalizeLabels(scan.size());
+    return out;
+  }
+
+  // Support first: the dominant plane's inliers are the table, region growing runs on the rest
+  // (growing over the table would leak into every object of a similar colour).
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coefficients;
+  dominantPlane(f.voxels, p, inliers, coefficients);
+  pcl::IndicesPtr rest(new pcl::Indices);
+  {
+    std::vector<char> on_plane(f.voxels->size(), 0);
+    for (const auto i : inliers.indices) on_plane[static_cast<std::size_t>(i)] = 1;
+    for (std::size_t i = 0; i < on_plane.size(); ++i)
+      if (!on_plane[i]) rest->push_back(static_cast<pcl::index_t>(i));
+  }
+  std::vector<pcl::Indices> sets;
+  std::vector<std::string> kinds;
+  if (!inliers.indices.empty()) {
+    sets.push_back(inliers.indices);
+    kinds.push_back("plane");
+    PlaneDiagnostic d;
+    if (coefficients.values.size() == 4)
+      d.coefficients = Eigen::Vector4f(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                                       coefficients.values[3]);
+    d.inliers = static_cast<int>(inliers.indices.size());
+    out.diagnostics.planes.push_back(d);
+  }
+  out.addTiming("plane", sw.lap());
+
+  std::vector<pcl::PointIndices> regions;
+  if (!rest->empty()) {
+    pcl::search::KdTree<PointT>::Ptr tree(new pcl::search::KdTree<PointT>);
+    pcl::RegionGrowingRGB<PointT> rg;
+    rg.setInputCloud(f.voxels);
+    rg.setIndices(rest);
+    rg.setSearchMethod(tree);
+    rg.setDistanceThreshold(p.rg_distance);
+    rg.setPointColorThreshold(p.rg_point_colour);
+    rg.setRegionColorThreshold(p.rg_region_colour);
+    rg.setMinClusterSize(p.rg_min_cluster_size);
+    rg.setNumberOfRegionNeighbours(static_cast<unsigned>(p.rg_neighbours));
+    rg.extract(regions);
+  }
+  for (auto& r : regions) {
+    sets.push_back(std::move(r.indices));
+    kinds.push_back("object");
+  }
+  out.addTiming("region growing", sw.lap());
+  finish(scan, f, sets, kinds, out);
+  out.addTiming("labels", sw.lap());
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& baselineNames() {
+  static const std::vector<std::string> names{"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full"};
+  return names;
+}
+
+bool isBaseline(const std::string& name) {
+  for (const auto& n : baselineNames())
+    if (n == name) return true;
+  return false;
+}
+
+std::string baselineDescription(const std::string& name) {
+  if (name == "pcl-euclidean")
+    return "PCL tabletop pipeline: NaN removal, crop box, VoxelGrid, RANSAC plane, convex hull, prism, "
+           "EuclideanClusterExtraction";
+  if (name == "pcl-rgrgb") return "PCL dominant-plane support removal plus RegionGrowingRGB on the voxel grid";
+  if (name == "pcl-rgrgb-full")
+    return "PCL dominant-plane support removal plus RegionGrowingRGB on every cropped point (no voxel grid)";
+  return "";
+}
+
+Segmentation runBaseline(const std::string& name, const Scan& scan, const BaselineParams& params) {
+  if (name == "pcl-euclidean") return runPclEuclidean(scan, params);
+  if (name == "pcl-rgrgb") return runPclRegionGrowingRgb(scan, params);
+  if (name == "pcl-rgrgb-full") {
+    BaselineParams full = params;
+    full.pre.leaf = 0;
+    full.rg_min_cluster_size = params.rg_min_cluster_size * params.full_size_factor;
+    return runPclRegionGrowingRgb(scan, full);
+  }
+  throw AlgorithmError("", name, "unknown baseline; known: pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full");
+}
+
+}  // namespace rasor

@@ -1,0 +1,95 @@
+#pragma once
+/// The benchmark behind `rasor-cli bench`: every requested algorithm (RASOR's registry and the PCL
+/// baselines of baselines.h) runs N times on the same in-memory scans in one process. Reports the
+/// median and minimum wall time overall and per stage, the quality against ground truth when the
+/// scans have it (UOIS overlap F and %75, core/scoring/metrics.h), per-category means for mOSD
+/// learn scans, and the speed ratio of every RASOR algorithm to every baseline on the same scans.
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "core/common/progress.h"
+#include "core/io/scan.h"
+#include "core/scoring/metrics.h"
+
+namespace rasor {
+
+struct BenchOptions {
+  /// Registry names and/or baseline names; empty = every registered algorithm, then every baseline.
+  std::vector<std::string> algorithms;
+  int repeat = 3;  ///< runs per scan and algorithm (>= 1)
+  /// Folder with parameter sets named <algorithm>.json; algorithms without one use their defaults.
+  std::string params_dir;
+  /// Baselines run only on the first N scans (0 = all): pcl-rgrgb-full takes about a second a scan.
+  int baseline_limit = 0;
+};
+
+/// Median and minimum of one stage (ms). Median over scans of the per-scan median over repeats.
+struct StageStats {
+  std::string stage;
+  double median_ms = 0, min_ms = 0;
+};
+
+/// Quality and speed of one algorithm on one mOSD category.
+struct CategoryStats {
+  std::string category;
+  std::size_t scans = 0;
+  double overlap_f = 0, percent75 = 0, median_ms = 0;
+};
+
+struct AlgorithmBench {
+  std::string name;
+  bool baseline = false;
+  std::string params;  ///< "defaults" or the parameter-set file used
+  std::vector<std::string> scans;     ///< scan names it ran on (file stems), in input order
+  std::vector<double> scan_median_ms; ///< per scan: median wall time over the repeats
+  std::vector<double> scan_min_ms;    ///< per scan: fastest repeat
+  double median_ms = 0;  ///< median over scans of scan_median_ms
+  double min_ms = 0;     ///< fastest single run
+  double mean_ms = 0;    ///< mean of scan_median_ms
+  std::vector<StageStats> stages;  ///< in the order the algorithm reports them
+  std::size_t quality_scans = 0;   ///< scans with ground truth
+  SegmentationMetrics quality;     ///< plain mean over quality_scans (valid when quality_scans > 0)
+  std::vector<SegmentationMetrics> scan_quality;  ///< per scan (empty entries when no ground truth)
+  std::vector<CategoryStats> categories;          ///< mOSD categories present, in report order
+};
+
+/// RASOR algorithm vs baseline: medians over the scans both ran on.
+struct BenchRatio {
+  std::string algorithm, baseline;
+  std::size_t scans = 0;
+  double algorithm_ms = 0, baseline_ms = 0;
+  double speedup = 0;  ///< baseline_ms / algorithm_ms (> 1: the RASOR algorithm is faster)
+};
+
+struct BenchReport {
+  std::vector<std::string> inputs;  ///< file paths of the scans
+  int repeat = 1;
+  int baseline_limit = 0;
+  double load_ms = 0;  ///< time spent loading the scans (not part of any measurement)
+  std::vector<AlgorithmBench> algorithms;
+  std::vector<BenchRatio> ratios;
+};
+
+/// The .pcd / .ply files of a path: the file itself, or the folder's files (not recursive) in
+/// natural order (learn2 before learn10). Throws IoError when the path does not exist or a folder
+/// holds no scan.
+std::vector<std::string> listScanFiles(const std::string& file_or_dir);
+
+/// Checks and expands the algorithm list (empty = all): throws AlgorithmError naming the first
+/// unknown name and listing the known ones; duplicates are dropped.
+std::vector<std::string> resolveBenchAlgorithms(const std::vector<std::string>& requested);
+
+/// Runs the benchmark on already loaded scans (their `source` names the rows). Parameter sets
+/// are loaded before anything runs, so a bad file fails fast. Progress: fraction done and
+/// "<algorithm> <scan>" as the stage; cancellation is honoured between runs.
+BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options, ProgressSink* progress = nullptr);
+
+/// Human-readable report: one row per algorithm (median ms, min ms, F, %75), the speed ratios
+/// ("cbs vs pcl-rgrgb: 150x faster"), per-stage medians and per-category means.
+std::string formatBenchTable(const BenchReport& report);
+
+nlohmann::json toJson(const BenchReport& report);
+
+}  // namespace rasor

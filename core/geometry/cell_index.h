@@ -1,0 +1,112 @@
+#pragma once
+/// Dense uniform grid over a subset of a cloud with one linked list per cell. Building is O(n)
+/// with no hashing, and a neighbourhood query reads (2 reach + 1)^3 array slots, which is what
+/// makes k-nearest normals and Euclidean clustering on voxelized scans take a millisecond or two.
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "core/io/scan.h"
+
+namespace rasor {
+
+class CellIndex {
+ public:
+  /// @param cloud   points to index (kept by reference; must outlive the index)
+  /// @param indices subset to index; all finite points when empty
+  /// @param cell    requested cell edge (m); grown when the bounding box would need more than
+  ///                `max_cells` cells, so memory stays bounded on sparse, wide clouds
+  CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, std::size_t max_cells = std::size_t(1) << 23);
+
+  /// Actual cell edge (m), >= the requested one.
+  float cell() const { return cell_; }
+  bool empty() const { return head_.empty(); }
+
+  /// Calls f(j) for every indexed point j in the cells within `reach` cells of p (a cube).
+  template <typename F>
+  void forCellsAround(const Eigen::Vector3f& p, int reach, F&& f) const {
+    if (head_.empty()) return;
+    const int cx = coord(p.x(), 0), cy = coord(p.y(), 1), cz = coord(p.z(), 2);
+    const int x0 = std::max(0, cx - reach), x1 = std::min(dims_[0] - 1, cx + reach);
+    const int y0 = std::max(0, cy - reach), y1 = std::min(dims_[1] - 1, cy + reach);
+    const int z0 = std::max(0, cz - reach), z1 = std::min(dims_[2] - 1, cz + reach);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y) {
+        const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
+        for (int x = x0; x <= x1; ++x)
+          for (int j = head_[row + x]; j >= 0; j = next_[j]) f(j);
+      }
+  }
+
+  /// Calls f(j) for every indexed point j with |p - q_j| <= radius (p itself included if indexed).
+  template <typename F>
+  void forRadius(const Eigen::Vector3f& p, float radius, F&& f) const {
+    const int reach = static_cast<int>(std::ceil(radius / cell_));
+    const float r2 = radius * radius;
+    forCellsAround(p, reach, [&](int j) {
+      if ((cloud_.points[j].getVector3fMap() - p).squaredNorm() <= r2) f(j);
+    });
+  }
+
+ private:
+  int coord(float v, int axis) const {
+    const int c = static_cast<int>(std::floor((v - origin_[axis]) * inv_));
+    return c;  // may lie outside [0, dims) for query points outside the bounds; callers clamp
+  }
+  const Cloud& cloud_;
+  float cell_ = 0, inv_ = 0;
+  Eigen::Vector3f origin_{0, 0, 0};
+  int dims_[3] = {0, 0, 0};
+  std::vector<int> head_;  ///< per cell: first point or -1
+  std::vector<int> next_;  ///< per cloud point: next point in the same cell or -1
+};
+
+/// Euclidean clusters of `indices` (cloud indices) with connection distance `tolerance` (m),
+/// using a CellIndex. Clusters outside [min_size, max_size] are dropped. Each cluster is sorted
+/// and clusters are ordered by their smallest index, so the result is deterministic.
+std::vector<std::vector<int>> cellClusters(const Cloud& cloud, const std::vector<int>& indices, float tolerance,
+                                           int min_size, int max_size);
+
+/// As cellClusters, but two points within `tolerance` are only connected when link(i, j) is
+/// true (e.g. a height condition).
+template <typename Link>
+std::vector<std::vector<int>> cellClustersWhere(const Cloud& cloud, std::vector<int> indices, float tolerance,
+                                                int min_size, int max_size, Link&& link) {
+  std::sort(indices.begin(), indices.end());
+  std::vector<std::vector<int>> clusters;
+  if (indices.empty()) return clusters;
+  const CellIndex grid(cloud, indices, tolerance);
+  // 0 = not a member, 1 = unvisited member, 2 = visited
+  std::vector<std::uint8_t> state(cloud.size(), 0);
+  for (int i : indices) state[i] = 1;
+  std::vector<int> queue;
+  queue.reserve(indices.size());
+  const float r2 = tolerance * tolerance;
+  const int reach = static_cast<int>(std::ceil(tolerance / grid.cell()));
+  for (int seed : indices) {
+    if (state[seed] != 1) continue;
+    queue.clear();
+    queue.push_back(seed);
+    state[seed] = 2;
+    for (std::size_t h = 0; h < queue.size(); ++h) {
+      const int i = queue[h];
+      const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
+      grid.forCellsAround(p, reach, [&](int j) {
+        if (state[j] == 1 && (cloud.points[j].getVector3fMap() - p).squaredNorm() <= r2 && link(i, j)) {
+          state[j] = 2;
+          queue.push_back(j);
+        }
+      });
+    }
+    const int n = static_cast<int>(queue.size());
+    if (n >= min_size && n <= max_size) {
+      std::sort(queue.begin(), queue.end());
+      clusters.push_back(queue);
+    }
+  }
+  return clusters;
+}
+
+}  // namespace rasor

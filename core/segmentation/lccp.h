@@ -1,0 +1,39 @@
+#pragma once
+/// `lccp`: PCL's supervoxel clustering followed by Locally Convex Connected Patches (Stein et al.,
+/// CVPR 2014). Geometry only: patches are joined across convex edges and cut at concave ones, so
+/// objects standing on a table or touching each other come apart where their surfaces fold inwards.
+///
+/// Support vs objects (decided by the algorithm, never by ground truth):
+///  1. A segment is *support* when it is a large plane: the RMS distance of its voxels to their
+///     least-squares plane is at most `support_max_rms` and its smaller in-plane extent (spread
+///     along the second principal axis) is at least `support_min_extent`. Objects of tabletop size
+///     are never that wide and flat at once; tables, shelves and walls are.
+///  2. A remaining segment is also support ("support fragment") when at least 90 % of its voxels lie
+///     within `support_margin` of one support plane and none rises more than 2 x `support_margin`
+///     above it: a sliver of the table that LCCP split off, not something standing on it.
+///  3. Segments with fewer than `min_object_size` voxels are fragments. LCCP cuts at every concave
+///     edge, so the inside of a bowl or pot comes back as a mosaic of one-supervoxel segments; the
+///     fragments are pooled and Euclidean-clustered (`fragment_tolerance`), and each cluster joins
+///     the object candidate it touches most, becomes an object of its own when it has at least
+///     `min_object_size` voxels, and is background noise otherwise.
+///  Everything else is an object candidate.
+/// Defaults were chosen on the 45 mOSD learn scans as one fixed set (see the sweep in the README).
+#include "core/segmentation/segmenter.h"
+
+namespace rasor {
+
+class LccpSegmenter : public Segmenter {
+ public:
+  LccpSegmenter();
+  std::string name() const override { return "lccp"; }
+  std::string description() const override {
+    return "Supervoxels + Locally Convex Connected Patches (PCL); large planes are support";
+  }
+  const ParameterSchema& schema() const override { return schema_; }
+  Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
+
+ private:
+  ParameterSchema schema_;
+};
+
+}  // namespace rasor

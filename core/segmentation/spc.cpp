@@ -1,0 +1,491 @@
+#include "core/segmentation/spc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numeric>
+
+#include "core/common/timer.h"
+#include "core/geometry/cell_index.h"
+#include "core/geometry/normals.h"
+#include "core/geometry/plane.h"
+#include "core/preprocess/preprocess.h"
+#include "core/segmentation/factories.h"
+#include "core/spectral/affinity.h"
+#include "core/spectral/kmeans.h"
+#include "core/spectral/nystrom.h"
+#include "core/spectral/random.h"
+#include "core/spectral/sparse_graph.h"
+
+namespace rasor {
+
+namespace {
+
+using spectral::Block;
+using spectral::Features;
+
+constexpr double kDegToRad = M_PI / 180.0;
+/// Eigenvectors beyond the trivial one computed per block for the fixed / eigengap choice of k.
+constexpr int kMaxExtrasPerBlock = 15;
+/// Depth limit of the recursive bipartition (2^12 leaves is far beyond any scene).
+constexpr int kMaxDepth = 12;
+/// Candidate thresholds on the second eigenvector per bipartition (Shi & Malik use evenly spaced
+/// values between its extremes).
+constexpr int kSplitCandidates = 32;
+
+ParameterSpec spec(const char* key, const char* label, const char* unit, ParamType type, double min, double max,
+                   double step, double def, const char* help) {
+  ParameterSpec s;
+  s.key = key; s.label = label; s.unit = unit; s.type = type;
+  s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
+  return s;
+}
+
+ParameterSpec choice(const char* key, const char* label, std::vector<std::string> choices, const char* def,
+                     const char* help) {
+  ParameterSpec s;
+  s.key = key; s.label = label; s.type = ParamType::Choice;
+  s.choices = std::move(choices); s.default_choice = def; s.help = help;
+  return s;
+}
+
+struct Config {
+  bool nystrom = true;
+  enum class K { Fixed, Eigengap, Recursive } kselect = K::Eigengap;
+  int k = 2, k_max = 30;
+  double ncut_max = 0.1;
+  int samples = 1000;
+  spectral::Sampling sampling = spectral::Sampling::FarthestPoint;
+  int neighbours = 10;
+  spectral::KernelParams kernel;
+  int normal_k = 10;
+  enum class Support { DominantPlane, PlanarSegments, None } support = Support::DominantPlane;
+  float plane_distance = 0.015f;
+  int support_min_size = 1500;
+  float connect_tolerance = 0.02f;
+  int min_size = 50;
+  int restarts = 5;
+  std::uint64_t seed = 1;
+};
+
+Config readConfig(const ParameterSet& p) {
+  Config c;
+  c.nystrom = p.choice("mode") == "nystrom";
+  const std::string& ks = p.choice("k_selection");
+  c.kselect = ks == "fixed" ? Config::K::Fixed : ks == "eigengap" ? Config::K::Eigengap : Config::K::Recursive;
+  c.k = p.integer("clusters");
+  c.k_max = p.integer("max_clusters");
+  c.ncut_max = p.number("ncut_max");
+  c.samples = p.integer("samples");
+  const std::string& s = p.choice("sampling");
+  c.sampling = s == "farthest" ? spectral::Sampling::FarthestPoint
+               : s == "stratified" ? spectral::Sampling::Stratified
+                                   : spectral::Sampling::Uniform;
+  c.neighbours = p.integer("neighbours");
+  c.kernel.sigma_xyz = static_cast<float>(p.number("spatial_scale"));
+  c.kernel.sigma_rgb = static_cast<float>(p.number("colour_scale"));
+  c.kernel.sigma_normal = static_cast<float>(p.number("normal_scale") * kDegToRad);
+  c.kernel.cutoff = static_cast<float>(p.number("kernel_cutoff"));
+  c.kernel.crease_offset = static_cast<float>(p.number("crease_offset"));
+  c.normal_k = p.integer("normal_neighbours");
+  const std::string& sup = p.choice("support");
+  c.support = sup == "dominant_plane" ? Config::Support::DominantPlane
+              : sup == "planar_segments" ? Config::Support::PlanarSegments
+                                         : Config::Support::None;
+  c.plane_distance = static_cast<float>(p.number("plane_distance"));
+  c.support_min_size = p.integer("support_min_size");
+  c.connect_tolerance = static_cast<float>(p.number("connect_tolerance"));
+  c.min_size = p.integer("min_segment_size");
+  c.restarts = p.integer("kmeans_restarts");
+  c.seed = static_cast<std::uint64_t>(p.integer("seed"));
+  return c;
+}
+
+/// The affinity graph of one feature set, in blocks, for either mode.
+struct Graph {
+  std::vector<std::unique_ptr<Block>> blocks;
+  double ridge = 0;
+};
+
+Graph buildGraph(const Features& f, const Config& c, int samples, std::uint64_t seed) {
+  Graph g;
+  if (c.nystrom) {
+    spectral::NystromOptions o;
+    o.samples = samples;
+    o.sampling = c.sampling;
+    o.seed = seed;
+    auto ng = spectral::buildNystrom(f, c.kernel, o);
+    g.blocks = std::move(ng.blocks);
+    g.ridge = ng.ridge;
+  } else {
+    spectral::KnnGraphOptions o;
+    o.neighbours = c.neighbours;
+    auto kg = spectral::buildKnnGraph(f, c.kernel, o);
+    g.blocks = std::move(kg.blocks);
+  }
+  return g;
+}
+
+/// Rows of the first `k` eigenvectors, scaled to unit length (Ng, Jordan and Weiss).
+Eigen::MatrixXd normalisedRows(const Eigen::MatrixXd& v, int k) {
+  Eigen::MatrixXd y = v.leftCols(k);
+  for (Eigen::Index i = 0; i < y.rows(); ++i) {
+    const double len = y.row(i).norm();
+    if (len > 1e-12) y.row(i) /= len;
+  }
+  return y;
+}
+
+/// Fixed k or the largest eigengap over the union of the blocks' spectra (the spectrum of the
+/// whole block-diagonal affinity), then k-means per block on its share of the eigenvectors.
+std::vector<std::vector<int>> clusterByEigenvectors(const Graph& g, const Config& c, std::vector<std::string>& notes) {
+  std::vector<const Block*> blocks;
+  for (const auto& b : g.blocks)
+    if (static_cast<int>(b->size()) >= c.min_size) blocks.push_back(b.get());
+  const int nb = static_cast<int>(blocks.size());
+  const int cap = std::max(c.kselect == Config::K::Fixed ? c.k : c.k_max, nb);
+  const int extras_max = std::min(cap - nb, kMaxExtrasPerBlock);
+  std::vector<spectral::Spectrum> spectra(blocks.size());
+  struct Entry {
+    double value;
+    int block, index;
+  };
+  std::vector<Entry> trivial, rest;
+  for (int b = 0; b < nb; ++b) {
+    spectra[b] = blocks[b]->leading(1 + extras_max);
+    trivial.push_back({spectra[b].values[0], b, 0});
+    for (Eigen::Index j = 1; j < spectra[b].values.size(); ++j)
+      rest.push_back({spectra[b].values[j], b, static_cast<int>(j)});
+  }
+  auto desc = [](const Entry& a, const Entry& b) {
+    return a.value != b.value ? a.value > b.value : (a.block != b.block ? a.block < b.block : a.index < b.index);
+  };
+  std::sort(rest.begin(), rest.end(), desc);
+  int extras = 0;
+  if (c.kselect == Config::K::Fixed) {
+    extras = std::min<int>(std::max(0, c.k - nb), static_cast<int>(rest.size()));
+  } else {
+    // Gap after the k-th largest eigenvalue, k from the number of blocks (every block is one
+    // cluster at least: splitting along a zero cut is always best) up to the bound.
+    std::vector<double> all;
+    for (const auto& e : trivial) all.push_back(e.value);
+    std::sort(all.begin(), all.end(), std::greater<>());
+    for (const auto& e : rest) all.push_back(e.value);
+    double best_gap = -1;
+    const int kmax = std::min<int>(cap, static_cast<int>(all.size()) - 1);
+    for (int k = nb; k <= kmax; ++k) {
+      const double gap = all[k - 1] - all[k];
+      if (gap > best_gap + 1e-12) {
+        best_gap = gap;
+        extras = k - nb;
+      }
+    }
+  }
+  std::vector<int> per_block(blocks.size(), 1);
+  for (int t = 0; t < extras; ++t) ++per_block[rest[t].block];
+  notes.push_back("blocks " + std::to_string(nb) + ", k = " + std::to_string(nb + extras));
+
+  std::vector<std::vector<int>> clusters;
+  for (int b = 0; b < nb; ++b) {
+    const auto& pts = blocks[b]->points();
+    if (per_block[b] <= 1) {
+      clusters.push_back(pts);
+      continue;
+    }
+    spectral::KMeansOptions ko;
+    ko.k = per_block[b];
+    ko.restarts = c.restarts;
+    ko.seed = spectral::deriveSeed(c.seed, 2000 + static_cast<std::uint64_t>(b));
+    const auto km = spectral::kmeans(normalisedRows(spectra[b].vectors, per_block[b]), ko);
+    const int kk = static_cast<int>(km.centres.rows());
+    std::vector<std::vector<int>> parts(static_cast<std::size_t>(kk));
+    for (std::size_t i = 0; i < pts.size(); ++i) parts[km.labels[i]].push_back(pts[i]);
+    for (auto& p : parts) clusters.push_back(std::move(p));
+  }
+  return clusters;
+}
+
+/// Recursive two-way normalised cut (Shi & Malik): split along the second eigenvector at the
+/// threshold of least Ncut, as long as that Ncut is below the bound and both sides are large
+/// enough; every part is re-sampled and solved again.
+class RecursiveNcut {
+ public:
+  RecursiveNcut(const Features& root, const Config& c) : root_(root), c_(c) {}
+
+  std::vector<std::vector<int>> run() {
+    std::vector<int> all(root_.size());
+    std::iota(all.begin(), all.end(), 0);
+    split(all, 0);
+    return std::move(leaves_);
+  }
+  int calls() const { return calls_; }
+  const std::vector<std::string>& log() const { return log_; }
+
+ private:
+  void split(const std::vector<int>& subset, int depth) {
+    const Features f = depth == 0 ? Features() : root_.subset(subset);
+    const Features& use = depth == 0 ? root_ : f;
+    // Keep the sample density of the root problem, so every level sees the same approximation.
+    const int m = depth == 0 ? c_.samples
+                             : static_cast<int>(std::min<double>(
+                                   subset.size(), std::max(64.0, std::round(double(c_.samples) * subset.size() /
+                                                                            std::max<std::size_t>(1, root_.size())))));
+    const Graph g = buildGraph(use, c_, m, spectral::deriveSeed(c_.seed, 1 + static_cast<std::uint64_t>(calls_++)));
+    for (const auto& b : g.blocks) {
+      if (static_cast<int>(b->size()) < c_.min_size) continue;
+      std::vector<int> pts(b->size());
+      for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = subset[b->points()[i]];
+      const int n = static_cast<int>(pts.size());
+      if (n < 2 * c_.min_size || depth >= kMaxDepth) {
+        leaves_.push_back(std::move(pts));
+        continue;
+      }
+      const spectral::Spectrum s = b->leading(2);
+      if (s.values.size() < 2) {
+        leaves_.push_back(std::move(pts));
+        continue;
+      }
+      // Generalised eigenvector y = D^-1/2 v of (D - W) y = l D y.
+      std::vector<double> y(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) y[i] = s.vectors(i, 1) / std::sqrt(b->degrees()[i]);
+      std::vector<int> order(static_cast<std::size_t>(n));
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int c) { return y[a] < y[c]; });
+      const double lo = y[order.front()], hi = y[order.back()];
+      std::vector<int> positions;
+      for (int t = 1; t < kSplitCandidates; ++t) {
+        const double thr = lo + (hi - lo) * t / kSplitCandidates;
+        const int pos = static_cast<int>(
+            std::upper_bound(order.begin(), order.end(), thr, [&](double v, int i) { return v < y[i]; }) -
+            order.begin());
+        if (pos >= c_.min_size && pos <= n - c_.min_size && (positions.empty() || positions.back() != pos))
+          positions.push_back(pos);
+      }
+      double best = std::numeric_limits<double>::infinity();
+      int best_pos = -1;
+      if (!positions.empty()) {
+        const auto ncut = b->sweepNcut(order, positions);
+        for (std::size_t t = 0; t < ncut.size(); ++t)
+          if (ncut[t] < best) {
+            best = ncut[t];
+            best_pos = positions[t];
+          }
+      }
+      if (log_.size() < 64) {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "d%d n=%d l2=%.4f ncut=%.4f at %d%s", depth, n, s.values[1], best, best_pos,
+                      best_pos >= 0 && best < c_.ncut_max ? " split" : "");
+        log_.push_back(buf);
+      }
+      if (best_pos < 0 || !(best < c_.ncut_max)) {
+        leaves_.push_back(std::move(pts));
+        continue;
+      }
+      std::vector<int> p, q;
+      for (int i = 0; i < n; ++i) (i < best_pos ? p : q).push_back(pts[order[i]]);
+      std::sort(p.begin(), p.end());
+      std::sort(q.begin(), q.end());
+      split(p, depth + 1);
+      split(q, depth + 1);
+    }
+  }
+
+  const Features& root_;
+  const Config& c_;
+  std::vector<std::vector<int>> leaves_;
+  std::vector<std::string> log_;
+  int calls_ = 0;
+};
+
+/// Share of `seg` within `distance` of its least-squares plane.
+double planarFraction(const Cloud& cloud, const std::vector<int>& seg, float distance) {
+  if (seg.size() < 3) return 0;
+  const Eigen::Vector4f pl = fitPlaneLeastSquares(cloud, seg);
+  std::size_t in = 0;
+  for (int i : seg) {
+    const auto& p = cloud.points[i];
+    if (std::abs(pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3]) <= distance) ++in;
+  }
+  return static_cast<double>(in) / seg.size();
+}
+
+}  // namespace
+
+SpcSegmenter::SpcSegmenter() {
+  schema_ = ParameterSchema(preprocessSpecs());
+  schema_.append({
+      choice("mode", "Eigen solver", {"nystrom", "sparse"}, "nystrom",
+             "nystrom: Fowlkes' Nystrom approximation from sampled points (fast); sparse: exact kNN affinity graph "
+             "with a Lanczos solver (keeps small objects)."),
+      choice("k_selection", "Number of clusters", {"eigengap", "fixed", "recursive"}, "eigengap",
+             "eigengap: at the largest gap of the eigenvalues (bounded by max_clusters); fixed: 'clusters'; recursive: "
+             "two-way normalised cuts until the Ncut exceeds ncut_max. Disconnected parts are always separate."),
+      spec("clusters", "Clusters (fixed)", "", ParamType::Int, 1, 200, 1, 8,
+           "Number of k-means clusters for k_selection = fixed (at least the number of disconnected parts)."),
+      spec("max_clusters", "Maximum clusters", "", ParamType::Int, 1, 200, 1, 30,
+           "Upper bound of k for the eigengap choice."),
+      spec("ncut_max", "Maximum Ncut", "", ParamType::Double, 0, 2, 0.01, 0.1,
+           "Recursive mode: a part is split only while the best two-way normalised cut is below this."),
+      spec("samples", "Nystrom samples (m)", "voxels", ParamType::Int, 2, 20000, 10, 1000,
+           "Number of sampled voxels that span the Nystrom approximation."),
+      choice("sampling", "Sampling", {"farthest", "stratified", "uniform"}, "farthest",
+             "How Nystrom samples are drawn: farthest-point order (covers the scene, samples stay apart), one per "
+             "grid cell, or uniformly at random."),
+      spec("neighbours", "Graph neighbours (k)", "voxels", ParamType::Int, 2, 100, 1, 10,
+           "Sparse mode: every voxel is joined to this many nearest voxels within the kernel support."),
+      spec("spatial_scale", "Spatial scale", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
+           "Sigma of the Gaussian on the distance between voxels."),
+      spec("colour_scale", "Colour scale", "", ParamType::Double, 0, 2, 0.01, 0.15,
+           "Sigma of the Gaussian on the RGB difference (channels 0..1); 0 ignores colour."),
+      spec("normal_scale", "Normal scale", "deg", ParamType::Double, 0, 90, 1, 0,
+           "Sigma of the Gaussian on the angle between surface normals; 0 ignores normals."),
+      spec("crease_offset", "Crease offset", "m", ParamType::Double, 0, 0.1, 0.001, 0.02,
+           "Points are pushed this far into their surface before the spatial Gaussian: concave creases (objects "
+           "touching) weaken, convex edges (faces of one object) strengthen; 0 = plain distance."),
+      spec("normal_neighbours", "Normal neighbours", "voxels", ParamType::Int, 3, 50, 1, 10,
+           "Voxels used to fit each normal (only when normal_scale > 0)."),
+      spec("kernel_cutoff", "Kernel cutoff", "sigma", ParamType::Double, 1, 8, 0.1, 3,
+           "Affinities beyond this many spatial sigmas are exactly 0 (sparse blocks)."),
+      choice("support", "Support", {"dominant_plane", "planar_segments", "none"}, "dominant_plane",
+             "dominant_plane: remove the largest RANSAC plane and everything beneath it before clustering; "
+             "planar_segments: cluster everything and call large planar segments support; none: all segments are objects."),
+      spec("plane_distance", "Plane distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
+           "Inlier distance of the support plane and of the planarity test."),
+      spec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 1000000, 10, 1500,
+           "A plane or planar segment needs this many voxels to count as support."),
+      spec("connect_tolerance", "Connection tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
+           "Clusters are split into pieces whose voxels are at most this far apart."),
+      spec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 50,
+           "Smaller pieces are dropped as noise."),
+      spec("kmeans_restarts", "k-means restarts", "", ParamType::Int, 1, 100, 1, 5,
+           "Independent k-means++ seedings; the lowest inertia wins."),
+      spec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1,
+           "Seed of the RANSAC, sampling and k-means generators: same input and seed, same labels."),
+  });
+}
+
+Segmentation SpcSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
+  Segmentation result;
+  result.width = scan.cloud->width;
+  result.height = scan.cloud->height;
+  auto report = [&](double f, const char* stage) {
+    if (progress) {
+      progress->report(f, stage);
+      progress->check();
+    }
+  };
+  const Config c = readConfig(params);
+  Stopwatch sw;
+  const PreprocessParams pp = preprocessParams(params);
+  const Preprocessed pre = preprocess(*scan.cloud, pp);
+  const Cloud& cloud = *pre.cloud;
+  const std::size_t n = cloud.size();
+  result.addTiming("preprocess", sw.lap());
+  report(0.1, "preprocess");
+
+  std::vector<std::vector<int>> voxel_segments;
+  std::vector<std::string> kinds;
+  std::vector<int> candidates(n);
+  std::iota(candidates.begin(), candidates.end(), 0);
+
+  // --- Support ------------------------------------------------------------------------------
+  if (c.support == Config::Support::DominantPlane && n >= 3) {
+    RansacOptions o;
+    o.distance = c.plane_distance;
+    o.iterations = 300;
+    o.seed = static_cast<std::uint32_t>(c.seed);
+    const PlaneFit plane = ransacPlane(cloud, candidates, o);
+    if (plane.valid() && static_cast<int>(plane.inliers.size()) >= c.support_min_size) {
+      // The normal points towards the sensor; whatever lies beyond the plane is under the table.
+      const Eigen::Vector4f& pl = plane.coefficients;
+      std::vector<char> on(n, 0);
+      for (int i : plane.inliers) on[i] = 1;
+      std::vector<int> below, rest;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (on[i]) continue;
+        const auto& p = cloud.points[i];
+        (pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3] < -c.plane_distance ? below : rest).push_back(static_cast<int>(i));
+      }
+      voxel_segments.push_back(plane.inliers);
+      kinds.push_back("support");
+      if (!below.empty()) {
+        voxel_segments.push_back(below);
+        kinds.push_back("background");
+      }
+      candidates.swap(rest);
+      PlaneDiagnostic d;
+      d.coefficients = pl;
+      d.inliers = static_cast<int>(plane.inliers.size());
+      result.diagnostics.planes.push_back(d);
+    } else {
+      result.diagnostics.notes.push_back("no support plane found");
+    }
+  }
+  result.addTiming("support", sw.lap());
+  report(0.2, "support");
+
+  // --- Affinity features -------------------------------------------------------------------
+  std::vector<Eigen::Vector3f> normals;
+  const bool need_normals = c.kernel.sigma_normal > 0 || c.kernel.crease_offset > 0;
+  if (need_normals && !candidates.empty())
+    normals = estimateNormalsKnn(cloud, c.normal_k, pp.leaf > 0 ? pp.leaf : 0.01f);
+  const Features features = spectral::makeFeatures(cloud, candidates, normals.empty() ? nullptr : &normals);
+  result.addTiming("features", sw.lap());
+  report(0.3, "features");
+
+  // --- Spectral clustering -----------------------------------------------------------------
+  std::vector<std::vector<int>> clusters;  // feature indices
+  if (!features.empty()) {
+    if (c.kselect == Config::K::Recursive) {
+      RecursiveNcut rec(features, c);
+      clusters = rec.run();
+      result.addTiming("spectral", sw.lap());
+      result.diagnostics.notes.push_back("recursive ncut: " + std::to_string(rec.calls()) + " solves, " +
+                                         std::to_string(clusters.size()) + " parts");
+      for (const auto& l : rec.log()) result.diagnostics.notes.push_back(l);
+    } else {
+      const Graph g = buildGraph(features, c, c.samples, spectral::deriveSeed(c.seed, 1));
+      result.addTiming("affinity", sw.lap());
+      report(0.45, "affinity");
+      clusters = clusterByEigenvectors(g, c, result.diagnostics.notes);
+      if (g.ridge > 0) result.diagnostics.notes.push_back("nystrom ridge " + std::to_string(g.ridge));
+      result.addTiming("eigen+kmeans", sw.lap());
+    }
+  }
+  report(0.8, "clustering");
+
+  // --- Connected pieces, noise, planar support -----------------------------------------------
+  std::vector<int> pieces_in;
+  for (auto& cl : clusters) {
+    for (int& i : cl) i = candidates[i];
+    std::sort(cl.begin(), cl.end());
+    auto pieces = cellClusters(cloud, cl, c.connect_tolerance, c.min_size, std::numeric_limits<int>::max());
+    for (auto& p : pieces) {
+      const bool planar_support = c.support != Config::Support::None &&
+                                  static_cast<int>(p.size()) >= c.support_min_size &&
+                                  planarFraction(cloud, p, c.plane_distance) >= 0.9;
+      voxel_segments.push_back(std::move(p));
+      kinds.push_back(planar_support ? "plane" : "object");
+    }
+  }
+  result.addTiming("pieces", sw.lap());
+
+  auto expanded = pre.expand(voxel_segments);
+  for (std::size_t s = 0; s < expanded.size(); ++s) {
+    Segment seg;
+    seg.indices = std::move(expanded[s]);
+    seg.kind = kinds[s];
+    seg.object = kinds[s] == "object";
+    result.segments.push_back(std::move(seg));
+  }
+  result.finalizeLabels(scan.cloud->size());
+  result.addTiming("labels", sw.lap());
+  report(1.0, "done");
+  return result;
+}
+
+std::unique_ptr<Segmenter> makeSpcSegmenter() { return std::make_unique<SpcSegmenter>(); }
+
+}  // namespace rasor

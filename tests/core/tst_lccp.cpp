@@ -1,0 +1,180 @@
+// The `lccp` segmenter: supervoxels + LCCP from PCL, the support decision, fragment pooling, and
+// the degenerate inputs every segmenter must survive.
+#include <QtTest>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <nlohmann/json.hpp>
+
+#include "core/common/error.h"
+#include "core/scoring/metrics.h"
+#include "core/segmentation/segmenter.h"
+#include "core/synth/virtual_kinect.h"
+
+using namespace rasor;
+
+namespace {
+
+/// A grey table seen by a virtual Kinect from 1 m at 40 deg elevation, with two grey boxes of
+/// different height and depth standing side by side, touching along a face. Same colour
+/// everywhere, so only geometry (the concave creases) can separate them. The tall box sticks out
+/// 3 cm towards the sensor: boxes flush at the front would show one continuous plane, which no
+/// geometric method can cut.
+Scan touchingBoxes() {
+  const nlohmann::json scene = nlohmann::json::parse(R"({
+    "name": "lccp-touching-boxes", "group": "tests", "seed": 3,
+    "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
+    "furniture": [
+      {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]}
+    ],
+    "objects": [
+      {"name": "LOW", "pose": {"position": [-0.06, 0.0, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.06], "size": [0.12, 0.10, 0.12], "material": [150, 150, 150]}]},
+      {"name": "TALL", "pose": {"position": [0.06, 0.0, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.09], "size": [0.12, 0.16, 0.18], "material": [150, 150, 150]}]}
+    ],
+    "annotation": ["LOW", "TALL"]
+  })");
+  return synth::renderScan(*synth::parseSceneDescription(scene, "tst_lccp"), 0, 3);
+}
+
+/// For every ground-truth object: the predicted label covering most of it and that share.
+std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const std::vector<std::uint32_t>& gt,
+                                                                        const std::vector<std::uint32_t>& pred) {
+  std::map<std::uint32_t, std::map<std::uint32_t, int>> counts;
+  std::map<std::uint32_t, int> sizes;
+  for (std::size_t i = 0; i < gt.size(); ++i)
+    if (gt[i]) {
+      ++counts[gt[i]][pred[i]];
+      ++sizes[gt[i]];
+    }
+  std::map<std::uint32_t, std::pair<std::uint32_t, double>> out;
+  for (const auto& [g, c] : counts) {
+    auto best = std::max_element(c.begin(), c.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    out[g] = {best->first, double(best->second) / sizes[g]};
+  }
+  return out;
+}
+
+}  // namespace
+
+class TestLccp : public QObject {
+  Q_OBJECT
+ private slots:
+  void registeredWithSchema() {
+    const Segmenter& s = SegmenterRegistry::instance().get("lccp");
+    QCOMPARE(QString::fromStdString(s.name()), QString("lccp"));
+    for (const char* key : {"crop", "leaf_size", "voxel_resolution", "seed_resolution", "colour_importance",
+                            "spatial_importance", "normal_importance", "concavity_tolerance", "smoothness_threshold",
+                            "sanity_check", "extended_convexity", "k_factor", "min_segment_size", "support_max_rms",
+                            "min_object_size"})
+      QVERIFY2(s.schema().find(key), key);
+    for (const auto& spec : s.schema().specs()) {
+      QVERIFY2(!spec.help.empty() && !spec.label.empty(), spec.key.c_str());
+      QVERIFY2(spec.min <= spec.default_number && spec.default_number <= spec.max, spec.key.c_str());
+    }
+    ParameterSet p = s.defaults();
+    QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "seed_resolution=5"));
+    QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "k_factor=1.5"));
+    QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "concavity_tolerance=steep"));
+  }
+
+  void separatesTouchingBoxesAndKeepsTableAsSupport() {
+    const Scan scan = touchingBoxes();
+    QVERIFY(scan.hasGroundTruth());
+    const Segmenter& s = SegmenterRegistry::instance().get("lccp");
+    const Segmentation r = s.segment(scan, s.defaults(), nullptr);
+    QCOMPARE(r.labels.size(), scan.size());
+    QCOMPARE(r.segment_labels.size(), scan.size());
+
+    const auto gt = scan.groundTruthObjects();
+    const auto dom = dominantLabels(gt, r.labels);
+    QCOMPARE(int(dom.size()), 2);
+    const auto low = dom.begin()->second, tall = std::next(dom.begin())->second;
+    QVERIFY2(low.first != 0 && tall.first != 0, "each box must be an object candidate");
+    QVERIFY2(low.first != tall.first, "touching boxes must be separated");
+    QVERIFY2(low.second > 0.85 && tall.second > 0.85, qPrintable(QString("coverage %1 / %2").arg(low.second).arg(tall.second)));
+
+    // The table is support: a plane diagnostic exists and no table pixel is an object candidate
+    // beyond a thin rim at the boxes' feet.
+    QVERIFY(!r.diagnostics.planes.empty());
+    std::size_t table = 0, table_as_object = 0;
+    for (std::size_t i = 0; i < scan.size(); ++i)
+      if (scan.gt_labels[i] == 1 && std::isfinite(scan.cloud->points[i].z) && r.segment_labels[i]) {
+        ++table;
+        table_as_object += r.labels[i] ? 1 : 0;
+      }
+    QVERIFY(table > 1000);
+    QVERIFY2(table_as_object < table / 50, qPrintable(QString("%1 of %2 table points are objects").arg(table_as_object).arg(table)));
+
+    const auto m = evaluateSegmentation(gt, r.labels, r.width, r.height);
+    QVERIFY2(m.overlap_f > 0.9, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
+    QCOMPARE(int(m.predicted_objects), 2);
+
+    // Every valid point inside the crop box comes back with a segment.
+    std::size_t inside = 0, labelled = 0;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const auto& p = scan.cloud->points[i];
+      if (!std::isfinite(p.z) || std::abs(p.x) > 0.5f || std::abs(p.y) > 0.5f || p.z < 0.4f || p.z > 1.5f) continue;
+      ++inside;
+      labelled += r.segment_labels[i] ? 1 : 0;
+    }
+    QVERIFY(labelled > inside * 97 / 100);
+  }
+
+  void deterministic() {
+    const Scan scan = touchingBoxes();
+    const Segmenter& s = SegmenterRegistry::instance().get("lccp");
+    const auto a = s.segment(scan, s.defaults(), nullptr), b = s.segment(scan, s.defaults(), nullptr);
+    QVERIFY(a.labels == b.labels);
+    QVERIFY(a.segment_labels == b.segment_labels);
+  }
+
+  void emptyAllNanAndTinyGiveZeroSegments() {
+    const Segmenter& s = SegmenterRegistry::instance().get("lccp");
+    Scan empty;
+    auto r = s.segment(empty, s.defaults(), nullptr);
+    QCOMPARE(r.segments.size(), std::size_t(0));
+    QCOMPARE(r.labels.size(), std::size_t(0));
+
+    Scan nan;
+    nan.cloud->resize(64 * 48);
+    nan.cloud->width = 64;
+    nan.cloud->height = 48;
+    for (auto& p : nan.cloud->points) p.x = p.y = p.z = NAN;
+    r = s.segment(nan, s.defaults(), nullptr);
+    QCOMPARE(r.segments.size(), std::size_t(0));
+    QCOMPARE(r.labels.size(), nan.size());
+    QVERIFY(std::all_of(r.labels.begin(), r.labels.end(), [](std::uint32_t l) { return l == 0; }));
+
+    Scan tiny;  // three points: too few for any supervoxel normal
+    for (float x : {0.f, 0.01f, 0.02f}) {
+      PointT p;
+      p.x = x; p.y = 0; p.z = 1;
+      tiny.cloud->push_back(p);
+    }
+    r = s.segment(tiny, s.defaults(), nullptr);
+    QCOMPARE(r.labels.size(), std::size_t(3));
+    QCOMPARE(r.objectCount(), std::size_t(0));
+
+    // A few scattered voxels: supervoxel seeding finds nothing or next to nothing; must not crash.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-0.2f, 0.2f);
+    for (int n : {5, 12, 40, 200}) {
+      Scan sparse;
+      for (int i = 0; i < n; ++i) {
+        PointT p;
+        p.x = u(rng); p.y = u(rng); p.z = 1.f + u(rng);
+        sparse.cloud->push_back(p);
+      }
+      r = s.segment(sparse, s.defaults(), nullptr);
+      QCOMPARE(r.labels.size(), std::size_t(n));
+      QVERIFY(r.objectCount() <= std::size_t(n));
+    }
+  }
+};
+
+QTEST_APPLESS_MAIN(TestLccp)
+#include "tst_lccp.moc"

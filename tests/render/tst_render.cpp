@@ -1,0 +1,296 @@
+// Render tests: the main window on a real X server (xvfb, xcb platform). They check that the
+// GL view really draws the segment colours, reacts to the mouse, and they write the PNGs used
+// for the README.
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QMouseEvent>
+#include <QSignalSpy>
+#include <QSurfaceFormat>
+#include <QWheelEvent>
+#include <QtTest>
+
+#include <map>
+
+#include "common/synthetic_tabletop.h"
+#include "common/testdata.h"
+#include "widgets/cloud_view.h"
+#include "widgets/main_window.h"
+
+using namespace rasor;
+
+namespace {
+
+constexpr int kWaitMs = 60000;
+
+/// Pixels per palette label found in the image (exact colours: no lighting, no multisampling).
+std::map<std::uint32_t, int> paletteHistogram(const QImage& img, std::uint32_t max_label) {
+  std::map<QRgb, std::uint32_t> palette;
+  for (std::uint32_t l = 1; l <= max_label; ++l) palette[CloudView::labelColor(l).rgb() | 0xff000000u] = l;
+  std::map<std::uint32_t, int> hist;
+  for (int y = 0; y < img.height(); ++y) {
+    const auto* line = reinterpret_cast<const QRgb*>(img.constScanLine(y));
+    for (int x = 0; x < img.width(); ++x) {
+      auto it = palette.find(line[x] | 0xff000000u);
+      if (it != palette.end()) ++hist[it->second];
+    }
+  }
+  return hist;
+}
+
+/// Labels whose colour covers at least `min_pixels`.
+int coloursDrawn(const std::map<std::uint32_t, int>& hist, int min_pixels) {
+  int n = 0;
+  for (const auto& [label, count] : hist) n += count >= min_pixels ? 1 : 0;
+  return n;
+}
+
+/// Fraction of pixels that differ from the top-left (background) pixel.
+double foregroundFraction(const QImage& img) {
+  const QRgb bg = img.pixel(0, 0);
+  qint64 n = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) n += img.pixel(x, y) != bg;
+  return static_cast<double>(n) / (static_cast<double>(img.width()) * img.height());
+}
+
+int differingPixels(const QImage& a, const QImage& b) {
+  if (a.size() != b.size()) return a.width() * a.height();
+  int n = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) n += a.pixel(x, y) != b.pixel(x, y);
+  return n;
+}
+
+void sendMouse(QWidget* w, QEvent::Type type, QPoint pos, Qt::MouseButton button, Qt::MouseButtons buttons) {
+  QMouseEvent e(type, QPointF(pos), w->mapToGlobal(QPointF(pos)), button, buttons, Qt::NoModifier);
+  QCoreApplication::sendEvent(w, &e);
+}
+
+}  // namespace
+
+class TstRender : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void init();
+  void cleanup() { window_.reset(); }
+
+  void segmentColoursAreDrawn();
+  void mouseMovesTheCamera();
+  void realScanSegmentsAndDrawTime();
+  void defaultSceneScreenshot();
+  void drawTimeFor300kPoints();
+  void viewIdlesWithoutChanges();
+
+ private:
+  /// Opens (path non-empty) or sets the synthetic scan and waits for the first segmentation.
+  void showAndSegment(const QString& path);
+
+  std::unique_ptr<MainWindow> window_;
+};
+
+void TstRender::init() {
+  window_ = std::make_unique<MainWindow>();
+  window_->setErrorDialogsEnabled(false);
+  window_->resize(1200, 760);
+  window_->show();
+  QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
+  QTRY_VERIFY_WITH_TIMEOUT(window_->cloudView()->renderReady(), 10000);
+}
+
+void TstRender::showAndSegment(const QString& path) {
+  QSignalSpy shown(window_.get(), &MainWindow::segmentationShown);
+  if (path.isEmpty())
+    window_->setScan(test::syntheticTabletop(), "synthetic tabletop");
+  else
+    QVERIFY2(window_->openPath(path), qPrintable(window_->lastError()));
+  QVERIFY(shown.wait(kWaitMs));
+  QVERIFY(window_->currentSegmentation());
+  // Let the status bar re-layout for its new texts before anything grabs the window.
+  QCoreApplication::sendPostedEvents();
+}
+
+void TstRender::segmentColoursAreDrawn() {
+  showAndSegment(QString());
+  QCOMPARE(window_->segmentCount(), 3);
+  CloudView* view = window_->cloudView();
+  const QImage img = view->grabImage();
+  QVERIFY(!img.isNull());
+  QVERIFY(img.width() > 400 && img.height() > 300);
+  QVERIFY(img.save(QString::fromStdString(test::outputPath("render_segments.png"))));
+  QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("render_segments_window.png"))));
+
+  QVERIFY2(foregroundFraction(img) > 0.05, "the frame is (nearly) blank");
+  const auto hist = paletteHistogram(img, 16);
+  // The three boxes, each in its own palette colour, and no colour of a label that does not exist.
+  QCOMPARE(coloursDrawn(hist, 300), 3);
+  for (std::uint32_t l = 1; l <= 3; ++l) QVERIFY2(hist.count(l), qPrintable(QString("label %1 not drawn").arg(l)));
+  for (std::uint32_t l = 4; l <= 16; ++l) QVERIFY(!hist.count(l) || hist.at(l) < 20);
+
+  // RGB mode: the palette colours vanish, the scene stays.
+  window_->setDisplayMode(MainWindow::DisplayMode::Rgb);
+  const QImage rgb = view->grabImage();
+  QVERIFY(rgb.save(QString::fromStdString(test::outputPath("render_rgb.png"))));
+  QCOMPARE(coloursDrawn(paletteHistogram(rgb, 16), 300), 0);
+  QVERIFY(foregroundFraction(rgb) > 0.05);
+
+  // Ground truth: objects 1..3 again in palette colours.
+  window_->setDisplayMode(MainWindow::DisplayMode::GroundTruth);
+  const QImage gt = view->grabImage();
+  QVERIFY(gt.save(QString::fromStdString(test::outputPath("render_ground_truth.png"))));
+  QCOMPARE(coloursDrawn(paletteHistogram(gt, 16), 300), 3);
+}
+
+void TstRender::mouseMovesTheCamera() {
+  showAndSegment(QString());
+  CloudView* view = window_->cloudView();
+  const QImage start = view->grabImage();
+  QVERIFY(!start.isNull());
+
+  // Left drag rotates (trackball camera).
+  const QPoint c = view->rect().center();
+  sendMouse(view, QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  for (int i = 1; i <= 10; ++i)
+    sendMouse(view, QEvent::MouseMove, c + QPoint(12 * i, 4 * i), Qt::NoButton, Qt::LeftButton);
+  sendMouse(view, QEvent::MouseButtonRelease, c + QPoint(120, 40), Qt::LeftButton, Qt::NoButton);
+  const QImage rotated = view->grabImage();
+  QVERIFY2(differingPixels(start, rotated) > start.width() * start.height() / 100, "drag did not rotate");
+
+  // Reset view returns to exactly the initial frame.
+  view->resetCamera();
+  const QImage reset = view->grabImage();
+  QCOMPARE(differingPixels(start, reset), 0);
+
+  // Wheel forward zooms in: the boxes cover more pixels.
+  QWheelEvent wheel(QPointF(c), view->mapToGlobal(QPointF(c)), QPoint(), QPoint(0, 120 * 4), Qt::NoButton,
+                    Qt::NoModifier, Qt::NoScrollPhase, false);
+  QCoreApplication::sendEvent(view, &wheel);
+  const QImage zoomed = view->grabImage();
+  int before = 0, after = 0;
+  for (const auto& [l, n] : paletteHistogram(start, 3)) before += n;
+  for (const auto& [l, n] : paletteHistogram(zoomed, 3)) after += n;
+  QVERIFY2(after > before * 1.2, qPrintable(QString("object pixels %1 -> %2").arg(before).arg(after)));
+
+  // Point size: bigger points cover more pixels.
+  view->resetCamera();
+  view->setPointSize(1);
+  const QImage small = view->grabImage();
+  view->setPointSize(4);
+  const QImage big = view->grabImage();
+  QVERIFY(foregroundFraction(big) > foregroundFraction(small));
+}
+
+void TstRender::realScanSegmentsAndDrawTime() {
+  RASOR_REQUIRE_DATA("mosd/learn/learn0.pcd");
+  showAndSegment(QString::fromStdString(test::dataFile("mosd/learn/learn0.pcd")));
+  CloudView* view = window_->cloudView();
+  QCOMPARE(view->drawnPoints(), window_->currentScan()->validCount());
+  qInfo("learn0: %zu valid points drawn, %d objects", view->drawnPoints(), window_->segmentCount());
+  const QImage img = view->grabImage();
+  QVERIFY(img.save(QString::fromStdString(test::outputPath("render_learn0_segments.png"))));
+  QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("render_learn0_window.png"))));
+  QVERIFY(foregroundFraction(img) > 0.2);
+  const int objects = window_->segmentCount();
+  QVERIFY(objects >= 2);
+  QVERIFY2(coloursDrawn(paletteHistogram(img, static_cast<std::uint32_t>(objects)), 100) >= 2,
+           "segment colours missing in the learn0 frame");
+
+  // Draw time of the whole cloud, including GPU work (glFinish) but not the read-back.
+  view->setFinishEachFrame(true);
+  double total = 0, best = 1e9;
+  const int frames = 8;
+  for (int i = 0; i < frames; ++i) {
+    view->grabImage();
+    total += view->lastRenderMs();
+    best = std::min(best, view->lastRenderMs());
+  }
+  view->setFinishEachFrame(false);
+  qInfo("draw time for %zu points at %dx%d: mean %.1f ms, best %.1f ms", view->drawnPoints(), img.width(),
+        img.height(), total / frames, best);
+  // Generous bound: interactive rotation must stay usable even on a software rasteriser.
+  QVERIFY2(total / frames < 1000, "drawing the scan takes over a second");
+}
+
+void TstRender::defaultSceneScreenshot() {
+  const QString scene = QString(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json";
+  if (!QFileInfo::exists(scene)) QSKIP("scenes/tabletop/default.json does not exist yet");
+  showAndSegment(scene);
+  const QImage img = window_->cloudView()->grabImage();
+  QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("screenshot.png"))));
+  QVERIFY(foregroundFraction(img) > 0.2);
+  QVERIFY2(window_->segmentCount() >= 3, qPrintable(QString("segments: %1").arg(window_->segmentCount())));
+  QVERIFY(coloursDrawn(paletteHistogram(img, static_cast<std::uint32_t>(window_->segmentCount())), 200) >= 3);
+}
+
+void TstRender::drawTimeFor300kPoints() {
+  // A full 640x480 frame without holes: a wavy wall 1-1.6 m in front of the sensor.
+  Scan scan;
+  scan.cloud->width = 640;
+  scan.cloud->height = 480;
+  scan.cloud->resize(640 * 480);
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      PointT& p = (*scan.cloud)[static_cast<std::size_t>(v) * 640 + u];
+      p.z = 1.3f + 0.3f * std::sin(u * 0.02f) * std::cos(v * 0.015f);
+      p.x = (u - 319.5f) * p.z / 525.f;
+      p.y = (v - 239.5f) * p.z / 525.f;
+      p.r = static_cast<std::uint8_t>(u * 255 / 639);
+      p.g = static_cast<std::uint8_t>(v * 255 / 479);
+      p.b = 128;
+      p.a = 255;
+    }
+  CloudView* view = window_->cloudView();
+  view->setScan(scan);
+  QCOMPARE(view->drawnPoints(), std::size_t(640 * 480));
+  view->setFinishEachFrame(true);
+  view->grabImage();  // first frame uploads the buffers
+  const double upload = view->lastRenderMs();
+  double total = 0, best = 1e9;
+  const int frames = 8;
+  for (int i = 0; i < frames; ++i) {
+    view->grabImage();
+    total += view->lastRenderMs();
+    best = std::min(best, view->lastRenderMs());
+  }
+  // Colour-only update (labels) must not rebuild the geometry: time it against the first frame.
+  std::vector<std::uint32_t> labels(scan.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<std::uint32_t>(1 + (i % 640) / 80);
+  QElapsedTimer t;
+  t.start();
+  QVERIFY(view->showLabels(labels));
+  const QImage img = view->grabImage();
+  const double relabel = static_cast<double>(t.nsecsElapsed()) / 1e6;
+  view->setFinishEachFrame(false);
+  QVERIFY(img.save(QString::fromStdString(test::outputPath("render_300k.png"))));
+  QCOMPARE(coloursDrawn(paletteHistogram(img, 8), 1000), 8);
+  qInfo("307200 points at %dx%d: first frame %.1f ms, redraw mean %.1f ms, best %.1f ms, relabel+frame %.1f ms",
+        img.width(), img.height(), upload, total / frames, best, relabel);
+  QVERIFY2(total / frames < 1000, "drawing 300k points takes over a second");
+}
+
+void TstRender::viewIdlesWithoutChanges() {
+  showAndSegment(QString());
+  CloudView* view = window_->cloudView();
+  QTRY_VERIFY_WITH_TIMEOUT(view->framesRendered() > 0, 10000);
+  // Nothing changes, so no frames may follow (a frame must not schedule the next one). This is
+  // the absence of an event, so it needs a fixed observation window.
+  QTest::qWait(300);
+  const int frames = view->framesRendered();
+  QTest::qWait(500);
+  QCOMPARE(view->framesRendered(), frames);
+  // A change schedules exactly the frames it needs.
+  view->setPointSize(3);
+  QTRY_VERIFY_WITH_TIMEOUT(view->framesRendered() > frames, 10000);
+}
+
+int main(int argc, char** argv) {
+  // VTK needs a core-profile context; the default format must be set before the application.
+  QSurfaceFormat::setDefaultFormat(CloudView::defaultFormat());
+  QApplication app(argc, argv);
+  TstRender tc;
+  QTEST_SET_MAIN_SOURCE_PATH
+  return QTest::qExec(&tc, argc, argv);
+}
+
+#include "tst_render.moc"

@@ -1,0 +1,161 @@
+#pragma once
+/// The 3-D point view: a Qt 6 QOpenGLWidget that hosts a vtkGenericOpenGLRenderWindow.
+///
+/// Debian's VTK Qt module is built against Qt 5, so RASOR cannot use QVTKOpenGLNativeWidget;
+/// this class does the same job (VTK renders into its own framebuffer inside Qt's context, the
+/// result is blitted into the widget's framebuffer in paintGL) with Qt 6 only.
+#include <QImage>
+#include <QOpenGLWidget>
+#include <QSurfaceFormat>
+
+#include <cstdint>
+#include <vector>
+
+#include <vtkSmartPointer.h>
+
+#include "core/io/scan.h"
+
+class vtkActor;
+class vtkCallbackCommand;
+class vtkGenericOpenGLRenderWindow;
+class vtkGenericRenderWindowInteractor;
+class vtkObject;
+class vtkPolyData;
+class vtkPolyDataMapper;
+class vtkRenderer;
+class vtkUnsignedCharArray;
+
+namespace rasor {
+
+class CloudView : public QOpenGLWidget {
+  Q_OBJECT
+
+ public:
+  explicit CloudView(QWidget* parent = nullptr);
+  ~CloudView() override;
+
+  /// Replaces the shown cloud (finite points only) and shows it in its RGB colours. The camera is
+  /// reset when `reset_camera` is true (always for the first scan).
+  void setScan(const Scan& scan, bool reset_camera = true);
+  /// Removes the cloud.
+  void clear();
+
+  /// Shows the points in their own RGB colours.
+  void showRgb();
+  /// Colours points by a per-input-point label (size must equal the scan's size, otherwise the
+  /// view falls back to RGB and returns false). Label 0 is drawn as dimmed grey; labels >= 1 take
+  /// stable palette colours (labelColor). Only the colour array is rewritten, not the geometry.
+  bool showLabels(const std::vector<std::uint32_t>& labels);
+  /// True while label colours are shown.
+  bool showingLabels() const { return showing_labels_; }
+
+  /// The QSurfaceFormat VTK's OpenGL2 backend needs (OpenGL 3.2 core, 24-bit depth, no
+  /// multisampling in the context). Set it with QSurfaceFormat::setDefaultFormat before the
+  /// QApplication is constructed.
+  static QSurfaceFormat defaultFormat();
+
+  /// True when the platform can create OpenGL contexts. Under QT_QPA_PLATFORM=offscreen it
+  /// cannot, and Qt 6.4 crashes when a window containing a QOpenGLWidget is shown there, so
+  /// callers keep the view out of visible windows in that case.
+  static bool openGlAvailable();
+
+  /// Palette colour of label >= 1 (fully saturated, distinct for neighbouring labels, the same
+  /// label always the same colour). Label 0 returns the dim grey used for unlabelled points.
+  static QColor labelColor(std::uint32_t label);
+
+  /// Point size in screen pixels (1..20).
+  void setPointSize(double pixels);
+  double pointSize() const { return point_size_; }
+
+  /// Camera as the Kinect saw the scan: at the sensor origin looking along +z with -y up, with
+  /// a view angle that shows the Kinect's whole field of view (kept on resize until the user
+  /// moves the camera). Clouds that do not lie in front of the origin are
+  /// framed from behind along the same direction instead.
+  void resetCamera();
+
+  /// Background colour (0..1 per channel).
+  void setBackground(double r, double g, double b);
+
+  /// Renders a frame into an image of the widget's size (device pixels). Returns a null image
+  /// when the GL context does not exist yet (widget never shown, or offscreen platform).
+  QImage grabImage();
+  /// grabImage() written as PNG; false when there is no image or the file cannot be written.
+  bool saveImage(const QString& path);
+
+  /// True once the GL context exists and VTK initialised its OpenGL state in it.
+  bool renderReady() const { return ready_; }
+  /// Number of points drawn (finite points of the scan).
+  std::size_t drawnPoints() const { return input_index_.size(); }
+  /// Wall-clock time of the last VTK render call in paintGL (ms), 0 before the first frame.
+  double lastRenderMs() const { return last_render_ms_; }
+  /// Number of frames rendered so far.
+  int framesRendered() const { return frames_; }
+  /// Calls glFinish after each frame so that lastRenderMs() includes the GPU work; for
+  /// measurements only, since it stalls the pipeline.
+  void setFinishEachFrame(bool on) { finish_each_frame_ = on; }
+
+  /// For overlays (planes, hulls, text) added by other views of the same scene.
+  vtkRenderer* renderer() const;
+  vtkGenericOpenGLRenderWindow* renderWindow() const;
+  vtkGenericRenderWindowInteractor* interactor() const;
+
+  /// Requests a new frame (coalesced by Qt's update mechanism).
+  void requestRender() { update(); }
+
+ signals:
+  /// Emitted after each rendered frame with the VTK render time (ms).
+  void frameRendered(double ms);
+
+ protected:
+  void initializeGL() override;
+  void resizeGL(int w, int h) override;
+  void paintGL() override;
+
+  void mousePressEvent(QMouseEvent* e) override;
+  void mouseReleaseEvent(QMouseEvent* e) override;
+  void mouseMoveEvent(QMouseEvent* e) override;
+  void mouseDoubleClickEvent(QMouseEvent* e) override;
+  void wheelEvent(QWheelEvent* e) override;
+  void keyPressEvent(QKeyEvent* e) override;
+  void keyReleaseEvent(QKeyEvent* e) override;
+  void enterEvent(QEnterEvent* e) override;
+  void leaveEvent(QEvent* e) override;
+
+ private:
+  static void onRenderWindowEvent(vtkObject* caller, unsigned long event, void* client, void* call);
+  void releaseGl();
+  void applyRgb();
+  /// Sets the interactor's event position (device pixels, VTK's y-up convention) and modifiers.
+  void setEventPosition(const QPointF& pos, Qt::KeyboardModifiers mods, int repeat = 0);
+  void colorsChanged();
+
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_;
+  vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
+  vtkSmartPointer<vtkRenderer> renderer_;
+  vtkSmartPointer<vtkPolyData> poly_;
+  vtkSmartPointer<vtkUnsignedCharArray> colors_;
+  vtkSmartPointer<vtkPolyDataMapper> mapper_;
+  vtkSmartPointer<vtkActor> actor_;
+  vtkSmartPointer<vtkCallbackCommand> window_observer_;
+  vtkSmartPointer<vtkCallbackCommand> render_observer_;
+
+  /// Per drawn point: its index in the scan (the view drops non-finite points).
+  std::vector<int> input_index_;
+  /// RGB of every drawn point, kept to restore RGB mode and to dim unlabelled points.
+  std::vector<std::uint8_t> rgb_;
+  std::size_t scan_size_ = 0;
+  bool sensor_frame_ = true;
+  bool has_scan_ = false;
+  bool showing_labels_ = false;
+  bool ready_ = false;
+  bool finish_each_frame_ = false;
+  bool in_paint_ = false;
+  /// True from resetCamera() until the user moves the camera.
+  bool camera_at_reset_ = true;
+  double point_size_ = 2.0;
+  double last_render_ms_ = 0;
+  int frames_ = 0;
+  int wheel_accum_ = 0;
+};
+
+}  // namespace rasor

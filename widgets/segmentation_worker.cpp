@@ -1,0 +1,130 @@
+#include "widgets/segmentation_worker.h"
+
+#include <QThread>
+
+#include <exception>
+
+#include "core/common/error.h"
+#include "core/common/progress.h"
+#include "core/common/timer.h"
+#include "core/segmentation/segmenter.h"
+
+namespace rasor {
+
+void registerMetaTypes() {
+  static const bool done = [] {
+    qRegisterMetaType<rasor::Segmentation>("rasor::Segmentation");
+    qRegisterMetaType<rasor::ParameterSet>("rasor::ParameterSet");
+    qRegisterMetaType<rasor::ScanPtr>("rasor::ScanPtr");
+    return true;
+  }();
+  (void)done;
+}
+
+SegmentationWorker::SegmentationWorker(QObject* parent) : QObject(parent) {
+  registerMetaTypes();
+  thread_ = new QThread(this);
+  thread_->setObjectName("rasor-segmentation");
+  runner_ = new QObject;  // no parent: it must live in thread_
+  runner_->moveToThread(thread_);
+  thread_->start();
+}
+
+SegmentationWorker::~SegmentationWorker() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_.reset();
+    cancel_ = true;
+  }
+  thread_->quit();
+  thread_->wait();
+  delete runner_;
+}
+
+quint64 SegmentationWorker::request(ScanPtr scan, const QString& algorithm, const ParameterSet& params) {
+  quint64 id = 0;
+  quint64 replaced = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    id = ++latest_;
+    if (pending_) replaced = pending_->id;
+    pending_ = Job{id, std::move(scan), algorithm, params};
+    // The running job is outdated now; it stops at its next cancellation check.
+    if (running_) cancel_ = true;
+  }
+  // Every request ends in exactly one of finished, failed or superseded.
+  if (replaced) emit superseded(replaced);
+  QMetaObject::invokeMethod(runner_, [this] { drain(); }, Qt::QueuedConnection);
+  return id;
+}
+
+void SegmentationWorker::cancelAll() {
+  quint64 dropped = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (pending_) dropped = pending_->id;
+    pending_.reset();
+    discard_upto_ = latest_.load();
+    if (running_) cancel_ = true;
+  }
+  if (dropped) emit superseded(dropped);
+}
+
+bool SegmentationWorker::busy() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return running_ || pending_.has_value();
+}
+
+void SegmentationWorker::drain() {
+  for (;;) {
+    Job job;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!pending_) {
+        running_ = false;
+        return;
+      }
+      job = std::move(*pending_);
+      pending_.reset();
+      running_ = true;
+      cancel_ = false;
+    }
+    emit started(job.id);
+
+    CancelFlagSink sink(&cancel_);
+    Segmentation result;
+    QString error;
+    bool cancelled = false;
+    Stopwatch sw;
+    try {
+      if (!job.scan) throw AlgorithmError("", job.algorithm.toStdString(), "no scan to segment");
+      const Segmenter& segmenter = SegmenterRegistry::instance().get(job.algorithm.toStdString());
+      result = segmenter.segment(*job.scan, job.params, &sink);
+    } catch (const CancelledError&) {
+      cancelled = true;
+    } catch (const std::exception& e) {
+      error = QString::fromStdString(e.what());
+      if (job.scan && !job.scan->source.empty())
+        error = QString::fromStdString(job.scan->source) + ": " + job.algorithm + ": " + error;
+      else
+        error = job.algorithm + ": " + error;
+    }
+    const double ms = sw.ms();
+
+    bool current = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      current = !pending_ && job.id == latest_.load() && job.id > discard_upto_;
+      // Idle before the result goes out, so receivers see busy() == false.
+      if (!pending_) running_ = false;
+    }
+    if (cancelled || !current)
+      emit superseded(job.id);
+    else if (!error.isEmpty())
+      emit failed(job.id, error);
+    else
+      emit finished(job.id, result, ms);
+  }
+}
+
+}  // namespace rasor

@@ -1,0 +1,84 @@
+#pragma once
+/// Runs segmentations off the GUI thread. Requests never queue up: the newest one replaces any
+/// pending one and cancels the running one (latest wins), which is what a slider dragged across
+/// its range or a stream faster than the algorithm needs.
+#include <QMetaType>
+#include <QObject>
+#include <QString>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "core/io/scan.h"
+#include "core/params/schema.h"
+#include "core/segmentation/segmentation.h"
+
+class QThread;
+
+namespace rasor {
+
+using ScanPtr = std::shared_ptr<const Scan>;
+
+class SegmentationWorker : public QObject {
+  Q_OBJECT
+
+ public:
+  explicit SegmentationWorker(QObject* parent = nullptr);
+  /// Cancels the running request and joins the worker thread.
+  ~SegmentationWorker() override;
+
+  /// Queues a segmentation of `scan` with `algorithm` (registry name) and `params`; replaces a
+  /// request that has not started and cancels the running one. Thread-safe. Returns the id that
+  /// finished/failed will carry; ids increase by one per request, starting at 1.
+  quint64 request(ScanPtr scan, const QString& algorithm, const ParameterSet& params);
+  /// Drops the pending request and cancels the running one; both end as superseded.
+  void cancelAll();
+
+  /// Id of the newest request (0 before the first).
+  quint64 latestRequestId() const { return latest_.load(); }
+  /// True while a request is pending or running.
+  bool busy() const;
+
+ signals:
+  /// A run began (worker thread; delivered queued to GUI receivers).
+  void started(quint64 request_id);
+  /// The newest request completed. Results of superseded requests are never emitted.
+  void finished(quint64 request_id, const rasor::Segmentation& segmentation, double ms);
+  /// The newest request failed; `message` names the algorithm/source and the problem.
+  void failed(quint64 request_id, const QString& message);
+  /// A request was replaced before it ran, cancelled while running, or its result discarded
+  /// because a newer request arrived. Every request ends in exactly one of finished, failed or
+  /// superseded.
+  void superseded(quint64 request_id);
+
+ private:
+  struct Job {
+    quint64 id = 0;
+    ScanPtr scan;
+    QString algorithm;
+    ParameterSet params;
+  };
+  /// Worker-thread loop body: runs jobs until none is pending.
+  void drain();
+
+  QThread* thread_ = nullptr;
+  QObject* runner_ = nullptr;  ///< lives in thread_; receives the queued drain calls
+  mutable std::mutex mutex_;
+  std::optional<Job> pending_;
+  bool running_ = false;
+  std::atomic<bool> cancel_{false};
+  std::atomic<quint64> latest_{0};
+  /// Requests up to this id were cancelled by cancelAll(); their results are dropped.
+  quint64 discard_upto_ = 0;
+};
+
+/// Registers RASOR's types for queued signal connections (idempotent).
+void registerMetaTypes();
+
+}  // namespace rasor
+
+Q_DECLARE_METATYPE(rasor::Segmentation)
+Q_DECLARE_METATYPE(rasor::ParameterSet)
+Q_DECLARE_METATYPE(rasor::ScanPtr)
