@@ -145,7 +145,7 @@ void CloudView::onRenderWindowEvent(vtkObject* caller, unsigned long event, void
     case vtkCommand::RenderEvent:
       // Frames are produced in paintGL; anything else that wants a frame just schedules one.
       // The frame event of paintGL's own render must not, or the view would repaint forever.
-      if (true) self->update();
+      if (!self->in_paint_) self->update();
       break;
     default:
       break;

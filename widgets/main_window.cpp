@@ -246,7 +246,6 @@ void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
   busy_label_->clear();
   if (!scan_ || seg.labels.size() != scan_->size()) return;
   segmentation_ = seg;
-  shown_request_ = id;
   last_ms_ = ms;
   applyDisplayMode();
   updateStatus();

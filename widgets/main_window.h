@@ -111,7 +111,6 @@ class MainWindow : public QMainWindow {
   ScanPtr scan_;
   std::vector<std::uint32_t> gt_objects_;
   std::optional<Segmentation> segmentation_;
-  quint64 shown_request_ = 0;
   double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;

@@ -1,8 +1,6 @@
 // rasor: the GUI. Opens the scan or scene given on the command line, or the bundled default scene.
 #include <QApplication>
 #include <QCommandLineParser>
-#include <QElapsedTimer>
-#include <QFileInfo>
 #include <QSurfaceFormat>
 #include <QTimer>
 

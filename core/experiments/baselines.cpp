@@ -13,6 +13,7 @@
 #include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
 
+#include <climits>
 #include <cmath>
 
 #include "core/common/error.h"
@@ -60,18 +61,29 @@ void runFront(const Scan& scan, const BaselineParams& p, Front& f, Segmentation&
   out.addTiming(p.pre.leaf > 0 ? "voxel" : "copy", sw.lap());
 }
 
-/// Voxel index of every input point (-1 when dropped), from the grid's saved leaf layout.
+/// Voxel index of every input point (-1 when dropped), from the grid's saved leaf layout. Scalar
+/// floors plus getCentroidIndexAt: Eigen's array floor was 6x slower, and copying the layout
+/// (getLeafLayout returns by value) costs a megabyte-sized allocation per scan.
 std::vector<int> inputToVoxel(const Scan& scan, const Front& f) {
   std::vector<int> map(scan.size(), -1);
   if (!f.gridded) {
     for (std::size_t k = 0; k < f.kept->size(); ++k) map[static_cast<std::size_t>((*f.kept)[k])] = static_cast<int>(k);
     return map;
   }
-  const Eigen::Array3f inv = f.grid.getLeafSize().cwiseInverse().array();
+  const Eigen::Vector3f inv = f.grid.getLeafSize().cwiseInverse();
+  // Neighbouring pixels of a row mostly share a voxel: remember the last cell and skip the
+  // (cache-missing) layout lookup when it repeats.
+  Eigen::Vector3i last(INT_MIN, INT_MIN, INT_MIN);
+  int last_index = -1;
   for (const auto i : *f.kept) {
     const auto& p = scan.cloud->points[static_cast<std::size_t>(i)];
-    const Eigen::Vector3i ijk = (p.getArray3fMap() * inv).floor().cast<int>().matrix();
-    map[static_cast<std::size_t>(i)] = f.grid.getCentroidIndexAt(ijk);
+    const Eigen::Vector3i ijk(static_cast<int>(std::floor(p.x * inv.x())), static_cast<int>(std::floor(p.y * inv.y())),
+                              static_cast<int>(std::floor(p.z * inv.z())));
+    if (ijk != last) {
+      last = ijk;
+      last_index = f.grid.getCentroidIndexAt(ijk);
+    }
+    map[static_cast<std::size_t>(i)] = last_index;
   }
   return map;
 }

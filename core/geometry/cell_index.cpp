@@ -17,7 +17,6 @@ CellIndex::CellIndex(const Cloud& cloud, const std::vector<int>& indices_in, flo
     idx = &all;
   }
   const auto& ids = *idx;
-  next_.assign(cloud.size(), -1);
   if (ids.empty()) return;
   Eigen::Vector3f lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
   for (int i : ids) {
@@ -27,25 +26,52 @@ CellIndex::CellIndex(const Cloud& cloud, const std::vector<int>& indices_in, flo
   }
   cell_ = std::max(cell, 1e-4f);
   const Eigen::Vector3f ext = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-6f));
-  // Grow the cell until the dense grid fits the budget (the product shrinks by 8 per doubling).
+  // Grow the cell until the row table fits the budget and x cells fit 16 bits.
   for (;;) {
-    const double cells = (std::floor(ext.x() / cell_) + 1) * (std::floor(ext.y() / cell_) + 1) * (std::floor(ext.z() / cell_) + 1);
-    if (cells <= static_cast<double>(max_cells)) break;
+    const double rows = (std::floor(ext.y() / cell_) + 1) * (std::floor(ext.z() / cell_) + 1);
+    if (rows <= static_cast<double>(max_cells) && std::floor(ext.x() / cell_) + 1 < 65535.0) break;
     cell_ *= 1.5f;
   }
   inv_ = 1.f / cell_;
   origin_ = lo;
   for (int a = 0; a < 3; ++a) dims_[a] = static_cast<int>(std::floor(ext[a] * inv_)) + 1;
-  head_.assign(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2], -1);
-  // Insert in reverse so each cell's list runs in ascending index order.
-  for (auto it = ids.rbegin(); it != ids.rend(); ++it) {
-    const auto& p = cloud.points[*it];
+  // Counting sort by row, then each (short) row by x cell; stable, so within a cell points keep
+  // the order of `indices`.
+  const std::size_t rows = static_cast<std::size_t>(dims_[1]) * dims_[2];
+  std::vector<std::uint32_t> row_of(ids.size());
+  std::vector<std::uint16_t> x_of(ids.size());
+  row_start_.assign(rows + 1, 0);
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto& p = cloud.points[ids[k]];
     const int x = std::min(dims_[0] - 1, std::max(0, coord(p.x, 0)));
     const int y = std::min(dims_[1] - 1, std::max(0, coord(p.y, 1)));
     const int z = std::min(dims_[2] - 1, std::max(0, coord(p.z, 2)));
-    int& h = head_[(static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x];
-    next_[*it] = h;
-    h = *it;
+    row_of[k] = static_cast<std::uint32_t>(static_cast<std::size_t>(z) * dims_[1] + y);
+    x_of[k] = static_cast<std::uint16_t>(x);
+    ++row_start_[row_of[k] + 1];
+  }
+  for (std::size_t r = 0; r < rows; ++r) row_start_[r + 1] += row_start_[r];
+  sorted_.resize(ids.size());
+  xs_.resize(ids.size());
+  std::vector<std::uint32_t> fill(row_start_.begin(), row_start_.end() - 1);
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const std::uint32_t at = fill[row_of[k]]++;
+    sorted_[at] = ids[k];
+    xs_[at] = x_of[k];
+  }
+  for (std::size_t r = 0; r < rows; ++r) {
+    // Insertion sort by x: rows hold a few dozen points and arrive nearly sorted.
+    for (std::uint32_t i = row_start_[r] + 1; i < row_start_[r + 1]; ++i) {
+      const std::uint16_t x = xs_[i];
+      const int id = sorted_[i];
+      std::uint32_t j = i;
+      for (; j > row_start_[r] && xs_[j - 1] > x; --j) {
+        xs_[j] = xs_[j - 1];
+        sorted_[j] = sorted_[j - 1];
+      }
+      xs_[j] = x;
+      sorted_[j] = id;
+    }
   }
 }
 

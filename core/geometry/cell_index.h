@@ -17,26 +17,77 @@ class CellIndex {
   /// @param cloud   points to index (kept by reference; must outlive the index)
   /// @param indices subset to index; all finite points when empty
   /// @param cell    requested cell edge (m); grown when the bounding box would need more than
-  ///                `max_cells` cells, so memory stays bounded on sparse, wide clouds
-  CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, std::size_t max_cells = std::size_t(1) << 23);
+  ///                `max_cells` rows of cells or 65535 cells along x, so memory stays bounded
+  ///                on sparse, wide clouds
+  CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, std::size_t max_cells = std::size_t(1) << 22);
 
   /// Actual cell edge (m), >= the requested one.
   float cell() const { return cell_; }
-  bool empty() const { return head_.empty(); }
+  bool empty() const { return sorted_.empty(); }
+  /// The indexed points ordered cell by cell (x fastest, then y, then z): visiting points in
+  /// this order keeps consecutive neighbourhood queries in cache.
+  const std::vector<int>& cellOrder() const { return sorted_; }
 
   /// Calls f(j) for every indexed point j in the cells within `reach` cells of p (a cube).
+  /// Points of one row of cells are contiguous, so a query reads (2 reach + 1)^2 short ranges.
   template <typename F>
   void forCellsAround(const Eigen::Vector3f& p, int reach, F&& f) const {
-    if (head_.empty()) return;
+    if (sorted_.empty()) return;
     const int cx = coord(p.x(), 0), cy = coord(p.y(), 1), cz = coord(p.z(), 2);
     const int x0 = std::max(0, cx - reach), x1 = std::min(dims_[0] - 1, cx + reach);
     const int y0 = std::max(0, cy - reach), y1 = std::min(dims_[1] - 1, cy + reach);
     const int z0 = std::max(0, cz - reach), z1 = std::min(dims_[2] - 1, cz + reach);
+    if (x0 > x1) return;
     for (int z = z0; z <= z1; ++z)
       for (int y = y0; y <= y1; ++y) {
-        const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
-        for (int x = x0; x <= x1; ++x)
-          for (int j = head_[row + x]; j >= 0; j = next_[j]) f(j);
+        const std::size_t row = static_cast<std::size_t>(z) * dims_[1] + y;
+        const std::uint16_t* b = xs_.data() + row_start_[row];
+        const std::uint16_t* e = xs_.data() + row_start_[row + 1];
+        if (b == e) continue;
+        // Rows are short (a few dozen points), so two binary searches find the x range.
+        const std::uint16_t* lo = std::lower_bound(b, e, static_cast<std::uint16_t>(x0));
+        const std::uint16_t* hi = std::upper_bound(lo, e, static_cast<std::uint16_t>(x1));
+        for (const int* it = sorted_.data() + (lo - xs_.data()), *end = sorted_.data() + (hi - xs_.data()); it != end; ++it)
+          f(*it);
+      }
+  }
+
+  /// Visits every indexed point in cell order and calls f(i, visit), where visit(g) calls g(j)
+  /// for every indexed point j in the cells within `reach` of i's cell (i itself included).
+  /// Sweeping in order lets each neighbouring row's x range advance monotonically: no search
+  /// per query, which is what makes per-point neighbourhoods (normals) cheap.
+  template <typename F>
+  void sweep(int reach, F&& f) const {
+    const int span = 2 * reach + 1;
+    std::vector<std::uint32_t> lo(span * span), hi(span * span), end(span * span);
+    for (int z = 0; z < dims_[2]; ++z)
+      for (int y = 0; y < dims_[1]; ++y) {
+        const std::size_t row = static_cast<std::size_t>(z) * dims_[1] + y;
+        const std::uint32_t b = row_start_[row], e = row_start_[row + 1];
+        if (b == e) continue;
+        int rows = 0;
+        for (int dz = -reach; dz <= reach; ++dz)
+          for (int dy = -reach; dy <= reach; ++dy) {
+            const int zz = z + dz, yy = y + dy;
+            if (zz < 0 || yy < 0 || zz >= dims_[2] || yy >= dims_[1]) continue;
+            const std::size_t r = static_cast<std::size_t>(zz) * dims_[1] + yy;
+            lo[rows] = hi[rows] = row_start_[r];
+            end[rows] = row_start_[r + 1];
+            if (lo[rows] != end[rows]) ++rows;
+          }
+        for (std::uint32_t pos = b; pos < e; ++pos) {
+          const int x = xs_[pos];
+          for (int k = 0; k < rows; ++k) {
+            while (lo[k] < end[k] && xs_[lo[k]] + reach < x) ++lo[k];
+            if (hi[k] < lo[k]) hi[k] = lo[k];
+            while (hi[k] < end[k] && xs_[hi[k]] <= x + reach) ++hi[k];
+          }
+          auto visit = [&](auto&& g) {
+            for (int k = 0; k < rows; ++k)
+              for (std::uint32_t q = lo[k]; q < hi[k]; ++q) g(sorted_[q]);
+          };
+          f(sorted_[pos], visit);
+        }
       }
   }
 
@@ -51,16 +102,17 @@ class CellIndex {
   }
 
  private:
-  int coord(float v, int axis) const {
-    const int c = static_cast<int>(std::floor((v - origin_[axis]) * inv_));
-    return c;  // may lie outside [0, dims) for query points outside the bounds; callers clamp
-  }
+  /// Cell coordinate; may lie outside [0, dims) for query points outside the bounds (callers clamp).
+  int coord(float v, int axis) const { return static_cast<int>(std::floor((v - origin_[axis]) * inv_)); }
   const Cloud& cloud_;
   float cell_ = 0, inv_ = 0;
   Eigen::Vector3f origin_{0, 0, 0};
   int dims_[3] = {0, 0, 0};
-  std::vector<int> head_;  ///< per cell: first point or -1
-  std::vector<int> next_;  ///< per cloud point: next point in the same cell or -1
+  // Compact layout (a dense per-cell table would span megabytes and miss the cache): points
+  // sorted by row (y, z) and, within a row, by x cell; a dense table over rows only.
+  std::vector<std::uint32_t> row_start_;  ///< per (z, y) row, plus one: first position in sorted_
+  std::vector<std::uint16_t> xs_;         ///< x cell of each sorted point
+  std::vector<int> sorted_;               ///< indexed points, cell by cell
 };
 
 /// Euclidean clusters of `indices` (cloud indices) with connection distance `tolerance` (m),

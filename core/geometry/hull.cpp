@@ -19,57 +19,46 @@ namespace {
 
 constexpr float kFar = 1e20f;
 
-/// Felzenszwalb-Huttenlocher 1-D squared distance transform of f (length n) into d.
-void distance1d(const float* f, int n, float* d, int* v, float* z) {
-  int k = 0;
-  v[0] = 0;
-  z[0] = -kFar;
-  z[1] = kFar;
-  for (int q = 1; q < n; ++q) {
-    float s = ((f[q] + float(q) * q) - (f[v[k]] + float(v[k]) * v[k])) / (2.f * q - 2.f * v[k]);
-    while (s <= z[k] && k > 0) {
-      --k;
-      s = ((f[q] + float(q) * q) - (f[v[k]] + float(v[k]) * v[k])) / (2.f * q - 2.f * v[k]);
-    }
-    if (s <= z[k]) {  // k == 0: q dominates everything before it
-      v[0] = q;
-      z[0] = -kFar;
-      z[1] = kFar;
-      continue;
-    }
-    ++k;
-    v[k] = q;
-    z[k] = s;
-    z[k + 1] = kFar;
-  }
-  k = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
-    const float dq = float(q - v[k]);
-    d[q] = dq * dq + f[v[k]];
-  }
-}
-
-/// Exact squared Euclidean distance (in cells) from every cell to the nearest cell with
-/// src == value.
+/// Squared chamfer distance (in cells; 3 x 3 mask with weights 1 and sqrt 2, so within 8 % of
+/// Euclidean: the discs are octagons) from every cell to the nearest cell with src == value.
+/// Two raster passes, no divisions: the morphology on a table-sized hull costs well under a
+/// millisecond.
 std::vector<float> distanceTo(const std::vector<std::uint8_t>& src, std::uint8_t value, int w, int h) {
-  std::vector<float> g(src.size());
-  for (std::size_t i = 0; i < src.size(); ++i) g[i] = src[i] == value ? 0.f : kFar;
-  const int n = std::max(w, h);
-  std::vector<float> f(n), d(n), z(n + 1);
-  std::vector<int> v(n);
-  for (int x = 0; x < w; ++x) {
-    for (int y = 0; y < h; ++y) f[y] = g[static_cast<std::size_t>(y) * w + x];
-    distance1d(f.data(), h, d.data(), v.data(), z.data());
-    for (int y = 0; y < h; ++y) g[static_cast<std::size_t>(y) * w + x] = d[y];
-  }
+  constexpr float kDiag = 1.41421356f;
+  std::vector<float> d(src.size());
+  for (std::size_t i = 0; i < src.size(); ++i) d[i] = src[i] == value ? 0.f : kFar;
   for (int y = 0; y < h; ++y) {
-    float* row = g.data() + static_cast<std::size_t>(y) * w;
-    std::copy(row, row + w, f.begin());
-    distance1d(f.data(), w, d.data(), v.data(), z.data());
-    std::copy(d.begin(), d.begin() + w, row);
+    float* row = d.data() + static_cast<std::size_t>(y) * w;
+    const float* up = y > 0 ? row - w : nullptr;
+    for (int x = 0; x < w; ++x) {
+      float v = row[x];
+      if (v == 0.f) continue;
+      if (x > 0) v = std::min(v, row[x - 1] + 1.f);
+      if (up) {
+        v = std::min(v, up[x] + 1.f);
+        if (x > 0) v = std::min(v, up[x - 1] + kDiag);
+        if (x + 1 < w) v = std::min(v, up[x + 1] + kDiag);
+      }
+      row[x] = v;
+    }
   }
-  return g;
+  for (int y = h - 1; y >= 0; --y) {
+    float* row = d.data() + static_cast<std::size_t>(y) * w;
+    const float* down = y + 1 < h ? row + w : nullptr;
+    for (int x = w - 1; x >= 0; --x) {
+      float v = row[x];
+      if (v == 0.f) continue;
+      if (x + 1 < w) v = std::min(v, row[x + 1] + 1.f);
+      if (down) {
+        v = std::min(v, down[x] + 1.f);
+        if (x + 1 < w) v = std::min(v, down[x + 1] + kDiag);
+        if (x > 0) v = std::min(v, down[x - 1] + kDiag);
+      }
+      row[x] = v;
+    }
+  }
+  for (float& v : d) v = v >= kFar ? kFar : v * v;
+  return d;
 }
 
 }  // namespace
@@ -272,62 +261,6 @@ bool insideRings(const std::vector<std::vector<Eigen::Vector2f>>& rings, const E
     }
   }
   return inside;
-}
-
-}  // namespace rasor
-
-namespace rasor {
-
-namespace {
-float cross2(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-}  // namespace
-
-std::vector<Eigen::Vector2f> convexHull2d(std::vector<Eigen::Vector2f> p) {
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
-  });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (p.size() < 3) return p;
-  std::vector<Eigen::Vector2f> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross2(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-double polygonArea(const std::vector<Eigen::Vector2f>& poly) {
-  double a = 0;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    a += static_cast<double>(poly[j].x()) * poly[i].y() - static_cast<double>(poly[i].x()) * poly[j].y();
-  return poly.size() < 3 ? 0.0 : 0.5 * a;
-}
-
-double convexIntersectionArea(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b) {
-  if (a.size() < 3 || b.size() < 3) return 0.0;
-  std::vector<Eigen::Vector2f> out = a, in;
-  for (std::size_t i = 0; i < b.size() && !out.empty(); ++i) {
-    const Eigen::Vector2f& c0 = b[i];
-    const Eigen::Vector2f& c1 = b[(i + 1) % b.size()];
-    in.swap(out);
-    out.clear();
-    for (std::size_t j = 0; j < in.size(); ++j) {
-      const Eigen::Vector2f& p = in[j];
-      const Eigen::Vector2f& q = in[(j + 1) % in.size()];
-      const float sp = cross2(c0, c1, p), sq = cross2(c0, c1, q);
-      if (sp >= 0) out.push_back(p);
-      if ((sp >= 0) != (sq >= 0)) out.push_back(p + (q - p) * (sp / (sp - sq)));
-    }
-  }
-  return std::abs(polygonArea(out));
 }
 
 }  // namespace rasor

@@ -3,6 +3,8 @@
 /// concave hull in that frame, with its boundary rings.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace rasor {
@@ -61,9 +63,11 @@ struct HullOptions {
   std::size_t max_cells = std::size_t(1) << 22;
 };
 
-/// A concave hull on a 2-D grid (cells holding at least one surface point, closed
-/// morphologically, optionally extended under occluders and with holes filled). Point-in-hull
-/// is one array lookup and is exact for any number of rings, holes and components.
+/// A concave hull on a 2-D grid: cells holding at least one surface point, closed
+/// morphologically (dilation then erosion by an octagonal chamfer disc of radius alpha, the
+/// grid counterpart of an alpha shape), optionally extended under occluders, with holes filled
+/// and a margin added. Point-in-hull is one array lookup, and it is right for any number of
+/// rings, holes and components (PCL's prism extraction treats a multi-ring hull as one polygon).
 class GridHull {
  public:
   GridHull() = default;
@@ -113,16 +117,5 @@ class GridHull {
 /// Even-odd point-in-polygon over all rings together (so holes are holes), for checks and for
 /// callers that hold rings instead of a GridHull.
 bool insideRings(const std::vector<std::vector<Eigen::Vector2f>>& rings, const Eigen::Vector2f& p);
-
-}  // namespace rasor
-
-namespace rasor {
-
-/// Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise, no repeated vertex.
-std::vector<Eigen::Vector2f> convexHull2d(std::vector<Eigen::Vector2f> points);
-/// Signed area of a polygon (positive when counter-clockwise), m^2 for metric coordinates.
-double polygonArea(const std::vector<Eigen::Vector2f>& polygon);
-/// Area of the intersection of two convex counter-clockwise polygons (Sutherland-Hodgman).
-double convexIntersectionArea(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b);
 
 }  // namespace rasor

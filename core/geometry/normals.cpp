@@ -63,29 +63,32 @@ std::vector<std::uint8_t> facingUp(const Cloud& cloud, const Eigen::Vector3f& up
   const float cos_max = std::cos(max_angle);
   constexpr int kMaxK = 64;
   k = std::clamp(k, 3, kMaxK);
-  // The k nearest so far, ascending by squared distance: insertion into a short sorted array
-  // beats collecting all candidates and selecting (k is small, candidates ~ 10-30).
-  float best_d2[kMaxK];
+  constexpr int kMaxCand = 512;
+  float cand_d2[kMaxCand], sel[kMaxCand];
+  int cand_j[kMaxCand];
   Eigen::Vector3f best_d[kMaxK];
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& pi = cloud.points[i];
-    if (!std::isfinite(pi.x) || !std::isfinite(pi.y) || !std::isfinite(pi.z)) continue;
-    const Eigen::Vector3f p = pi.getVector3fMap();
-    int count = 0;
-    grid.forCellsAround(p, 1, [&](int j) {
-      const Eigen::Vector3f d = cloud.points[j].getVector3fMap() - p;
-      const float d2 = d.squaredNorm();
-      if (count == k && d2 >= best_d2[k - 1]) return;
-      int pos = count < k ? count++ : k - 1;
-      while (pos > 0 && best_d2[pos - 1] > d2) {
-        best_d2[pos] = best_d2[pos - 1];
-        best_d[pos] = best_d[pos - 1];
-        --pos;
+  // Sweep in grid order: neighbourhoods come from monotone row cursors, not per-point searches.
+  grid.sweep(1, [&](const int idx, auto&& visit) {
+    const std::size_t i = static_cast<std::size_t>(idx);
+    const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
+    int nc = 0;
+    visit([&](int j) {
+      if (nc < kMaxCand) {
+        cand_d2[nc] = (cloud.points[j].getVector3fMap() - p).squaredNorm();
+        cand_j[nc++] = j;
       }
-      best_d2[pos] = d2;
-      best_d[pos] = d;
     });
-    if (count < 3) continue;
+    // The k nearest: all candidates up to the k-th smallest distance (ties beyond k dropped).
+    float cut = INFINITY;
+    if (nc > k) {
+      std::copy(cand_d2, cand_d2 + nc, sel);
+      std::nth_element(sel, sel + (k - 1), sel + nc);
+      cut = sel[k - 1];
+    }
+    int count = 0;
+    for (int c = 0; c < nc && count < k; ++c)
+      if (cand_d2[c] <= cut) best_d[count++] = cloud.points[cand_j[c]].getVector3fMap() - p;
+    if (count < 3) return;
     // Orthogonal-regression normal = smallest-eigenvalue eigenvector of the covariance, found
     // by inverse iteration from up: adj(C) is C^-1 up to scale and, for an exactly planar
     // (rank-2) neighbourhood, the projector onto the normal. Planar patches have
@@ -118,7 +121,7 @@ std::vector<std::uint8_t> facingUp(const Cloud& cloud, const Eigen::Vector3f& up
       if (ok) nrm /= std::sqrt(len2);
     }
     if (ok) out[i] = std::abs(nrm.dot(up)) >= cos_max ? 1 : 0;
-  }
+  });
   return out;
 }
 

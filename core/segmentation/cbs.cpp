@@ -38,7 +38,7 @@ struct Neighbour {
 /// Every voxel's neighbours within a fixed radius, built once and shared by all stages (region
 /// growing, region adjacency, pool clustering, normals, edge patches), each filtering by its own
 /// distance. Rows are stored in cell order for locality; row contents have a fixed order, so
-/// everything built on them is deterministic whatever the number of threads.
+/// everything built on them is deterministic.
 class NeighbourGraph {
  public:
   NeighbourGraph(const Cloud& cloud, float radius);
@@ -80,7 +80,9 @@ NeighbourGraph::NeighbourGraph(const Cloud& cloud, float radius) {
     return;
   }
   // Dense cell grid with cell edge = radius: counting sort by cell, then each query reads 9
-  // contiguous runs of 3 cells. Positions are copied in cell order so the scan stays in cache.
+  // contiguous runs of 3 cells. Positions are copied in cell order so the scan stays in cache, and
+  // candidates are written unconditionally and kept by advancing the write pointer (no branch on
+  // the distance test, which is a coin flip for the CPU).
   const int dx = int(span.x()) + 1, dy = int(span.y()) + 1, dz = int(span.z()) + 1;
   std::vector<int> cell_of(n);
   std::vector<int> start(static_cast<std::size_t>(dx) * dy * dz + 1, 0);
@@ -93,7 +95,7 @@ NeighbourGraph::NeighbourGraph(const Cloud& cloud, float radius) {
     ++start[cell_of[i] + 1];
   }
   std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<int> sorted(n);
+  std::vector<int> sorted(n), cell_sorted(n);
   {
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (int i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = i;
@@ -103,52 +105,43 @@ NeighbourGraph::NeighbourGraph(const Cloud& cloud, float radius) {
     const auto& p = cloud.points[sorted[k]];
     pos[k] = Eigen::Vector4f(p.x, p.y, p.z, 0.f);
     row_[sorted[k]] = k;
+    cell_sorted[k] = cell_of[sorted[k]];
   }
-  auto query = [&](int k, std::vector<Neighbour>& out) {
-    const int c = cell_of[sorted[k]];
+  nbrs_.resize(static_cast<std::size_t>(n) * 16);
+  std::size_t used = 0;
+  const Eigen::Vector4f* P = pos.data();
+  const int* S = sorted.data();
+  const int* St = start.data();
+  int ranges[18];
+  for (int k = 0; k < n; ++k) {
+    const int c = cell_sorted[k];
     const int cx = c % dx, cy = (c / dx) % dy, cz = c / (dx * dy);
     const int x0 = std::max(0, cx - 1), x1 = std::min(dx - 1, cx + 1);
-    const Eigen::Vector4f p = pos[k];
+    int runs = 0;
+    std::size_t candidates = 0;
     for (int z = std::max(0, cz - 1); z <= std::min(dz - 1, cz + 1); ++z)
       for (int y = std::max(0, cy - 1); y <= std::min(dy - 1, cy + 1); ++y) {
         const int row = (z * dy + y) * dx;
-        for (int kk = start[row + x0], e = start[row + x1 + 1]; kk < e; ++kk) {
-          const float d2 = (pos[kk] - p).squaredNorm();
-          if (d2 <= r2 && kk != k) out.push_back({sorted[kk], d2});
-        }
+        ranges[2 * runs] = St[row + x0];
+        ranges[2 * runs + 1] = St[row + x1 + 1];
+        candidates += static_cast<std::size_t>(ranges[2 * runs + 1] - ranges[2 * runs]);
+        ++runs;
       }
-  };
-  // Rows are independent: threads fill consecutive blocks, concatenated in block order.
-  const int blocks = n >= 20000 ? 8 : 1;
-  std::vector<std::vector<Neighbour>> block_nbrs(blocks);
-  std::vector<std::vector<int>> block_counts(blocks);
-#pragma omp parallel for schedule(static) if (blocks > 1)
-  for (int b = 0; b < blocks; ++b) {
-    const int k0 = static_cast<int>(static_cast<long long>(n) * b / blocks);
-    const int k1 = static_cast<int>(static_cast<long long>(n) * (b + 1) / blocks);
-    auto& out = block_nbrs[b];
-    auto& counts = block_counts[b];
-    out.reserve(static_cast<std::size_t>(k1 - k0) * 24);
-    counts.reserve(k1 - k0);
-    for (int k = k0; k < k1; ++k) {
-      const std::size_t before = out.size();
-      query(k, out);
-      counts.push_back(static_cast<int>(out.size() - before));
-    }
+    if (used + candidates > nbrs_.size()) nbrs_.resize(std::max(nbrs_.size() * 2, used + candidates));
+    Neighbour* w = nbrs_.data() + used;
+    const Eigen::Vector4f p = P[k];
+    for (int r = 0; r < runs; ++r)
+      for (int kk = ranges[2 * r], e = ranges[2 * r + 1]; kk < e; ++kk) {
+        const float d2 = (P[kk] - p).squaredNorm();
+        w->j = S[kk];
+        w->d2 = d2;
+        w += (d2 <= r2) & (kk != k);
+      }
+    used = static_cast<std::size_t>(w - nbrs_.data());
+    offsets_[k + 1] = static_cast<int>(used);
   }
-  std::size_t total = 0;
-  for (const auto& v : block_nbrs) total += v.size();
-  nbrs_.reserve(total);
-  int k = 0;
-  for (int b = 0; b < blocks; ++b) {
-    nbrs_.insert(nbrs_.end(), block_nbrs[b].begin(), block_nbrs[b].end());
-    for (int c : block_counts[b]) {
-      offsets_[k + 1] = offsets_[k] + c;
-      ++k;
-    }
-  }
+  nbrs_.resize(used);
 }
-
 
 struct UnionFind {
   std::vector<int> parent;
@@ -329,15 +322,16 @@ std::vector<std::vector<int>> clusterPieces(const NeighbourGraph& graph, const s
   return out;
 }
 
-/// Normals of the pool voxels: least-squares plane of the pool voxels reachable in `hops` steps
-/// of at most `distance`. Geodesic neighbourhoods do not reach across depth gaps.
-std::vector<Eigen::Vector3f> poolNormals(const Cloud& cloud, const NeighbourGraph& graph, const std::vector<int>& pool,
-                                         const std::vector<char>& in_pool, float distance, int hops) {
+/// Normals (towards the sensor) of the `members` voxels: least-squares plane of the voxels in
+/// `mask` reachable in `hops` steps of at most `distance`. Such geodesic neighbourhoods do not
+/// reach across depth gaps. Zero where fewer than four voxels are reachable.
+std::vector<Eigen::Vector3f> voxelNormals(const Cloud& cloud, const NeighbourGraph& graph, const std::vector<int>& members,
+                                          const std::vector<char>& mask, float distance, int hops) {
   const int n = static_cast<int>(cloud.size());
   std::vector<Eigen::Vector3f> normal(n, Eigen::Vector3f::Zero());
   std::vector<int> mark(n, -1), nb;
   const float d2 = distance * distance;
-  for (int i : pool) {
+  for (int i : members) {
     nb.clear();
     nb.push_back(i);
     mark[i] = i;
@@ -347,7 +341,7 @@ std::vector<Eigen::Vector3f> poolNormals(const Cloud& cloud, const NeighbourGrap
       for (; head < level_end; ++head) {
         const int q = nb[head];
         for (const Neighbour* e = graph.begin(q); e != graph.end(q); ++e) {
-          if (!in_pool[e->j] || mark[e->j] == i || e->d2 > d2) continue;
+          if (!mask[e->j] || mark[e->j] == i || e->d2 > d2) continue;
           mark[e->j] = i;
           nb.push_back(e->j);
         }
@@ -374,7 +368,8 @@ CbsSegmenter::CbsSegmenter() {
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({
       spec("distance", "Point distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.012,
-           "Region growing joins voxels at most this far apart (thesis: 1-5 cm)."),
+           "Region growing joins voxels at most this far apart (thesis: 1-5 cm); keep it above the voxel size "
+           "(1.2 cm on 1 cm voxels links face neighbours only)."),
       spec("point_color_threshold", "Point colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 22,
            "Neighbouring voxels join a region when their RGB colours (0-255) differ by less than this (thesis: 10-30)."),
       spec("region_color_threshold", "Region colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 6,
@@ -394,7 +389,7 @@ CbsSegmenter::CbsSegmenter() {
            "Also cut grown colour regions into smooth facets, so a region that leaked across a concave "
            "crease is cut there."),
       spec("normal_hops", "Normal neighbourhood", "steps", ParamType::Int, 1, 10, 1, 2,
-           "Pool voxel normals are fitted to the pool voxels this many point-distance steps away."),
+           "Voxel normals (for facets) are fitted to the voxels reachable in this many point-distance steps."),
       spec("min_facet_size", "Minimum facet size", "voxels", ParamType::Int, 1, 1000, 1, 8,
            "Smaller pieces have no reliable normal; they join the neighbour they touch most."),
       spec("convex_merge", "Convex refinement", "", ParamType::Bool, 0, 1, 1, 1,
@@ -404,9 +399,6 @@ CbsSegmenter::CbsSegmenter() {
       spec("colour_guard", "Colour guard", "", ParamType::Bool, 0, 1, 1, 0,
            "Flat edges never join two different colour regions, not even through pool pieces; only "
            "convex edges do. Keeps flush objects of different colour apart, but splits printed faces."),
-      spec("enclosure_join", "Join enclosed pieces", "", ParamType::Bool, 0, 1, 1, 1,
-           "A piece meeting another of the same colour region in a concave edge still joins it when it "
-           "lies within the other's extent (the inside of a bowl or an open pot)."),
       spec("edge_patch_hops", "Edge patch depth", "steps", ParamType::Int, 1, 20, 1, 3,
            "Depth of the surface patches on both sides of an edge whose normals decide convexity."),
       spec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 10000000, 10, 1000,
@@ -499,7 +491,7 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
     if (static_cast<int>(idx.size()) >= support_min_size) {
       RansacOptions o;
       o.distance = margin;
-      o.iterations = 100;
+      o.iterations = 50;  // the table is most of its group: P(no all-inlier sample) < 1e-4
       o.seed = static_cast<std::uint32_t>(params.integer("seed"));
       PlaneFit fit = ransacPlane(cloud, idx, o);
       const int inl = static_cast<int>(fit.inliers.size());
@@ -570,7 +562,7 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
         for (int i = 0; i < n; ++i)
           if (mask[i]) members.push_back(i);
       }
-      const auto normals = poolNormals(cloud, graph, members, mask, distance, params.integer("normal_hops"));
+      const auto normals = voxelNormals(cloud, graph, members, mask, distance, params.integer("normal_hops"));
       const float cos_facet = std::cos(facet_angle * kPi / 180.f);
       pieces = clusterPieces(graph, pool, label, 0, pool_tolerance, &normals, cos_facet);
       if (split_regions) {
@@ -722,52 +714,6 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
       }
       return shapeOf(cloud, queue);
     };
-    const bool enclosure = params.flag("enclosure_join");
-    std::vector<std::vector<int>> root_voxels;
-    std::vector<char> box_done(m, 0);
-    struct Box {
-      Shape shape;
-      Eigen::Vector3f lo, hi;  // extent along shape.axes, relative to the centroid
-    };
-    std::vector<Box> boxes(m);
-    auto sameColour = [&](int a, int b) {
-      const auto& ca = piece_colours[a];
-      const auto& cb = piece_colours[b];
-      return std::find_first_of(ca.begin(), ca.end(), cb.begin(), cb.end()) != ca.end();
-    };
-    auto boxOf = [&](int r) -> const Box& {
-      if (root_voxels.empty()) {
-        root_voxels.resize(m);
-        for (int i = 0; i < n; ++i)
-          if (seg_of[i] >= 0) root_voxels[seg_of[i]].push_back(i);
-      }
-      Box& b = boxes[r];
-      if (!box_done[r]) {
-        box_done[r] = 1;
-        b.shape = shapeOf(cloud, root_voxels[r]);
-        b.lo = Eigen::Vector3f::Constant(INFINITY);
-        b.hi = Eigen::Vector3f::Constant(-INFINITY);
-        for (int i : root_voxels[r]) {
-          const Eigen::Vector3f d = cloud.points[i].getVector3fMap() - b.shape.centroid;
-          for (int k = 0; k < 3; ++k) {
-            const float u = d.dot(b.shape.axes[k]);
-            b.lo[k] = std::min(b.lo[k], u);
-            b.hi[k] = std::max(b.hi[k], u);
-          }
-        }
-      }
-      return b;
-    };
-    // True when the centroid of piece `inner` lies inside the oriented bounding box of `outer`.
-    auto encloses = [&](int outer, int inner) {
-      const Box& o = boxOf(outer);
-      const Eigen::Vector3f d = boxOf(inner).shape.centroid - o.shape.centroid;
-      for (int k = 0; k < 3; ++k) {
-        const float u = d.dot(o.shape.axes[k]);
-        if (u < o.lo[k] || u > o.hi[k]) return false;
-      }
-      return true;
-    };
     struct Join {
       int a, b, contacts;
       bool convex;
@@ -790,10 +736,6 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
           const bool convex = !flat && (na - nb).dot(pa.centroid - pb.centroid) > 0;
           if (convex || flat) {
             joins_found.push_back({a, b, static_cast<int>(e - c + re - rb), convex});
-          } else if (enclosure && sameColour(a, b) && (encloses(b, a) || encloses(a, b))) {
-            // A concave edge inside one colour region where one piece sits within the other's
-            // extent: the inside of a bowl or an open pot, not a second object.
-            joins_found.push_back({a, b, static_cast<int>(e - c + re - rb), true});
           }
         }
       }

@@ -1,33 +1,44 @@
 #pragma once
-/// `cbs`: Colour-based Segmentation (Zhan et al.) with the thesis' small-region pooling.
+/// `cbs`: Colour-based Segmentation (Zhan et al., as the thesis implements it) with the thesis'
+/// small-region pooling and a geometric refinement of the merged regions.
 ///
-/// Stages, all on the voxel grid of the shared preprocessing:
+/// All stages work on the voxel grid of the shared preprocessing (one neighbour graph, built once
+/// on a dense cell grid, serves every stage):
 ///  1. Region growing: a region spreads from voxel q to a neighbour r when ||q - r|| <= `distance`
 ///     and their RGB colours (0-255 per channel, Euclidean) differ by less than
-///     `point_color_threshold`. Region statistics (size, centroid, mean colour) are computed once
-///     per finished region.
-///  2. Merging and refinement: two regions are adjacent when at least one voxel of each lies within
-///     `region_distance` of the other (they touch; centroid distance would wrongly separate a small
-///     patch from a large table it lies in). Adjacent regions whose mean colours differ by less than
-///     `region_color_threshold` are merged; means are recomputed and the step repeats until nothing
+///     `point_color_threshold`. Region statistics (size, mean colour) are computed once per
+///     finished region, not per added point.
+///  2. Merging: two regions are adjacent when a voxel of one lies within `region_distance` of a
+///     voxel of the other; touching beats centroid distance, which would keep a small patch away
+///     from the large table it lies in. Adjacent regions whose mean colours differ by less than
+///     `region_color_threshold` merge; means are recomputed and the step repeats until nothing
 ///     merges.
-///  3. Small-region pooling (thesis extension): every region smaller than `min_segment_size` voxels
-///     goes into one pool which is Euclidean-clustered with `small_cluster_tolerance`; clusters of
-///     at least `min_pooled_size` voxels become extra segments (strongly textured objects, which
-///     fall apart into many tiny colour patches, come back whole), the rest is dropped as noise.
+///  3. Support (from the data alone): a merged region of at least `support_min_size` voxels of which
+///     at least `support_inlier_ratio` lies on one RANSAC plane (`support_margin`) whose second
+///     principal spread is at least `support_min_extent` is support: its plane inliers are the
+///     support segment (table, shelf, floor, wall), the rest of it goes to the pool. Tabletop
+///     objects are never that wide and flat at once.
+///  4. Small-region pooling (thesis extension): regions below `min_segment_size` are pooled and
+///     clustered regardless of colour with `small_cluster_tolerance`, so objects that colour
+///     shattered (strong print) come back whole instead of being dropped or glued to a neighbour.
+///     With `facet_angle` > 0 the pool (and with `split_regions` every object region too) is cut
+///     into smooth facets (voxel normals within the angle) for step 6 to reassemble.
+///  5. Support fragments: a segment with at least `support_fraction` of its voxels within
+///     `support_margin` of a support plane, inside its footprint, is support too (a piece of
+///     table split off by a shadow, not something standing on it).
+///  6. Convex refinement (`convex_merge`): object pieces that meet in a convex or flat edge join
+///     (faces of one box split by shading or print, facets of a cylinder); a concave edge (a box
+///     standing on another, a pot on a tin) keeps them apart. Convexity is judged as in LCCP on
+///     patches `edge_patch_hops` voxels deep on both sides of the contact. Pieces under
+///     `min_facet_size` first join the neighbour they touch most. With `colour_guard`, flat edges
+///     never join two different colour regions (flush objects of different colour stay apart, at
+///     the price of splitting some printed faces).
+///  7. Pooled segments below `min_pooled_size` are noise; segments larger than `max_object_size`
+///     voxels or longer than `max_object_length` are background. Everything else is an object
+///     candidate.
 ///
-/// Support vs objects (decided from the data alone):
-///  - A segment is *support* when it is a large plane: at least `support_min_size` voxels, RMS
-///    distance to its least-squares plane at most `support_max_rms`, and its second principal
-///    extent (standard deviation along the second in-plane axis) at least `support_min_extent`.
-///    Tabletop objects are never that wide and that flat at once; tables, shelves, floors and walls
-///    are.
-///  - A remaining segment is a *support fragment* when at least `support_fraction` of its voxels
-///    lie within `support_margin` of a support plane (and within that plane's footprint, grown by
-///    a few centimetres): a piece of the table split off by a shadow or texture, not something
-///    standing on it, whose voxels would mostly rise above the plane.
-///  - Segments larger than `max_object_size` voxels are background (furniture, clutter heaps).
-///  Everything else is an object candidate.
+/// Deterministic: seeds in voxel order, order-independent merge decisions, RANSAC seeded by
+/// `seed`; single-threaded.
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -37,7 +48,7 @@ class CbsSegmenter : public Segmenter {
   CbsSegmenter();
   std::string name() const override { return "cbs"; }
   std::string description() const override {
-    return "Colour-based region growing, merging and refinement, small-region pooling; large planes are support";
+    return "Colour region growing, merging, small-region pooling, convex refinement; large planes are support";
   }
   const ParameterSchema& schema() const override { return schema_; }
   Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;

@@ -9,15 +9,18 @@
 ///     along the second principal axis) is at least `support_min_extent`. Objects of tabletop size
 ///     are never that wide and flat at once; tables, shelves and walls are.
 ///  2. A remaining segment is also support ("support fragment") when at least 90 % of its voxels lie
-///     within `support_margin` of one support plane and none rises more than 2 x `support_margin`
-///     above it: a sliver of the table that LCCP split off, not something standing on it.
+///     within `support_margin` of one support plane and 98 % within 2 x `support_margin`: a sliver
+///     of the table that LCCP split off, not something standing on it.
 ///  3. Segments with fewer than `min_object_size` voxels are fragments. LCCP cuts at every concave
 ///     edge, so the inside of a bowl or pot comes back as a mosaic of one-supervoxel segments; the
 ///     fragments are pooled and Euclidean-clustered (`fragment_tolerance`), and each cluster joins
 ///     the object candidate it touches most, becomes an object of its own when it has at least
 ///     `min_object_size` voxels, and is background noise otherwise.
 ///  Everything else is an object candidate.
-/// Defaults were chosen on the 45 mOSD learn scans as one fixed set (see the sweep in the README).
+/// Defaults: one fixed set for all 45 mOSD learn scans, from a one-parameter-at-a-time sweep around
+/// PCL's example values. The sanity criterion is what keeps the table apart from the objects
+/// (F 0.53 -> 0.92); 3.5 cm seeds, fragment pooling with 4 cm tolerance and a 100-voxel minimum
+/// object bring it to overlap F 0.954, %75 0.944. Neighbouring values stay within 0.015 F.
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 
+#include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/geometry/cell_index.h"
 #include "core/geometry/hull.h"
@@ -18,13 +21,13 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 /// Width (m) of the ring outside an elevated surface's hull, and of the height band on either
-/// side of the surface level, in which a top is told from a cavity floor.
+/// side of the surface level, in which the top of an object is told from a cavity floor.
 constexpr float kRingMin = 0.02f, kRingBand = 0.03f;
 /// Angular sectors of that ring, and the fraction of them that must rise for a cavity floor.
 constexpr int kRingSectors = 12;
 constexpr float kCavitySectors = 0.75f;
 /// Joining occluded parts: sample step and ray radius (m), largest gap (m), and the fraction of
-/// the gap that must be hidden (the occluder's silhouette has a rim of missing depth).
+/// the gap that must be hidden (an occluder's silhouette has a rim of missing depth).
 constexpr float kOcclusionStep = 0.01f, kOcclusionRay = 0.015f, kMaxOccludedGap = 0.4f, kOccludedFraction = 0.6f;
 /// Voxels of contact above the stack contact height needed to merge (a few stray voxels on a
 /// noisy edge are not a contact).
@@ -38,6 +41,50 @@ ParameterSpec spec(const char* key, const char* label, const char* unit, ParamTy
   return s;
 }
 
+/// The parameters of one run, read once.
+struct Config {
+  float eps, gamma, plane_leaf, plane_tolerance, plane_step, h_min, h_max, top_area, contact;
+  float object_tolerance;
+  int normal_k, plane_min_size, iterations, object_min, object_max;
+  std::uint32_t seed;
+  bool join_occluded;
+  HullOptions hull;
+  float ring;  ///< width of the top/cavity test ring (m)
+
+  explicit Config(const ParameterSet& p) {
+    auto f = [&](const char* key) { return static_cast<float>(p.number(key)); };
+    eps = f("plane_epsilon");
+    gamma = static_cast<float>(p.number("normal_angle") * kDegToRad);
+    plane_leaf = f("plane_leaf");
+    plane_tolerance = f("plane_cluster_tolerance");
+    plane_step = f("plane_height_tolerance");
+    h_min = f("h_min");
+    h_max = f("h_max");
+    top_area = f("object_top_max_area");
+    contact = f("stack_contact_height");
+    object_tolerance = f("object_tolerance");
+    normal_k = p.integer("normal_k");
+    plane_min_size = p.integer("plane_min_size");
+    iterations = p.integer("ransac_iterations");
+    object_min = p.integer("object_min_size");
+    object_max = p.integer("object_max_size");
+    seed = static_cast<std::uint32_t>(p.integer("seed"));
+    join_occluded = p.flag("join_occluded");
+    hull.resolution = f("hull_resolution");
+    hull.alpha = f("hull_alpha");
+    hull.fill_holes = p.flag("hull_fill_holes");
+    hull.extension = f("hull_extension");
+    hull.margin = f("hull_margin");
+    ring = std::max(hull.margin, kRingMin);
+    hull.max_distance = ring;
+    if (h_min >= h_max)
+      throw ParameterError("", "h_min", "h_min (" + std::to_string(h_min) + " m) must be below h_max (" +
+                                            std::to_string(h_max) + " m)");
+    if (object_min > object_max)
+      throw ParameterError("", "object_min_size", "object_min_size must not exceed object_max_size");
+  }
+};
+
 /// One supporting-surface candidate.
 struct Surface {
   Eigen::Vector4f coefficients;
@@ -48,36 +95,260 @@ struct Surface {
   bool support = true;       ///< false: the top of an object standing on a lower surface
 };
 
-/// Second voxel grid: averages the given points into cells of edge `leaf`. Returns the coarse
-/// cloud; `cell_of[i]` is the coarse index of cloud point i (or -1 when not in `indices`).
-Cloud::Ptr coarseGrid(const Cloud& cloud, const std::vector<int>& indices, float leaf, std::vector<int>& cell_of) {
-  cell_of.assign(cloud.size(), -1);
-  Cloud::Ptr out(new Cloud);
-  if (indices.empty()) return out;
-  const float inv = 1.f / leaf;
+/// Union-find over object clusters.
+class Groups {
+ public:
+  explicit Groups(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int find(int a) {
+    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+    return a;
+  }
+  void join(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);  // the smaller index leads: deterministic
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+/// Up vector as `up_source` says; the note says where it came from.
+Eigen::Vector3f findUp(const Scan& scan, const Cloud& cloud, const ParameterSet& p, const Config& c,
+                       std::vector<std::string>& notes) {
+  const std::string& source = p.choice("up_source");
+  const Eigen::Vector3f prior = upFromOrientation(p.number("sensor_pitch"), p.number("sensor_roll"));
+  if (source == "scan" || (source == "auto" && scan.up_known)) {
+    notes.push_back("up from the scan");
+    return scan.up.normalized();
+  }
+  if (source == "orientation") {
+    notes.push_back("up from sensor pitch/roll");
+    return prior;
+  }
+  RansacOptions o;
+  o.distance = c.eps;
+  o.iterations = c.iterations;
+  o.seed = c.seed;
+  o.axis = prior;
+  o.max_angle = static_cast<float>(p.number("up_search_angle") * kDegToRad);
+  const PlaneFit dominant = ransacPlane(cloud, {}, o);
+  if (!dominant.valid()) {
+    notes.push_back("no dominant plane found; up from sensor pitch/roll");
+    return prior;
+  }
+  notes.push_back("up from the dominant plane");
+  return dominant.coefficients.head<3>().normalized();
+}
+
+/// Planar-point clusters: the second voxel grid over the up-facing voxels, clustered with a
+/// height condition. `members[c]` are the fine voxels of cluster c.
+struct PlanarClusters {
+  Cloud::Ptr coarse{new Cloud};
+  std::vector<std::vector<int>> clusters;  ///< coarse indices
+  std::vector<std::vector<int>> members;   ///< fine (voxel) indices
+};
+
+PlanarClusters clusterPlanar(const Cloud& cloud, const std::vector<int>& planar, const Eigen::Vector3f& up,
+                             const Config& c) {
+  PlanarClusters out;
+  if (planar.empty()) return out;
+  // Second voxel grid: average the planar voxels into cells of edge plane_leaf.
+  const float inv = 1.f / c.plane_leaf;
   std::vector<std::pair<std::uint64_t, int>> keyed;
-  keyed.reserve(indices.size());
-  for (int i : indices) {
+  keyed.reserve(planar.size());
+  auto coord = [&](float v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF;
+  };
+  for (int i : planar) {
     const auto& p = cloud.points[i];
-    const auto c = [&](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF; };
-    keyed.emplace_back((c(p.z) << 42) | (c(p.y) << 21) | c(p.x), i);
+    keyed.emplace_back((coord(p.z) << 42) | (coord(p.y) << 21) | coord(p.x), i);
   }
   std::sort(keyed.begin(), keyed.end());
+  std::vector<int> coarse_of(cloud.size(), -1);
   for (std::size_t a = 0; a < keyed.size();) {
     std::size_t b = a;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    while (b < keyed.size() && keyed[b].first == keyed[a].first) {
+    for (; b < keyed.size() && keyed[b].first == keyed[a].first; ++b) {
       sum += cloud.points[keyed[b].second].getVector3fMap().cast<double>();
-      cell_of[keyed[b].second] = static_cast<int>(out->size());
-      ++b;
+      coarse_of[keyed[b].second] = static_cast<int>(out.coarse->size());
     }
     PointT q;
     q.getVector3fMap() = (sum / static_cast<double>(b - a)).cast<float>();
     q.rgba = 0xFFFFFFFF;
-    out->push_back(q);
+    out.coarse->push_back(q);
     a = b;
   }
+  const Cloud& coarse = *out.coarse;
+  std::vector<int> all(coarse.size());
+  std::iota(all.begin(), all.end(), 0);
+  // Neighbouring cells of one up-facing surface are at nearly the same height; a step (the top
+  // of a box lying on another) separates surfaces even where they are close.
+  out.clusters = cellClustersWhere(coarse, all, c.plane_tolerance, c.plane_min_size, std::numeric_limits<int>::max(),
+                                   [&](int a, int b) {
+                                     const Eigen::Vector3f d = coarse.points[a].getVector3fMap() - coarse.points[b].getVector3fMap();
+                                     return std::abs(up.dot(d)) <= c.plane_step;
+                                   });
+  std::vector<int> cluster_of(coarse.size(), -1);
+  for (std::size_t k = 0; k < out.clusters.size(); ++k)
+    for (int j : out.clusters[k]) cluster_of[j] = static_cast<int>(k);
+  out.members.resize(out.clusters.size());
+  for (int i : planar)
+    if (const int k = cluster_of[coarse_of[i]]; k >= 0) out.members[k].push_back(i);
   return out;
+}
+
+/// One RANSAC plane per planar cluster, its epsilon-margin inliers and their hull, in
+/// ascending height.
+std::vector<Surface> fitSurfaces(const Cloud& cloud, const PlanarClusters& pc, const Eigen::Vector3f& up,
+                                 const Config& c) {
+  std::vector<Surface> surfaces;
+  std::vector<Eigen::Vector2f> uv, over, under;
+  for (std::size_t k = 0; k < pc.clusters.size(); ++k) {
+    RansacOptions o;
+    o.distance = c.eps;
+    o.iterations = c.iterations;
+    o.seed = c.seed + static_cast<std::uint32_t>(k) + 1;
+    o.axis = up;
+    o.max_angle = c.gamma;
+    const PlaneFit fit = ransacPlane(*pc.coarse, pc.clusters[k], o);
+    if (!fit.valid()) continue;
+    Surface s;
+    s.coefficients = fit.coefficients;
+    s.frame = PlaneFrame(fit.coefficients);
+    uv.clear();
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int i : pc.members[k]) {
+      const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
+      if (std::abs(s.frame.height(p)) > c.eps) continue;
+      s.inliers.push_back(i);
+      uv.push_back(s.frame.project(p));  // exact 2-D plane coordinates: y is zeroed, not rounded off
+      centroid += p.cast<double>();
+    }
+    if (s.inliers.size() < 3) continue;
+    s.height = up.dot((centroid / static_cast<double>(s.inliers.size())).cast<float>());
+    over.clear();
+    under.clear();
+    if (c.hull.extension > 0.f)
+      for (const auto& q : cloud.points) {
+        const Eigen::Vector3f p = q.getVector3fMap();
+        const float h = s.frame.height(p);
+        if (h > c.h_min && h <= c.h_max) over.push_back(s.frame.project(p));
+        else if (h < -c.eps) under.push_back(s.frame.project(p));
+      }
+    s.hull = GridHull(uv, over, under, c.hull);
+    surfaces.push_back(std::move(s));
+  }
+  // Ties by first inlier, so the order never depends on the sort algorithm.
+  std::sort(surfaces.begin(), surfaces.end(), [](const Surface& a, const Surface& b) {
+    return a.height != b.height ? a.height < b.height : a.inliers.front() < b.inliers.front();
+  });
+  return surfaces;
+}
+
+bool inPrism(const Surface& s, const Eigen::Vector3f& p, const Config& c) {
+  const float h = s.frame.height(p);
+  return h > c.h_min && h <= c.h_max && s.hull.contains(s.frame.project(p));
+}
+
+/// True when the ring around an elevated surface mostly rises (a cavity floor, like the inside
+/// of a bowl) instead of falling away (the top of an object). Votes are taken per angular
+/// sector, so an object standing on one side of a top, which rises there, does not outvote the
+/// edges falling away everywhere else.
+bool isCavityFloor(const Surface& s, const Cloud& cloud, const Config& c) {
+  Eigen::Vector2f centre = Eigen::Vector2f::Zero();
+  for (int v : s.inliers) centre += s.frame.project(cloud.points[v].getVector3fMap());
+  centre /= static_cast<float>(s.inliers.size());
+  int rising[kRingSectors] = {}, falling[kRingSectors] = {};
+  for (const auto& q : cloud.points) {
+    const Eigen::Vector3f p = q.getVector3fMap();
+    const float h = s.frame.height(p);
+    if (h > c.h_min + kRingBand || h < -c.eps - kRingBand || (h >= -c.eps && h <= c.h_min)) continue;
+    const Eigen::Vector2f uv = s.frame.project(p);
+    const float d = s.hull.distance(uv);
+    if (!(d > 0.f && d <= c.ring)) continue;
+    const double angle = std::atan2(uv.y() - centre.y(), uv.x() - centre.x());
+    const int sector = std::clamp(static_cast<int>((angle + M_PI) / (2 * M_PI) * kRingSectors), 0, kRingSectors - 1);
+    ++(h > c.h_min ? rising : falling)[sector];
+  }
+  int rising_sectors = 0, seen = 0;
+  for (int k = 0; k < kRingSectors; ++k) {
+    if (rising[k] + falling[k] == 0) continue;
+    ++seen;
+    rising_sectors += rising[k] > falling[k] ? 1 : 0;
+  }
+  return seen > 0 && rising_sectors >= kCavitySectors * seen;
+}
+
+/// Marks object tops (small surfaces inside a lower surface's prism) and drops cavity floors.
+void classifySurfaces(std::vector<Surface>& surfaces, const Cloud& cloud, const Config& c) {
+  for (std::size_t j = 0; j < surfaces.size(); ++j) {
+    Surface& s = surfaces[j];
+    if (s.hull.coreArea() >= c.top_area) continue;
+    for (std::size_t i = 0; i < j && s.support; ++i) {
+      std::size_t inside = 0;
+      for (int v : s.inliers) inside += inPrism(surfaces[i], cloud.points[v].getVector3fMap(), c) ? 1 : 0;
+      if (2 * inside >= s.inliers.size()) s.support = false;
+    }
+  }
+  std::vector<Surface> kept;
+  kept.reserve(surfaces.size());
+  for (auto& s : surfaces)
+    if (s.support || !isCavityFloor(s, cloud, c)) kept.push_back(std::move(s));
+  surfaces.swap(kept);
+}
+
+/// Hierarchical cropping: each voxel goes to the highest surface that claims it, either by its
+/// prism (object space, heights (h_min, h_max]) or, for supports, by its surface band
+/// [-epsilon, h_min]. So a lower surface never sees what a higher one claimed.
+void cropHierarchically(const std::vector<Surface>& surfaces, const Cloud& cloud, const Config& c,
+                        std::vector<std::vector<int>>& space, std::vector<std::vector<int>>& band) {
+  const std::size_t m = surfaces.size();
+  space.assign(m, {});
+  band.assign(m, {});
+  for (std::size_t v = 0; v < cloud.size(); ++v) {
+    const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
+    for (std::size_t k = m; k-- > 0;) {
+      const Surface& s = surfaces[k];
+      const float h = s.frame.height(p);
+      if (h > c.h_max || h < -c.eps || (h <= c.h_min && !s.support)) continue;
+      if (!s.hull.contains(s.frame.project(p))) continue;
+      (h > c.h_min ? space[k] : band[k]).push_back(static_cast<int>(v));
+      break;
+    }
+  }
+}
+
+/// An object top splits what stands on it from the object below only where the two meet at the
+/// top's level (a box on a box). A cluster above a top that touches a lower cluster higher up
+/// belongs to it (a neighbour cut by the hull margin, the walls of a pot above its floor).
+void mergeContacts(const Cloud& cloud, const std::vector<Surface>& surfaces, const std::vector<std::vector<int>>& objects,
+                   const std::vector<int>& object_surface, const Config& c, Groups& groups) {
+  std::vector<int> object_of(cloud.size(), -1), members;
+  for (std::size_t o = 0; o < objects.size(); ++o)
+    for (int v : objects[o]) {
+      object_of[v] = static_cast<int>(o);
+      members.push_back(v);
+    }
+  const CellIndex index(cloud, members, c.object_tolerance);
+  std::vector<int> touching(objects.size()), last(objects.size(), -1);
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    const Surface& top = surfaces[object_surface[o]];
+    if (top.support) continue;
+    std::fill(touching.begin(), touching.end(), 0);
+    for (int v : objects[o]) {
+      const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
+      if (top.frame.height(p) <= c.h_min + c.contact) continue;
+      index.forRadius(p, c.object_tolerance, [&](int u) {
+        const int other = object_of[u];
+        if (other < 0 || last[other] == v || surfaces[object_surface[other]].height >= top.height) return;
+        last[other] = v;  // each voxel of o counts once per neighbouring object
+        ++touching[other];
+      });
+    }
+    for (std::size_t other = 0; other < objects.size(); ++other)
+      if (touching[other] >= kMinContactVoxels) groups.join(static_cast<int>(o), static_cast<int>(other));
+  }
 }
 
 /// True when the straight gap between the closest points of two point sets (the tops of two
@@ -122,6 +393,38 @@ bool hiddenBetween(const Cloud& cloud, const std::vector<int>& top_a, const std:
   return hidden >= kOccludedFraction * (samples - 1);
 }
 
+/// One object hidden in the middle by a nearer one shows up as two clusters whose tops are the
+/// same plane. When everything between the two tops is hidden from the sensor by something
+/// nearer, nothing contradicts them being one object: join them.
+void joinOccludedParts(const Cloud& cloud, const std::vector<Surface>& surfaces,
+                       const std::vector<std::vector<int>>& objects, const std::vector<int>& object_surface,
+                       const Config& c, Groups& groups) {
+  std::vector<int> object_of(cloud.size(), -1);
+  for (std::size_t o = 0; o < objects.size(); ++o)
+    for (int v : objects[o]) object_of[v] = static_cast<int>(o);
+  // The object each top belongs to: the cluster holding most of its inliers.
+  const std::size_t m = surfaces.size();
+  std::vector<int> owner(m, -1), votes(objects.size());
+  for (std::size_t k = 0; k < m; ++k) {
+    if (surfaces[k].support) continue;
+    std::fill(votes.begin(), votes.end(), 0);
+    for (int v : surfaces[k].inliers) {
+      const int o = object_of[v];
+      if (o >= 0 && (++votes[o] > (owner[k] >= 0 ? votes[owner[k]] : 0))) owner[k] = o;
+    }
+  }
+  const float cos_max = std::cos(0.5f * c.gamma);
+  for (std::size_t a = 0; a < m; ++a)
+    for (std::size_t b = a + 1; b < m; ++b) {
+      const int oa = owner[a], ob = owner[b];
+      if (oa < 0 || ob < 0 || groups.find(oa) == groups.find(ob) || object_surface[oa] != object_surface[ob]) continue;
+      const Surface& ta = surfaces[a];
+      const Surface& tb = surfaces[b];
+      if (std::abs(ta.height - tb.height) > c.eps || ta.frame.normal().dot(tb.frame.normal()) < cos_max) continue;
+      if (hiddenBetween(cloud, ta.inliers, tb.inliers, objects[oa], objects[ob])) groups.join(oa, ob);
+    }
+}
+
 }  // namespace
 
 Eigen::Vector3f upFromOrientation(double pitch_deg, double roll_deg) {
@@ -150,7 +453,7 @@ SciSegmenter::SciSegmenter() {
            "The dominant plane's normal must lie within this angle of the pitch/roll up vector."),
       spec("normal_k", "Normal neighbours", "points", ParamType::Int, 3, 26, 1, 8,
            "Normals are fitted to this many nearest voxels (the voxel itself included)."),
-      spec("normal_angle", "Normal angle (gamma)", "deg", ParamType::Double, 1, 90, 1, 20,
+      spec("normal_angle", "Normal angle (gamma)", "deg", ParamType::Double, 1, 90, 1, 30,
            "Voxels whose normal deviates less than this from up are planar-surface candidates."),
       spec("plane_leaf", "Plane voxel size", "m", ParamType::Double, 0.005, 0.1, 0.005, 0.02,
            "Edge of the second voxel grid over the planar candidates (thesis: 2-4 cm)."),
@@ -162,7 +465,7 @@ SciSegmenter::SciSegmenter() {
            "Surfaces with fewer cells of the plane voxel grid are dropped."),
       spec("plane_epsilon", "Plane margin (epsilon)", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
            "RANSAC inlier distance and the margin around each plane that counts as its surface."),
-      spec("ransac_iterations", "RANSAC iterations", "", ParamType::Int, 10, 5000, 10, 200,
+      spec("ransac_iterations", "RANSAC iterations", "", ParamType::Int, 10, 5000, 10, 100,
            "Plane hypotheses tried per surface."),
       spec("hull_resolution", "Hull resolution", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.01,
            "Cell edge of the grid on which each surface's concave hull is computed."),
@@ -170,19 +473,19 @@ SciSegmenter::SciSegmenter() {
            "Gaps and concavities narrower than about twice this are closed; wider notches stay out of the hull."),
       spec("hull_fill_holes", "Fill hull holes", "", ParamType::Bool, 0, 1, 1, 1,
            "Treat enclosed holes of a surface (object footprints and the table they hide) as surface."),
-      spec("h_min", "Prism bottom (h_min)", "m", ParamType::Double, 0, 0.2, 0.001, 0.015,
+      spec("h_min", "Prism bottom (h_min)", "m", ParamType::Double, 0, 0.2, 0.001, 0.01,
            "Points less than this above a surface belong to the surface, not to objects."),
       spec("h_max", "Prism top (h_max)", "m", ParamType::Double, 0.01, 3, 0.01, 0.5,
            "Points more than this above a surface are not its objects."),
-      spec("hull_extension", "Hull occlusion extension", "m", ParamType::Double, 0, 1, 0.01, 0.3,
+      spec("hull_extension", "Hull occlusion extension", "m", ParamType::Double, 0, 1, 0.01, 0.2,
            "Extend each hull up to this far under objects standing on it where nothing is seen below the surface "
            "(the surface hidden under a stacked box); 0 = off."),
-      spec("hull_margin", "Hull margin", "m", ParamType::Double, 0, 0.2, 0.001, 0.015,
+      spec("hull_margin", "Hull margin", "m", ParamType::Double, 0, 0.2, 0.001, 0.05,
            "Each hull is widened by this much, so faces flush with a surface's edge count as standing on it."),
       spec("object_top_max_area", "Largest object top", "m^2", ParamType::Double, 0, 10, 0.005, 0.1,
            "A surface smaller than this standing inside a lower surface's prism is the top of an object: it "
            "still claims the space above it (splitting stacked objects) but stays part of the object."),
-      spec("stack_contact_height", "Stack contact height", "m", ParamType::Double, 0, 0.5, 0.005, 0.03,
+      spec("stack_contact_height", "Stack contact height", "m", ParamType::Double, 0, 0.5, 0.005, 0.04,
            "A cluster above an object top that touches the object below higher than this above the top is "
            "merged with it (pots and bowls), else it is a separate, stacked object."),
       spec("join_occluded", "Join occluded parts", "", ParamType::Bool, 0, 1, 1, 1,
@@ -198,329 +501,81 @@ SciSegmenter::SciSegmenter() {
 }
 
 Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
+  const Config c(params);
   Segmentation result;
   result.width = scan.cloud->width;
   result.height = scan.cloud->height;
-  auto report = [&](double f, const char* stage) {
+  auto stage = [&](const char* name, double fraction, Stopwatch& sw) {
+    result.addTiming(name, sw.lap());
     if (progress) {
-      progress->report(f, stage);
+      progress->report(fraction, name);
       progress->check();
     }
   };
   Stopwatch sw;
   const PreprocessParams pp = preprocessParams(params);
   const Preprocessed pre = preprocess(*scan.cloud, pp);
-  result.addTiming("preprocess", sw.lap());
-  report(0.1, "preprocess");
+  stage("preprocess", 0.15, sw);
   const Cloud& cloud = *pre.cloud;
-  const std::size_t n = cloud.size();
-  if (n < 3) {
+  if (cloud.size() < 3) {
     result.finalizeLabels(scan.cloud->size());
     return result;
   }
 
-  const float eps = static_cast<float>(params.number("plane_epsilon"));
-  const float gamma = static_cast<float>(params.number("normal_angle") * kDegToRad);
-  const std::uint32_t seed = static_cast<std::uint32_t>(params.integer("seed"));
-  const int iterations = params.integer("ransac_iterations");
-
-  // --- Up vector --------------------------------------------------------------------------------
-  const std::string& source = params.choice("up_source");
-  const Eigen::Vector3f prior = upFromOrientation(params.number("sensor_pitch"), params.number("sensor_roll"));
-  Eigen::Vector3f up = prior;
-  if (source == "scan" || (source == "auto" && scan.up_known)) {
-    up = scan.up.normalized();
-    result.diagnostics.notes.push_back("up from the scan");
-  } else if (source == "orientation") {
-    result.diagnostics.notes.push_back("up from sensor pitch/roll");
-  } else {
-    RansacOptions o;
-    o.distance = eps;
-    o.iterations = iterations;
-    o.seed = seed;
-    o.axis = prior;
-    o.max_angle = static_cast<float>(params.number("up_search_angle") * kDegToRad);
-    const PlaneFit dominant = ransacPlane(cloud, {}, o);
-    if (dominant.valid()) {
-      up = dominant.coefficients.head<3>().normalized();
-      result.diagnostics.notes.push_back("up from the dominant plane");
-    } else {
-      result.diagnostics.notes.push_back("no dominant plane found; up from sensor pitch/roll");
-    }
-  }
-  result.addTiming("up", sw.lap());
-  report(0.2, "up vector");
-
-  // --- Isolating planar points ------------------------------------------------------------------
-  const float cell = pp.leaf > 0.f ? pp.leaf : 0.01f;
-  const auto up_facing = facingUp(cloud, up, params.integer("normal_k"), cell, gamma);
+  // Isolating planar points: normals of the k nearest voxels within gamma of up.
+  const Eigen::Vector3f up = findUp(scan, cloud, params, c, result.diagnostics.notes);
+  stage("up", 0.2, sw);
+  const auto up_facing = facingUp(cloud, up, c.normal_k, pp.leaf > 0.f ? pp.leaf : 0.01f, c.gamma);
   std::vector<int> planar;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < cloud.size(); ++i)
     if (up_facing[i]) planar.push_back(static_cast<int>(i));
-  result.addTiming("normals", sw.lap());
-  report(0.35, "normals");
+  stage("normals", 0.4, sw);
 
-  // --- Plane models -----------------------------------------------------------------------------
-  std::vector<int> coarse_of;
-  const Cloud::Ptr coarse = coarseGrid(cloud, planar, static_cast<float>(params.number("plane_leaf")), coarse_of);
-  std::vector<int> all_coarse(coarse->size());
-  std::iota(all_coarse.begin(), all_coarse.end(), 0);
-  // Neighbouring cells of one up-facing surface are at nearly the same height; a step (the top
-  // of a box lying on another) separates surfaces even where they are close.
-  const float step = static_cast<float>(params.number("plane_height_tolerance"));
-  const auto plane_clusters = cellClustersWhere(
-      *coarse, all_coarse, static_cast<float>(params.number("plane_cluster_tolerance")), params.integer("plane_min_size"),
-      std::numeric_limits<int>::max(), [&](int a, int b) {
-        return std::abs(up.dot(coarse->points[a].getVector3fMap() - coarse->points[b].getVector3fMap())) <= step;
-      });
-  result.addTiming("plane clusters", sw.lap());
-  report(0.45, "plane clusters");
+  // Plane models and shapes.
+  const PlanarClusters pc = clusterPlanar(cloud, planar, up, c);
+  stage("plane clusters", 0.5, sw);
+  std::vector<Surface> surfaces = fitSurfaces(cloud, pc, up, c);
+  classifySurfaces(surfaces, cloud, c);
+  stage("plane models", 0.7, sw);
 
-  std::vector<int> cluster_of_coarse(coarse->size(), -1);
-  for (std::size_t c = 0; c < plane_clusters.size(); ++c)
-    for (int j : plane_clusters[c]) cluster_of_coarse[j] = static_cast<int>(c);
-  std::vector<std::vector<int>> fine_members(plane_clusters.size());
-  for (int i : planar) {
-    const int c = cluster_of_coarse[coarse_of[i]];
-    if (c >= 0) fine_members[c].push_back(i);
-  }
-  HullOptions hull_options;
-  hull_options.resolution = static_cast<float>(params.number("hull_resolution"));
-  hull_options.alpha = static_cast<float>(params.number("hull_alpha"));
-  hull_options.fill_holes = params.flag("hull_fill_holes");
-  hull_options.extension = static_cast<float>(params.number("hull_extension"));
-  hull_options.margin = static_cast<float>(params.number("hull_margin"));
-  const float ring = std::max(hull_options.margin, kRingMin);
-  hull_options.max_distance = ring;
-  const float h_min = static_cast<float>(params.number("h_min"));
-  const float h_max = static_cast<float>(params.number("h_max"));
-  std::vector<Eigen::Vector2f> over, under;
-  std::vector<Surface> surfaces;
-  for (std::size_t c = 0; c < plane_clusters.size(); ++c) {
-    RansacOptions o;
-    o.distance = eps;
-    o.iterations = iterations;
-    o.seed = seed + static_cast<std::uint32_t>(c) + 1;
-    o.axis = up;
-    o.max_angle = gamma;
-    const PlaneFit fit = ransacPlane(*coarse, plane_clusters[c], o);
-    if (!fit.valid()) continue;
-    Surface s;
-    s.coefficients = fit.coefficients;
-    s.frame = PlaneFrame(fit.coefficients);
-    std::vector<Eigen::Vector2f> uv;
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (int i : fine_members[c]) {
-      const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
-      if (std::abs(s.frame.height(p)) > eps) continue;
-      s.inliers.push_back(i);
-      uv.push_back(s.frame.project(p));
-      centroid += p.cast<double>();
-    }
-    if (s.inliers.size() < 3) continue;
-    centroid /= static_cast<double>(s.inliers.size());
-    s.height = up.dot(centroid.cast<float>());
-    over.clear();
-    under.clear();
-    if (hull_options.extension > 0.f)
-      for (std::size_t v = 0; v < n; ++v) {
-        const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
-        const float h = s.frame.height(p);
-        if (h > h_min && h <= h_max) over.push_back(s.frame.project(p));
-        else if (h < -eps) under.push_back(s.frame.project(p));
-      }
-    s.hull = GridHull(uv, over, under, hull_options);
-    surfaces.push_back(std::move(s));
-  }
-  // Ascending height; ties by first inlier so the order never depends on the sort.
-  std::sort(surfaces.begin(), surfaces.end(), [](const Surface& a, const Surface& b) {
-    return a.height != b.height ? a.height < b.height : a.inliers.front() < b.inliers.front();
-  });
-  result.addTiming("plane models", sw.lap());
-  report(0.6, "plane models");
+  // Cropping.
+  std::vector<std::vector<int>> space, band;
+  cropHierarchically(surfaces, cloud, c, space, band);
+  stage("crop", 0.75, sw);
 
-  // --- Hierarchical cropping ------------------------------------------------------------------
-  auto in_prism = [&](const Surface& s, const Eigen::Vector3f& p) {
-    const float h = s.frame.height(p);
-    return h > h_min && h <= h_max && s.hull.contains(s.frame.project(p));
-  };
-  // A small surface standing in a lower surface's prism is an object's top.
-  const double top_area = params.number("object_top_max_area");
-  for (std::size_t j = 0; j < surfaces.size(); ++j) {
-    Surface& s = surfaces[j];
-    if (s.hull.coreArea() >= top_area) continue;
-    for (std::size_t i = 0; i < j && s.support; ++i) {
-      std::size_t inside = 0;
-      for (int v : s.inliers) inside += in_prism(surfaces[i], cloud.points[v].getVector3fMap()) ? 1 : 0;
-      if (2 * inside >= s.inliers.size()) s.support = false;
-    }
-  }
-  // An elevated surface is an object's top when the object falls away around it. When the
-  // ring around it mostly rises instead, it is the floor of a cavity (a bowl's inside): it
-  // is dropped, so the cavity stays one object with its walls.
-  std::vector<char> drop(surfaces.size(), 0);
-  for (std::size_t j = 0; j < surfaces.size(); ++j) {
-    const Surface& s = surfaces[j];
-    if (s.support) continue;
-    // Votes per angular sector around the hull's centre, so an object standing on one side of
-    // a top (which also rises there) does not outvote the edges falling away everywhere else.
-    Eigen::Vector2f centre = Eigen::Vector2f::Zero();
-    for (int v : s.inliers) centre += s.frame.project(cloud.points[v].getVector3fMap());
-    centre /= static_cast<float>(s.inliers.size());
-    int rising[kRingSectors] = {}, falling[kRingSectors] = {};
-    for (std::size_t v = 0; v < n; ++v) {
-      const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
-      const float h = s.frame.height(p);
-      if (h > h_min + kRingBand || h < -eps - kRingBand || (h >= -eps && h <= h_min)) continue;
-      const Eigen::Vector2f uv = s.frame.project(p);
-      const float d = s.hull.distance(uv);
-      if (!(d > 0.f && d <= ring)) continue;
-      const float angle = std::atan2(uv.y() - centre.y(), uv.x() - centre.x());
-      const int sector = std::clamp(static_cast<int>((angle + M_PI) / (2 * M_PI) * kRingSectors), 0, kRingSectors - 1);
-      ++(h > h_min ? rising : falling)[sector];
-    }
-    int rising_sectors = 0, seen_sectors = 0;
-    for (int k = 0; k < kRingSectors; ++k) {
-      if (rising[k] + falling[k] == 0) continue;
-      ++seen_sectors;
-      rising_sectors += rising[k] > falling[k] ? 1 : 0;
-    }
-    drop[j] = seen_sectors > 0 && rising_sectors >= kCavitySectors * seen_sectors ? 1 : 0;
-    if (getenv("SCI_NORING")) drop[j] = 0;
-    if (getenv("SCI_DEBUG")) fprintf(stderr, "surface %zu h=%.3f rising sectors %d of %d\n", j, s.height, rising_sectors, seen_sectors);
-  }
-  {
-    std::vector<Surface> kept;
-    for (std::size_t j = 0; j < surfaces.size(); ++j)
-      if (!drop[j]) kept.push_back(std::move(surfaces[j]));
-    surfaces.swap(kept);
-  }
-  // Each voxel goes to the highest surface that claims it: its prism (object space) or, for
-  // supports, its surface band [-epsilon, h_min].
-  const std::size_t m = surfaces.size();
-  std::vector<std::vector<int>> space(m), surface_band(m);
-  for (std::size_t v = 0; v < n; ++v) {
-    const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
-    for (std::size_t k = m; k-- > 0;) {
-      const Surface& s = surfaces[k];
-      const float h = s.frame.height(p);
-      if (h > h_max || h < -eps) continue;
-      if (h <= h_min && !s.support) continue;
-      if (!s.hull.contains(s.frame.project(p))) continue;
-      (h > h_min ? space[k] : surface_band[k]).push_back(static_cast<int>(v));
-      break;
-    }
-  }
-  result.addTiming("crop", sw.lap());
-  report(0.75, "cropping");
-
-  // --- Objects --------------------------------------------------------------------------------
-  std::vector<std::vector<int>> voxel_segments;
-  std::vector<bool> is_object;
-  for (std::size_t k = 0; k < m; ++k) {
-    if (!surfaces[k].support || surface_band[k].empty()) continue;
-    voxel_segments.push_back(surface_band[k]);
-    is_object.push_back(false);
-  }
-  const float obj_tol = static_cast<float>(params.number("object_tolerance"));
-  const int obj_min = params.integer("object_min_size"), obj_max = params.integer("object_max_size");
+  // Objects: Euclidean clusters of each surface's space, then the merges across spaces.
   std::vector<std::vector<int>> objects;
   std::vector<int> object_surface;
-  for (std::size_t k = 0; k < m; ++k) {
-    auto clusters = cellClusters(cloud, space[k], obj_tol, obj_min, obj_max);
-    for (auto& c : clusters) {
-      objects.push_back(std::move(c));
+  for (std::size_t k = 0; k < surfaces.size(); ++k)
+    for (auto& cl : cellClusters(cloud, space[k], c.object_tolerance, c.object_min, c.object_max)) {
+      objects.push_back(std::move(cl));
       object_surface.push_back(static_cast<int>(k));
     }
+  Groups groups(objects.size());
+  mergeContacts(cloud, surfaces, objects, object_surface, c, groups);
+  if (c.join_occluded) joinOccludedParts(cloud, surfaces, objects, object_surface, c, groups);
+
+  // Supports are background segments; each object group one candidate.
+  std::vector<std::vector<int>> voxel_segments;
+  std::vector<bool> is_object;
+  for (std::size_t k = 0; k < surfaces.size(); ++k) {
+    if (!surfaces[k].support || band[k].empty()) continue;
+    voxel_segments.push_back(std::move(band[k]));
+    is_object.push_back(false);
   }
-  // An object top splits what stands on it from the object below only where the two meet at
-  // the top's level (a box on a box). A cluster that touches a lower cluster higher up is part
-  // of it (the walls of a pot above its inner bottom): merge them.
-  const float contact = static_cast<float>(params.number("stack_contact_height"));
-  std::vector<int> parent(objects.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  };
-  if (!objects.empty()) {
-    std::vector<int> object_of(n, -1), members;
-    for (std::size_t o = 0; o < objects.size(); ++o)
-      for (int v : objects[o]) {
-        object_of[v] = static_cast<int>(o);
-        members.push_back(v);
-      }
-    const CellIndex index(cloud, members, obj_tol);
-    std::vector<int> touching;  // per lower object: voxels of o touching it above the contact height
-    std::vector<int> seen(objects.size(), -1);
-    for (std::size_t o = 0; o < objects.size(); ++o) {
-      const Surface& top = surfaces[object_surface[o]];
-      if (top.support) continue;
-      touching.assign(objects.size(), 0);
-      for (int v : objects[o]) {
-        const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
-        if (top.frame.height(p) <= h_min + contact) continue;
-        index.forRadius(p, obj_tol, [&](int u) {
-          const int other = object_of[u];
-          if (other < 0 || seen[other] == v || surfaces[object_surface[other]].height >= top.height) return;
-          seen[other] = v;  // count each voxel of o once per neighbour object
-          ++touching[other];
-        });
-      }
-      for (std::size_t other = 0; other < objects.size(); ++other) {
-        if (touching[other] < kMinContactVoxels) continue;
-        if (getenv("SCI_DEBUG")) fprintf(stderr, "merge o=%zu(s%d,%zu) other=%zu(s%d,%zu) contacts %d\n", o, object_surface[o], objects[o].size(), other, object_surface[other], objects[other].size(), touching[other]);
-        const int a = find(static_cast<int>(o)), b = find(static_cast<int>(other));
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-      }
-    }
-  }
-  // One object hidden in the middle by a nearer one shows up as two clusters whose tops are
-  // the same plane. When everything between the two tops is hidden from the sensor by something
-  // nearer, nothing contradicts them being one object: join them.
-  if (params.flag("join_occluded") && objects.size() >= 2) {
-    std::vector<int> object_of(n, -1);
-    for (std::size_t o = 0; o < objects.size(); ++o)
-      for (int v : objects[o]) object_of[v] = static_cast<int>(o);
-    std::vector<int> owner(m, -1);
-    for (std::size_t k = 0; k < m; ++k) {
-      if (surfaces[k].support) continue;
-      std::vector<int> votes(objects.size(), 0);
-      int best = -1;
-      for (int v : surfaces[k].inliers)
-        if (object_of[v] >= 0 && (best < 0 || ++votes[object_of[v]] > votes[best])) best = object_of[v];
-      owner[k] = best;
-    }
-    for (std::size_t a = 0; a < m; ++a)
-      for (std::size_t b = a + 1; b < m; ++b) {
-        if (owner[a] < 0 || owner[b] < 0 || find(owner[a]) == find(owner[b])) continue;
-        if (object_surface[owner[a]] != object_surface[owner[b]]) continue;
-        const Surface& ta = surfaces[a];
-        const Surface& tb = surfaces[b];
-        if (std::abs(ta.height - tb.height) > eps || ta.frame.normal().dot(tb.frame.normal()) < std::cos(0.5f * gamma))
-          continue;
-        if (hiddenBetween(cloud, ta.inliers, tb.inliers, objects[owner[a]], objects[owner[b]])) {
-          if (getenv("SCI_DEBUG")) fprintf(stderr, "join tops %zu %zu\n", a, b);
-          const int ra = find(owner[a]), rb = find(owner[b]);
-          parent[std::max(ra, rb)] = std::min(ra, rb);
-        }
-      }
-  }
-  std::vector<int> group_slot(objects.size(), -1);
+  std::vector<int> slot(objects.size(), -1);
   for (std::size_t o = 0; o < objects.size(); ++o) {
-    const int g = find(static_cast<int>(o));
-    if (group_slot[g] < 0) {
-      group_slot[g] = static_cast<int>(voxel_segments.size());
+    const int g = groups.find(static_cast<int>(o));
+    if (slot[g] < 0) {
+      slot[g] = static_cast<int>(voxel_segments.size());
       voxel_segments.emplace_back();
       is_object.push_back(true);
     }
-    auto& dst = voxel_segments[group_slot[g]];
+    auto& dst = voxel_segments[slot[g]];
     dst.insert(dst.end(), objects[o].begin(), objects[o].end());
   }
-  result.addTiming("objects", sw.lap());
-  report(0.9, "objects");
+  stage("objects", 0.9, sw);
 
-  // --- Results --------------------------------------------------------------------------------
   auto expanded = pre.expand(voxel_segments);
   for (std::size_t s = 0; s < expanded.size(); ++s) {
     Segment seg;
@@ -543,11 +598,11 @@ Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params,
     }
     result.diagnostics.planes.push_back(std::move(d));
     char note[160];
-    std::snprintf(note, sizeof note, "plane at %.3f m: %s, %d inliers, hull %.3f m^2", s.height,
+    std::snprintf(note, sizeof note, "plane at %.3f m: %s, %d inliers, %.3f m^2", s.height,
                   s.support ? "support" : "object top", static_cast<int>(s.inliers.size()), s.hull.coreArea());
     result.diagnostics.notes.push_back(note);
   }
-  result.addTiming("labels", sw.lap());
+  stage("labels", 1.0, sw);
   return result;
 }
 

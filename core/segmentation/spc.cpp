@@ -53,7 +53,7 @@ ParameterSpec choice(const char* key, const char* label, std::vector<std::string
 
 struct Config {
   bool nystrom = true;
-  enum class K { Fixed, Eigengap, Recursive } kselect = K::Eigengap;
+  enum class K { Fixed, Eigengap, Recursive } kselect = K::Recursive;
   int k = 2, k_max = 30;
   double ncut_max = 0.1;
   int samples = 1000;
@@ -274,9 +274,9 @@ class RecursiveNcut {
           }
       }
       if (log_.size() < 64) {
-        char buf[128];
-        std::snprintf(buf, sizeof buf, "d%d n=%d l2=%.4f ncut=%.4f at %d%s", depth, n, s.values[1], best, best_pos,
-                      best_pos >= 0 && best < c_.ncut_max ? " split" : "");
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "d%d n=%d l2=%.4f ncut=%.4f at %d%s (%s)", depth, n, s.values[1], best, best_pos,
+                      best_pos >= 0 && best < c_.ncut_max ? " split" : "", b->note().c_str());
         log_.push_back(buf);
       }
       if (best_pos < 0 || !(best < c_.ncut_max)) {
@@ -319,14 +319,14 @@ SpcSegmenter::SpcSegmenter() {
       choice("mode", "Eigen solver", {"nystrom", "sparse"}, "nystrom",
              "nystrom: Fowlkes' Nystrom approximation from sampled points (fast); sparse: exact kNN affinity graph "
              "with a Lanczos solver (keeps small objects)."),
-      choice("k_selection", "Number of clusters", {"eigengap", "fixed", "recursive"}, "eigengap",
+      choice("k_selection", "Number of clusters", {"recursive", "eigengap", "fixed"}, "recursive",
              "eigengap: at the largest gap of the eigenvalues (bounded by max_clusters); fixed: 'clusters'; recursive: "
              "two-way normalised cuts until the Ncut exceeds ncut_max. Disconnected parts are always separate."),
       spec("clusters", "Clusters (fixed)", "", ParamType::Int, 1, 200, 1, 8,
            "Number of k-means clusters for k_selection = fixed (at least the number of disconnected parts)."),
       spec("max_clusters", "Maximum clusters", "", ParamType::Int, 1, 200, 1, 30,
            "Upper bound of k for the eigengap choice."),
-      spec("ncut_max", "Maximum Ncut", "", ParamType::Double, 0, 2, 0.01, 0.1,
+      spec("ncut_max", "Maximum Ncut", "", ParamType::Double, 0, 2, 0.005, 0.03,
            "Recursive mode: a part is split only while the best two-way normalised cut is below this."),
       spec("samples", "Nystrom samples (m)", "voxels", ParamType::Int, 2, 20000, 10, 1000,
            "Number of sampled voxels that span the Nystrom approximation."),
@@ -337,11 +337,11 @@ SpcSegmenter::SpcSegmenter() {
            "Sparse mode: every voxel is joined to this many nearest voxels within the kernel support."),
       spec("spatial_scale", "Spatial scale", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
            "Sigma of the Gaussian on the distance between voxels."),
-      spec("colour_scale", "Colour scale", "", ParamType::Double, 0, 2, 0.01, 0.15,
+      spec("colour_scale", "Colour scale", "", ParamType::Double, 0, 2, 0.01, 0.5,
            "Sigma of the Gaussian on the RGB difference (channels 0..1); 0 ignores colour."),
       spec("normal_scale", "Normal scale", "deg", ParamType::Double, 0, 90, 1, 0,
            "Sigma of the Gaussian on the angle between surface normals; 0 ignores normals."),
-      spec("crease_offset", "Crease offset", "m", ParamType::Double, 0, 0.1, 0.001, 0.02,
+      spec("crease_offset", "Crease offset", "m", ParamType::Double, 0, 0.1, 0.001, 0.03,
            "Points are pushed this far into their surface before the spatial Gaussian: concave creases (objects "
            "touching) weaken, convex edges (faces of one object) strengthen; 0 = plain distance."),
       spec("normal_neighbours", "Normal neighbours", "voxels", ParamType::Int, 3, 50, 1, 10,

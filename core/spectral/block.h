@@ -14,6 +14,21 @@ struct Spectrum {
   Eigen::MatrixXd vectors;  ///< block points x values.size(), orthonormal columns
 };
 
+/// Largest block (points or samples) that may fall back to a dense eigendecomposition when
+/// the Lanczos solvers fail; larger ones return only the trivial eigenpair rather than build a
+/// big dense matrix.
+constexpr int kDenseFallbackMax = 1500;
+
+/// The trivial leading eigenpair (1, D^1/2 1 / |D^1/2 1|) of a connected block with degrees d.
+inline Spectrum trivialSpectrum(const Eigen::VectorXd& degrees) {
+  Spectrum s;
+  s.values = Eigen::VectorXd::Ones(1);
+  s.vectors = degrees.cwiseMax(0.0).cwiseSqrt();
+  const double len = s.vectors.norm();
+  if (len > 0) s.vectors /= len;
+  return s;
+}
+
 /// One connected block of an affinity graph W: no point of it has an affinity to a point
 /// outside, so the block's spectrum is part of the whole graph's and blocks can be solved alone.
 class Block {

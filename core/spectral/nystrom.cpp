@@ -23,10 +23,12 @@ using SpMat = Eigen::SparseMatrix<double>;
 using Triplet = Eigen::Triplet<double>;
 
 /// Affinities below this are treated as 0 (they would only add structural non-zeros).
-constexpr double kMinAffinity = 1e-9;
+constexpr double kMinAffinity = 1e-6;
 /// Average non-zeros per row of A up to which the shift-invert solver (which factorises
 /// A^2 + B B^T, whose pattern reaches twice as far) is tried first; measured on mOSD scans.
 constexpr double kShiftInvertMaxPerRow = 40;
+/// Restarts the plain Lanczos solver gets before the shift-invert one is tried instead.
+constexpr int kPlainMaxRestarts = 30;
 /// Smallest acceptable squared Cholesky pivot of the unit-diagonal block A; smaller means two
 /// samples are nearly the same point and A^-1 would amplify rounding, so a ridge is added.
 constexpr double kMinPivot = 1e-8;
@@ -202,10 +204,10 @@ class ScaledCholesky {
 /// Runs a Spectra solver; false when it throws (a NaN in its tridiagonal step after a bad
 /// factorisation), does not converge, or returns non-finite values.
 template <typename Solver>
-bool runSolver(Solver& solver, Spectra::SortRule rule) {
+bool runSolver(Solver& solver, Spectra::SortRule rule, int max_restarts = 1000) {
   try {
     solver.init();
-    solver.compute(rule, 1000, 1e-10);
+    solver.compute(rule, max_restarts, 1e-10);
   } catch (const std::exception&) {
     return false;
   }
@@ -269,6 +271,10 @@ class NystromBlock : public Block {
     if (!dense) {
       Spectrum s;
       if (lanczos(k, s)) return s;
+    }
+    if (!dense && m_ > kDenseFallbackMax) {
+      note_ = "eigensolver failed, m=" + std::to_string(m_);
+      return trivialSpectrum(degrees_);
     }
     return denseSolve(k);
   }
@@ -389,7 +395,9 @@ class NystromBlock : public Block {
       PencilProduct op(abar_, bbar_);
       ScaledCholesky bop(llt_, s_samples_);
       Spectra::SymGEigsSolver<PencilProduct, ScaledCholesky, Spectra::GEigsMode::Cholesky> solver(op, bop, k, ncv);
-      if (runSolver(solver, Spectra::SortRule::LargestAlge)) {
+      // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
+      // crawls; a few restarts decide, then shift-invert takes over.
+      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
         out.values = solver.eigenvalues();
         // x = A^-1/2 u_S is A-orthonormal (x^T A x = 1), so V = [A x; B^T x] L^-1/2.
         out.vectors = embed(solver.eigenvectors(), out.values);

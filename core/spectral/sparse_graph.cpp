@@ -92,6 +92,10 @@ class KnnBlock : public Block {
         }
       }
     }
+    if (n > dense_limit_ && n > kDenseFallbackMax) {
+      note_ = "eigensolver failed, n=" + std::to_string(n);
+      return trivialSpectrum(degrees_);
+    }
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(normalised_)};
     Spectrum out;
     out.values.resize(k);

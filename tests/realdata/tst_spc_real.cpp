@@ -1,0 +1,66 @@
+// spc on real mOSD scans with the schema defaults: the quality bar of issue 4 on a few scans of
+// every category, and the repeatability bound across seeds.
+#include <QtTest>
+
+#include <algorithm>
+
+#include "common/testdata.h"
+#include "core/io/scan.h"
+#include "core/scoring/metrics.h"
+#include "core/segmentation/segmenter.h"
+
+using namespace rasor;
+
+namespace {
+
+double overlapF(const Scan& scan, const Segmentation& r) {
+  return evaluateSegmentation(scan.groundTruthObjects(), r.labels, r.width, r.height).overlap_f;
+}
+
+}  // namespace
+
+class TestSpcReal : public QObject {
+  Q_OBJECT
+ private slots:
+  /// Two scans per mOSD learn category (boxes, stacked boxes, occluded, cylindric). With the
+  /// defaults all 45 learn scans measured overall overlap F 0.90; these eight measured
+  /// 0.76-0.99 each (learn19, three touching boxes, is the weakest). The bars sit a little below.
+  void qualityOnLearnScans() {
+    const int ids[] = {3, 14, 19, 22, 26, 27, 34, 43};
+    const Segmenter& spc = SegmenterRegistry::instance().get("spc");
+    double sum = 0;
+    for (int id : ids) {
+      const QString rel = QString("mosd/learn/learn%1.pcd").arg(id);
+      RASOR_REQUIRE_DATA(rel);
+      const Scan scan = loadScan(test::dataFile(rel));
+      const Segmentation r = spc.segment(scan, spc.defaults(), nullptr);
+      const double f = overlapF(scan, r);
+      qInfo("learn%d: overlap F %.3f, %zu objects", id, f, r.objectCount());
+      QVERIFY2(f >= 0.70, qPrintable(QString("learn%1: F %2").arg(id).arg(f)));
+      sum += f;
+    }
+    QVERIFY2(sum / 8 >= 0.92, qPrintable(QString("mean F %1").arg(sum / 8)));
+  }
+
+  /// Ten seeds on a stacked-boxes scan (where the spectral cut, not proximity, separates the
+  /// objects): the overlap F may vary by at most 0.05.
+  void seedSpreadOnOneScan() {
+    const QString rel = "mosd/learn/learn22.pcd";
+    RASOR_REQUIRE_DATA(rel);
+    const Scan scan = loadScan(test::dataFile(rel));
+    const Segmenter& spc = SegmenterRegistry::instance().get("spc");
+    std::vector<double> fs;
+    for (int seed = 1; seed <= 10; ++seed) {
+      ParameterSet p = spc.defaults();
+      p.set(spc.schema(), "seed", double(seed));
+      fs.push_back(overlapF(scan, spc.segment(scan, p, nullptr)));
+    }
+    const auto [lo, hi] = std::minmax_element(fs.begin(), fs.end());
+    qInfo("learn22 over 10 seeds: F %.3f .. %.3f", *lo, *hi);
+    QVERIFY2(*hi - *lo <= 0.05, qPrintable(QString("spread %1").arg(*hi - *lo)));
+    QVERIFY(*lo >= 0.85);
+  }
+};
+
+QTEST_APPLESS_MAIN(TestSpcReal)
+#include "tst_spc_real.moc"
