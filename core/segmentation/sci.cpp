@@ -29,6 +29,8 @@ constexpr float kCavitySectors = 0.75f;
 /// Joining occluded parts: sample step and ray radius (m), largest gap (m), and the fraction of
 /// the gap that must be hidden (an occluder's silhouette has a rim of missing depth).
 constexpr float kOcclusionStep = 0.01f, kOcclusionRay = 0.015f, kMaxOccludedGap = 0.4f, kOccludedFraction = 0.6f;
+/// Share of a cluster's voxels that must lie at a higher support's edge for it to be that edge.
+constexpr double kSupportEdgeShare = 0.9;
 /// Voxels of contact above the stack contact height needed to merge (a few stray voxels on a
 /// noisy edge are not a contact).
 constexpr int kMinContactVoxels = 5;
@@ -43,7 +45,7 @@ ParameterSpec spec(const char* key, const char* label, const char* unit, ParamTy
 
 /// The parameters of one run, read once.
 struct Config {
-  float eps, gamma, plane_leaf, plane_tolerance, plane_step, h_min, h_max, top_area, contact;
+  float eps, gamma, plane_leaf, plane_tolerance, plane_step, h_min, h_max, top_area, contact, thickness;
   float object_tolerance;
   int normal_k, plane_min_size, iterations, object_min, object_max;
   std::uint32_t seed;
@@ -62,6 +64,7 @@ struct Config {
     h_max = f("h_max");
     top_area = f("object_top_max_area");
     contact = f("stack_contact_height");
+    thickness = f("support_thickness");
     object_tolerance = f("object_tolerance");
     normal_k = p.integer("normal_k");
     plane_min_size = p.integer("plane_min_size");
@@ -319,6 +322,22 @@ void cropHierarchically(const std::vector<Surface>& surfaces, const Cloud& cloud
   }
 }
 
+/// True when a cluster is the edge of a higher support rather than an object: nearly all of it
+/// lies just below that support's level (within its thickness) and under or at its hull. The
+/// front face of a shelf board stands in the prism of the surface below and is not an object.
+bool isSupportEdge(const Cloud& cloud, const std::vector<int>& cluster, const Surface& higher, const Config& c) {
+  if (!higher.support || c.thickness <= 0.f) return false;
+  std::size_t under = 0;
+  for (int v : cluster) {
+    const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
+    const float h = higher.frame.height(p);
+    if (h > c.eps || h < -c.thickness) continue;
+    const Eigen::Vector2f uv = higher.frame.project(p);
+    under += higher.hull.contains(uv) || higher.hull.distance(uv) <= c.ring ? 1 : 0;
+  }
+  return under >= kSupportEdgeShare * cluster.size();
+}
+
 /// An object top splits what stands on it from the object below only where the two meet at the
 /// top's level (a box on a box). A cluster above a top that touches a lower cluster higher up
 /// belongs to it (a neighbour cut by the hull margin, the walls of a pot above its floor).
@@ -485,6 +504,9 @@ SciSegmenter::SciSegmenter() {
       spec("object_top_max_area", "Largest object top", "m^2", ParamType::Double, 0, 10, 0.005, 0.1,
            "A surface smaller than this standing inside a lower surface's prism is the top of an object: it "
            "still claims the space above it (splitting stacked objects) but stays part of the object."),
+      spec("support_thickness", "Support thickness", "m", ParamType::Double, 0, 0.2, 0.005, 0.05,
+           "A cluster lying within this distance below a higher support, at its hull, is that support's edge "
+           "(the front face of a shelf board), not an object; 0 turns the test off."),
       spec("stack_contact_height", "Stack contact height", "m", ParamType::Double, 0, 0.5, 0.005, 0.04,
            "A cluster above an object top that touches the object below higher than this above the top is "
            "merged with it (pots and bowls), else it is a separate, stacked object."),
@@ -548,6 +570,13 @@ Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params,
   std::vector<int> object_surface;
   for (std::size_t k = 0; k < surfaces.size(); ++k)
     for (auto& cl : cellClusters(cloud, space[k], c.object_tolerance, c.object_min, c.object_max)) {
+      std::size_t edge_of = surfaces.size();
+      for (std::size_t j = k + 1; j < surfaces.size() && edge_of == surfaces.size(); ++j)
+        if (isSupportEdge(cloud, cl, surfaces[j], c)) edge_of = j;
+      if (edge_of < surfaces.size()) {
+        band[edge_of].insert(band[edge_of].end(), cl.begin(), cl.end());
+        continue;
+      }
       objects.push_back(std::move(cl));
       object_surface.push_back(static_cast<int>(k));
     }

@@ -1,0 +1,162 @@
+// Contract tests that every registered segmenter must meet, whatever its algorithm: a complete
+// schema, clear errors for bad parameters, zero segments (no crash) on degenerate clouds,
+// labels for every input point with organization kept, and determinism.
+#include <QtTest>
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "common/synthetic_tabletop.h"
+#include "core/common/error.h"
+#include "core/params/schema.h"
+#include "core/segmentation/segmenter.h"
+
+using namespace rasor;
+
+namespace {
+
+/// An organized cloud of the given size whose points are all NaN.
+Scan nanScan(std::uint32_t w, std::uint32_t h) {
+  Scan s;
+  PointT p;
+  p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+  s.cloud->assign(std::size_t(w) * h, p);
+  s.cloud->width = w;
+  s.cloud->height = h;
+  s.cloud->is_dense = false;
+  return s;
+}
+
+/// A handful of valid points: far below what any algorithm can call an object or a plane.
+Scan tinyScan() {
+  Scan s;
+  for (int i = 0; i < 5; ++i) {
+    PointT p;
+    p.x = 0.01f * i;
+    p.y = 0.1f;
+    p.z = 0.8f;
+    p.r = p.g = p.b = 120;
+    p.a = 255;
+    s.cloud->push_back(p);
+  }
+  s.cloud->width = 5;
+  s.cloud->height = 1;
+  return s;
+}
+
+}  // namespace
+
+class TestAlgorithms : public QObject {
+  Q_OBJECT
+ private slots:
+  void algorithms_data() {
+    QTest::addColumn<QString>("name");
+    for (const std::string& n : SegmenterRegistry::instance().names()) QTest::newRow(n.c_str()) << QString::fromStdString(n);
+  }
+
+  void registryHoldsTheHeterogeneousAlgorithms() {
+    const auto names = SegmenterRegistry::instance().names();
+    const std::set<std::string> have(names.begin(), names.end());
+    for (const char* n : {"euclidean", "cbs", "sci", "lccp", "spc"}) QVERIFY2(have.count(n), n);
+    QVERIFY_THROWS_EXCEPTION(Error, SegmenterRegistry::instance().get("no-such-algorithm"));
+  }
+
+  void schemaIsComplete_data() { algorithms_data(); }
+  void schemaIsComplete() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    QVERIFY(!s.description().empty());
+    std::set<std::string> keys;
+    for (const ParameterSpec& p : s.schema().specs()) {
+      QVERIFY2(keys.insert(p.key).second, p.key.c_str());
+      QVERIFY2(!p.label.empty() && !p.help.empty(), p.key.c_str());
+      if (p.type == ParamType::Int || p.type == ParamType::Double) {
+        QVERIFY2(p.min <= p.default_number && p.default_number <= p.max, p.key.c_str());
+        QVERIFY2(p.step > 0, p.key.c_str());
+      }
+    }
+    // The defaults validate against their own schema and survive a JSON round trip.
+    const ParameterSet d = s.defaults();
+    const ParameterSet back = ParameterSet::fromJson(d.toJson(), s.name(), s.schema(), "round trip");
+    QVERIFY(back == d);
+  }
+
+  void badParametersGiveClearErrors_data() { algorithms_data(); }
+  void badParametersGiveClearErrors() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    ParameterSet p = s.defaults();
+    // Unknown key: the message names the key.
+    try {
+      p.assign(s.schema(), "no_such_key=1");
+      QFAIL("unknown key accepted");
+    } catch (const Error& e) {
+      QVERIFY2(std::string(e.what()).find("no_such_key") != std::string::npos, e.what());
+    }
+    for (const ParameterSpec& spec : s.schema().specs()) {
+      if (spec.type != ParamType::Int && spec.type != ParamType::Double) continue;
+      // Out of range, both ends, and wrong type: each names the key.
+      for (const std::string& v : {std::to_string(spec.max + std::max(1.0, spec.max - spec.min)),
+                                   std::to_string(spec.min - std::max(1.0, spec.max - spec.min)), std::string("abc")}) {
+        try {
+          p.assign(s.schema(), spec.key + "=" + v);
+          QFAIL(qPrintable(QString::fromStdString(spec.key + "=" + v + " accepted")));
+        } catch (const Error& e) {
+          QVERIFY2(std::string(e.what()).find(spec.key) != std::string::npos, e.what());
+        }
+      }
+      // JSON of the wrong type is rejected as well.
+      nlohmann::json j = p.toJson();
+      j["params"][spec.key] = "text";
+      QVERIFY_THROWS_EXCEPTION(Error, ParameterSet::fromJson(j, s.name(), s.schema(), "bad.json"));
+    }
+  }
+
+  void degenerateCloudsGiveZeroSegments_data() { algorithms_data(); }
+  void degenerateCloudsGiveZeroSegments() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    Scan empty;
+    const Segmentation e = s.segment(empty, s.defaults(), nullptr);
+    QCOMPARE(e.labels.size(), std::size_t(0));
+    QCOMPARE(e.objectCount(), std::size_t(0));
+
+    const Scan nan = nanScan(64, 48);
+    const Segmentation n = s.segment(nan, s.defaults(), nullptr);
+    QCOMPARE(n.labels.size(), nan.size());
+    QCOMPARE(n.width, 64u);
+    QCOMPARE(n.height, 48u);
+    QCOMPARE(n.objectCount(), std::size_t(0));
+    for (auto l : n.labels) QCOMPARE(l, 0u);
+
+    const Scan tiny = tinyScan();
+    const Segmentation t = s.segment(tiny, s.defaults(), nullptr);
+    QCOMPARE(t.labels.size(), tiny.size());
+    QCOMPARE(t.objectCount(), std::size_t(0));
+  }
+
+  /// On a small synthetic tabletop every algorithm labels every point, keeps labels within its
+  /// segment list, and gives the same answer twice.
+  void labelsCoverTheInputAndRepeat_data() { algorithms_data(); }
+  void labelsCoverTheInputAndRepeat() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Scan scan = test::syntheticTabletop();
+    const Segmentation a = s.segment(scan, s.defaults(), nullptr);
+    QCOMPARE(a.labels.size(), scan.size());
+    QCOMPARE(a.segment_labels.size(), scan.size());
+    QVERIFY2(a.objectCount() >= 1, "no object on a tabletop with three boxes");
+    std::uint32_t max_label = 0;
+    for (auto l : a.labels) max_label = std::max(max_label, l);
+    QCOMPARE(std::size_t(max_label), a.objectCount());
+    QVERIFY(!a.timings.empty());
+    const Segmentation b = s.segment(scan, s.defaults(), nullptr);
+    QVERIFY(a.labels == b.labels);
+  }
+};
+
+QTEST_APPLESS_MAIN(TestAlgorithms)
+#include "tst_algorithms.moc"
