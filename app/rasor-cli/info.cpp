@@ -1,6 +1,7 @@
 // rasor-cli info FILE|SCENE: points, valid points, organization, fields, bounds, ground truth.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -33,6 +34,18 @@ nlohmann::json describe(const Scan& s) {
                       {"bounds_max", {hi.x(), hi.y(), hi.z()}},
                       {"fields", s.fields},
                       {"ground_truth", s.hasGroundTruth()}};
+  // `rasor-cli segment` writes `label` (object candidates 1..N) next to `segment`: a result, not
+  // ground truth in the mOSD encoding.
+  if (s.hasGroundTruth() && std::find(s.fields.begin(), s.fields.end(), "segment") != s.fields.end()) {
+    std::map<std::uint32_t, std::size_t> counts;
+    for (auto l : s.gt_labels)
+      if (l) ++counts[l];
+    nlohmann::json objs = nlohmann::json::array();
+    for (auto [id, n] : counts) objs.push_back({{"label", id}, {"points", n}});
+    j["ground_truth"] = false;
+    j["segmentation"] = {{"object_candidates", objs}};
+    return j;
+  }
   if (s.up_known) j["up"] = {s.up.x(), s.up.y(), s.up.z()};
   if (s.hasGroundTruth()) {
     std::map<std::uint32_t, std::size_t> counts;
@@ -88,7 +101,12 @@ void addInfoCommand(CLI::App& app) {
                 << "  fields    " << [&] { std::string f; for (auto& x : s["fields"]) f += (f.empty() ? "" : " ") + x.get<std::string>(); return f.empty() ? std::string("(generated)") : f; }() << "\n"
                 << "  bounds    " << s["bounds_min"].dump() << " .. " << s["bounds_max"].dump() << " m\n";
       if (s.contains("up")) std::cout << "  up        " << s["up"].dump() << "\n";
-      if (s["ground_truth"].get<bool>()) {
+      if (s.contains("segmentation")) {
+        const auto& objs = s["segmentation"]["object_candidates"];
+        std::cout << "  segmentation result: " << objs.size() << " object candidate(s):";
+        for (const auto& o : objs) std::cout << " " << o["label"] << "(" << o["points"] << ")";
+        std::cout << "\n";
+      } else if (s["ground_truth"].get<bool>()) {
         std::cout << "  ground truth objects " << s["gt_objects"].size() << ":";
         for (const auto& o : s["gt_objects"])
           std::cout << " " << (o.contains("name") ? o["name"].get<std::string>() : std::to_string(o["id"].get<int>())) << "("

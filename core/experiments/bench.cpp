@@ -1,5 +1,7 @@
 #include "core/experiments/bench.h"
 
+#include "core/common/memory.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -9,6 +11,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/memory.h"
 #include "core/common/timer.h"
 #include "core/experiments/baselines.h"
 #include "core/scoring/evaluate.h"
@@ -188,6 +191,8 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
     std::map<std::string, std::vector<std::vector<double>>> stage_samples;
     a.scan_quality.resize(n);
     std::vector<char> has_quality(n, 0);
+    a.peak_reset = resetPeakRss();
+    const std::size_t rss_before = currentRssBytes();
     // Repeats outside the scan loop: consecutive runs on the same cloud would find it in cache.
     for (int rep = 0; rep < report.repeat; ++rep) {
       for (std::size_t i = 0; i < n; ++i) {
@@ -216,6 +221,8 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
       }
     }
 
+    const std::size_t peak = peakRssBytes();
+    a.peak_mb = peak > rss_before ? double(peak - rss_before) / (1024.0 * 1024.0) : 0.0;
     a.min_ms = INFINITY;
     for (std::size_t i = 0; i < n; ++i) {
       a.scans.push_back(scan_names[i]);
@@ -294,7 +301,7 @@ std::string formatBenchTable(const BenchReport& r) {
   if (r.baseline_limit > 0) os << "; baselines on the first " << r.baseline_limit << " scan(s) only";
   os << "\n\n";
   os << pad("algorithm", 16) << pad("scans", 6, true) << pad("median ms", 12, true) << pad("min ms", 10, true)
-     << pad("overlap F", 11, true) << pad("%75", 8, true) << "\n";
+     << pad("overlap F", 11, true) << pad("%75", 8, true) << pad("peak MB", 9, true) << "\n";
   for (const auto& a : r.algorithms) {
     os << pad(a.name + (a.baseline ? " *" : ""), 16) << pad(std::to_string(a.scans.size()), 6, true)
        << pad(ms(a.median_ms), 12, true) << pad(ms(a.min_ms), 10, true);
@@ -302,9 +309,10 @@ std::string formatBenchTable(const BenchReport& r) {
       os << pad(fixed(a.quality.overlap_f, 3), 11, true) << pad(fixed(a.quality.percent75, 3), 8, true);
     else
       os << pad("-", 11, true) << pad("-", 8, true);
-    os << "\n";
+    os << pad(fixed(a.peak_mb, 1), 9, true) << "\n";
   }
-  os << "(* PCL baseline, same process, same clouds; quality = UOIS overlap metrics vs ground truth)\n";
+  os << "(* PCL baseline, same process, same clouds; quality = UOIS overlap metrics vs ground truth;\n"
+        " peak MB = peak resident memory while the algorithm ran, above what the loaded scans hold)\n";
 
   if (!r.ratios.empty()) {
     os << "\nspeed, median vs median on the same scans:\n";
@@ -371,6 +379,8 @@ nlohmann::json toJson(const BenchReport& r) {
               {"median_ms", a.median_ms},
               {"min_ms", a.min_ms},
               {"mean_ms", a.mean_ms},
+              {"peak_mb", a.peak_mb},
+              {"peak_reset", a.peak_reset},
               {"stages", stages},
               {"quality_scans", a.quality_scans},
               {"quality", a.quality_scans ? toJson(a.quality) : json(nullptr)},

@@ -48,6 +48,11 @@ struct AlgorithmBench {
   double median_ms = 0;  ///< median over scans of scan_median_ms
   double min_ms = 0;     ///< fastest single run
   double mean_ms = 0;    ///< mean of scan_median_ms
+  /// Peak resident memory while this algorithm ran, above the resident memory before it (MB;
+  /// the scans are already loaded). Covers the whole process life when the kernel does not let
+  /// the peak be reset (peak_reset false).
+  double peak_mb = 0;
+  bool peak_reset = false;
   std::vector<StageStats> stages;  ///< in the order the algorithm reports them
   std::size_t quality_scans = 0;   ///< scans with ground truth
   SegmentationMetrics quality;     ///< plain mean over quality_scans (valid when quality_scans > 0)
