@@ -42,6 +42,29 @@ class TestSpcReal : public QObject {
     QVERIFY2(sum / 8 >= 0.92, qPrintable(QString("mean F %1").arg(sum / 8)));
   }
 
+  /// All 45 learn scans with one fixed set (the defaults): overall overlap F at the bar,
+  /// and every single scan an object segmentation, not a regular pattern (the thesis' Figure
+  /// 4.5 tiles the scene into many similar pieces: many more segments than objects and a low F).
+  void everyLearnScanIsAnObjectSegmentation() {
+    const Segmenter& spc = SegmenterRegistry::instance().get("spc");
+    double sum = 0;
+    int n = 0;
+    for (int id = 0; id < 45; ++id) {
+      const QString rel = QString("mosd/learn/learn%1.pcd").arg(id);
+      RASOR_REQUIRE_DATA(rel);
+      const Scan scan = loadScan(test::dataFile(rel));
+      const Segmentation r = spc.segment(scan, spc.defaults(), nullptr);
+      const auto m = evaluateSegmentation(scan.groundTruthObjects(), r.labels, r.width, r.height);
+      QVERIFY2(m.overlap_f >= 0.5, qPrintable(QString("learn%1: F %2").arg(id).arg(m.overlap_f)));
+      QVERIFY2(m.predicted_objects <= 2 * m.gt_objects + 2,
+               qPrintable(QString("learn%1: %2 segments for %3 objects").arg(id).arg(m.predicted_objects).arg(m.gt_objects)));
+      sum += m.overlap_f;
+      ++n;
+    }
+    qInfo("45 learn scans: mean overlap F %.3f", sum / n);
+    QVERIFY2(sum / n >= 0.85, qPrintable(QString("mean F %1").arg(sum / n)));
+  }
+
   /// Ten seeds on a stacked-boxes scan (where the spectral cut, not proximity, separates the
   /// objects): the overlap F may vary by at most 0.05.
   void seedSpreadOnOneScan() {
