@@ -3,6 +3,7 @@
 
 #include "app/rasor-cli/commands.h"
 #include "core/common/error.h"
+#include "core/common/timer.h"
 #include "core/io/scene.h"
 
 namespace rasor::cli {
@@ -20,9 +21,12 @@ void addSynthCommand(CLI::App& app) {
     Scene scene = openScene(description, scans);
     if (!scene.description) throw FormatError(description, "camera", "not a scene description");
     if (seed >= 0) scene.seed = static_cast<std::uint32_t>(seed);
+    Stopwatch sw;
     writeScene(scene, out, [](std::size_t i, std::size_t n) { std::cerr << "\rsynth: " << i << "/" << n << std::flush; });
     std::cerr << "\n";
-    std::cout << out << ": " << scans << " scans of " << scene.name << "\n";
+    const double ms = sw.ms();
+    std::cout << out << ": " << scans << " scans of " << scene.name << " in " << static_cast<int>(ms) << " ms ("
+              << static_cast<int>(ms / scans) << " ms per scan, rendering and writing)\n";
   });
 }
 
