@@ -26,8 +26,10 @@ struct SensorModel {
   float subpixel = 8.f;
   /// Output depth unit (m): OpenNI delivers integer millimetres.
   float depth_unit = 0.001f;
-  /// Multiplies the literature axial noise (1 = Nguyen et al. 2012 as published).
-  float noise_scale = 1.f;
+  /// Multiplies the literature axial noise (1 = Nguyen et al. 2012 as published). Real Kinect
+  /// scans at about 1 m (mOSD learn scans, table-plane residuals) show 2.2-2.6 mm where the
+  /// published model gives 2.1 mm; 1.15 puts the virtual sensor inside that range.
+  float noise_scale = 1.15f;
   /// Share of the axial noise variance that is spatially correlated (the Kinect matches
   /// 9x9 pattern windows, so neighbouring pixels err together), and its correlation length (px).
   float correlated_fraction = 0.6f;

@@ -179,9 +179,8 @@ double openSurfaceDropout(const Scan& s) {
   return total ? double(invalid) / double(total) : std::nan("");
 }
 
-// Depth noise may fall 20% below the lowest or 25% above the highest real figure: the real
-// residuals include table unevenness and the Kinect's low-frequency depth distortion.
-constexpr double TOL_LO = 0.8, TOL_HI = 1.25;
+// Depth noise must lie within the range the real scans span (their residuals include table
+// unevenness and the Kinect's low-frequency depth distortion, which the noise scale absorbs).
 
 struct Range {
   double lo = 1e30, hi = -1e30;
@@ -218,7 +217,8 @@ class TestSynthRealism : public QObject {
       QVERIFY(n.n > 10000);
       qInfo("synth scan %zu: depth sigma %.2f mm (perpendicular %.2f mm), %zu points, mean z %.3f m, incidence %.0f deg", i,
             n.depth_sigma * 1e3, n.perp_sigma * 1e3, n.n, n.mean_z, n.mean_incidence_deg);
-      QVERIFY2(n.depth_sigma >= TOL_LO * real.lo && n.depth_sigma <= TOL_HI * real.hi, "depth noise sigma out of the real range");
+      // Inside the real range itself, not a tolerance around it.
+      QVERIFY2(n.depth_sigma >= real.lo && n.depth_sigma <= real.hi, "depth noise sigma out of the real range");
     }
   }
 
