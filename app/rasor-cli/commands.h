@@ -12,5 +12,7 @@ void addSegmentCommand(CLI::App& app);
 void addAlgorithmsCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addSweepCommand(CLI::App& app);
+void addAnalyzeCommand(CLI::App& app);
 
 }  // namespace rasor::cli

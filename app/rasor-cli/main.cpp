@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   rasor::cli::addRenderPngCommand(app);
   rasor::cli::addEvaluateCommand(app);
   rasor::cli::addBenchCommand(app);
+  rasor::cli::addSweepCommand(app);
+  rasor::cli::addAnalyzeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

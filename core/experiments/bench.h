@@ -77,6 +77,9 @@ struct BenchReport {
 /// holds no scan.
 std::vector<std::string> listScanFiles(const std::string& file_or_dir);
 
+/// Natural name order: digit runs compare by value, so "learn2" < "learn10".
+bool naturalLess(const std::string& a, const std::string& b);
+
 /// Checks and expands the algorithm list (empty = all): throws AlgorithmError naming the first
 /// unknown name and listing the known ones; duplicates are dropped.
 std::vector<std::string> resolveBenchAlgorithms(const std::vector<std::string>& requested);

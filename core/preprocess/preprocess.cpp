@@ -66,7 +66,24 @@ std::vector<std::vector<int>> Preprocessed::expand(const std::vector<std::vector
   return out;
 }
 
+namespace {
+thread_local PreprocessCache* t_cache = nullptr;
+}  // namespace
+
+ScopedPreprocessCache::ScopedPreprocessCache(PreprocessCache* cache) : previous_(t_cache) { t_cache = cache; }
+ScopedPreprocessCache::~ScopedPreprocessCache() { t_cache = previous_; }
+
+bool samePreprocessing(const PreprocessParams& a, const PreprocessParams& b) {
+  return a.crop == b.crop && a.box_min == b.box_min && a.box_max == b.box_max && a.leaf == b.leaf;
+}
+
 Preprocessed preprocess(const Cloud& input, const PreprocessParams& params) {
+  if (t_cache)
+    if (auto hit = t_cache->lookup(input, params)) return *hit;
+  return preprocessUncached(input, params);
+}
+
+Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& params) {
   Preprocessed out;
   const std::size_t n = input.size();
   out.point_to_voxel.assign(n, -1);

@@ -2,6 +2,7 @@
 /// Shared preprocessing of every algorithm: field-of-view crop box and a colour-averaging voxel
 /// grid, with the mapping that carries voxel labels back to every input pixel.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/io/scan.h"
@@ -39,7 +40,37 @@ struct Preprocessed {
 /// Crops and voxelizes. Centroids average position and colour (r, g, b separately). Voxels are
 /// numbered in order of first appearance in the input (row-major for organized clouds), so the
 /// output is deterministic. O(n) with a dense grid when the box is small enough.
+/// Consults the calling thread's PreprocessCache first (see ScopedPreprocessCache).
 Preprocessed preprocess(const Cloud& input, const PreprocessParams& params);
+/// The same computation, never cached.
+Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& params);
+
+/// Shares preprocessing between runs that segment the same scan with the same crop/voxel
+/// parameters (parameter sweeps). Algorithms keep calling preprocess(); a sweep installs a cache
+/// on its worker threads, so no segmenter needs a second entry point. A cached result's cloud is
+/// shared between copies: segmenters treat it as read-only.
+class PreprocessCache {
+ public:
+  virtual ~PreprocessCache() = default;
+  /// The result for `input` (identified by address) and `params`, or nullptr to compute normally.
+  /// Called from several threads at once.
+  virtual std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) = 0;
+};
+
+/// Installs a cache for the calling thread while in scope (restores the previous one on exit).
+class ScopedPreprocessCache {
+ public:
+  explicit ScopedPreprocessCache(PreprocessCache* cache);
+  ~ScopedPreprocessCache();
+  ScopedPreprocessCache(const ScopedPreprocessCache&) = delete;
+  ScopedPreprocessCache& operator=(const ScopedPreprocessCache&) = delete;
+
+ private:
+  PreprocessCache* previous_;
+};
+
+/// True when both select the same points and voxels (exact comparison; cache keys).
+bool samePreprocessing(const PreprocessParams& a, const PreprocessParams& b);
 
 /// True for points with finite x, y and z.
 inline bool isFinite(const PointT& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }

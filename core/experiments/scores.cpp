@@ -1,0 +1,91 @@
+#include "core/experiments/scores.h"
+
+#include <cmath>
+#include <functional>
+
+#include "core/common/error.h"
+
+namespace rasor {
+
+const SegmentationMetrics& ScoreInput::groundTruthMetrics() const {
+  if (!gt_) {
+    if (!scan.hasGroundTruth())
+      throw FormatError(scan.source, "label", "ground-truth score needs a scan with a label field");
+    std::vector<std::uint8_t> valid(scan.size());
+    for (std::size_t i = 0; i < scan.size(); ++i) valid[i] = std::isfinite(scan.cloud->points[i].z) ? 1 : 0;
+    gt_ = evaluateSegmentation(scan.groundTruthObjects(), segmentation.labels, segmentation.width,
+                               segmentation.height, valid);
+  }
+  return *gt_;
+}
+
+namespace {
+
+/// A score that reads one field of the ground-truth metrics.
+class GroundTruthScore : public SweepScore {
+ public:
+  GroundTruthScore(std::string name, std::string label, double SegmentationMetrics::*field)
+      : name_(std::move(name)), label_(std::move(label)), field_(field) {}
+  std::string name() const override { return name_; }
+  std::string label() const override { return label_; }
+  double compute(const ScoreInput& in) const override { return in.groundTruthMetrics().*field_; }
+
+ private:
+  std::string name_, label_;
+  double SegmentationMetrics::*field_;
+};
+
+struct ScoreEntry {
+  const char* name;
+  const char* label;
+  std::function<std::unique_ptr<SweepScore>(const nlohmann::json& options, const std::string& source)> make;
+};
+
+const std::vector<ScoreEntry>& table() {
+  static const std::vector<ScoreEntry> t = {
+      {"overlap_f", "overlap F (0-1)",
+       [](const nlohmann::json&, const std::string&) {
+         return std::make_unique<GroundTruthScore>("overlap_f", "overlap F (0-1)", &SegmentationMetrics::overlap_f);
+       }},
+      {"percent75", "objects with F > 0.75 (fraction)",
+       [](const nlohmann::json&, const std::string&) {
+         return std::make_unique<GroundTruthScore>("percent75", "objects with F > 0.75 (fraction)",
+                                                   &SegmentationMetrics::percent75);
+       }},
+      {"boundary_f", "boundary F (0-1)",
+       [](const nlohmann::json&, const std::string&) {
+         return std::make_unique<GroundTruthScore>("boundary_f", "boundary F (0-1)", &SegmentationMetrics::boundary_f);
+       }},
+      // The recognition score S goes here: {"recognition", "recognition score S", factory reading
+      // options["model"]}.
+  };
+  return t;
+}
+
+}  // namespace
+
+std::unique_ptr<SweepScore> makeScore(const nlohmann::json& spec, const std::string& source) {
+  std::string name;
+  if (spec.is_string()) name = spec.get<std::string>();
+  else if (spec.is_object() && spec.contains("name") && spec["name"].is_string()) name = spec["name"].get<std::string>();
+  else throw FormatError(source, "scores", "each score is a name or an object with a \"name\"");
+  for (const auto& e : table())
+    if (name == e.name) return e.make(spec.is_object() ? spec : nlohmann::json::object(), source);
+  std::string known;
+  for (const auto& e : table()) known += (known.empty() ? "" : ", ") + std::string(e.name);
+  throw ParameterError(source, "scores", "unknown score '" + name + "'; known scores: " + known);
+}
+
+std::vector<std::string> scoreNames() {
+  std::vector<std::string> out;
+  for (const auto& e : table()) out.push_back(e.name);
+  return out;
+}
+
+std::string scoreLabel(const std::string& name) {
+  for (const auto& e : table())
+    if (name == e.name) return e.label;
+  return name;
+}
+
+}  // namespace rasor

@@ -1,0 +1,228 @@
+#include "core/experiments/sweep.h"
+
+#include <omp.h>
+
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "core/common/atomic_file.h"
+#include "core/common/error.h"
+#include "core/common/timer.h"
+#include "core/experiments/scores.h"
+#include "core/experiments/store.h"
+#include "core/preprocess/preprocess.h"
+#include "core/segmentation/segmenter.h"
+
+namespace rasor {
+
+namespace fs = std::filesystem;
+
+double SweepProgress::etaSeconds() const {
+  const std::size_t remaining = total - skipped - done;
+  if (remaining == 0) return 0;
+  const double r = rate();
+  return r > 0 ? remaining / r : -1;
+}
+
+namespace {
+
+/// One scan of the sweep: loaded on first use, shared by every experiment on it, freed after the
+/// last one; holds the preprocessing results per distinct preprocessing parameters.
+struct ScanSlot {
+  const SweepScene* scene = nullptr;
+  std::size_t index = 0;  ///< scan index within the scene
+  std::mutex mutex;
+  std::shared_ptr<const Scan> scan;
+  std::size_t remaining = 0;  ///< experiments still to run on it
+  std::vector<std::pair<PreprocessParams, std::shared_ptr<const Preprocessed>>> preprocessed;
+};
+
+/// The cache a worker thread installs while it segments the scan of `slot`.
+class SlotCache : public PreprocessCache {
+ public:
+  SlotCache(ScanSlot& slot, std::atomic<std::size_t>& computed, std::atomic<std::size_t>& shared)
+      : slot_(slot), computed_(computed), shared_(shared) {}
+  std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) override {
+    if (!slot_.scan || &input != slot_.scan->cloud.get()) return nullptr;
+    // Computed under the lock: the other workers on this scan need the same result anyway.
+    std::lock_guard<std::mutex> lock(slot_.mutex);
+    for (const auto& [p, pre] : slot_.preprocessed)
+      if (samePreprocessing(p, params)) {
+        ++shared_;
+        return pre;
+      }
+    auto pre = std::make_shared<const Preprocessed>(preprocessUncached(input, params));
+    slot_.preprocessed.emplace_back(params, pre);
+    ++computed_;
+    return pre;
+  }
+
+ private:
+  ScanSlot& slot_;
+  std::atomic<std::size_t>& computed_;
+  std::atomic<std::size_t>& shared_;
+};
+
+/// Writes `text` to `path` unless it exists with that content (temporary file + rename).
+void writeFileOnce(const fs::path& path, const std::string& text) {
+  {
+    std::ifstream in(path);
+    if (in) {
+      const std::string have((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (have == text) return;
+    }
+  }
+  writeFileAtomic(path.string(), text);
+}
+
+}  // namespace
+
+SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& options,
+                      const std::function<void(const SweepProgress&)>& on_progress, const std::atomic<bool>* cancel) {
+  if (options.out_dir.empty()) throw Error(def.source, "out", "no output folder given");
+  const Segmenter& segmenter = SegmenterRegistry::instance().get(def.algorithm);
+  const std::vector<ParameterSet> sets = expandGrid(def);
+  const std::vector<SweepScene> scenes = resolveScenes(def);
+  std::vector<std::unique_ptr<SweepScore>> scores;
+  std::vector<std::string> score_names;
+  for (const auto& spec : def.scores) {
+    scores.push_back(makeScore(spec, def.source));
+    score_names.push_back(scores.back()->name());
+  }
+
+  std::vector<StoredScene> stored_scenes;
+  std::vector<StoredScan> stored_scans;
+  std::vector<std::unique_ptr<ScanSlot>> slots;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const auto& s = scenes[i];
+    stored_scenes.push_back({s.name, s.group, s.scene.path});
+    for (std::size_t k = 0; k < s.scans; ++k) {
+      const std::string source = s.scene.description ? s.scene.path + "#" + std::to_string(k) : s.scene.scanPath(k);
+      stored_scans.push_back({i, k, source});
+      auto slot = std::make_unique<ScanSlot>();
+      slot->scene = &s;
+      slot->index = k;
+      slots.push_back(std::move(slot));
+    }
+  }
+
+  const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto store = ResultStore::openForSweep(options.out_dir, def.canonical(), def.raw, def.algorithm, def.name, sets,
+                                         stored_scenes, stored_scans, score_names, jobs);
+  writeFileOnce(fs::path(options.out_dir) / "definition.json", def.raw.dump(2) + "\n");
+  writeFileOnce(fs::path(options.out_dir) / "version.txt", std::string("rasor ") + RASOR_VERSION + "\n");
+
+  // Scan-major work list of the experiments not yet in the store.
+  const auto finished = store->finished();
+  struct Work {
+    std::size_t set, scan;
+  };
+  std::vector<Work> work;
+  for (std::size_t c = 0; c < slots.size(); ++c)
+    for (std::size_t s = 0; s < sets.size(); ++s)
+      if (!finished.count({s, c})) {
+        work.push_back({s, c});
+        ++slots[c]->remaining;
+      }
+  if (options.limit > 0 && work.size() > options.limit) work.resize(options.limit);
+
+  SweepSummary summary;
+  summary.sets = sets.size();
+  summary.scenes = scenes.size();
+  summary.scans = slots.size();
+  SweepProgress progress;
+  progress.total = sets.size() * slots.size();
+  progress.skipped = finished.size();
+
+  std::atomic<std::size_t> next{0}, computed{0}, shared{0};
+  std::atomic<bool> stop{false};
+  std::mutex progress_mutex, error_mutex;
+  std::exception_ptr fatal;
+  double load_ms = 0;
+  Stopwatch clock;
+
+  auto worker = [&] {
+    // One experiment per thread: nested OpenMP regions inside a segmenter would oversubscribe.
+    omp_set_num_threads(1);
+    while (!stop.load()) {
+      if (cancel && cancel->load()) {
+        stop = true;
+        break;
+      }
+      const std::size_t w = next.fetch_add(1);
+      if (w >= work.size()) break;
+      const Work item = work[w];
+      ScanSlot& slot = *slots[item.scan];
+      try {
+        std::shared_ptr<const Scan> scan;
+        {
+          std::lock_guard<std::mutex> lock(slot.mutex);
+          if (!slot.scan) {
+            Stopwatch sw;
+            slot.scan = std::make_shared<const Scan>(slot.scene->scene.scan(slot.index));
+            std::lock_guard<std::mutex> plock(progress_mutex);
+            load_ms += sw.ms();
+          }
+          scan = slot.scan;
+        }
+        ExperimentResult r;
+        r.set = item.set;
+        r.scan = item.scan;
+        try {
+          SlotCache cache(slot, computed, shared);
+          ScopedPreprocessCache use(&cache);
+          const Segmentation seg = segmenter.segment(*scan, sets[item.set]);
+          r.segments = static_cast<int>(seg.segments.size());
+          r.objects = static_cast<int>(seg.objectCount());
+          r.total_ms = seg.totalMs();
+          r.timings = seg.timings;
+          const ScoreInput in(slot.scene->scene, *scan, seg);
+          for (const auto& s : scores) r.scores.push_back(s->compute(in));
+        } catch (const CancelledError&) {
+          throw;
+        } catch (const Error& e) {
+          // One bad experiment is recorded, not fatal: the rest of the grid still tells something.
+          r.error = e.what();
+          r.scores.assign(scores.size(), NAN);
+        }
+        store->add(r);
+        {
+          std::lock_guard<std::mutex> lock(slot.mutex);
+          if (--slot.remaining == 0) {
+            slot.scan.reset();
+            slot.preprocessed.clear();
+          }
+        }
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        ++progress.done;
+        if (!r.error.empty()) ++progress.failed;
+        progress.elapsed_s = clock.ms() / 1000.0;
+        if (on_progress) on_progress(progress);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!fatal) fatal = std::current_exception();
+        stop = true;
+      }
+    }
+  };
+
+  std::vector<std::thread> threads;
+  const int n_threads = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, work.size()))));
+  for (int t = 0; t < n_threads; ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (fatal) std::rethrow_exception(fatal);
+
+  progress.elapsed_s = clock.ms() / 1000.0;
+  summary.progress = progress;
+  summary.load_ms = load_ms;
+  summary.preprocess_computed = computed.load();
+  summary.preprocess_shared = shared.load();
+  summary.cancelled = cancel && cancel->load() && progress.done + progress.skipped < progress.total;
+  return summary;
+}
+
+}  // namespace rasor
