@@ -48,10 +48,12 @@ QColor algorithmColor(const std::string& algorithm, std::size_t i) {
 void styleChart(QChart* chart, const QString& title) {
   chart->setTitle(title);
   chart->setTitleFont(font(20, true));
+  chart->setTitleBrush(Qt::black);
   chart->setBackgroundBrush(Qt::white);
   chart->setBackgroundRoundness(0);
   chart->setAnimationOptions(QChart::NoAnimation);
   chart->legend()->setFont(font(13));
+  chart->legend()->setLabelColor(Qt::black);
   chart->legend()->setAlignment(Qt::AlignBottom);
   chart->setMargins(QMargins(10, 10, 20, 10));
 }
@@ -59,6 +61,7 @@ void styleChart(QChart* chart, const QString& title) {
 void styleAxis(QAbstractAxis* axis, const QString& title) {
   axis->setTitleText(title);
   axis->setTitleFont(font(15));
+  axis->setTitleBrush(Qt::black);
   axis->setLabelsFont(font(12));
   axis->setLinePen(QPen(Qt::black, 1));
   axis->setLabelsColor(Qt::black);
