@@ -200,8 +200,10 @@ QChart* profileChart(const ScoreMatrix& normalized, const std::vector<std::size_
   QValueAxis* x = nullptr;
   addSceneAxes(chart, normalized.groups, &x);
   auto* y = valueAxis("score in % of the best set on the scene", 0, 105);
-  y->setTickCount(8);
   y->setLabelFormat("%d");
+  y->setTickType(QValueAxis::TicksDynamic);
+  y->setTickAnchor(0);
+  y->setTickInterval(10);
   chart->addAxis(y, Qt::AlignLeft);
   std::vector<double> combined(normalized.rows(), 0.0);
   for (std::size_t k = 0; k < sets.size(); ++k) {
@@ -280,7 +282,9 @@ QChart* combinedChart(const CombinedProfile& c, const QString& title) {
   addSceneAxes(chart, c.groups, &x);
   auto* y = valueAxis("best generic set in % of the best algorithm", 0, 105);
   y->setLabelFormat("%d");
-  y->setTickCount(8);
+  y->setTickType(QValueAxis::TicksDynamic);
+  y->setTickAnchor(0);
+  y->setTickInterval(10);
   chart->addAxis(y, Qt::AlignLeft);
   const double width = 0.8 / std::max<std::size_t>(1, c.algorithms.size());
   for (std::size_t a = 0; a < c.algorithms.size(); ++a) {
