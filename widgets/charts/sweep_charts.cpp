@@ -363,8 +363,9 @@ void paintHeatMap(QPainter& p, const QRectF& rect, const ScoreMatrix& m, const Q
   p.translate(rect.right() - 128, plot.center().y());
   p.rotate(-90);
   p.setFont(font(14));
-  const QString unit = m.unit == "%" ? QString("% of the row's best") : QString::fromStdString(scoreLabel(m.score));
-  p.drawText(QRectF(-plot.height() / 2, -12, plot.height(), 24), Qt::AlignCenter, QString::fromStdString(m.score) + " (" + unit + ")");
+  const QString label = m.unit == "%" ? QString::fromStdString(m.score) + " in % of the scene's best"
+                                      : QString::fromStdString(scoreLabel(m.score));
+  p.drawText(QRectF(-plot.height() / 2, -12, plot.height(), 24), Qt::AlignCenter, label);
   p.restore();
   p.restore();
 }
