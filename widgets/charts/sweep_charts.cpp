@@ -171,7 +171,9 @@ class PaintItem : public QGraphicsItem {
   std::function<void(QPainter&, const QRectF&)> f_;
 };
 
-/// Perceptually ordered colour map (viridis, 5 anchors, linear in between); t in [0, 1].
+
+}  // namespace
+
 QColor viridis(double t) {
   static const double a[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
   t = std::clamp(t, 0.0, 1.0) * 4;
@@ -181,8 +183,6 @@ QColor viridis(double t) {
                           static_cast<float>((a[i][1] + f * (a[i + 1][1] - a[i][1])) / 255),
                           static_cast<float>((a[i][2] + f * (a[i + 1][2] - a[i][2])) / 255));
 }
-
-}  // namespace
 
 void ensureGuiApplication() {
   if (QCoreApplication::instance()) return;

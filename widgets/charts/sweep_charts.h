@@ -6,6 +6,7 @@
 ///
 /// This is the separate `rasor_charts` library so rasor-cli can export charts without linking
 /// the VTK widgets; rasor_widgets links it too, so the GUI shows the same charts.
+#include <QColor>
 #include <QString>
 #include <functional>
 #include <vector>
@@ -21,6 +22,9 @@ namespace rasor::charts {
 /// Pixel size of exported charts (PNG at this size, SVG with this view box).
 constexpr int kChartWidth = 1400;
 constexpr int kChartHeight = 800;
+
+/// Perceptually ordered colour map of the heat maps (viridis, linear between 5 anchors); t in [0, 1].
+QColor viridis(double t);
 
 /// Makes sure a QApplication exists for chart rendering. Sets QT_QPA_PLATFORM=offscreen first
 /// when the variable is unset, so the CLI works without a display. Call before any chart
