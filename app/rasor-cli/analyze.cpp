@@ -54,6 +54,9 @@ void addAnalyzeCommand(CLI::App& app) {
       std::cout << a.algorithm << " (" << f << "): " << a.experiments << "/" << a.expected << " experiments, "
                 << a.matrix.rows() << " scenes x " << a.matrix.cols() << " sets, score " << a.matrix.score
                 << ", mean " << a.mean_ms << " ms per segmentation\n";
+      if (a.experiments < a.expected)
+        std::cerr << "rasor-cli analyze: warning: " << f << " is incomplete (" << a.experiments << " of " << a.expected
+                  << " experiments); missing cells are empty and vote for nobody; rerun rasor-cli sweep to finish\n";
       std::cout << "  votes: max " << a.votes.max_votes << ", " << a.votes.leaders.size() << " leaders";
       if (!a.votes.runoff_winners.empty()) std::cout << ", run-off winner " << a.sets[a.votes.runoff_winners.front()].name();
       std::cout << "\n  generic sets cover " << a.generic.covered << "/" << a.matrix.rows() << " scenes at >= "
