@@ -129,6 +129,24 @@ class TestCliSweep : public QObject {
     QVERIFY(q(readAll(full + "/definition.json")).contains("point_color_threshold"));
   }
 
+  void stopsCleanlyOnSigterm() {
+    const std::string term = dir_ + "/term";
+    QProcess p;
+    p.start(RASOR_CLI_PATH, {"sweep", q(def_), "--out", q(term), "--jobs", "1"});
+    QVERIFY(p.waitForStarted());
+    QElapsedTimer t;
+    t.start();
+    while (resultCount(term) < 5 && t.elapsed() < 20000 && p.state() == QProcess::Running) QTest::qWait(20);
+    QCOMPARE(p.state(), QProcess::Running);
+    p.terminate();  // SIGTERM, like Ctrl-C: finish the experiment in flight, then stop
+    QVERIFY(p.waitForFinished(10000));
+    QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+    QCOMPARE(p.exitCode(), 1);
+    QVERIFY(QString(p.readAllStandardOutput()).contains("interrupted: rerun the same command to resume"));
+    const std::size_t n = resultCount(term);
+    QVERIFY2(n >= 5 && n < total_, qPrintable(QString::number(n)));
+  }
+
   void refusesAnotherDefinition() {
     json other = json::parse(readAll(def_));
     other["grid"]["distance"] = {0.01};
