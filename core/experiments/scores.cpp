@@ -7,14 +7,22 @@
 
 namespace rasor {
 
+ScanTruth ScanTruth::of(const Scan& scan) {
+  ScanTruth t;
+  if (scan.hasGroundTruth()) t.objects = scan.groundTruthObjects();
+  t.valid.resize(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i) t.valid[i] = std::isfinite(scan.cloud->points[i].z) ? 1 : 0;
+  return t;
+}
+
 const SegmentationMetrics& ScoreInput::groundTruthMetrics() const {
   if (!gt_) {
     if (!scan.hasGroundTruth())
       throw FormatError(scan.source, "label", "ground-truth score needs a scan with a label field");
-    std::vector<std::uint8_t> valid(scan.size());
-    for (std::size_t i = 0; i < scan.size(); ++i) valid[i] = std::isfinite(scan.cloud->points[i].z) ? 1 : 0;
-    gt_ = evaluateSegmentation(scan.groundTruthObjects(), segmentation.labels, segmentation.width,
-                               segmentation.height, valid);
+    std::optional<ScanTruth> own;
+    if (!truth_) own = ScanTruth::of(scan);
+    const ScanTruth& t = truth_ ? *truth_ : *own;
+    gt_ = evaluateSegmentation(t.objects, segmentation.labels, segmentation.width, segmentation.height, t.valid);
   }
   return *gt_;
 }

@@ -21,11 +21,20 @@
 
 namespace rasor {
 
+/// What every experiment on one scan shares: computed once per scan, not per experiment.
+struct ScanTruth {
+  std::vector<std::uint32_t> objects;  ///< Scan::groundTruthObjects() (empty without ground truth)
+  std::vector<std::uint8_t> valid;     ///< 1 where the point is finite
+  /// Fills both from a scan.
+  static ScanTruth of(const Scan& scan);
+};
+
 /// Everything a score may look at, with lazily computed, shared intermediate results.
 class ScoreInput {
  public:
-  ScoreInput(const Scene& scene, const Scan& scan, const Segmentation& segmentation)
-      : scene(scene), scan(scan), segmentation(segmentation) {}
+  /// `truth` (optional) is the scan's precomputed ground truth; computed on demand when null.
+  ScoreInput(const Scene& scene, const Scan& scan, const Segmentation& segmentation, const ScanTruth* truth = nullptr)
+      : scene(scene), scan(scan), segmentation(segmentation), truth_(truth) {}
   const Scene& scene;
   const Scan& scan;
   const Segmentation& segmentation;
@@ -34,6 +43,7 @@ class ScoreInput {
   const SegmentationMetrics& groundTruthMetrics() const;
 
  private:
+  const ScanTruth* truth_;
   mutable std::optional<SegmentationMetrics> gt_;
 };
 

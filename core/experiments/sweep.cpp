@@ -37,6 +37,7 @@ struct ScanSlot {
   std::size_t index = 0;  ///< scan index within the scene
   std::mutex mutex;
   std::shared_ptr<const Scan> scan;
+  std::shared_ptr<const ScanTruth> truth;
   std::size_t remaining = 0;  ///< experiments still to run on it
   std::vector<std::pair<PreprocessParams, std::shared_ptr<const Preprocessed>>> preprocessed;
 };
@@ -159,15 +160,18 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
       ScanSlot& slot = *slots[item.scan];
       try {
         std::shared_ptr<const Scan> scan;
+        std::shared_ptr<const ScanTruth> truth;
         {
           std::lock_guard<std::mutex> lock(slot.mutex);
           if (!slot.scan) {
             Stopwatch sw;
             slot.scan = std::make_shared<const Scan>(slot.scene->scene.scan(slot.index));
+            slot.truth = std::make_shared<const ScanTruth>(ScanTruth::of(*slot.scan));
             std::lock_guard<std::mutex> plock(progress_mutex);
             load_ms += sw.ms();
           }
           scan = slot.scan;
+          truth = slot.truth;
         }
         ExperimentResult r;
         r.set = item.set;
@@ -180,7 +184,7 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
           r.objects = static_cast<int>(seg.objectCount());
           r.total_ms = seg.totalMs();
           r.timings = seg.timings;
-          const ScoreInput in(slot.scene->scene, *scan, seg);
+          const ScoreInput in(slot.scene->scene, *scan, seg, truth.get());
           for (const auto& s : scores) r.scores.push_back(s->compute(in));
         } catch (const CancelledError&) {
           throw;
@@ -194,6 +198,7 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
           std::lock_guard<std::mutex> lock(slot.mutex);
           if (--slot.remaining == 0) {
             slot.scan.reset();
+            slot.truth.reset();
             slot.preprocessed.clear();
           }
         }
