@@ -13,6 +13,11 @@
 #include <cmath>
 
 #include <vtkActor.h>
+#include <vtkBillboardTextActor3D.h>
+#include <vtkPointPicker.h>
+#include <vtkPolyLine.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -111,6 +116,26 @@ CloudView::CloudView(QWidget* parent) : QOpenGLWidget(parent) {
   actor_->GetProperty()->SetPointSize(point_size_);
   actor_->VisibilityOff();
   renderer_->AddActor(actor_);
+
+  lines_actor_ = vtkSmartPointer<vtkActor>::New();
+  auto lines_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  lines_mapper->SetInputData(vtkSmartPointer<vtkPolyData>::New());
+  lines_actor_->SetMapper(lines_mapper);
+  lines_actor_->GetProperty()->LightingOff();
+  lines_actor_->GetProperty()->SetLineWidth(2.0f);
+  lines_actor_->VisibilityOff();
+  renderer_->AddActor(lines_actor_);
+
+  overlay_actor_ = vtkSmartPointer<vtkTextActor>::New();
+  overlay_actor_->GetTextProperty()->SetFontSize(15);
+  overlay_actor_->GetTextProperty()->SetColor(1, 1, 1);
+  overlay_actor_->GetTextProperty()->SetVerticalJustificationToTop();
+  overlay_actor_->GetTextProperty()->ShadowOn();
+  overlay_actor_->SetTextScaleModeToNone();
+  overlay_actor_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  overlay_actor_->SetPosition(0.01, 0.98);
+  overlay_actor_->VisibilityOff();
+  renderer_->AddActor2D(overlay_actor_);
   resetCamera();
 }
 
@@ -430,6 +455,86 @@ void CloudView::resetCamera() {
   update();
 }
 
+// --- overlays ----------------------------------------------------------------------------------
+
+void CloudView::setTextLabels(const std::vector<TextLabel>& labels) {
+  for (auto& a : text_actors_) renderer_->RemoveActor(a);
+  text_actors_.clear();
+  for (const TextLabel& l : labels) {
+    auto a = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+    a->SetInput(l.text.toUtf8().constData());
+    a->SetPosition(l.position.x(), l.position.y(), l.position.z());
+    vtkTextProperty* tp = a->GetTextProperty();
+    tp->SetFontSize(18);
+    tp->BoldOn();
+    tp->SetColor(1, 1, 1);
+    tp->SetJustificationToCentered();
+    tp->SetVerticalJustificationToCentered();
+    // White on a translucent dark box stays readable over bright and dark points alike.
+    tp->SetBackgroundColor(0, 0, 0);
+    tp->SetBackgroundOpacity(0.55);
+    tp->ShadowOn();
+    // Labels sit at segment centroids, i.e. inside the cloud; they must not be occluded by it.
+    a->ForceOpaqueOn();
+    a->SetDisplayOffset(0, 0);
+    renderer_->AddActor(a);
+    text_actors_.push_back(a);
+  }
+  update();
+}
+
+QStringList CloudView::textLabels() const {
+  QStringList out;
+  for (const auto& a : text_actors_) out << QString::fromUtf8(a->GetInput());
+  return out;
+}
+
+void CloudView::setPolylines(const std::vector<std::vector<QVector3D>>& rings, const QColor& color) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  polyline_count_ = 0;
+  for (const auto& ring : rings) {
+    if (ring.size() < 2) continue;
+    const vtkIdType first = points->GetNumberOfPoints();
+    for (const QVector3D& p : ring) points->InsertNextPoint(p.x(), p.y(), p.z());
+    cells->InsertNextCell(static_cast<vtkIdType>(ring.size() + 1));
+    for (std::size_t k = 0; k < ring.size(); ++k) cells->InsertCellPoint(first + static_cast<vtkIdType>(k));
+    cells->InsertCellPoint(first);  // closed
+    ++polyline_count_;
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetLines(cells);
+  vtkMapper* mapper = lines_actor_->GetMapper();
+  static_cast<vtkPolyDataMapper*>(mapper)->SetInputData(poly);
+  lines_actor_->GetProperty()->SetColor(color.redF(), color.greenF(), color.blueF());
+  lines_actor_->SetVisibility(polyline_count_ > 0);
+  update();
+}
+
+void CloudView::setOverlayText(const QString& text) {
+  overlay_text_ = text;
+  overlay_actor_->SetInput(text.toUtf8().constData());
+  overlay_actor_->SetVisibility(!text.isEmpty());
+  update();
+}
+
+int CloudView::pickPoint(const QPoint& pos) {
+  if (!ready_ || !has_scan_ || input_index_.empty()) return -1;
+  const qreal dpr = devicePixelRatioF();
+  const double x = pos.x() * dpr, y = (height() - 1 - pos.y()) * dpr;
+  auto picker = vtkSmartPointer<vtkPointPicker>::New();
+  // About 6 px on a 1000 px wide view: points are sparse at their edges.
+  picker->SetTolerance(0.006);
+  picker->PickFromListOn();
+  picker->AddPickList(actor_);
+  makeCurrent();
+  if (!picker->Pick(x, y, 0, renderer_)) return -1;
+  const vtkIdType id = picker->GetPointId();
+  if (id < 0 || static_cast<std::size_t>(id) >= input_index_.size()) return -1;
+  return input_index_[static_cast<std::size_t>(id)];
+}
+
 // --- images ------------------------------------------------------------------------------------
 
 QImage CloudView::grabImage() {
@@ -474,6 +579,8 @@ unsigned long releaseEventFor(Qt::MouseButton b) {
 
 void CloudView::mousePressEvent(QMouseEvent* e) {
   camera_at_reset_ = false;
+  press_left_ = e->button() == Qt::LeftButton;
+  press_pos_ = e->position().toPoint();
   const unsigned long ev = pressEventFor(e->button());
   if (ev == vtkCommand::NoEvent) return QOpenGLWidget::mousePressEvent(e);
   setEventPosition(e->position(), e->modifiers());
@@ -496,6 +603,12 @@ void CloudView::mouseReleaseEvent(QMouseEvent* e) {
   setEventPosition(e->position(), e->modifiers());
   interactor_->InvokeEvent(ev, e);
   e->accept();
+  // A left click that did not drag (which would rotate) picks the point under the cursor.
+  if (press_left_ && e->button() == Qt::LeftButton && (e->position().toPoint() - press_pos_).manhattanLength() <= 3) {
+    const int index = pickPoint(e->position().toPoint());
+    if (index >= 0) emit pointPicked(index);
+  }
+  press_left_ = false;
 }
 
 void CloudView::mouseMoveEvent(QMouseEvent* e) {

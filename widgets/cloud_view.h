@@ -8,6 +8,11 @@
 #include <QOpenGLWidget>
 #include <QSurfaceFormat>
 
+#include <QPoint>
+#include <QString>
+#include <QStringList>
+#include <QVector3D>
+
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +21,9 @@
 #include "core/io/scan.h"
 
 class vtkActor;
+class vtkActor2D;
+class vtkBillboardTextActor3D;
+class vtkTextActor;
 class vtkCallbackCommand;
 class vtkGenericOpenGLRenderWindow;
 class vtkGenericRenderWindowInteractor;
@@ -26,6 +34,12 @@ class vtkRenderer;
 class vtkUnsignedCharArray;
 
 namespace rasor {
+
+/// A text drawn at a 3-D position (sensor frame, metres), e.g. a recognised object name.
+struct TextLabel {
+  QVector3D position;
+  QString text;
+};
 
 class CloudView : public QOpenGLWidget {
   Q_OBJECT
@@ -94,6 +108,27 @@ class CloudView : public QOpenGLWidget {
   /// measurements only, since it stalls the pipeline.
   void setFinishEachFrame(bool on) { finish_each_frame_ = on; }
 
+  /// Draws `labels` as white text with a dark outline, always facing the camera and never hidden
+  /// by points; replaces earlier labels. An empty list removes them.
+  void setTextLabels(const std::vector<TextLabel>& labels);
+  /// Number of text labels drawn.
+  int textLabelCount() const { return static_cast<int>(text_actors_.size()); }
+  /// Texts of the drawn labels, in the order given.
+  QStringList textLabels() const;
+
+  /// Draws closed polylines (e.g. plane hulls, sensor frame, metres) in `color`, 2 px wide;
+  /// replaces earlier ones. An empty list removes them.
+  void setPolylines(const std::vector<std::vector<QVector3D>>& rings, const QColor& color);
+  /// Number of polylines drawn.
+  int polylineCount() const { return polyline_count_; }
+  /// A line of text in the view's top-left corner ("" removes it).
+  void setOverlayText(const QString& text);
+  QString overlayText() const { return overlay_text_; }
+
+  /// Index into the scan of the drawn point nearest to the widget position (logical pixels),
+  /// -1 when no point lies under it. Needs a rendered frame (renderReady()).
+  int pickPoint(const QPoint& pos);
+
   /// For overlays (planes, hulls, text) added by other views of the same scene.
   vtkRenderer* renderer() const;
   vtkGenericOpenGLRenderWindow* renderWindow() const;
@@ -105,6 +140,8 @@ class CloudView : public QOpenGLWidget {
  signals:
   /// Emitted after each rendered frame with the VTK render time (ms).
   void frameRendered(double ms);
+  /// A left click without dragging hit a point: its index in the scan.
+  void pointPicked(int scan_index);
 
  protected:
   void initializeGL() override;
@@ -138,6 +175,13 @@ class CloudView : public QOpenGLWidget {
   vtkSmartPointer<vtkActor> actor_;
   vtkSmartPointer<vtkCallbackCommand> window_observer_;
   vtkSmartPointer<vtkCallbackCommand> render_observer_;
+  std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> text_actors_;
+  vtkSmartPointer<vtkActor> lines_actor_;
+  vtkSmartPointer<vtkTextActor> overlay_actor_;
+  QString overlay_text_;
+  int polyline_count_ = 0;
+  QPoint press_pos_;
+  bool press_left_ = false;
 
   /// Per drawn point: its index in the scan (the view drops non-finite points).
   std::vector<int> input_index_;

@@ -2,53 +2,111 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QCloseEvent>
 #include <QComboBox>
+#include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QGroupBox>
 #include <QGuiApplication>
+#include <QInputDialog>
 #include <QLabel>
+#include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QScrollArea>
+#include <QSettings>
 #include <QStandardItemModel>
 #include <QStatusBar>
+#include <QTimer>
+#include <QUndoStack>
 #include <QVBoxLayout>
 
+#include <cmath>
 #include <exception>
 #include <iostream>
 
+#include "core/sensors/openni2_source.h"
+#include "core/sensors/replay_source.h"
 #include "core/segmentation/segmenter.h"
+#include "widgets/annotation_panel.h"
 #include "widgets/cloud_view.h"
 #include "widgets/parameter_panel.h"
+#include "widgets/parameter_set_picker.h"
+#include "widgets/source_panel.h"
 
 namespace rasor {
 
+namespace {
+constexpr int kMaxRecent = 8;
+/// Window over which the processing rate is measured (ms).
+constexpr qint64 kRateWindowMs = 2000;
+
+/// Names offered for annotation: the scene's own names, then the object models RASOR ships.
+QLabel* namedLabel(const QString& text, const char* name, QWidget* parent) {
+  auto* l = new QLabel(text, parent);
+  l->setObjectName(name);
+  return l;
+}
+
+QStringList knownObjectNames(const Scene& scene) {
+  QStringList names;
+  for (const auto& n : scene.annotation) names << QString::fromStdString(n);
+  for (const auto& [id, n] : scene.object_names) names << QString::fromStdString(n);
+  const QFileInfoList models =
+      QDir(QString(RASOR_SOURCE_DIR) + "/resources/objects").entryInfoList({"*.json"}, QDir::Files, QDir::Name);
+  for (const QFileInfo& f : models) names << f.completeBaseName();
+  names.removeDuplicates();
+  return names;
+}
+}  // namespace
+
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   registerMetaTypes();
+  clock_.start();
   worker_ = new SegmentationWorker(this);
+  worker_->setObjectName("segmentationWorker");
+  source_ = new SourceController(this);
+  source_->setObjectName("sourceController");
   buildUi();
+  buildMenus();
   connect(worker_, &SegmentationWorker::finished, this, &MainWindow::onFinished);
   connect(worker_, &SegmentationWorker::failed, this, &MainWindow::onFailed);
+  connect(worker_, &SegmentationWorker::superseded, this, &MainWindow::onSuperseded);
+  connect(worker_, &SegmentationWorker::evaluated, this,
+          [this](quint64 id, const SegmentationMetrics& m) { pending_metrics_[id] = m; });
   connect(worker_, &SegmentationWorker::started, this, [this] { busy_label_->setText(tr("Segmenting…")); });
+  connect(source_, &SourceController::frameArrived, this, &MainWindow::onStreamFrame);
+  connect(source_, &SourceController::sourceEvent, this, &MainWindow::onSourceEvent);
+  connect(source_, &SourceController::errorOccurred, this,
+          [this](const QString& m) { reportError(tr("Stream"), m); });
 
   const auto names = SegmenterRegistry::instance().names();
   if (!names.empty()) setAlgorithm(QString::fromStdString(names.front()));
+  // After the first algorithm: a broken shipped set is reported when its algorithm is chosen,
+  // not as a message box before the window exists.
+  connect(set_picker_, &ParameterSetPicker::errorOccurred, this,
+          [this](const QString& m) { reportError(tr("Parameter set"), m); });
   updateStatus();
 }
 
 MainWindow::~MainWindow() {
-  // Results arriving during teardown must not touch half-destroyed widgets.
+  // Results and frames arriving during teardown must not touch half-destroyed widgets.
   disconnect(worker_, nullptr, this, nullptr);
+  disconnect(source_, nullptr, this, nullptr);
+  source_->clear();
+  if (source_->recording()) source_->stopRecording();
   worker_->cancelAll();
 }
 
 void MainWindow::buildUi() {
   setWindowTitle("RASOR");
   resize(1280, 800);
+  setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks);
 
   view_ = new CloudView;
   view_->setObjectName("cloudView");
@@ -64,12 +122,26 @@ void MainWindow::buildUi() {
     placeholder->setAlignment(Qt::AlignCenter);
     setCentralWidget(placeholder);
   }
+  connect(view_, &CloudView::pointPicked, this, &MainWindow::pickPoint);
 
-  // --- controls dock ---
+  // --- source dock ---
+  auto* source_dock = new QDockWidget(tr("Source"), this);
+  source_dock->setObjectName("sourceDock");
+  source_panel_ = new SourcePanel(source_, source_dock);
+  source_panel_->setObjectName("sourcePanel");
+  source_dock->setWidget(source_panel_);
+  addDockWidget(Qt::RightDockWidgetArea, source_dock);
+  connect(source_panel_, &SourcePanel::openRequested, this, &MainWindow::openDialog);
+  connect(source_panel_, &SourcePanel::openFolderRequested, this, &MainWindow::openFolderDialog);
+  connect(source_panel_, &SourcePanel::liveRequested, this, &MainWindow::startLive);
+  connect(source_panel_, &SourcePanel::liveStopRequested, this, &MainWindow::stopLive);
+  connect(source_panel_, &SourcePanel::recordRequested, this, &MainWindow::recordRequested);
+
+  // --- segmentation dock ---
   auto* dock = new QDockWidget(tr("Segmentation"), this);
   dock->setObjectName("controlsDock");
-  dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
   auto* controls = new QWidget(dock);
+  controls->setObjectName("controlsWidget");
   auto* v = new QVBoxLayout(controls);
   auto* top = new QFormLayout;
   algorithm_combo_ = new QComboBox(controls);
@@ -80,19 +152,23 @@ void MainWindow::buildUi() {
     algorithm_combo_->setItemData(algorithm_combo_->count() - 1, QString::fromStdString(s.description()),
                                   Qt::ToolTipRole);
   }
-  top->addRow(tr("Algorithm"), algorithm_combo_);
+  top->addRow(namedLabel(tr("Algorithm"), "algorithmLabel", controls), algorithm_combo_);
+  set_picker_ = new ParameterSetPicker(controls);
+  set_picker_->setObjectName("parameterSetPicker");
+  top->addRow(namedLabel(tr("Parameter set"), "parameterSetLabel", controls), set_picker_);
   mode_combo_ = new QComboBox(controls);
   mode_combo_->setObjectName("displayModeCombo");
-  mode_combo_->addItems({tr("RGB"), tr("Segments"), tr("Ground truth")});
+  mode_combo_->addItems({tr("RGB"), tr("Segments"), tr("Ground truth"), tr("Diagnostics")});
+  mode_combo_->setItemData(3, tr("All segments with the algorithm's planes and hulls"), Qt::ToolTipRole);
   mode_combo_->setCurrentIndex(static_cast<int>(mode_));
-  top->addRow(tr("Colour by"), mode_combo_);
+  top->addRow(namedLabel(tr("Colour by"), "displayModeLabel", controls), mode_combo_);
   point_size_ = new QDoubleSpinBox(controls);
   point_size_->setObjectName("pointSizeSpin");
   point_size_->setRange(1, 20);
   point_size_->setDecimals(0);
   point_size_->setSuffix(" px");
   point_size_->setValue(view_->pointSize());
-  top->addRow(tr("Point size"), point_size_);
+  top->addRow(namedLabel(tr("Point size"), "pointSizeLabel", controls), point_size_);
   v->addLayout(top);
 
   panel_ = new ParameterPanel;
@@ -107,9 +183,31 @@ void MainWindow::buildUi() {
   auto* reset_params = new QPushButton(tr("Reset to defaults"), controls);
   reset_params->setObjectName("resetParametersButton");
   v->addWidget(reset_params);
+
+  auto* result_box = new QGroupBox(tr("Result"), controls);
+  result_box->setObjectName("resultGroup");
+  auto* rl = new QVBoxLayout(result_box);
+  result_label_ = new QLabel(result_box);
+  result_label_->setObjectName("resultLabel");
+  result_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  result_label_->setWordWrap(true);
+  rl->addWidget(result_label_);
+  v->addWidget(result_box);
   dock->setWidget(controls);
   dock->setMinimumWidth(400);
   addDockWidget(Qt::RightDockWidgetArea, dock);
+
+  // --- annotation dock ---
+  auto* ann_dock = new QDockWidget(tr("Annotation"), this);
+  ann_dock->setObjectName("annotationDock");
+  annotation_ = new AnnotationPanel(ann_dock);
+  annotation_->setObjectName("annotationPanel");
+  ann_dock->setWidget(annotation_);
+  addDockWidget(Qt::RightDockWidgetArea, ann_dock);
+  tabifyDockWidget(source_dock, ann_dock);
+  source_dock->raise();
+  connect(annotation_, &AnnotationPanel::annotationChanged, this, &MainWindow::updateTextLabels);
+  connect(annotation_, &AnnotationPanel::saveRequested, this, &MainWindow::saveAnnotation);
 
   connect(algorithm_combo_, &QComboBox::currentTextChanged, this, [this](const QString& n) { setAlgorithm(n); });
   connect(mode_combo_, qOverload<int>(&QComboBox::currentIndexChanged), this,
@@ -117,28 +215,12 @@ void MainWindow::buildUi() {
   connect(point_size_, qOverload<double>(&QDoubleSpinBox::valueChanged), view_, &CloudView::setPointSize);
   connect(panel_, &ParameterPanel::parametersChanged, this, &MainWindow::onParametersChanged);
   connect(reset_params, &QPushButton::clicked, panel_, &ParameterPanel::resetToDefaults);
-
-  // --- menus ---
-  QMenu* file = menuBar()->addMenu(tr("&File"));
-  open_action_ = file->addAction(tr("&Open…"), this, &MainWindow::openDialog);
-  open_action_->setObjectName("actionOpen");
-  open_action_->setShortcut(QKeySequence::Open);
-  open_action_->setStatusTip(tr("Open a PCD or PLY scan, a scene.json or a scene description"));
-  QAction* open_folder = file->addAction(tr("Open &Folder…"), this, &MainWindow::openFolderDialog);
-  open_folder->setObjectName("actionOpenFolder");
-  open_folder->setStatusTip(tr("Open a scene folder (scene.json or a folder of PCD files)"));
-  file->addSeparator();
-  QAction* save_view = file->addAction(tr("Save &View as PNG…"), this, &MainWindow::saveViewDialog);
-  save_view->setObjectName("actionSaveView");
-  file->addSeparator();
-  QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
-  quit->setObjectName("actionQuit");
-  quit->setShortcut(QKeySequence::Quit);
-
-  QMenu* view = menuBar()->addMenu(tr("&View"));
-  QAction* reset_view = view->addAction(tr("&Reset View"), view_, &CloudView::resetCamera);
-  reset_view->setObjectName("actionResetView");
-  reset_view->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  connect(set_picker_, &ParameterSetPicker::setChosen, this, [this](const ParameterSet& set) {
+    panel_->setParameters(set);
+    set_picker_->compareWith(panel_->parameters());
+    resegment();
+  });
+  connect(set_picker_, &ParameterSetPicker::saveAsRequested, this, &MainWindow::saveParameterSetDialog);
 
   // --- status bar ---
   points_label_ = new QLabel(this);
@@ -149,10 +231,118 @@ void MainWindow::buildUi() {
   time_label_->setObjectName("timeLabel");
   busy_label_ = new QLabel(this);
   busy_label_->setObjectName("busyLabel");
+  statusBar()->setObjectName("statusBar");
   statusBar()->addPermanentWidget(busy_label_);
   statusBar()->addPermanentWidget(points_label_);
   statusBar()->addPermanentWidget(segments_label_);
   statusBar()->addPermanentWidget(time_label_);
+
+  rate_timer_ = new QTimer(this);
+  rate_timer_->setObjectName("rateTimer");
+  rate_timer_->setInterval(500);
+  connect(rate_timer_, &QTimer::timeout, this, &MainWindow::updateRates);
+}
+
+void MainWindow::buildMenus() {
+  menuBar()->setObjectName("menuBar");
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  file->setObjectName("menuFile");
+  file->menuAction()->setObjectName("actionMenuFile");
+  open_action_ = file->addAction(tr("&Open…"), this, &MainWindow::openDialog);
+  open_action_->setObjectName("actionOpen");
+  open_action_->setShortcut(QKeySequence::Open);
+  open_action_->setStatusTip(tr("Open a PCD or PLY scan, a scene.json or a scene description"));
+  QAction* open_folder = file->addAction(tr("Open &Folder…"), this, &MainWindow::openFolderDialog);
+  open_folder->setObjectName("actionOpenFolder");
+  open_folder->setStatusTip(tr("Open a scene folder (scene.json or a folder of PCD files)"));
+  recent_menu_ = file->addMenu(tr("Open &Recent"));
+  recent_menu_->setObjectName("menuRecent");
+  recent_menu_->menuAction()->setObjectName("actionMenuRecent");
+  rebuildRecentMenu();
+  file->addSeparator();
+  QAction* save = file->addAction(tr("&Save Annotation"), this, &MainWindow::saveAnnotation);
+  save->setObjectName("actionSaveAnnotation");
+  save->setShortcut(QKeySequence::Save);
+  save->setStatusTip(tr("Write the annotation into the scene's scene.json"));
+  QAction* save_set = file->addAction(tr("Save Parameter Set &As…"), this, &MainWindow::saveParameterSetDialog);
+  save_set->setObjectName("actionSaveParameterSet");
+  QAction* save_view = file->addAction(tr("Save &View as PNG…"), this, &MainWindow::saveViewDialog);
+  save_view->setObjectName("actionSaveView");
+  QAction* save_window = file->addAction(tr("Save &Window Screenshot…"), this, &MainWindow::saveWindowDialog);
+  save_window->setObjectName("actionSaveWindow");
+  file->addSeparator();
+  QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+  quit->setObjectName("actionQuit");
+  quit->setShortcut(QKeySequence::Quit);
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  edit->setObjectName("menuEdit");
+  edit->menuAction()->setObjectName("actionMenuEdit");
+  QAction* undo = annotation_->undoStack()->createUndoAction(this, tr("&Undo"));
+  undo->setObjectName("actionUndo");
+  undo->setShortcut(QKeySequence::Undo);
+  QAction* redo = annotation_->undoStack()->createRedoAction(this, tr("&Redo"));
+  redo->setObjectName("actionRedo");
+  redo->setShortcut(QKeySequence::Redo);
+  edit->addAction(undo);
+  edit->addAction(redo);
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  view->setObjectName("menuView");
+  view->menuAction()->setObjectName("actionMenuView");
+  QAction* reset_view = view->addAction(tr("&Reset View"), view_, &CloudView::resetCamera);
+  reset_view->setObjectName("actionResetView");
+  reset_view->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  view->addSeparator();
+  for (QDockWidget* d : findChildren<QDockWidget*>()) {
+    QAction* toggle = d->toggleViewAction();
+    toggle->setObjectName("actionShow_" + d->objectName());
+    view->addAction(toggle);
+  }
+}
+
+// --- settings ----------------------------------------------------------------------------------
+
+void MainWindow::restoreSettings() {
+  settings_ = true;
+  QSettings s;
+  if (s.contains("window/geometry")) restoreGeometry(s.value("window/geometry").toByteArray());
+  if (s.contains("window/state")) restoreState(s.value("window/state").toByteArray());
+  last_dir_ = s.value("files/lastDir").toString();
+  recent_ = s.value("files/recent").toStringList();
+  rebuildRecentMenu();
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (settings_) {
+    QSettings s;
+    s.setValue("window/geometry", saveGeometry());
+    s.setValue("window/state", saveState());
+    s.setValue("files/lastDir", last_dir_);
+    s.setValue("files/recent", recent_);
+  }
+  QMainWindow::closeEvent(e);
+}
+
+void MainWindow::addRecentFile(const QString& path) {
+  const QString abs = QFileInfo(path).absoluteFilePath();
+  recent_.removeAll(abs);
+  recent_.prepend(abs);
+  while (recent_.size() > kMaxRecent) recent_.removeLast();
+  rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+  if (!recent_menu_) return;
+  recent_menu_->clear();
+  for (int i = 0; i < recent_.size(); ++i) {
+    const QString p = recent_[i];
+    QAction* a = recent_menu_->addAction(QString("&%1 %2").arg(i + 1).arg(QFileInfo(p).fileName()),
+                                         this, [this, p] { openPath(p); });
+    a->setObjectName(QString("actionRecent%1").arg(i + 1));
+    a->setToolTip(p);
+  }
+  recent_menu_->setEnabled(!recent_.isEmpty());
 }
 
 // --- opening -----------------------------------------------------------------------------------
@@ -175,6 +365,13 @@ void MainWindow::saveViewDialog() {
   if (!view_->saveImage(path)) reportError(tr("Save view"), tr("%1: cannot write the image").arg(path));
 }
 
+void MainWindow::saveWindowDialog() {
+  const QString path = QFileDialog::getSaveFileName(this, tr("Save window"), last_dir_, tr("PNG images (*.png)"));
+  if (path.isEmpty()) return;
+  view_->grabImage();  // a fresh GL frame before the widgets are grabbed
+  if (!grab().save(path, "PNG")) reportError(tr("Save window"), tr("%1: cannot write the image").arg(path));
+}
+
 bool MainWindow::openPath(const QString& path) {
   QApplication::setOverrideCursor(Qt::WaitCursor);
   Scene scene;
@@ -194,11 +391,37 @@ bool MainWindow::openPath(const QString& path) {
     reportError(tr("Cannot open"), error);
     return false;
   }
-  last_dir_ = QFileInfo(path).absolutePath();
+  const QFileInfo info(path);
+  last_dir_ = info.absolutePath();
+  addRecentFile(path);
   scene_ = std::move(scene);
+  if (info.isDir())
+    scene_folder_ = info.absoluteFilePath();
+  else if (info.fileName() == "scene.json" && !scene_.description)
+    scene_folder_ = info.absolutePath();
+  else
+    scene_folder_.clear();
   QString title = QString::fromStdString(scene_.name);
-  if (title.isEmpty()) title = QFileInfo(path).fileName();
+  if (title.isEmpty()) title = info.fileName();
   setScan(std::move(scan), title);
+
+  // The scene's scans are the replay stream; the first one is on screen already.
+  try {
+    auto replay = std::make_unique<ReplaySource>(scene_);
+    replay->cue(1);
+    source_->setSource(std::move(replay));
+  } catch (const std::exception&) {
+    source_->clear();  // openScene succeeded, so this cannot happen for a scene with scans
+  }
+  stream_dropped_ = 0;
+  stream_index_ = 0;
+  source_panel_->sourceChanged();
+  source_panel_->showFrame(0, static_cast<int>(scene_.scanCount()));
+  rate_timer_->start();
+
+  QStringList names;
+  for (const auto& n : scene_.annotation) names << QString::fromStdString(n);
+  annotation_->setScene(names, knownObjectNames(scene_));
   return true;
 }
 
@@ -207,9 +430,15 @@ void MainWindow::setScan(Scan scan, const QString& title) {
   gt_objects_ = shared->hasGroundTruth() ? shared->groundTruthObjects() : std::vector<std::uint32_t>();
   scan_ = std::move(shared);
   segmentation_.reset();
+  metrics_.reset();
+  seg_scan_.reset();
+  display_labels_.clear();
+  tracker_.reset();
+  requests_.clear();
   last_ms_ = 0;
   setWindowTitle(title.isEmpty() ? QString("RASOR") : QString("RASOR – %1").arg(title));
   view_->setScan(*scan_, true);
+  view_scan_ = scan_;
   updateGroundTruthAvailability();
   applyDisplayMode();
   updateStatus();
@@ -217,12 +446,107 @@ void MainWindow::setScan(Scan scan, const QString& title) {
   resegment();
 }
 
+// --- streams -----------------------------------------------------------------------------------
+
+void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
+  if (!scan) return;
+  const bool had_gt = !gt_objects_.empty();
+  scan_ = std::move(scan);
+  gt_objects_ = scan_->hasGroundTruth() ? scan_->groundTruthObjects() : std::vector<std::uint32_t>();
+  if (had_gt != !gt_objects_.empty()) updateGroundTruthAvailability();
+  stream_index_ = index;
+  source_panel_->showFrame(index, count);
+  // In segment modes the view keeps the newest *segmented* frame, so colours never sit on the
+  // wrong points; RGB and ground truth show every frame at once.
+  applyDisplayMode();
+  if (!panel_->algorithm().isEmpty()) {
+    const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters(),
+                                        SegmentationWorker::Preempt::KeepRunning);
+    requests_[id] = {scan_, true};
+  }
+  updateStatus();
+  emit frameShown(index);
+}
+
+void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
+  switch (e) {
+    case SourceEvent::DeviceLost:
+      std::cerr << "rasor: " << message.toStdString() << std::endl;
+      statusBar()->showMessage(message);
+      view_->setOverlayText(tr("Device lost – showing the last frame"));
+      break;
+    case SourceEvent::EndOfStream:
+      statusBar()->showMessage(tr("End of the stream"), 5000);
+      break;
+    case SourceEvent::Playing:
+      rate_timer_->start();
+      if (mode_ != DisplayMode::Diagnostics) view_->setOverlayText(QString());
+      break;
+    default:
+      break;
+  }
+}
+
+bool MainWindow::startLive(const QString& uri) {
+  source_->setSource(std::make_unique<OpenNI2Source>(uri.toStdString()));
+  source_panel_->sourceChanged();
+  stream_dropped_ = 0;
+  if (!source_->start()) {
+    source_->clear();
+    source_panel_->sourceChanged();
+    return false;
+  }
+  scene_folder_.clear();
+  rate_timer_->start();
+  source_panel_->sourceChanged();
+  return true;
+}
+
+void MainWindow::stopLive() {
+  source_->stop();
+  source_panel_->sourceChanged();
+}
+
+void MainWindow::recordRequested(const QString& folder) {
+  if (folder.isEmpty()) {
+    const int n = source_->stopRecording();
+    if (n >= 0) statusBar()->showMessage(tr("Recorded %1 frames").arg(n), 10000);
+  } else if (source_->startRecording(folder)) {
+    statusBar()->showMessage(tr("Recording into %1").arg(folder));
+  }
+  source_panel_->sourceChanged();
+}
+
+int MainWindow::framesDropped() const { return stream_dropped_ + source_->framesDroppedInHandover(); }
+
+double MainWindow::processingRate() const {
+  const qint64 now = clock_.elapsed();
+  int n = 0;
+  qint64 first = now;
+  for (qint64 t : processed_at_)
+    if (now - t <= kRateWindowMs) {
+      ++n;
+      first = std::min(first, t);
+    }
+  if (n < 2) return 0;
+  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
+}
+
+void MainWindow::updateRates() {
+  const qint64 now = clock_.elapsed();
+  while (!processed_at_.empty() && now - processed_at_.front() > kRateWindowMs) processed_at_.pop_front();
+  source_panel_->showRates(source_->receiveRate(), processingRate(), framesDropped());
+}
+
 // --- segmentation ------------------------------------------------------------------------------
 
 bool MainWindow::setAlgorithm(const QString& name) {
   const Segmenter* s = SegmenterRegistry::instance().find(name.toStdString());
   if (!s) return false;
-  if (panel_->algorithm() != name) panel_->setSchema(name, s->schema());
+  if (panel_->algorithm() != name) {
+    panel_->setSchema(name, s->schema());
+    set_picker_->setAlgorithm(name, s->schema());
+  }
   if (algorithm_combo_->currentText() != name) {
     const QSignalBlocker block(algorithm_combo_);
     algorithm_combo_->setCurrentText(name);
@@ -233,26 +557,49 @@ bool MainWindow::setAlgorithm(const QString& name) {
 
 QString MainWindow::algorithm() const { return panel_->algorithm(); }
 
+bool MainWindow::setParameterSet(const QString& name) { return set_picker_->choose(name); }
+
 quint64 MainWindow::resegment() {
   if (!scan_ || panel_->algorithm().isEmpty()) return 0;
   busy_label_->setText(tr("Segmenting…"));
-  return worker_->request(scan_, panel_->algorithm(), panel_->parameters());
+  const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters());
+  requests_[id] = {scan_, false};
+  return id;
 }
 
-void MainWindow::onParametersChanged(const ParameterSet&) { resegment(); }
+void MainWindow::onParametersChanged(const ParameterSet&) {
+  set_picker_->compareWith(panel_->parameters());
+  resegment();
+}
 
 void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
-  if (id != worker_->latestRequestId()) return;  // a newer request is on its way
-  busy_label_->clear();
-  if (!scan_ || seg.labels.size() != scan_->size()) return;
+  auto it = requests_.find(id);
+  if (it == requests_.end()) return;  // from a scan that is no longer open
+  const Request req = it->second;
+  requests_.erase(requests_.begin(), std::next(it));  // older requests can only end superseded
+  std::optional<SegmentationMetrics> metrics;
+  if (auto m = pending_metrics_.find(id); m != pending_metrics_.end()) metrics = m->second;
+  pending_metrics_.erase(pending_metrics_.begin(), pending_metrics_.upper_bound(id));
+  // A parameter edit's result is outdated once anything newer was requested; a stream frame's
+  // result is shown anyway (newer frames wait for the worker), unless a newer one was shown.
+  if (id <= last_shown_id_ || (!req.stream && id != worker_->latestRequestId())) return;
+  if (!worker_->busy()) busy_label_->clear();
+  if (!req.scan || seg.labels.size() != req.scan->size()) return;
+  last_shown_id_ = id;
   segmentation_ = seg;
+  seg_scan_ = req.scan;
+  metrics_ = metrics;
   last_ms_ = ms;
+  display_labels_ = tracker_.track(seg.labels);
+  processed_at_.push_back(clock_.elapsed());
   applyDisplayMode();
   updateStatus();
   emit segmentationShown(id);
 }
 
 void MainWindow::onFailed(quint64 id, const QString& message) {
+  requests_.erase(id);
+  pending_metrics_.erase(id);
   if (id != worker_->latestRequestId()) return;
   busy_label_->clear();
   // Not a message box: a slider dragged through a bad region would raise one per position.
@@ -260,6 +607,14 @@ void MainWindow::onFailed(quint64 id, const QString& message) {
   std::cerr << "rasor: segmentation failed: " << message.toStdString() << std::endl;
   statusBar()->showMessage(tr("Segmentation failed: %1").arg(message), 10000);
   emit errorReported(message);
+}
+
+void MainWindow::onSuperseded(quint64 id) {
+  auto it = requests_.find(id);
+  if (it == requests_.end()) return;
+  if (it->second.stream) ++stream_dropped_;
+  requests_.erase(it);
+  pending_metrics_.erase(id);
 }
 
 int MainWindow::segmentCount() const {
@@ -279,14 +634,23 @@ void MainWindow::setDisplayMode(DisplayMode mode) {
 
 void MainWindow::applyDisplayMode() {
   if (!scan_) return;
+  const bool segment_mode = mode_ == DisplayMode::Segments || mode_ == DisplayMode::Diagnostics;
+  const ScanPtr want = segment_mode && segmentation_ && seg_scan_ ? seg_scan_ : scan_;
+  if (want != view_scan_) {
+    view_->setScan(*want, false);
+    view_scan_ = want;
+  }
+  const bool have_result = segmentation_ && seg_scan_ == view_scan_;
+  std::vector<std::vector<QVector3D>> rings;
+  QString overlay;
   switch (mode_) {
     case DisplayMode::Rgb:
       view_->showRgb();
       break;
     case DisplayMode::Segments:
       // Until the first result arrives the scan is shown in RGB.
-      if (segmentation_)
-        view_->showLabels(segmentation_->labels);
+      if (have_result && display_labels_.size() == view_scan_->size())
+        view_->showLabels(display_labels_);
       else
         view_->showRgb();
       break;
@@ -296,7 +660,108 @@ void MainWindow::applyDisplayMode() {
       else
         view_->showRgb();
       break;
+    case DisplayMode::Diagnostics: {
+      if (!have_result) {
+        view_->showRgb();
+        break;
+      }
+      // Every segment, support and background included, under the algorithm's planes and hulls.
+      view_->showLabels(segmentation_->segment_labels.size() == view_scan_->size() ? segmentation_->segment_labels
+                                                                                   : display_labels_);
+      const Diagnostics& d = segmentation_->diagnostics;
+      for (const PlaneDiagnostic& p : d.planes)
+        for (const auto& ring : p.hull_rings) {
+          std::vector<QVector3D> r;
+          for (const auto& q : ring) r.emplace_back(q.x(), q.y(), q.z());
+          rings.push_back(std::move(r));
+        }
+      QStringList lines;
+      lines << tr("%1: %2 planes, %3 segments")
+                   .arg(panel_->algorithm())
+                   .arg(d.planes.size())
+                   .arg(segmentation_->segments.size());
+      for (const PlaneDiagnostic& p : d.planes)
+        lines << tr("plane: %1 inliers, height %2 m").arg(p.inliers).arg(p.height, 0, 'f', 3);
+      for (const auto& n : d.notes) lines << QString::fromStdString(n);
+      if (d.planes.empty() && d.notes.empty()) lines << tr("(this algorithm reports no diagnostics)");
+      overlay = lines.join('\n');
+      break;
+    }
   }
+  view_->setPolylines(rings, QColor(255, 230, 40));
+  view_->setOverlayText(overlay);
+  updateTextLabels();
+}
+
+void MainWindow::setTextLabels(const QList<QPair<QVector3D, QString>>& labels) {
+  external_labels_.clear();
+  for (const auto& [pos, text] : labels) external_labels_.push_back({pos, text});
+  updateTextLabels();
+}
+
+void MainWindow::updateTextLabels() {
+  std::vector<TextLabel> all = external_labels_;
+  const auto& entries = annotation_->entries();
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (entries[i].position) all.push_back({*entries[i].position, QString("%1. %2").arg(i + 1).arg(entries[i].name)});
+  view_->setTextLabels(all);
+}
+
+bool MainWindow::pickPoint(int scan_index) {
+  if (!segmentation_ || !seg_scan_ || view_scan_ != seg_scan_) return false;
+  if (scan_index < 0 || static_cast<std::size_t>(scan_index) >= segmentation_->labels.size()) return false;
+  const std::uint32_t label = segmentation_->labels[static_cast<std::size_t>(scan_index)];
+  if (label == 0) {
+    statusBar()->showMessage(tr("That point belongs to no object segment"), 4000);
+    return false;
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  const Cloud& cloud = *seg_scan_->cloud;
+  for (std::size_t i = 0; i < segmentation_->labels.size(); ++i)
+    if (segmentation_->labels[i] == label && std::isfinite(cloud[i].z)) {
+      sum += Eigen::Vector3d(cloud[i].x, cloud[i].y, cloud[i].z);
+      ++n;
+    }
+  if (n == 0) return false;
+  const Eigen::Vector3d c = sum / n;
+  const QVector3D centroid(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
+  if (!annotation_->picking()) {
+    statusBar()->showMessage(tr("Segment %1: %2 points (switch on picking in the annotation panel to name it)")
+                                 .arg(label).arg(n), 4000);
+    return false;
+  }
+  return annotation_->segmentPicked(centroid);
+}
+
+bool MainWindow::saveAnnotation() {
+  if (scene_folder_.isEmpty()) {
+    const QString what = scene_.path.empty() ? tr("nothing is open") : QString::fromStdString(scene_.path);
+    reportError(tr("Save annotation"),
+                tr("%1: the annotation is saved into a scene folder's scene.json; open the scene folder "
+                   "(not a single scan or a scene description) to annotate it").arg(what));
+    return false;
+  }
+  Scene s = scene_;
+  s.annotation.clear();
+  for (const QString& n : annotation_->annotation()) s.annotation.push_back(n.toStdString());
+  try {
+    saveSceneJson(s, scene_folder_.toStdString());
+  } catch (const std::exception& e) {
+    reportError(tr("Save annotation"), QString::fromUtf8(e.what()));
+    return false;
+  }
+  scene_.annotation = s.annotation;
+  annotation_->markSaved();
+  statusBar()->showMessage(tr("Annotation saved to %1").arg(QDir(scene_folder_).filePath("scene.json")), 5000);
+  return true;
+}
+
+void MainWindow::saveParameterSetDialog() {
+  bool ok = false;
+  const QString name = QInputDialog::getText(this, tr("Save parameter set"), tr("Name of the new set:"),
+                                             QLineEdit::Normal, QString::fromStdString(panel_->parameters().name()), &ok);
+  if (ok) set_picker_->saveAs(name, panel_->parameters());
 }
 
 void MainWindow::updateGroundTruthAvailability() {
@@ -313,20 +778,42 @@ void MainWindow::updateStatus() {
     points_label_->setText(tr("No scan"));
     segments_label_->clear();
     time_label_->clear();
+    result_label_->setText(tr("No scan open"));
     return;
   }
   QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(scan_->validCount());
   if (scan_->organized()) pts += QString(", %1×%2").arg(scan_->cloud->width).arg(scan_->cloud->height);
   points_label_->setText(pts);
-  if (segmentation_) {
-    segments_label_->setText(tr("Segments: %1 objects (%2 total)")
-                                 .arg(segmentation_->objectCount())
-                                 .arg(segmentation_->segments.size()));
-    time_label_->setText(tr("Segmentation: %1 ms").arg(last_ms_, 0, 'f', 0));
-  } else {
+  if (!segmentation_) {
     segments_label_->setText(tr("Segments: –"));
     time_label_->setText(tr("Segmentation: –"));
+    result_label_->setText(tr("Waiting for the first result…"));
+    return;
   }
+  segments_label_->setText(
+      tr("Segments: %1 objects (%2 total)").arg(segmentation_->objectCount()).arg(segmentation_->segments.size()));
+  time_label_->setText(tr("Segmentation: %1 ms").arg(last_ms_, 0, 'f', 0));
+  QString html = tr("<b>%1 objects</b> (%2 segments) in %3 ms")
+                     .arg(segmentation_->objectCount())
+                     .arg(segmentation_->segments.size())
+                     .arg(last_ms_, 0, 'f', 0);
+  if (!segmentation_->timings.empty()) {
+    html += "<table>";
+    for (const StageTiming& t : segmentation_->timings)
+      html += QString("<tr><td>%1</td><td align=right>&nbsp;%2 ms</td></tr>")
+                  .arg(QString::fromStdString(t.stage).toHtmlEscaped())
+                  .arg(t.ms, 0, 'f', 1);
+    html += "</table>";
+  }
+  if (metrics_)
+    html += tr("Ground truth: overlap F <b>%1</b>, %75 <b>%2</b> (%3 of %4 objects)")
+                .arg(metrics_->overlap_f, 0, 'f', 3)
+                .arg(metrics_->percent75, 0, 'f', 3)
+                .arg(metrics_->detected75, 0, 'f', 0)
+                .arg(metrics_->gt_objects, 0, 'f', 0);
+  else
+    html += tr("No ground truth for this scan.");
+  result_label_->setText(html);
 }
 
 void MainWindow::reportError(const QString& title, const QString& message) {

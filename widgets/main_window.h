@@ -1,40 +1,55 @@
 #pragma once
-/// RASOR's main window: wires the 3-D view, the algorithm picker, the schema-generated parameter
-/// panel and the segmentation worker together. It holds no algorithm logic of its own.
+/// RASOR's main window: wires the 3-D view, the stream source, the algorithm and parameter-set
+/// pickers, the schema-generated parameter panel, the segmentation worker and the annotation
+/// panel together. It holds no algorithm logic of its own.
+#include <QElapsedTimer>
+#include <QList>
 #include <QMainWindow>
+#include <QPair>
 #include <QString>
+#include <QVector3D>
 
+#include <deque>
+#include <map>
 #include <memory>
 #include <optional>
 
 #include "core/io/scene.h"
+#include "core/scoring/metrics.h"
 #include "core/segmentation/segmentation.h"
 #include "widgets/cloud_view.h"
+#include "widgets/label_tracker.h"
 #include "widgets/segmentation_worker.h"
+#include "widgets/source_controller.h"
 
 class QAction;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
+class QMenu;
+class QTimer;
 
 namespace rasor {
 
+class AnnotationPanel;
 class ParameterPanel;
+class ParameterSetPicker;
+class SourcePanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
 
  public:
   /// How the points are coloured. Values are the display-mode combo's indices.
-  enum class DisplayMode { Rgb = 0, Segments = 1, GroundTruth = 2 };
+  enum class DisplayMode { Rgb = 0, Segments = 1, GroundTruth = 2, Diagnostics = 3 };
 
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
   /// Opens a PCD/PLY file, a scene folder, a scene.json or a scene description and shows its
-  /// first scan, then segments it. On failure reports the file and problem (message box when
-  /// dialogs are enabled, always on stderr and through errorReported) and returns false; the
-  /// previous scan stays shown.
+  /// first scan, then segments it; the scene's scans become the replay stream (paused). On
+  /// failure reports the file and problem (message box when dialogs are enabled, always on
+  /// stderr and through errorReported) and returns false; the previous scan stays shown.
   bool openPath(const QString& path);
   /// Shows an in-memory scan (e.g. from a stream) and segments it. `title` names it in the UI.
   void setScan(Scan scan, const QString& title = QString());
@@ -43,6 +58,8 @@ class MainWindow : public QMainWindow {
   /// re-segments. False for unknown names.
   bool setAlgorithm(const QString& name);
   QString algorithm() const;
+  /// Selects a listed parameter set of the current algorithm by name and re-segments.
+  bool setParameterSet(const QString& name);
 
   void setDisplayMode(DisplayMode mode);
   DisplayMode displayMode() const { return mode_; }
@@ -53,51 +70,114 @@ class MainWindow : public QMainWindow {
 
   /// The newest segmentation result shown, or nullptr before the first one for this scan.
   const Segmentation* currentSegmentation() const { return segmentation_ ? &*segmentation_ : nullptr; }
+  /// The scan the current segmentation belongs to (while streaming it may lag the newest frame).
+  ScanPtr segmentedScan() const { return seg_scan_; }
+  /// Ground-truth metrics of the current result (when its scan has ground truth).
+  const std::optional<SegmentationMetrics>& currentMetrics() const { return metrics_; }
+  /// Per-point colour ids of the current result (segment labels made stable between frames).
+  const std::vector<std::uint32_t>& displayLabels() const { return display_labels_; }
   /// Object segments of the current result, -1 when there is none.
   int segmentCount() const;
   /// Worker wall-clock time of the current result (ms), 0 when there is none.
   double lastSegmentationMs() const { return last_ms_; }
+  /// The newest scan (opened, set or streamed).
   ScanPtr currentScan() const { return scan_; }
   /// The open scene (empty name when the scan was set directly).
   const Scene& currentScene() const { return scene_; }
+
+  /// Stream statistics since the source was set: frames shown, frames whose segmentation was
+  /// skipped because a newer frame arrived first, and results per second over the last 2 s.
+  int framesReceived() const { return source_->framesReceived(); }
+  int framesDropped() const;
+  double processingRate() const;
+  /// Index of the newest streamed frame (-1 before the first).
+  int streamFrameIndex() const { return stream_index_; }
 
   /// Message boxes for errors (default on). Tests switch them off so nothing blocks.
   void setErrorDialogsEnabled(bool on) { dialogs_ = on; }
   /// Text of the last reported error ("" when none).
   const QString& lastError() const { return last_error_; }
 
+  /// Restores window geometry, dock layout, last folder and recent files from QSettings; from
+  /// then on they are saved when the window closes. Off unless called (tests never touch them).
+  void restoreSettings();
+
+  /// Writes the annotation into the open scene folder's scene.json (atomically). Reports an
+  /// error and returns false for scenes that are not folders (a bare scan, a description).
+  bool saveAnnotation();
+
   CloudView* cloudView() const { return view_; }
   ParameterPanel* parameterPanel() const { return panel_; }
+  ParameterSetPicker* parameterSetPicker() const { return set_picker_; }
   SegmentationWorker* worker() const { return worker_; }
+  SourceController* sourceController() const { return source_; }
+  SourcePanel* sourcePanel() const { return source_panel_; }
+  AnnotationPanel* annotationPanel() const { return annotation_; }
   QComboBox* algorithmCombo() const { return algorithm_combo_; }
   QComboBox* displayModeCombo() const { return mode_combo_; }
+
+ public slots:
+  /// The 3-D view's pick: the point with this scan index was clicked. With annotation picking
+  /// on, its segment is appended to the annotation. Returns true when an entry was added.
+  bool pickPoint(int scan_index);
+  /// Texts to draw in the view at 3-D positions (sensor frame, metres), e.g. recognised object
+  /// names at segment centroids; replaces the previous ones. Annotation picks are drawn as well.
+  void setTextLabels(const QList<QPair<QVector3D, QString>>& labels);
+  /// Starts the live OpenNI2 device `uri` ("" = first). Errors (no device) are reported.
+  bool startLive(const QString& uri = QString());
+  void stopLive();
 
  signals:
   /// A segmentation result was received and displayed.
   void segmentationShown(quint64 request_id);
   /// A new scan is shown.
   void scanShown();
+  /// A streamed frame arrived and is now the current scan.
+  void frameShown(int index);
   /// An error was reported to the user (same text as on stderr).
   void errorReported(const QString& message);
 
+ protected:
+  void closeEvent(QCloseEvent* e) override;
+
  private:
+  struct Request {
+    ScanPtr scan;
+    bool stream = false;
+  };
+
   void buildUi();
+  void buildMenus();
   void openDialog();
   void openFolderDialog();
   void saveViewDialog();
+  void saveWindowDialog();
+  void saveParameterSetDialog();
+  void recordRequested(const QString& folder);
+  void onStreamFrame(ScanPtr scan, int index, int count);
+  void onSourceEvent(SourceEvent e, const QString& message);
   void onParametersChanged(const ParameterSet& params);
   void onFinished(quint64 id, const Segmentation& seg, double ms);
   void onFailed(quint64 id, const QString& message);
+  void onSuperseded(quint64 id);
   void applyDisplayMode();
   void updateStatus();
+  void updateRates();
+  void updateTextLabels();
   void updateGroundTruthAvailability();
+  void addRecentFile(const QString& path);
+  void rebuildRecentMenu();
   void reportError(const QString& title, const QString& message);
 
   CloudView* view_ = nullptr;
   /// Owns view_ when it is not part of the window (no OpenGL on this platform).
   std::unique_ptr<CloudView> detached_view_;
   ParameterPanel* panel_ = nullptr;
+  ParameterSetPicker* set_picker_ = nullptr;
   SegmentationWorker* worker_ = nullptr;
+  SourceController* source_ = nullptr;
+  SourcePanel* source_panel_ = nullptr;
+  AnnotationPanel* annotation_ = nullptr;
   QComboBox* algorithm_combo_ = nullptr;
   QComboBox* mode_combo_ = nullptr;
   QDoubleSpinBox* point_size_ = nullptr;
@@ -105,17 +185,37 @@ class MainWindow : public QMainWindow {
   QLabel* segments_label_ = nullptr;
   QLabel* time_label_ = nullptr;
   QLabel* busy_label_ = nullptr;
+  QLabel* result_label_ = nullptr;
   QAction* open_action_ = nullptr;
+  QMenu* recent_menu_ = nullptr;
+  QTimer* rate_timer_ = nullptr;
 
   Scene scene_;
+  /// Folder whose scene.json the annotation is saved into ("" when the scene is not a folder).
+  QString scene_folder_;
   ScanPtr scan_;
+  ScanPtr seg_scan_;
+  ScanPtr view_scan_;
   std::vector<std::uint32_t> gt_objects_;
   std::optional<Segmentation> segmentation_;
+  std::optional<SegmentationMetrics> metrics_;
+  std::vector<std::uint32_t> display_labels_;
+  LabelTracker tracker_;
+  std::map<quint64, Request> requests_;
+  std::map<quint64, SegmentationMetrics> pending_metrics_;
+  quint64 last_shown_id_ = 0;
+  int stream_dropped_ = 0;
+  int stream_index_ = -1;
+  std::deque<qint64> processed_at_;
+  QElapsedTimer clock_;
+  std::vector<TextLabel> external_labels_;
   double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;
+  bool settings_ = false;
   QString last_error_;
   QString last_dir_;
+  QStringList recent_;
 };
 
 }  // namespace rasor

@@ -119,6 +119,7 @@ void ParameterPanel::buildRow(const ParameterSpec& spec, QFormLayout* form) {
 
   auto* label = new QLabel(QString::fromStdString(spec.label.empty() ? spec.key : spec.label), content_);
   label->setToolTip(tip);
+  label->setObjectName("param_" + key + "_label");
 
   switch (spec.type) {
     case ParamType::Bool: {

@@ -16,6 +16,7 @@ void registerMetaTypes() {
     qRegisterMetaType<rasor::Segmentation>("rasor::Segmentation");
     qRegisterMetaType<rasor::ParameterSet>("rasor::ParameterSet");
     qRegisterMetaType<rasor::ScanPtr>("rasor::ScanPtr");
+    qRegisterMetaType<rasor::SegmentationMetrics>("rasor::SegmentationMetrics");
     return true;
   }();
   (void)done;
@@ -41,16 +42,17 @@ SegmentationWorker::~SegmentationWorker() {
   delete runner_;
 }
 
-quint64 SegmentationWorker::request(ScanPtr scan, const QString& algorithm, const ParameterSet& params) {
+quint64 SegmentationWorker::request(ScanPtr scan, const QString& algorithm, const ParameterSet& params,
+                                    Preempt preempt) {
   quint64 id = 0;
   quint64 replaced = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     id = ++latest_;
     if (pending_) replaced = pending_->id;
-    pending_ = Job{id, std::move(scan), algorithm, params};
+    pending_ = Job{id, std::move(scan), algorithm, params, preempt == Preempt::KeepRunning};
     // The running job is outdated now; it stops at its next cancellation check.
-    if (running_) cancel_ = true;
+    if (running_ && preempt == Preempt::CancelRunning) cancel_ = true;
   }
   // Every request ends in exactly one of finished, failed or superseded.
   if (replaced) emit superseded(replaced);
@@ -110,11 +112,22 @@ void SegmentationWorker::drain() {
         error = job.algorithm + ": " + error;
     }
     const double ms = sw.ms();
+    std::optional<SegmentationMetrics> metrics;
+    if (!cancelled && error.isEmpty() && job.scan->hasGroundTruth() && result.labels.size() == job.scan->size()) {
+      try {
+        metrics = evaluateSegmentation(job.scan->groundTruthObjects(), result.labels, job.scan->cloud->width,
+                                       job.scan->cloud->height);
+      } catch (const std::exception&) {
+        // Metrics are an extra; a result without them is still worth showing.
+      }
+    }
 
     bool current = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      current = !pending_ && job.id == latest_.load() && job.id > discard_upto_;
+      // A stream frame's result is worth showing even when newer frames wait; a parameter
+      // edit's result is not once another edit arrived.
+      current = job.id > discard_upto_ && (job.keep || (!pending_ && job.id == latest_.load()));
       // Idle before the result goes out, so receivers see busy() == false.
       if (!pending_) running_ = false;
     }
@@ -122,8 +135,10 @@ void SegmentationWorker::drain() {
       emit superseded(job.id);
     else if (!error.isEmpty())
       emit failed(job.id, error);
-    else
+    else {
+      if (metrics) emit evaluated(job.id, *metrics);
       emit finished(job.id, result, ms);
+    }
   }
 }
 

@@ -13,6 +13,7 @@
 
 #include "core/io/scan.h"
 #include "core/params/schema.h"
+#include "core/scoring/metrics.h"
 #include "core/segmentation/segmentation.h"
 
 class QThread;
@@ -29,10 +30,21 @@ class SegmentationWorker : public QObject {
   /// Cancels the running request and joins the worker thread.
   ~SegmentationWorker() override;
 
+  /// What a new request does to the one already running.
+  enum class Preempt {
+    /// Cancel it: for parameter edits, where the running result is already outdated.
+    CancelRunning,
+    /// Let it finish: for streams, where cancelling on every frame would never let a result
+    /// through when segmentation is slower than the stream. Pending frames are still replaced
+    /// (dropped), so the next run always takes the newest frame.
+    KeepRunning,
+  };
+
   /// Queues a segmentation of `scan` with `algorithm` (registry name) and `params`; replaces a
-  /// request that has not started and cancels the running one. Thread-safe. Returns the id that
-  /// finished/failed will carry; ids increase by one per request, starting at 1.
-  quint64 request(ScanPtr scan, const QString& algorithm, const ParameterSet& params);
+  /// request that has not started and (by default) cancels the running one. Thread-safe. Returns
+  /// the id that finished/failed will carry; ids increase by one per request, starting at 1.
+  quint64 request(ScanPtr scan, const QString& algorithm, const ParameterSet& params,
+                  Preempt preempt = Preempt::CancelRunning);
   /// Drops the pending request and cancels the running one; both end as superseded.
   void cancelAll();
 
@@ -44,8 +56,12 @@ class SegmentationWorker : public QObject {
  signals:
   /// A run began (worker thread; delivered queued to GUI receivers).
   void started(quint64 request_id);
-  /// The newest request completed. Results of superseded requests are never emitted.
+  /// The newest request completed (or a KeepRunning request, even if newer ones wait). Results
+  /// of superseded requests are never emitted.
   void finished(quint64 request_id, const rasor::Segmentation& segmentation, double ms);
+  /// Ground-truth metrics of a result, emitted (from the worker thread) just before its
+  /// finished() when the scan has ground truth; computed off the GUI thread.
+  void evaluated(quint64 request_id, const rasor::SegmentationMetrics& metrics);
   /// The newest request failed; `message` names the algorithm/source and the problem.
   void failed(quint64 request_id, const QString& message);
   /// A request was replaced before it ran, cancelled while running, or its result discarded
@@ -59,6 +75,7 @@ class SegmentationWorker : public QObject {
     ScanPtr scan;
     QString algorithm;
     ParameterSet params;
+    bool keep = false;  ///< Preempt::KeepRunning: deliver the result even if newer requests wait
   };
   /// Worker-thread loop body: runs jobs until none is pending.
   void drain();
@@ -82,3 +99,4 @@ void registerMetaTypes();
 Q_DECLARE_METATYPE(rasor::Segmentation)
 Q_DECLARE_METATYPE(rasor::ParameterSet)
 Q_DECLARE_METATYPE(rasor::ScanPtr)
+Q_DECLARE_METATYPE(rasor::SegmentationMetrics)

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
                                "[path]");
   QCommandLineOption screenshot("screenshot", "Render, save the window as a PNG to FILE and quit.", "FILE");
   QCommandLineOption algorithm("algorithm", "Segmentation algorithm (registry name).", "NAME");
-  QCommandLineOption mode("mode", "Colour by rgb, segments or gt (default: segments).", "MODE", "segments");
+  QCommandLineOption mode("mode", "Colour by rgb, segments, gt or diag (default: segments).", "MODE", "segments");
   QCommandLineOption size("size", "Window size WxH (default 1280x800).", "WxH", "1280x800");
   parser.addOptions({screenshot, algorithm, mode, size});
 
@@ -60,14 +60,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   const QString m = parser.value(mode).toLower();
-  if (m == "rgb")
+  if (m == "diag" || m == "diagnostics")
+    window.setDisplayMode(rasor::MainWindow::DisplayMode::Diagnostics);
+  else if (m == "rgb")
     window.setDisplayMode(rasor::MainWindow::DisplayMode::Rgb);
   else if (m == "gt")
     window.setDisplayMode(rasor::MainWindow::DisplayMode::GroundTruth);
   else if (m != "segments") {
-    std::cerr << "rasor: --mode must be rgb, segments or gt" << std::endl;
+    std::cerr << "rasor: --mode must be rgb, segments, gt or diag" << std::endl;
     return 2;
   }
+  if (!batch) window.restoreSettings();
   window.show();
 
   const bool opened = window.openPath(path);

@@ -1,0 +1,215 @@
+#include "widgets/source_panel.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QSignalBlocker>
+#include <QSlider>
+#include <QStyle>
+#include <QToolButton>
+#include <QVBoxLayout>
+
+#include "core/sensors/openni2_source.h"
+#include "core/sensors/replay_source.h"
+#include "widgets/source_controller.h"
+
+namespace rasor {
+
+SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidget(parent), controller_(controller) {
+  auto* v = new QVBoxLayout(this);
+  v->setContentsMargins(0, 0, 0, 0);
+
+  auto* open_row = new QHBoxLayout;
+  open_ = new QPushButton(tr("Open scan or scene…"), this);
+  open_->setObjectName("sourceOpenButton");
+  open_folder_ = new QPushButton(tr("Open folder…"), this);
+  open_folder_->setObjectName("sourceOpenFolderButton");
+  open_row->addWidget(open_);
+  open_row->addWidget(open_folder_);
+  v->addLayout(open_row);
+
+  auto* live_row = new QHBoxLayout;
+  device_combo_ = new QComboBox(this);
+  device_combo_->setObjectName("deviceCombo");
+  device_combo_->setToolTip(tr("OpenNI2 devices (Kinect v1, Xtion)"));
+  device_combo_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+  device_combo_->addItem(tr("First device"), QString());
+  refresh_ = new QToolButton(this);
+  refresh_->setObjectName("refreshDevicesButton");
+  refresh_->setText(tr("↻"));
+  refresh_->setToolTip(tr("Look for connected OpenNI2 devices"));
+  live_ = new QPushButton(tr("Start live"), this);
+  live_->setObjectName("liveButton");
+  record_ = new QPushButton(tr("Record…"), this);
+  record_->setObjectName("recordButton");
+  record_->setCheckable(true);
+  record_->setToolTip(tr("Record the incoming frames into a new scene folder (one PCD per frame)"));
+  live_row->addWidget(device_combo_, 1);
+  live_row->addWidget(refresh_);
+  live_row->addWidget(live_);
+  live_row->addWidget(record_);
+  v->addLayout(live_row);
+
+  auto* play_row = new QHBoxLayout;
+  play_ = new QPushButton(this);
+  play_->setObjectName("playButton");
+  play_->setCheckable(true);
+  play_->setText(tr("Play"));
+  play_->setShortcut(QKeySequence(Qt::Key_Space));
+  step_ = new QPushButton(tr("Step"), this);
+  step_->setObjectName("stepButton");
+  step_->setToolTip(tr("Pause and show the next frame"));
+  loop_ = new QCheckBox(tr("Loop"), this);
+  loop_->setObjectName("loopCheck");
+  rate_ = new QDoubleSpinBox(this);
+  rate_->setObjectName("rateSpin");
+  rate_->setRange(0.1, 120);
+  rate_->setDecimals(1);
+  rate_->setValue(30);
+  rate_->setSuffix(" Hz");
+  rate_->setToolTip(tr("Replay rate in frames per second"));
+  play_row->addWidget(play_);
+  play_row->addWidget(step_);
+  play_row->addWidget(loop_);
+  play_row->addStretch(1);
+  play_row->addWidget(rate_);
+  v->addLayout(play_row);
+
+  auto* slider_row = new QHBoxLayout;
+  slider_ = new QSlider(Qt::Horizontal, this);
+  slider_->setObjectName("frameSlider");
+  slider_->setRange(0, 0);
+  frame_label_ = new QLabel(tr("–"), this);
+  frame_label_->setObjectName("frameLabel");
+  frame_label_->setMinimumWidth(70);
+  slider_row->addWidget(slider_, 1);
+  slider_row->addWidget(frame_label_);
+  v->addLayout(slider_row);
+
+  rates_label_ = new QLabel(this);
+  rates_label_->setObjectName("ratesLabel");
+  v->addWidget(rates_label_);
+
+  connect(open_, &QPushButton::clicked, this, &SourcePanel::openRequested);
+  connect(open_folder_, &QPushButton::clicked, this, &SourcePanel::openFolderRequested);
+  connect(refresh_, &QToolButton::clicked, this, &SourcePanel::refreshDevices);
+  connect(live_, &QPushButton::clicked, this, [this] {
+    if (controller_->source() && !controller_->replay() && controller_->source()->running())
+      emit liveStopRequested();
+    else
+      emit liveRequested(device_combo_->currentData().toString());
+    updateButtons();
+  });
+  connect(record_, &QPushButton::toggled, this, [this](bool on) {
+    if (updating_) return;
+    if (!on) {
+      emit recordRequested(QString());
+      return;
+    }
+    const QString dir = QFileDialog::getExistingDirectory(this, tr("Record into a new scene folder"));
+    if (dir.isEmpty()) {
+      const QSignalBlocker b(record_);
+      record_->setChecked(false);
+      return;
+    }
+    emit recordRequested(dir);
+  });
+  connect(play_, &QPushButton::toggled, this, [this](bool on) {
+    if (updating_) return;
+    if (ReplaySource* r = controller_->replay()) {
+      if (on)
+        r->play();
+      else
+        r->pause();
+    }
+    updateButtons();
+  });
+  connect(step_, &QPushButton::clicked, this, [this] {
+    if (ReplaySource* r = controller_->replay()) r->step();
+    updateButtons();
+  });
+  connect(loop_, &QCheckBox::toggled, this, [this](bool on) {
+    if (ReplaySource* r = controller_->replay()) r->setLoop(on);
+  });
+  connect(rate_, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this](double hz) {
+    if (ReplaySource* r = controller_->replay()) r->setRate(hz);
+  });
+  connect(slider_, &QSlider::valueChanged, this, [this](int i) {
+    if (updating_) return;
+    if (ReplaySource* r = controller_->replay()) r->seek(static_cast<std::size_t>(i));
+  });
+  connect(controller_, &SourceController::sourceEvent, this, [this](SourceEvent, const QString&) { updateButtons(); });
+  sourceChanged();
+}
+
+void SourcePanel::refreshDevices() {
+  const QString current = device_combo_->currentData().toString();
+  device_combo_->clear();
+  const auto devices = OpenNI2Source::listDevices();
+  if (devices.empty()) device_combo_->addItem(tr("No OpenNI2 device found"), QString());
+  for (const auto& d : devices)
+    device_combo_->addItem(QString::fromStdString(d.vendor + " " + d.name), QString::fromStdString(d.uri));
+  const int i = device_combo_->findData(current);
+  if (i >= 0) device_combo_->setCurrentIndex(i);
+}
+
+void SourcePanel::sourceChanged() {
+  updating_ = true;
+  ReplaySource* r = controller_->replay();
+  const int n = r ? static_cast<int>(r->frameCount()) : 0;
+  slider_->setRange(0, std::max(0, n - 1));
+  slider_->setValue(0);
+  if (r) {
+    r->setRate(rate_->value());
+    r->setLoop(loop_->isChecked());
+  }
+  frame_label_->setText(n > 0 ? QString("1 / %1").arg(n) : tr("–"));
+  updating_ = false;
+  updateButtons();
+}
+
+void SourcePanel::showFrame(int index, int count) {
+  updating_ = true;
+  if (count > 0) {
+    if (slider_->maximum() != count - 1) slider_->setRange(0, count - 1);
+    if (!slider_->isSliderDown()) slider_->setValue(index);
+    frame_label_->setText(QString("%1 / %2").arg(index + 1).arg(count));
+  } else {
+    frame_label_->setText(tr("live #%1").arg(index + 1));
+  }
+  updating_ = false;
+}
+
+void SourcePanel::showRates(double received_hz, double processed_hz, int dropped) {
+  rates_label_->setText(tr("Frames: %1 Hz in, %2 Hz segmented, %3 dropped")
+                            .arg(received_hz, 0, 'f', 1)
+                            .arg(processed_hz, 0, 'f', 1)
+                            .arg(dropped));
+}
+
+void SourcePanel::updateButtons() {
+  ReplaySource* r = controller_->replay();
+  const bool live = controller_->source() && !r;
+  const bool live_running = live && controller_->source()->running();
+  updating_ = true;
+  play_->setEnabled(r != nullptr);
+  step_->setEnabled(r != nullptr);
+  loop_->setEnabled(r != nullptr);
+  rate_->setEnabled(r != nullptr);
+  slider_->setEnabled(r != nullptr && r->frameCount() > 1);
+  const bool playing = r && r->running();
+  play_->setChecked(playing);
+  play_->setText(playing ? tr("Pause") : tr("Play"));
+  live_->setText(live_running ? tr("Stop live") : tr("Start live"));
+  record_->setChecked(controller_->recording());
+  record_->setText(controller_->recording() ? tr("Stop recording") : tr("Record…"));
+  updating_ = false;
+}
+
+}  // namespace rasor

@@ -1,0 +1,67 @@
+#pragma once
+/// Stream controls: open a scene / scan / folder for replay, pick and start a live OpenNI2
+/// device, record, play / pause / step / loop, a frame slider, the replay rate, and the achieved
+/// receive / processing rates. Drives a SourceController; shows no frames itself.
+#include <QWidget>
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QPushButton;
+class QSlider;
+class QToolButton;
+
+namespace rasor {
+
+class SourceController;
+
+class SourcePanel : public QWidget {
+  Q_OBJECT
+
+ public:
+  SourcePanel(SourceController* controller, QWidget* parent = nullptr);
+
+  /// Re-reads the replay source (frame count, rate, loop) after the controller's source changed.
+  void sourceChanged();
+  /// Shows the frame that is now on screen (moves the slider without seeking).
+  void showFrame(int index, int count);
+  /// Updates the rate line: frames received and processed per second, frames dropped.
+  void showRates(double received_hz, double processed_hz, int dropped);
+  /// Refills the device list from OpenNI2 (blocks briefly while the runtime enumerates USB).
+  void refreshDevices();
+
+  /// Device URIs in the list ("" entries mean no device).
+  QComboBox* deviceCombo() const { return device_combo_; }
+  QSlider* frameSlider() const { return slider_; }
+
+ signals:
+  void openRequested();
+  void openFolderRequested();
+  /// The user asked for the live device with this URI ("" = first device).
+  void liveRequested(const QString& uri);
+  void liveStopRequested();
+  /// The user toggled recording; `folder` is empty when stopping.
+  void recordRequested(const QString& folder);
+
+ private:
+  void updateButtons();
+
+  SourceController* controller_;
+  QPushButton* open_ = nullptr;
+  QPushButton* open_folder_ = nullptr;
+  QComboBox* device_combo_ = nullptr;
+  QToolButton* refresh_ = nullptr;
+  QPushButton* live_ = nullptr;
+  QPushButton* record_ = nullptr;
+  QPushButton* play_ = nullptr;
+  QPushButton* step_ = nullptr;
+  QCheckBox* loop_ = nullptr;
+  QSlider* slider_ = nullptr;
+  QLabel* frame_label_ = nullptr;
+  QDoubleSpinBox* rate_ = nullptr;
+  QLabel* rates_label_ = nullptr;
+  bool updating_ = false;
+};
+
+}  // namespace rasor
