@@ -13,7 +13,7 @@
 #include <cmath>
 
 #include <vtkActor.h>
-#include <vtkBillboardTextActor3D.h>
+#include <vtkCoordinate.h>
 #include <vtkPointPicker.h>
 #include <vtkPolyLine.h>
 #include <vtkTextActor.h>
@@ -458,26 +458,26 @@ void CloudView::resetCamera() {
 // --- overlays ----------------------------------------------------------------------------------
 
 void CloudView::setTextLabels(const std::vector<TextLabel>& labels) {
-  for (auto& a : text_actors_) renderer_->RemoveActor(a);
+  for (auto& a : text_actors_) renderer_->RemoveActor2D(a);
   text_actors_.clear();
   for (const TextLabel& l : labels) {
-    auto a = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+    // A 2-D actor anchored at a world position: drawn after the 3-D scene, so a label at a
+    // segment's centroid (inside the cloud) is never hidden by the segment's own points.
+    auto a = vtkSmartPointer<vtkTextActor>::New();
     a->SetInput(l.text.toUtf8().constData());
-    a->SetPosition(l.position.x(), l.position.y(), l.position.z());
+    a->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+    a->GetPositionCoordinate()->SetValue(l.position.x(), l.position.y(), l.position.z());
     vtkTextProperty* tp = a->GetTextProperty();
-    tp->SetFontSize(18);
+    tp->SetFontSize(17);
     tp->BoldOn();
     tp->SetColor(1, 1, 1);
     tp->SetJustificationToCentered();
     tp->SetVerticalJustificationToCentered();
     // White on a translucent dark box stays readable over bright and dark points alike.
     tp->SetBackgroundColor(0, 0, 0);
-    tp->SetBackgroundOpacity(0.55);
-    tp->ShadowOn();
-    // Labels sit at segment centroids, i.e. inside the cloud; they must not be occluded by it.
-    a->ForceOpaqueOn();
-    a->SetDisplayOffset(0, 0);
-    renderer_->AddActor(a);
+    tp->SetBackgroundOpacity(0.6);
+    tp->FrameOff();
+    renderer_->AddActor2D(a);
     text_actors_.push_back(a);
   }
   update();

@@ -22,7 +22,6 @@
 
 class vtkActor;
 class vtkActor2D;
-class vtkBillboardTextActor3D;
 class vtkTextActor;
 class vtkCallbackCommand;
 class vtkGenericOpenGLRenderWindow;
@@ -108,8 +107,9 @@ class CloudView : public QOpenGLWidget {
   /// measurements only, since it stalls the pipeline.
   void setFinishEachFrame(bool on) { finish_each_frame_ = on; }
 
-  /// Draws `labels` as white text with a dark outline, always facing the camera and never hidden
-  /// by points; replaces earlier labels. An empty list removes them.
+  /// Draws `labels` as white text on a dark box, centred on the projection of each position and
+  /// drawn over the points (never hidden by them); replaces earlier labels. An empty list
+  /// removes them.
   void setTextLabels(const std::vector<TextLabel>& labels);
   /// Number of text labels drawn.
   int textLabelCount() const { return static_cast<int>(text_actors_.size()); }
@@ -175,7 +175,7 @@ class CloudView : public QOpenGLWidget {
   vtkSmartPointer<vtkActor> actor_;
   vtkSmartPointer<vtkCallbackCommand> window_observer_;
   vtkSmartPointer<vtkCallbackCommand> render_observer_;
-  std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> text_actors_;
+  std::vector<vtkSmartPointer<vtkTextActor>> text_actors_;
   vtkSmartPointer<vtkActor> lines_actor_;
   vtkSmartPointer<vtkTextActor> overlay_actor_;
   QString overlay_text_;

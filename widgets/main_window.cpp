@@ -206,6 +206,8 @@ void MainWindow::buildUi() {
   addDockWidget(Qt::RightDockWidgetArea, ann_dock);
   tabifyDockWidget(source_dock, ann_dock);
   source_dock->raise();
+  // The stream controls need a few rows; the parameters get the rest of the height.
+  resizeDocks({source_dock, dock}, {source_panel_->sizeHint().height(), 700}, Qt::Vertical);
   connect(annotation_, &AnnotationPanel::annotationChanged, this, &MainWindow::updateTextLabels);
   connect(annotation_, &AnnotationPanel::saveRequested, this, &MainWindow::saveAnnotation);
 

@@ -95,6 +95,7 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
   rates_label_ = new QLabel(this);
   rates_label_->setObjectName("ratesLabel");
   v->addWidget(rates_label_);
+  v->addStretch(1);
 
   connect(open_, &QPushButton::clicked, this, &SourcePanel::openRequested);
   connect(open_folder_, &QPushButton::clicked, this, &SourcePanel::openFolderRequested);

@@ -12,6 +12,10 @@
 
 #include <map>
 
+#include <vtkRenderer.h>
+
+#include "widgets/annotation_panel.h"
+
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
 #include "widgets/cloud_view.h"
@@ -82,6 +86,8 @@ class TstRender : public QObject {
   void defaultSceneScreenshot();
   void drawTimeFor300kPoints();
   void viewIdlesWithoutChanges();
+  void displayModeScreenshots();
+  void clickPicksASegment();
 
  private:
   /// Opens (path non-empty) or sets the synthetic scan and waits for the first segmentation.
@@ -282,6 +288,129 @@ void TstRender::viewIdlesWithoutChanges() {
   // A change schedules exactly the frames it needs.
   view->setPointSize(3);
   QTRY_VERIFY_WITH_TIMEOUT(view->framesRendered() > frames, 10000);
+}
+
+
+
+namespace {
+
+/// Pixels whose colour is close to `c` (per channel within `tol`).
+int pixelsNear(const QImage& img, QColor c, int tol) {
+  int n = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      const QColor p = img.pixelColor(x, y);
+      n += std::abs(p.red() - c.red()) <= tol && std::abs(p.green() - c.green()) <= tol &&
+           std::abs(p.blue() - c.blue()) <= tol;
+    }
+  return n;
+}
+
+/// Centroid of the points with `label` in the segmentation (sensor frame).
+QVector3D segmentCentroid(const Scan& scan, const std::vector<std::uint32_t>& labels, std::uint32_t label) {
+  double x = 0, y = 0, z = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] == label && std::isfinite((*scan.cloud)[i].z)) {
+      x += (*scan.cloud)[i].x;
+      y += (*scan.cloud)[i].y;
+      z += (*scan.cloud)[i].z;
+      ++n;
+    }
+  return n ? QVector3D(static_cast<float>(x / n), static_cast<float>(y / n), static_cast<float>(z / n)) : QVector3D();
+}
+
+/// Widget position (logical pixels) at which the view draws a 3-D point.
+QPoint project(CloudView* view, const QVector3D& p) {
+  vtkRenderer* r = view->renderer();
+  r->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+  r->WorldToDisplay();
+  const double* d = r->GetDisplayPoint();
+  const qreal dpr = view->devicePixelRatioF();
+  return QPoint(static_cast<int>(std::lround(d[0] / dpr)), static_cast<int>(std::lround(view->height() - 1 - d[1] / dpr)));
+}
+
+}  // namespace
+
+void TstRender::displayModeScreenshots() {
+  // The README's GUI pictures: the bundled tabletop scene segmented by Scene Interpretation, in
+  // every display mode, with recognised-style names drawn at the segment centroids.
+  const QString scene = QString(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json";
+  if (!QFileInfo::exists(scene)) QSKIP("scenes/tabletop/default.json does not exist yet");
+  QVERIFY(window_->setAlgorithm("sci"));
+  showAndSegment(scene);
+  const ScanPtr scan = window_->segmentedScan();
+  const Segmentation& seg = *window_->currentSegmentation();
+  QVERIFY(window_->segmentCount() >= 3);
+  QList<QPair<QVector3D, QString>> labels;
+  const QStringList names = {"first", "second", "third", "fourth", "fifth", "sixth"};
+  for (std::uint32_t l = 1; l <= std::min<std::uint32_t>(static_cast<std::uint32_t>(seg.objectCount()), 6); ++l)
+    labels.append({segmentCentroid(*scan, seg.labels, l), QString("object %1").arg(names[static_cast<int>(l) - 1])});
+  window_->setTextLabels(labels);
+
+  const QString shots = QString(RASOR_SOURCE_DIR) + "/resources/screenshots";
+  QDir().mkpath(shots);
+  const std::pair<MainWindow::DisplayMode, const char*> modes[] = {
+      {MainWindow::DisplayMode::Rgb, "rgb"},
+      {MainWindow::DisplayMode::Segments, "segments"},
+      {MainWindow::DisplayMode::GroundTruth, "ground-truth"},
+      {MainWindow::DisplayMode::Diagnostics, "diagnostics"}};
+  std::vector<QImage> views;
+  for (const auto& [mode, name] : modes) {
+    window_->setDisplayMode(mode);
+    QCoreApplication::sendPostedEvents();
+    const QImage view = window_->cloudView()->grabImage();
+    QVERIFY(!view.isNull());
+    const QImage win = window_->grab().toImage();
+    QVERIFY(win.save(QString::fromStdString(test::outputPath(QString("gui_%1.png").arg(name)))));
+    // Small copies for the README (committed): half size keeps them readable and light.
+    const QImage small = win.scaledToWidth(std::min(win.width(), 720), Qt::SmoothTransformation);
+    QVERIFY(small.save(shots + QString("/gui-%1.png").arg(name), "PNG"));
+    QVERIFY2(foregroundFraction(view) > 0.2, name);
+    // The names are drawn in white on dark boxes in every mode.
+    QVERIFY2(pixelsNear(view, Qt::white, 10) > 200, qPrintable(QString("%1: no label text").arg(name)));
+    views.push_back(view);
+  }
+  // Each mode looks different (except segments and ground truth, which coincide when the
+  // segmentation is right); the diagnostics mode draws the support plane's hull in yellow.
+  for (std::size_t a = 0; a < views.size(); ++a)
+    for (std::size_t b = a + 1; b < views.size(); ++b)
+      if (!(a == 1 && b == 2)) QVERIFY2(differingPixels(views[a], views[b]) > views[a].width() * views[a].height() / 50,
+               qPrintable(QString("modes %1 and %2 look the same").arg(a).arg(b)));
+  QVERIFY(!seg.diagnostics.planes.empty());
+  QVERIFY2(pixelsNear(views[3], QColor(255, 230, 40), 30) > 100, "no hull outline in the diagnostics view");
+  QVERIFY(pixelsNear(views[1], QColor(255, 230, 40), 30) < pixelsNear(views[3], QColor(255, 230, 40), 30));
+}
+
+void TstRender::clickPicksASegment() {
+  showAndSegment(QString());
+  CloudView* view = window_->cloudView();
+  view->grabImage();  // a frame, so the camera and viewport are set up for picking
+  const ScanPtr scan = window_->segmentedScan();
+  const Segmentation& seg = *window_->currentSegmentation();
+  AnnotationPanel* ann = window_->annotationPanel();
+  ann->setPicking(true);
+  QSignalSpy picked(view, &CloudView::pointPicked);
+  // Click each box at its centroid's projection, right to left: the picks come in that order.
+  for (std::uint32_t l : {3u, 1u}) {
+    const QVector3D c = segmentCentroid(*scan, seg.labels, l);
+    // The centroid of a box lies inside it; its front face is hit a little nearer the sensor.
+    const QPoint pos = project(view, c);
+    QVERIFY(view->rect().contains(pos));
+    ann->setCurrentName(QString("box %1").arg(l));
+    sendMouse(view, QEvent::MouseButtonPress, pos, Qt::LeftButton, Qt::LeftButton);
+    sendMouse(view, QEvent::MouseButtonRelease, pos, Qt::LeftButton, Qt::NoButton);
+    QCOMPARE(picked.count(), l == 3u ? 1 : 2);
+    const int index = picked.last().at(0).toInt();
+    QCOMPARE(seg.labels[static_cast<std::size_t>(index)], l);
+  }
+  QCOMPARE(ann->annotation(), (QStringList{"box 3", "box 1"}));
+  // A drag rotates instead of picking.
+  const QPoint c = view->rect().center();
+  sendMouse(view, QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+  sendMouse(view, QEvent::MouseMove, c + QPoint(40, 0), Qt::NoButton, Qt::LeftButton);
+  sendMouse(view, QEvent::MouseButtonRelease, c + QPoint(40, 0), Qt::LeftButton, Qt::NoButton);
+  QCOMPARE(picked.count(), 2);
 }
 
 int main(int argc, char** argv) {
