@@ -17,12 +17,14 @@
 #include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
 #include <QStandardItemModel>
 #include <QStatusBar>
 #include <QTimer>
+#include <QToolButton>
 #include <QUndoStack>
 #include <QVBoxLayout>
 
@@ -234,6 +236,28 @@ void MainWindow::buildUi() {
   busy_label_ = new QLabel(this);
   busy_label_->setObjectName("busyLabel");
   statusBar()->setObjectName("statusBar");
+  busy_progress_ = new QProgressBar(this);
+  busy_progress_->setObjectName("busyProgress");
+  busy_progress_->setRange(0, 0);  // no fraction is known: an indeterminate bar
+  busy_progress_->setMaximumWidth(120);
+  busy_progress_->hide();
+  cancel_button_ = new QToolButton(this);
+  cancel_button_->setObjectName("cancelSegmentationButton");
+  cancel_button_->setText(tr("Cancel"));
+  cancel_button_->setToolTip(tr("Stop the running segmentation"));
+  cancel_button_->hide();
+  connect(cancel_button_, &QToolButton::clicked, this, &MainWindow::cancelSegmentation);
+  busy_timer_ = new QTimer(this);
+  busy_timer_->setObjectName("busyTimer");
+  busy_timer_->setSingleShot(true);
+  busy_timer_->setInterval(500);
+  connect(busy_timer_, &QTimer::timeout, this, [this] {
+    if (!worker_->busy()) return;
+    busy_progress_->show();
+    cancel_button_->show();
+  });
+  statusBar()->addPermanentWidget(busy_progress_);
+  statusBar()->addPermanentWidget(cancel_button_);
   statusBar()->addPermanentWidget(busy_label_);
   statusBar()->addPermanentWidget(points_label_);
   statusBar()->addPermanentWidget(segments_label_);
@@ -403,6 +427,7 @@ bool MainWindow::openPath(const QString& path) {
     scene_folder_ = info.absolutePath();
   else
     scene_folder_.clear();
+  stream_notice_.clear();
   QString title = QString::fromStdString(scene_.name);
   if (title.isEmpty()) title = info.fileName();
   setScan(std::move(scan), title);
@@ -465,6 +490,7 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
     const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters(),
                                         SegmentationWorker::Preempt::KeepRunning);
     requests_[id] = {scan_, true};
+    updateBusy();
   }
   updateStatus();
   emit frameShown(index);
@@ -475,14 +501,18 @@ void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
     case SourceEvent::DeviceLost:
       std::cerr << "rasor: " << message.toStdString() << std::endl;
       statusBar()->showMessage(message);
-      view_->setOverlayText(tr("Device lost – showing the last frame"));
+      stream_notice_ = tr("Device lost – showing the last frame");
+      applyDisplayMode();
       break;
     case SourceEvent::EndOfStream:
       statusBar()->showMessage(tr("End of the stream"), 5000);
       break;
     case SourceEvent::Playing:
       rate_timer_->start();
-      if (mode_ != DisplayMode::Diagnostics) view_->setOverlayText(QString());
+      if (!stream_notice_.isEmpty()) {
+        stream_notice_.clear();
+        applyDisplayMode();
+      }
       break;
     default:
       break;
@@ -490,6 +520,7 @@ void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
 }
 
 bool MainWindow::startLive(const QString& uri) {
+  stream_notice_.clear();
   source_->setSource(std::make_unique<OpenNI2Source>(uri.toStdString()));
   source_panel_->sourceChanged();
   stream_dropped_ = 0;
@@ -566,6 +597,7 @@ quint64 MainWindow::resegment() {
   busy_label_->setText(tr("Segmenting…"));
   const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters());
   requests_[id] = {scan_, false};
+  updateBusy();
   return id;
 }
 
@@ -574,7 +606,29 @@ void MainWindow::onParametersChanged(const ParameterSet&) {
   resegment();
 }
 
+void MainWindow::updateBusy() {
+  if (worker_->busy()) {
+    if (!busy_timer_->isActive() && busy_progress_->isHidden()) busy_timer_->start();
+  } else {
+    busy_timer_->stop();
+    busy_progress_->hide();
+    cancel_button_->hide();
+    busy_label_->clear();
+  }
+}
+
+void MainWindow::cancelSegmentation() {
+  worker_->cancelAll();
+  requests_.clear();
+  busy_timer_->stop();
+  busy_progress_->hide();
+  cancel_button_->hide();
+  busy_label_->clear();
+  statusBar()->showMessage(tr("Segmentation cancelled"), 5000);
+}
+
 void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
+  updateBusy();
   auto it = requests_.find(id);
   if (it == requests_.end()) return;  // from a scan that is no longer open
   const Request req = it->second;
@@ -600,6 +654,7 @@ void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
 }
 
 void MainWindow::onFailed(quint64 id, const QString& message) {
+  updateBusy();
   requests_.erase(id);
   pending_metrics_.erase(id);
   if (id != worker_->latestRequestId()) return;
@@ -612,6 +667,7 @@ void MainWindow::onFailed(quint64 id, const QString& message) {
 }
 
 void MainWindow::onSuperseded(quint64 id) {
+  updateBusy();
   auto it = requests_.find(id);
   if (it == requests_.end()) return;
   if (it->second.stream) ++stream_dropped_;
@@ -635,7 +691,10 @@ void MainWindow::setDisplayMode(DisplayMode mode) {
 }
 
 void MainWindow::applyDisplayMode() {
-  if (!scan_) return;
+  if (!scan_) {
+    view_->setOverlayText(stream_notice_);
+    return;
+  }
   const bool segment_mode = mode_ == DisplayMode::Segments || mode_ == DisplayMode::Diagnostics;
   const ScanPtr want = segment_mode && segmentation_ && seg_scan_ ? seg_scan_ : scan_;
   if (want != view_scan_) {
@@ -691,6 +750,7 @@ void MainWindow::applyDisplayMode() {
     }
   }
   view_->setPolylines(rings, QColor(255, 230, 40));
+  if (!stream_notice_.isEmpty()) overlay = overlay.isEmpty() ? stream_notice_ : stream_notice_ + "\n" + overlay;
   view_->setOverlayText(overlay);
   updateTextLabels();
 }

@@ -27,7 +27,9 @@ class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
 class QMenu;
+class QProgressBar;
 class QTimer;
+class QToolButton;
 
 namespace rasor {
 
@@ -92,6 +94,9 @@ class MainWindow : public QMainWindow {
   double processingRate() const;
   /// Index of the newest streamed frame (-1 before the first).
   int streamFrameIndex() const { return stream_index_; }
+
+  /// Cancels the running and pending segmentation (the Cancel button of the busy indicator).
+  void cancelSegmentation();
 
   /// Message boxes for errors (default on). Tests switch them off so nothing blocks.
   void setErrorDialogsEnabled(bool on) { dialogs_ = on; }
@@ -163,6 +168,8 @@ class MainWindow : public QMainWindow {
   void applyDisplayMode();
   void updateStatus();
   void updateRates();
+  /// Arms the busy indicator (after a request) or hides it (when the worker is idle).
+  void updateBusy();
   void updateTextLabels();
   void updateGroundTruthAvailability();
   void addRecentFile(const QString& path);
@@ -189,6 +196,10 @@ class MainWindow : public QMainWindow {
   QAction* open_action_ = nullptr;
   QMenu* recent_menu_ = nullptr;
   QTimer* rate_timer_ = nullptr;
+  /// Busy indicator with Cancel, shown once a segmentation has run for half a second.
+  QProgressBar* busy_progress_ = nullptr;
+  QToolButton* cancel_button_ = nullptr;
+  QTimer* busy_timer_ = nullptr;
 
   Scene scene_;
   /// Folder whose scene.json the annotation is saved into ("" when the scene is not a folder).
@@ -209,6 +220,8 @@ class MainWindow : public QMainWindow {
   std::deque<qint64> processed_at_;
   QElapsedTimer clock_;
   std::vector<TextLabel> external_labels_;
+  /// Shown over the view until the stream plays again (e.g. "device lost").
+  QString stream_notice_;
   double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;

@@ -9,14 +9,18 @@
 #include <QLabel>
 #include <QListWidget>
 #include <QPushButton>
+#include <QProgressBar>
 #include <QSignalSpy>
+#include <QToolButton>
 #include <QSlider>
 #include <QTemporaryDir>
 #include <QUndoStack>
 #include <QtTest>
 
+#include <atomic>
 #include <filesystem>
 #include <set>
+#include <thread>
 
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
@@ -69,6 +73,32 @@ void moveSlider(MainWindow& w, const QString& key, double value) {
   slider->setValue(pos);
 }
 
+/// A live source stand-in: delivers one frame, then falls silent and reports the device lost,
+/// as OpenNI2Source's watchdog does when a Kinect is unplugged.
+class VanishingSource : public FrameSource {
+ public:
+  ~VanishingSource() override { stop(); }
+  std::string description() const override { return "test sensor"; }
+  void start() override {
+    running_ = true;
+    thread_ = std::thread([this] {
+      Frame f;
+      f.scan = std::make_shared<const Scan>(test::syntheticTabletop());
+      deliver(f);
+      running_ = false;
+      report(SourceEvent::DeviceLost, "test sensor: no frame for 2.0 s; the device may have been unplugged");
+    });
+  }
+  void stop() override {
+    if (thread_.joinable()) thread_.join();
+  }
+  bool running() const override { return running_; }
+
+ private:
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+};
+
 }  // namespace
 
 class TstWorkflow : public QObject {
@@ -94,6 +124,9 @@ class TstWorkflow : public QObject {
   void textLabelsAndDiagnostics();
   void stableColoursFollowSegments();
   void everyWidgetAndActionIsNamed();
+  void recordingAReplayWritesAScene();
+  void deviceLostKeepsTheLastFrame();
+  void longSegmentationCanBeCancelled();
 
  private:
   std::unique_ptr<MainWindow> w_;
@@ -464,6 +497,69 @@ void TstWorkflow::everyWidgetAndActionIsNamed() {
       unnamed << QString("QAction %1").arg(a->text());
   }
   QVERIFY2(unnamed.isEmpty(), qPrintable(unnamed.join("\n")));
+}
+
+void TstWorkflow::recordingAReplayWritesAScene() {
+  QTemporaryDir dir, out;
+  MainWindow& w = *w_;
+  QVERIFY(w.openPath(writeTabletopScene(dir)));
+  const QString folder = out.filePath("recorded");
+  QVERIFY(w.sourceController()->startRecording(folder));
+  QVERIFY(w.sourceController()->recording());
+  QSignalSpy frames(&w, &MainWindow::frameShown);
+  w.sourceController()->replay()->step();  // frame 1
+  QVERIFY(frames.wait(kWaitMs));
+  w.sourceController()->replay()->seek(0);
+  QVERIFY(frames.wait(kWaitMs));
+  QCOMPARE(w.sourceController()->stopRecording(), 2);
+  const Scene rec = openScene(folder.toStdString());
+  QCOMPARE(rec.scanCount(), std::size_t(2));
+  const Scan first = rec.scan(0);
+  QCOMPARE(first.size(), w.currentScan()->size());
+  QVERIFY(first.hasGroundTruth());  // labels travel with the frames
+  // Recording into an existing scene is refused with the file named.
+  QSignalSpy errors(&w, &MainWindow::errorReported);
+  QVERIFY(!w.sourceController()->startRecording(folder));
+  QCOMPARE(errors.count(), 1);
+  QVERIFY(w.lastError().contains("scene.json"));
+}
+
+void TstWorkflow::deviceLostKeepsTheLastFrame() {
+  MainWindow& w = *w_;
+  QSignalSpy frames(&w, &MainWindow::frameShown);
+  w.sourceController()->setSource(std::make_unique<VanishingSource>());
+  QVERIFY(w.sourceController()->start());
+  QVERIFY(frames.wait(kWaitMs));
+  const ScanPtr last = w.currentScan();
+  QVERIFY(last);
+  QTRY_VERIFY_WITH_TIMEOUT(w.cloudView()->overlayText().contains("Device lost"), kWaitMs);
+  QCOMPARE(w.currentScan(), last);
+  QCOMPARE(w.cloudView()->drawnPoints(), last->size());
+  QCOMPARE(w.findChild<QPushButton*>("liveButton")->text(), QString("Start live"));
+}
+
+void TstWorkflow::longSegmentationCanBeCancelled() {
+  RASOR_REQUIRE_DATA("pcl/stream");
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  const auto& schema = SegmenterRegistry::instance().get("euclidean").schema();
+  auto* panel = w.parameterPanel();
+  ParameterSet slow = panel->parameters();
+  slow.set(schema, "leaf_size", 0.0);
+  slow.set(schema, "crop", 0.0);
+  panel->setParameters(slow);
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  QVERIFY(w.openPath(QString::fromStdString(test::dataFile("pcl/stream"))));
+  auto* cancel = w.findChild<QToolButton*>("cancelSegmentationButton");
+  auto* bar = w.findChild<QProgressBar*>("busyProgress");
+  QVERIFY(cancel && bar);
+  // Over half a second of work: the indicator with Cancel appears.
+  QTRY_VERIFY_WITH_TIMEOUT(!cancel->isHidden() && !bar->isHidden(), kWaitMs);
+  cancel->click();
+  QTRY_VERIFY_WITH_TIMEOUT(!w.worker()->busy(), kWaitMs);
+  QVERIFY(cancel->isHidden() && bar->isHidden());
+  QCOMPARE(shown.count(), 0);
+  QVERIFY(!w.currentSegmentation());
 }
 
 QTEST_MAIN(TstWorkflow)
