@@ -144,7 +144,8 @@ bool ParameterSetPicker::saveAs(const QString& name, const ParameterSet& params)
     return false;
   }
   QDir().mkpath(user_dir_);
-  const QString path = QDir(user_dir_).filePath(clean + ".json");
+  // The algorithm in the file name keeps equally named sets of different algorithms apart.
+  const QString path = QDir(user_dir_).filePath(algorithm_ + "-" + clean + ".json");
   ParameterSet set = params;
   set.setName(clean.toStdString());
   try {

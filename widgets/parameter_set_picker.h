@@ -43,7 +43,8 @@ class ParameterSetPicker : public QWidget {
   void compareWith(const ParameterSet& edited);
   bool modified() const { return modified_; }
 
-  /// Saves `params` as the user set `name` (file <user dir>/<name>.json, written atomically),
+  /// Saves `params` as the user set `name` (file <user dir>/<algorithm>-<name>.json, written
+  /// atomically),
   /// lists and selects it. Returns false and emits errorOccurred when it cannot be written or
   /// the name is empty or not a plain file name.
   bool saveAs(const QString& name, const ParameterSet& params);

@@ -61,7 +61,6 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
   play_->setObjectName("playButton");
   play_->setCheckable(true);
   play_->setText(tr("Play"));
-  play_->setShortcut(QKeySequence(Qt::Key_Space));
   step_ = new QPushButton(tr("Step"), this);
   step_->setObjectName("stepButton");
   step_->setToolTip(tr("Pause and show the next frame"));

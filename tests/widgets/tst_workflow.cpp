@@ -199,11 +199,11 @@ void TstWorkflow::parameterSetsPickSaveRevert() {
 
   // Save as: a user set, listed and chosen, identical to the edited values.
   QVERIFY(picker->saveAs("my cbs", w.parameterPanel()->parameters()));
-  QVERIFY(QFileInfo::exists(QDir(user_sets_.path()).filePath("my cbs.json")));
+  QVERIFY(QFileInfo::exists(QDir(user_sets_.path()).filePath("cbs-my cbs.json")));
   QVERIFY(picker->setNames().contains("my cbs (mine)"));
   QCOMPARE(picker->combo()->currentText(), QString("my cbs (mine)"));
   QVERIFY(!picker->modified());
-  const ParameterSet mine = loadParameterSetFile(QDir(user_sets_.path()).filePath("my cbs.json").toStdString());
+  const ParameterSet mine = loadParameterSetFile(QDir(user_sets_.path()).filePath("cbs-my cbs.json").toStdString());
   QCOMPARE(mine.number(key), before + 17);
 
   // Revert goes back to the chosen set's stored values; reset goes to the schema defaults.
@@ -318,6 +318,10 @@ void TstWorkflow::annotationByPickingUndoSave() {
   QVERIFY(w.setAlgorithm("euclidean"));
   QSignalSpy shown(&w, &MainWindow::segmentationShown);
   QVERIFY(w.openPath(writeTabletopScene(dir)));
+  // Opened files go to File > Open Recent.
+  auto* recent = w.findChild<QAction*>("actionRecent1");
+  QVERIFY(recent);
+  QCOMPARE(recent->toolTip(), QFileInfo(dir.path()).absoluteFilePath());
   QVERIFY(shown.wait(kWaitMs));
   QCOMPARE(w.segmentCount(), 3);
   AnnotationPanel* ann = w.annotationPanel();
