@@ -10,6 +10,8 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QFutureWatcher>
+#include <QtConcurrent/QtConcurrentRun>
 #include <QGroupBox>
 #include <QGuiApplication>
 #include <QInputDialog>
@@ -252,7 +254,7 @@ void MainWindow::buildUi() {
   busy_timer_->setSingleShot(true);
   busy_timer_->setInterval(500);
   connect(busy_timer_, &QTimer::timeout, this, [this] {
-    if (!worker_->busy()) return;
+    if (!worker_->busy() && !opening()) return;
     busy_progress_->show();
     cancel_button_->show();
   });
@@ -364,7 +366,7 @@ void MainWindow::rebuildRecentMenu() {
   for (int i = 0; i < recent_.size(); ++i) {
     const QString p = recent_[i];
     QAction* a = recent_menu_->addAction(QString("&%1 %2").arg(i + 1).arg(QFileInfo(p).fileName()),
-                                         this, [this, p] { openPath(p); });
+                                         this, [this, p] { openPathAsync(p); });
     a->setObjectName(QString("actionRecent%1").arg(i + 1));
     a->setToolTip(p);
   }
@@ -377,12 +379,12 @@ void MainWindow::openDialog() {
   const QString path = QFileDialog::getOpenFileName(
       this, tr("Open scan or scene"), last_dir_,
       tr("Scans and scenes (*.pcd *.ply *.json);;Point clouds (*.pcd *.ply);;Scenes (*.json);;All files (*)"));
-  if (!path.isEmpty()) openPath(path);
+  if (!path.isEmpty()) openPathAsync(path);
 }
 
 void MainWindow::openFolderDialog() {
   const QString path = QFileDialog::getExistingDirectory(this, tr("Open scene folder"), last_dir_);
-  if (!path.isEmpty()) openPath(path);
+  if (!path.isEmpty()) openPathAsync(path);
 }
 
 void MainWindow::saveViewDialog() {
@@ -398,25 +400,52 @@ void MainWindow::saveWindowDialog() {
   if (!grab().save(path, "PNG")) reportError(tr("Save window"), tr("%1: cannot write the image").arg(path));
 }
 
-bool MainWindow::openPath(const QString& path) {
-  QApplication::setOverrideCursor(Qt::WaitCursor);
-  Scene scene;
-  Scan scan;
-  QString error;
+MainWindow::Opened MainWindow::readForOpening(const QString& path) {
+  Opened o;
   try {
-    scene = openScene(path.toStdString());
-    if (scene.scanCount() == 0) throw FormatError(path.toStdString(), "scans", "the scene contains no scans");
-    scan = scene.scan(0);
+    o.scene = openScene(path.toStdString());
+    if (o.scene.scanCount() == 0) throw FormatError(path.toStdString(), "scans", "the scene contains no scans");
+    o.scan = o.scene.scan(0);
   } catch (const std::exception& e) {
-    error = QString::fromUtf8(e.what());
-  }
-  QApplication::restoreOverrideCursor();
-  if (!error.isEmpty()) {
+    o.error = QString::fromUtf8(e.what());
     // rasor::Error messages name the file already; other exceptions may not.
-    if (!error.contains(path) && !error.contains(QFileInfo(path).fileName())) error = path + ": " + error;
-    reportError(tr("Cannot open"), error);
+    if (!o.error.contains(path) && !o.error.contains(QFileInfo(path).fileName())) o.error = path + ": " + o.error;
+  }
+  return o;
+}
+
+bool MainWindow::openPath(const QString& path) {
+  ++open_generation_;  // an asynchronous open still reading must not replace this one
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  Opened o = readForOpening(path);
+  QApplication::restoreOverrideCursor();
+  return finishOpening(path, std::move(o));
+}
+
+void MainWindow::openPathAsync(const QString& path) {
+  const int generation = ++open_generation_;
+  ++opening_;
+  busy_label_->setText(tr("Opening %1…").arg(QFileInfo(path).fileName()));
+  busy_timer_->start();
+  auto* watcher = new QFutureWatcher<Opened>(this);
+  watcher->setObjectName("openWatcher");
+  connect(watcher, &QFutureWatcher<Opened>::finished, this, [this, watcher, generation, path] {
+    watcher->deleteLater();
+    --opening_;
+    updateBusy();
+    if (generation != open_generation_) return;  // superseded by a later open
+    finishOpening(path, watcher->result());
+  });
+  watcher->setFuture(QtConcurrent::run(&MainWindow::readForOpening, path));
+}
+
+bool MainWindow::finishOpening(const QString& path, Opened opened) {
+  if (!opened.error.isEmpty()) {
+    reportError(tr("Cannot open"), opened.error);
     return false;
   }
+  Scene scene = std::move(opened.scene);
+  Scan scan = std::move(opened.scan);
   const QFileInfo info(path);
   last_dir_ = info.absolutePath();
   addRecentFile(path);
@@ -607,7 +636,7 @@ void MainWindow::onParametersChanged(const ParameterSet&) {
 }
 
 void MainWindow::updateBusy() {
-  if (worker_->busy()) {
+  if (worker_->busy() || opening()) {
     if (!busy_timer_->isActive() && busy_progress_->isHidden()) busy_timer_->start();
   } else {
     busy_timer_->stop();
@@ -617,7 +646,12 @@ void MainWindow::updateBusy() {
   }
 }
 
+void MainWindow::setBusyIndicatorDelay(int ms) { busy_timer_->setInterval(std::max(0, ms)); }
+
+int MainWindow::busyIndicatorDelay() const { return busy_timer_->interval(); }
+
 void MainWindow::cancelSegmentation() {
+  if (opening()) ++open_generation_;  // the file is still read, but its result is dropped
   worker_->cancelAll();
   requests_.clear();
   busy_timer_->stop();

@@ -53,6 +53,12 @@ class MainWindow : public QMainWindow {
   /// failure reports the file and problem (message box when dialogs are enabled, always on
   /// stderr and through errorReported) and returns false; the previous scan stays shown.
   bool openPath(const QString& path);
+  /// Like openPath, but reads the scene and its first scan on a worker thread, so the window
+  /// stays responsive; scanShown (or errorReported) follows. A later open supersedes it. The
+  /// menus, the source panel and recent files use this.
+  void openPathAsync(const QString& path);
+  /// True while an openPathAsync is reading.
+  bool opening() const { return opening_ > 0; }
   /// Shows an in-memory scan (e.g. from a stream) and segments it. `title` names it in the UI.
   void setScan(Scan scan, const QString& title = QString());
 
@@ -95,6 +101,9 @@ class MainWindow : public QMainWindow {
   /// Index of the newest streamed frame (-1 before the first).
   int streamFrameIndex() const { return stream_index_; }
 
+  /// How long work must run before the busy indicator with Cancel appears (ms, default 500).
+  void setBusyIndicatorDelay(int ms);
+  int busyIndicatorDelay() const;
   /// Cancels the running and pending segmentation (the Cancel button of the busy indicator).
   void cancelSegmentation();
 
@@ -146,6 +155,15 @@ class MainWindow : public QMainWindow {
   void closeEvent(QCloseEvent* e) override;
 
  private:
+  /// What reading a scene for opening produced (on a worker thread).
+  struct Opened {
+    Scene scene;
+    Scan scan;
+    QString error;
+  };
+  static Opened readForOpening(const QString& path);
+  bool finishOpening(const QString& path, Opened opened);
+
   struct Request {
     ScanPtr scan;
     bool stream = false;
@@ -226,6 +244,9 @@ class MainWindow : public QMainWindow {
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;
   bool settings_ = false;
+  /// Asynchronous opens in flight, and the generation of the newest (older results are dropped).
+  int opening_ = 0;
+  int open_generation_ = 0;
   QString last_error_;
   QString last_dir_;
   QStringList recent_;

@@ -73,8 +73,12 @@ int main(int argc, char** argv) {
   if (!batch) window.restoreSettings();
   window.show();
 
+  if (!batch) {
+    // Read on a worker thread: the window is up and responsive while the scene loads.
+    window.openPathAsync(path);
+    return app.exec();
+  }
   const bool opened = window.openPath(path);
-  if (!batch) return app.exec();
   if (!opened) return 1;
 
   // Screenshot mode: wait for the first segmentation (or its failure), let the view paint, save.

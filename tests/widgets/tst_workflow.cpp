@@ -127,6 +127,7 @@ class TstWorkflow : public QObject {
   void recordingAReplayWritesAScene();
   void deviceLostKeepsTheLastFrame();
   void longSegmentationCanBeCancelled();
+  void openingReadsOffTheGuiThread();
 
  private:
   std::unique_ptr<MainWindow> w_;
@@ -552,18 +553,44 @@ void TstWorkflow::longSegmentationCanBeCancelled() {
   slow.set(schema, "leaf_size", 0.0);
   slow.set(schema, "crop", 0.0);
   panel->setParameters(slow);
+  QCOMPARE(w.busyIndicatorDelay(), 500);
+  // How long this segmentation takes depends on the machine's load (0.3-2 s here); with no
+  // delay the indicator must appear as soon as the work starts, whatever the machine.
+  w.setBusyIndicatorDelay(0);
   QSignalSpy shown(&w, &MainWindow::segmentationShown);
   QVERIFY(w.openPath(QString::fromStdString(test::dataFile("pcl/stream"))));
   auto* cancel = w.findChild<QToolButton*>("cancelSegmentationButton");
   auto* bar = w.findChild<QProgressBar*>("busyProgress");
   QVERIFY(cancel && bar);
-  // Over half a second of work: the indicator with Cancel appears.
   QTRY_VERIFY_WITH_TIMEOUT(!cancel->isHidden() && !bar->isHidden(), kWaitMs);
   cancel->click();
   QTRY_VERIFY_WITH_TIMEOUT(!w.worker()->busy(), kWaitMs);
   QVERIFY(cancel->isHidden() && bar->isHidden());
   QCOMPARE(shown.count(), 0);
   QVERIFY(!w.currentSegmentation());
+}
+
+void TstWorkflow::openingReadsOffTheGuiThread() {
+  QTemporaryDir dir;
+  MainWindow& w = *w_;
+  QSignalSpy scans(&w, &MainWindow::scanShown);
+  QSignalSpy errors(&w, &MainWindow::errorReported);
+  w.openPathAsync(writeTabletopScene(dir));
+  QVERIFY(w.opening());
+  QVERIFY(!w.currentScan());  // nothing is read on the GUI thread
+  QVERIFY(scans.wait(kWaitMs));
+  QVERIFY(!w.opening());
+  QCOMPARE(w.currentScene().name, std::string("tabletop"));
+  QCOMPARE(w.currentScan()->size(), test::syntheticTabletop().size());
+  // Errors arrive the same way, naming the file; a later open supersedes an earlier one.
+  w.openPathAsync(dir.filePath("missing.pcd"));
+  QVERIFY(errors.wait(kWaitMs));
+  QVERIFY(w.lastError().contains("missing.pcd"));
+  w.openPathAsync(dir.filePath("missing-too.pcd"));
+  w.openPathAsync(dir.path());
+  QVERIFY(scans.wait(kWaitMs));
+  QTRY_VERIFY_WITH_TIMEOUT(!w.opening(), kWaitMs);
+  QCOMPARE(errors.count(), 1);  // the superseded open reported nothing
 }
 
 QTEST_MAIN(TstWorkflow)
