@@ -789,6 +789,11 @@ void MainWindow::applyDisplayMode() {
   updateTextLabels();
 }
 
+void MainWindow::setRecognitionSummary(const QString& text) {
+  recognition_summary_ = text;
+  updateStatus();
+}
+
 void MainWindow::setTextLabels(const QList<QPair<QVector3D, QString>>& labels) {
   external_labels_.clear();
   for (const auto& [pos, text] : labels) external_labels_.push_back({pos, text});
@@ -909,6 +914,7 @@ void MainWindow::updateStatus() {
                 .arg(metrics_->gt_objects, 0, 'f', 0);
   else
     html += tr("No ground truth for this scan.");
+  if (!recognition_summary_.isEmpty()) html += "<br>" + recognition_summary_.toHtmlEscaped();
   result_label_->setText(html);
 }
 

@@ -137,6 +137,9 @@ class MainWindow : public QMainWindow {
   /// Texts to draw in the view at 3-D positions (sensor frame, metres), e.g. recognised object
   /// names at segment centroids; replaces the previous ones. Annotation picks are drawn as well.
   void setTextLabels(const QList<QPair<QVector3D, QString>>& labels);
+  /// A line about recognition (e.g. its score against the scene's annotation) shown in the
+  /// result box under the segmentation figures; "" removes it.
+  void setRecognitionSummary(const QString& text);
   /// Starts the live OpenNI2 device `uri` ("" = first). Errors (no device) are reported.
   bool startLive(const QString& uri = QString());
   void stopLive();
@@ -240,6 +243,7 @@ class MainWindow : public QMainWindow {
   std::vector<TextLabel> external_labels_;
   /// Shown over the view until the stream plays again (e.g. "device lost").
   QString stream_notice_;
+  QString recognition_summary_;
   double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;

@@ -3,6 +3,7 @@
 #include <QDir>
 #include <QMetaObject>
 
+#include <algorithm>
 #include <exception>
 #include <iostream>
 
@@ -124,14 +125,22 @@ int SourceController::stopRecording() {
 }
 
 int SourceController::framesDroppedInHandover() const {
-  std::lock_guard<std::mutex> lock(const_cast<std::mutex&>(mutex_));
+  std::lock_guard<std::mutex> lock(mutex_);
   return dropped_;
 }
 
 double SourceController::receiveRate() const {
-  if (arrivals_.size() < 2) return 0;
-  const double span = static_cast<double>(arrivals_.back() - arrivals_.front()) / 1000.0;
-  return span > 0 ? static_cast<double>(arrivals_.size() - 1) / span : 0;
+  // Measured up to now, so a stream that stopped decays to 0 instead of keeping its last rate.
+  const qint64 now = clock_.elapsed();
+  int n = 0;
+  qint64 first = now;
+  for (qint64 t : arrivals_)
+    if (now - t <= 2000) {
+      ++n;
+      first = std::min(first, t);
+    }
+  if (n < 2) return 0;
+  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
 }
 
 }  // namespace rasor

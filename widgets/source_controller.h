@@ -51,7 +51,7 @@ class SourceController : public QObject {
   /// Frames the GUI received / that were replaced before the GUI took them, since setSource.
   int framesReceived() const { return received_; }
   int framesDroppedInHandover() const;
-  /// Frames per second received over the last two seconds.
+  /// Frames per second received over the last two seconds (0 when none arrived in that time).
   double receiveRate() const;
 
  signals:
@@ -67,7 +67,7 @@ class SourceController : public QObject {
 
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<SceneRecorder> recorder_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::shared_ptr<Frame> slot_;
   bool posted_ = false;
   int dropped_ = 0;

@@ -65,6 +65,7 @@ void OpenNI2Source::start() {
         };
     grabber->registerCallback(cb);
     t0_ = nowSeconds();
+    delivered_ = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stall_.reset(t0_);
@@ -76,7 +77,6 @@ void OpenNI2Source::start() {
     grabber_.reset();
     throw SensorError(source, "", std::string("cannot start the device: ") + e.what());
   }
-  delivered_ = 0;
   running_ = true;
   watchdog_ = std::thread([this] { watch(); });
   report(SourceEvent::Playing, description());

@@ -427,6 +427,8 @@ void TstWorkflow::textLabelsAndDiagnostics() {
   QVERIFY(shown.wait(kWaitMs));
   w.setTextLabels({{QVector3D(0, 0, 1), "MUG"}, {QVector3D(0.1f, 0, 1), "BOWL"}});
   QCOMPARE(w.cloudView()->textLabels(), (QStringList{"MUG", "BOWL"}));
+  w.setRecognitionSummary("recognition: 2 of 3 objects named right");
+  QVERIFY(w.findChild<QLabel*>("resultLabel")->text().contains("2 of 3 objects named right"));
 
   w.setDisplayMode(MainWindow::DisplayMode::Diagnostics);
   QCOMPARE(w.displayModeCombo()->currentIndex(), 3);
