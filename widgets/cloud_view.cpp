@@ -124,7 +124,13 @@ CloudView::CloudView(QWidget* parent) : QOpenGLWidget(parent) {
   lines_actor_->GetProperty()->LightingOff();
   lines_actor_->GetProperty()->SetLineWidth(2.0f);
   lines_actor_->VisibilityOff();
-  renderer_->AddActor(lines_actor_);
+  overlay_renderer_ = vtkSmartPointer<vtkRenderer>::New();
+  overlay_renderer_->SetLayer(1);
+  overlay_renderer_->SetActiveCamera(renderer_->GetActiveCamera());
+  overlay_renderer_->InteractiveOff();
+  window_->SetNumberOfLayers(2);
+  window_->AddRenderer(overlay_renderer_);
+  overlay_renderer_->AddActor(lines_actor_);
 
   overlay_actor_ = vtkSmartPointer<vtkTextActor>::New();
   overlay_actor_->GetTextProperty()->SetFontSize(15);

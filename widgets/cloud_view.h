@@ -116,8 +116,8 @@ class CloudView : public QOpenGLWidget {
   /// Texts of the drawn labels, in the order given.
   QStringList textLabels() const;
 
-  /// Draws closed polylines (e.g. plane hulls, sensor frame, metres) in `color`, 2 px wide;
-  /// replaces earlier ones. An empty list removes them.
+  /// Draws closed polylines (e.g. plane hulls, sensor frame, metres) in `color`, 2 px wide, over
+  /// the points; replaces earlier ones. An empty list removes them.
   void setPolylines(const std::vector<std::vector<QVector3D>>& rings, const QColor& color);
   /// Number of polylines drawn.
   int polylineCount() const { return polyline_count_; }
@@ -177,6 +177,8 @@ class CloudView : public QOpenGLWidget {
   vtkSmartPointer<vtkCallbackCommand> render_observer_;
   std::vector<vtkSmartPointer<vtkTextActor>> text_actors_;
   vtkSmartPointer<vtkActor> lines_actor_;
+  /// Second layer with the same camera: outlines drawn over the points, never hidden by them.
+  vtkSmartPointer<vtkRenderer> overlay_renderer_;
   vtkSmartPointer<vtkTextActor> overlay_actor_;
   QString overlay_text_;
   int polyline_count_ = 0;
