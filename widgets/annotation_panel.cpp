@@ -1,6 +1,8 @@
 #include "widgets/annotation_panel.h"
 
 #include <QAbstractItemModel>
+
+#include <algorithm>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QGridLayout>
@@ -72,7 +74,11 @@ AnnotationPanel::AnnotationPanel(QWidget* parent) : QWidget(parent) {
   save_ = new QPushButton(tr("Save"), this);
   save_->setObjectName("annotationSaveButton");
   save_->setToolTip(tr("Write the annotation into the scene's scene.json"));
+  sort_ = new QPushButton(tr("Sort"), this);
+  sort_->setObjectName("annotationSortButton");
+  sort_->setToolTip(tr("Order the picked objects from left to right as the sensor sees them"));
   buttons->addWidget(remove_);
+  buttons->addWidget(sort_);
   buttons->addWidget(undo_button_);
   buttons->addWidget(redo_button_);
   buttons->addStretch(1);
@@ -85,6 +91,7 @@ AnnotationPanel::AnnotationPanel(QWidget* parent) : QWidget(parent) {
   connect(remove_, &QPushButton::clicked, this, [this] {
     if (list_->currentRow() >= 0) removeAt(list_->currentRow());
   });
+  connect(sort_, &QPushButton::clicked, this, &AnnotationPanel::sortLeftToRight);
   connect(undo_button_, &QPushButton::clicked, undo_, &QUndoStack::undo);
   connect(redo_button_, &QPushButton::clicked, undo_, &QUndoStack::redo);
   connect(undo_, &QUndoStack::canUndoChanged, undo_button_, &QPushButton::setEnabled);
@@ -180,6 +187,19 @@ void AnnotationPanel::move(int from, int to) {
   after.erase(after.begin() + from);
   after.insert(after.begin() + to, e);
   replaceAll(after, tr("Move %1").arg(e.name));
+}
+
+void AnnotationPanel::sortLeftToRight() {
+  std::vector<Entry> picked;
+  for (const Entry& e : entries_)
+    if (e.position) picked.push_back(e);
+  std::stable_sort(picked.begin(), picked.end(),
+                   [](const Entry& a, const Entry& b) { return a.position->x() < b.position->x(); });
+  std::vector<Entry> after = entries_;
+  std::size_t k = 0;
+  for (Entry& e : after)
+    if (e.position) e = picked[k++];
+  replaceAll(after, tr("Sort left to right"));
 }
 
 bool AnnotationPanel::segmentPicked(const QVector3D& centroid) {

@@ -45,6 +45,9 @@ class AnnotationPanel : public QWidget {
   void removeAt(int row);
   void move(int from, int to);
   void replaceAll(const std::vector<Entry>& entries, const QString& text);
+  /// Orders the picked entries by their position from left to right as the sensor sees them
+  /// (sensor x); entries typed in by name keep their places. One undoable edit.
+  void sortLeftToRight();
 
   /// A segment was clicked in the view while picking is on: appends the name box's name (or
   /// the next unused known name when the box is empty) at the segment's centroid. A segment
@@ -83,6 +86,7 @@ class AnnotationPanel : public QWidget {
   QPushButton* undo_button_ = nullptr;
   QPushButton* redo_button_ = nullptr;
   QPushButton* save_ = nullptr;
+  QPushButton* sort_ = nullptr;
   QUndoStack* undo_ = nullptr;
   bool refreshing_ = false;
 };

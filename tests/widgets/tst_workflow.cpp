@@ -403,6 +403,17 @@ void TstWorkflow::annotationListEditsAndDrag() {
   QVERIFY(!ann.dirty());
   // Picking is off: a picked segment adds nothing.
   QVERIFY(!ann.segmentPicked(QVector3D(0, 0, 1)));
+  // Picks in any order sort left to right (sensor x); typed entries keep their places.
+  ann.setPicking(true);
+  ann.setCurrentName("R");
+  QVERIFY(ann.segmentPicked(QVector3D(0.3f, 0, 1)));
+  ann.setCurrentName("L");
+  QVERIFY(ann.segmentPicked(QVector3D(-0.2f, 0, 1)));
+  QCOMPARE(ann.annotation(), (QStringList{"A", "B", "R", "L"}));
+  ann.findChild<QPushButton*>("annotationSortButton")->click();
+  QCOMPARE(ann.annotation(), (QStringList{"A", "B", "L", "R"}));
+  ann.undoStack()->undo();
+  QCOMPARE(ann.annotation(), (QStringList{"A", "B", "R", "L"}));
 }
 
 void TstWorkflow::annotationOfSingleScanIsRefused() {
