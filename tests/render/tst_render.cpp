@@ -364,7 +364,9 @@ void TstRender::displayModeScreenshots() {
     const QImage win = window_->grab().toImage();
     QVERIFY(win.save(QString::fromStdString(test::outputPath(QString("gui_%1.png").arg(name)))));
     // Small copies for the README (committed): half size keeps them readable and light.
-    const QImage small = win.scaledToWidth(std::min(win.width(), 720), Qt::SmoothTransformation);
+    // Half size keeps the committed files near 100 kB and the text still readable (Qt's 8-bit
+    // conversion, tried for smaller files, uses a fixed palette that ruins the colours).
+    const QImage small = win.scaledToWidth(std::min(win.width(), 640), Qt::SmoothTransformation);
     QVERIFY(small.save(shots + QString("/gui-%1.png").arg(name), "PNG"));
     QVERIFY2(foregroundFraction(view) > 0.2, name);
     // The names are drawn in white on dark boxes in every mode.
