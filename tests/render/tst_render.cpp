@@ -224,6 +224,9 @@ void TstRender::defaultSceneScreenshot() {
   showAndSegment(scene);
   const QImage img = window_->cloudView()->grabImage();
   QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("screenshot.png"))));
+  // The README's main picture, refreshed only on request (`make screenshots`).
+  if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS"))
+    QVERIFY(window_->grab().save(QString(RASOR_SOURCE_DIR) + "/resources/screenshots/main-window.png"));
   QVERIFY(foregroundFraction(img) > 0.2);
   QVERIFY2(window_->segmentCount() >= 3, qPrintable(QString("segments: %1").arg(window_->segmentCount())));
   QVERIFY(coloursDrawn(paletteHistogram(img, static_cast<std::uint32_t>(window_->segmentCount())), 200) >= 3);
@@ -348,8 +351,11 @@ void TstRender::displayModeScreenshots() {
     labels.append({segmentCentroid(*scan, seg.labels, l), QString("object %1").arg(names[static_cast<int>(l) - 1])});
   window_->setTextLabels(labels);
 
+  // The committed copies are refreshed only on request (`make screenshots`), so running the
+  // suite never modifies the source tree.
+  const bool update = qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS");
   const QString shots = QString(RASOR_SOURCE_DIR) + "/resources/screenshots";
-  QDir().mkpath(shots);
+  if (update) QDir().mkpath(shots);
   const std::pair<MainWindow::DisplayMode, const char*> modes[] = {
       {MainWindow::DisplayMode::Rgb, "rgb"},
       {MainWindow::DisplayMode::Segments, "segments"},
@@ -367,7 +373,7 @@ void TstRender::displayModeScreenshots() {
     // Half size keeps the committed files near 100 kB and the text still readable (Qt's 8-bit
     // conversion, tried for smaller files, uses a fixed palette that ruins the colours).
     const QImage small = win.scaledToWidth(std::min(win.width(), 640), Qt::SmoothTransformation);
-    QVERIFY(small.save(shots + QString("/gui-%1.png").arg(name), "PNG"));
+    if (update) QVERIFY(small.save(shots + QString("/gui-%1.png").arg(name), "PNG"));
     QVERIFY2(foregroundFraction(view) > 0.2, name);
     // The names are drawn in white on dark boxes in every mode.
     QVERIFY2(pixelsNear(view, Qt::white, 10) > 200, qPrintable(QString("%1: no label text").arg(name)));
