@@ -1,0 +1,79 @@
+#pragma once
+/// Recognition of object candidates with a VfhModel (thesis 3.2.1-3.2.3).
+///
+/// For a segment: VFH descriptor, the k nearest model descriptors under chi-square distance
+/// (exact linear scan with early termination; k = 20 as the thesis validated), and for each
+/// candidate j the quotient Q_j = phi(e_j; mu_0j, sigma_0j) / phi(e_j; mu, sigma) (eq. 3.8 without
+/// the constant prior 1/n_d). The candidate with the largest Q wins; Q < 1 means the match is no
+/// more likely than the prior and the segment is "unknown" (3.2.3). The object confidence is
+/// eq. 3.5 with p_n = Q_best / sum_j Q_j (eq. 3.3) and n_d_omega the winner's descriptor count.
+///
+/// Deliberate deviation, both tails of eq. 3.8: the match density is evaluated at max(e, mu_0)
+/// and the background density at min(e, mu), i.e. each is held at its peak on the side where a
+/// normal density misrepresents it. Taken literally, (a) the quotient falls below 1 again for
+/// errors much smaller than mu_0 (the two densities cross on both sides), rejecting matches
+/// better than any seen in training, and (b) a descriptor whose own errors are large (a box whose
+/// faces turn edge-on between training views) gets an enormous Q for any large error, because
+/// the normal background's tail vanishes faster than its own; it then wins against the correct,
+/// closer candidate and accepts unknown objects. With both corrections Q never increases with
+/// the error, and a match is accepted (Q >= 1) only when its error is typical of its descriptor
+/// and not too large: the acceptance band of the thesis' Figure 3.5 on its upper side.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/common/progress.h"
+#include "core/io/scan.h"
+#include "core/recognition/model.h"
+#include "core/segmentation/segmentation.h"
+
+namespace rasor {
+
+struct RecognitionParams {
+  int k = 20;  ///< nearest descriptors considered
+};
+
+/// Result for one object candidate.
+struct Recognition {
+  std::uint32_t label = 0;  ///< object candidate id (segmentation label)
+  bool known = false;       ///< false: rejected (Q < 1) or no descriptor
+  std::string name;         ///< recognised object, "" when unknown
+  std::string best_name;    ///< most probable object even when rejected ("" without descriptor)
+  double q = 0;             ///< quotient Q of the winning candidate (eq. 3.8)
+  double confidence = 0;    ///< p(O) of eq. 3.5 for the winner
+  double error = 0;         ///< chi-square distance to the winning descriptor
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< m, sensor frame
+  float phi_deg = NAN, theta_deg = NAN;  ///< view angles of the winning descriptor (coarse pose)
+  int model_view = -1;      ///< index of the winning descriptor
+  int points = 0;           ///< input points of the segment
+  int voxels = 0;           ///< voxels that entered the descriptor
+  std::string reason;       ///< why unknown ("too small", "Q < 1")
+};
+
+/// One nearest descriptor.
+struct Neighbour {
+  int view = -1;
+  float error = 0;
+};
+
+/// Exact k nearest model descriptors of `hist` by chi-square distance, ascending (ties by index).
+std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistogram& hist, int k);
+
+/// Quotient Q of a match with error e to model view v (see the file comment).
+double matchQuotient(const VfhModel& model, int view, double error);
+
+/// Recognises one descriptor (fills everything but label, centroid, points and voxels).
+Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& d, const RecognitionParams& params);
+
+/// Recognises every object candidate of a per-point label image (0 = none) over `cloud`, sorted
+/// left to right from the sensor's point of view (by x / z of the centroid). Throws
+/// ParameterError when labels and cloud differ in size.
+std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<std::uint32_t>& labels, const VfhModel& model,
+                                         const RecognitionParams& params = {}, ProgressSink* progress = nullptr);
+
+/// For the GUI and the score: recognises the object candidates of a segmentation of `scan`.
+std::vector<Recognition> recognizeSegmentation(const Scan& scan, const Segmentation& segmentation, const VfhModel& model,
+                                               const RecognitionParams& params = {}, ProgressSink* progress = nullptr);
+
+}  // namespace rasor

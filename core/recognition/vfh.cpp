@@ -1,0 +1,100 @@
+#include "core/recognition/vfh.h"
+
+#include <pcl/features/vfh.h>
+#include <pcl/search/kdtree.h>
+
+#include <cmath>
+
+#include "core/geometry/normals.h"
+#include "core/preprocess/preprocess.h"
+
+namespace rasor {
+
+ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& indices, const DescriptorParams& params) {
+  ClusterDescriptor out;
+  Cloud sub;
+  sub.reserve(indices.size());
+  for (int i : indices)
+    if (i >= 0 && static_cast<std::size_t>(i) < cloud.size() && isFinite(cloud.points[i])) sub.push_back(cloud.points[i]);
+  if (static_cast<int>(sub.size()) < params.min_points) return out;
+  sub.width = static_cast<std::uint32_t>(sub.size());
+  sub.height = 1;
+
+  PreprocessParams pp;
+  pp.crop = false;
+  pp.leaf = params.leaf;
+  const Preprocessed vox = preprocess(sub, pp);
+  const Cloud& v = *vox.cloud;
+  const auto normals = estimateNormalsKnn(v, params.normal_k, params.normal_cell);
+
+  // VFH bins NaN normals into arbitrary bins, so only voxels with a normal enter.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::PointCloud<pcl::Normal>::Ptr nrm(new pcl::PointCloud<pcl::Normal>);
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!normals[i].allFinite()) continue;
+    xyz->push_back(pcl::PointXYZ(v.points[i].x, v.points[i].y, v.points[i].z));
+    pcl::Normal n;
+    n.normal_x = normals[i].x();
+    n.normal_y = normals[i].y();
+    n.normal_z = normals[i].z();
+    n.curvature = 0.f;
+    nrm->push_back(n);
+    sum += v.points[i].getVector3fMap();
+  }
+  if (static_cast<int>(xyz->size()) < params.min_points) return out;
+  xyz->width = nrm->width = static_cast<std::uint32_t>(xyz->size());
+  xyz->height = nrm->height = 1;
+  xyz->is_dense = nrm->is_dense = true;
+
+  pcl::VFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::VFHSignature308> vfh;
+  vfh.setInputCloud(xyz);
+  vfh.setInputNormals(nrm);
+  // VFH itself uses no neighbourhoods, but PCL's Feature insists on a search object.
+  vfh.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>(false)));
+  vfh.setViewPoint(0.f, 0.f, 0.f);
+  vfh.setFillSizeComponent(false);
+  vfh.setNormalizeBins(true);
+  vfh.setNormalizeDistance(false);
+  pcl::PointCloud<pcl::VFHSignature308> sig;
+  vfh.compute(sig);
+  if (sig.size() != 1) return out;
+  for (int b = 0; b < kVfhBins; ++b) {
+    const float h = sig.points[0].histogram[b];
+    out.hist[b] = std::isfinite(h) ? h : 0.f;
+  }
+  out.voxels = static_cast<int>(xyz->size());
+  out.centroid = sum / static_cast<float>(out.voxels);
+  out.valid = true;
+  return out;
+}
+
+float chiSquare(const float* a, const float* b, int n) {
+  float s = 0.f;
+  for (int i = 0; i < n; ++i) {
+    const float t = a[i] + b[i];
+    if (t > 0.f) {
+      const float d = a[i] - b[i];
+      s += d * d / t;
+    }
+  }
+  return s;
+}
+
+float chiSquareBounded(const float* a, const float* b, float bound, int n) {
+  constexpr int kBlock = 28;  // 308 = 11 blocks; check the bound between blocks
+  float s = 0.f;
+  for (int i0 = 0; i0 < n; i0 += kBlock) {
+    const int i1 = std::min(n, i0 + kBlock);
+    for (int i = i0; i < i1; ++i) {
+      const float t = a[i] + b[i];
+      const float d = a[i] - b[i];
+      // t == 0 implies d == 0: adding 0 / (t + tiny) avoids a branch in the hot loop.
+      s += d * d / (t + 1e-30f);
+    }
+    if (s > bound) return s;
+  }
+  return s;
+}
+
+}  // namespace rasor

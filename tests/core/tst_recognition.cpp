@@ -1,0 +1,212 @@
+// VFH recognition on the virtual turntable: a small model of the five known objects is trained
+// from views rendered in memory (a 72 deg sector every 6 deg at 40 deg elevation, to stay fast;
+// the even phi steps train, the odd ones are held out), then held-out views must be recognised, unknown objects rejected, the
+// model file must round-trip and damaged model files must fail with a clear error.
+#include <QtTest>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "common/testdata.h"
+#include "core/common/error.h"
+#include "core/common/timer.h"
+#include "core/recognition/model.h"
+#include "core/recognition/recognizer.h"
+#include "core/synth/turntable.h"
+
+using namespace rasor;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr float kSectorDeg = 72.f;
+const std::vector<std::string> kKnown{"PRINGLES", "PFANNER", "KAFFEEKANNE", "KAFFEEMASCHINE", "CHOCLAIT-CHIPS"};
+
+synth::TurntableOptions options() {
+  synth::TurntableOptions o;
+  o.step_deg = 6.f;
+  o.elevations_deg = {40.f};
+  return o;
+}
+
+struct Rendered {
+  std::string object;
+  synth::TurntableView view;
+  ClusterDescriptor desc;
+};
+
+}  // namespace
+
+class TestRecognition : public QObject {
+  Q_OBJECT
+  std::vector<Rendered> train_, held_;
+  VfhModel model_;
+
+ private slots:
+  void initTestCase() {
+    Stopwatch sw;
+    const auto o = options();
+    const auto views = synth::turntableViews(o);
+    std::vector<TrainingView> tv;
+    for (const auto& obj : kKnown)
+      for (const auto& v : views) {
+        if (v.phi_deg > kSectorDeg + 0.1f) continue;
+        const Scan s = synth::renderTurntableView(obj, v, o);
+        const auto cluster = trainingCluster(s);
+        QVERIFY(!cluster.empty());
+        Rendered r{obj, v, describeCluster(*s.cloud, cluster, DescriptorParams{})};
+        QVERIFY2(r.desc.valid, obj.c_str());
+        const int step = static_cast<int>(std::lround(v.phi_deg / o.step_deg));
+        if (step % 2 == 0) {
+          TrainingView t;
+          t.object = obj;
+          t.phi_deg = v.phi_deg;
+          t.theta_deg = v.theta_deg;
+          t.hist = r.desc.hist;
+          tv.push_back(t);
+          train_.push_back(r);
+        } else {
+          held_.push_back(r);
+        }
+      }
+    model_ = trainModel(tv, TrainOptions{});
+    qInfo("rendered and described %zu views in %.0f ms; background mu %.1f sigma %.1f", train_.size() + held_.size(), sw.ms(),
+          model_.mu, model_.sigma);
+  }
+
+  void errorModel() {
+    QCOMPARE(model_.objects.size(), kKnown.size());
+    QCOMPARE(model_.size(), train_.size());
+    for (const auto& v : model_.views) {
+      QVERIFY(v.mu0 > 0.f && v.sigma0 > 0.f);
+      QVERIFY(v.sigma0 >= 0.15f * v.mu0 - 1e-4f);
+    }
+    QVERIFY(model_.sigma > 0.f);
+    // The training view itself is its own nearest descriptor at distance 0.
+    const auto nn = nearestDescriptors(model_, train_[3].desc.hist, 20);
+    QCOMPARE(nn.size(), std::size_t(20));
+    QCOMPARE(nn[0].view, 3);
+    QCOMPARE(nn[0].error, 0.f);
+    for (std::size_t i = 1; i < nn.size(); ++i) QVERIFY(nn[i - 1].error <= nn[i].error);
+    // Exactness: compare with a brute-force scan.
+    std::vector<float> all;
+    for (std::size_t i = 0; i < model_.size(); ++i) all.push_back(chiSquare(held_[0].desc.hist.data(), model_.histogram(i)));
+    std::sort(all.begin(), all.end());
+    const auto nh = nearestDescriptors(model_, held_[0].desc.hist, 5);
+    for (int i = 0; i < 5; ++i) QVERIFY(std::fabs(nh[i].error - all[i]) < 1e-3f * (1 + all[i]));
+  }
+
+  void heldOutViewsRecognised() {
+    int correct = 0, pose_close = 0;
+    for (const auto& h : held_) {
+      const Recognition r = recognizeDescriptor(model_, h.desc, RecognitionParams{});
+      if (r.known && r.name == h.object) {
+        ++correct;
+        float d = std::fmod(std::fabs(r.phi_deg - h.view.phi_deg), 360.f);
+        d = std::min(d, 360.f - d);
+        if (d <= 2 * options().step_deg + 0.1f) ++pose_close;
+      }
+      QVERIFY(r.confidence >= 0.0 && r.confidence <= 1.0 + 1e-9);
+    }
+    const double acc = double(correct) / double(held_.size());
+    qInfo("held-out top-1 %d / %zu = %.3f, pose within one training step %d", correct, held_.size(), acc, pose_close);
+    QVERIFY2(acc >= 0.9, qPrintable(QString("held-out accuracy %1").arg(acc)));
+  }
+
+  void unknownObjectsRejected() {
+    const auto o = options();
+    auto views = synth::turntableViews(o);
+    int rejected = 0, total = 0;
+    for (const std::string obj : {"KEYBOARD", "MUG", "BOWL"})
+      for (std::size_t i = 1; views[i].phi_deg < kSectorDeg; i += 3) {
+        const Scan s = synth::renderTurntableView(obj, views[i], o);
+        const ClusterDescriptor d = describeCluster(*s.cloud, trainingCluster(s), DescriptorParams{});
+        if (!d.valid) continue;
+        const Recognition r = recognizeDescriptor(model_, d, RecognitionParams{});
+        rejected += !r.known;
+        ++total;
+      }
+    qInfo("unknown objects rejected %d / %d", rejected, total);
+    QVERIFY(total >= 10);
+    QVERIFY2(rejected >= 0.9 * total, qPrintable(QString("rejected %1 of %2").arg(rejected).arg(total)));
+  }
+
+  void modelRoundTrip() {
+    const std::string path = test::outputPath("recognition_roundtrip.vfh");
+    model_.save(path);
+    Stopwatch sw;
+    const VfhModel m = VfhModel::load(path);
+    const double ms = sw.ms();
+    QVERIFY2(ms < 50.0, qPrintable(QString("load took %1 ms").arg(ms)));
+    QCOMPARE(m.objects, model_.objects);
+    QCOMPARE(m.histograms, model_.histograms);
+    QCOMPARE(m.mu, model_.mu);
+    QCOMPARE(m.sigma, model_.sigma);
+    QCOMPARE(m.size(), model_.size());
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      QCOMPARE(m.views[i].object, model_.views[i].object);
+      QCOMPARE(m.views[i].phi_deg, model_.views[i].phi_deg);
+      QCOMPARE(m.views[i].mu0, model_.views[i].mu0);
+      QCOMPARE(m.views[i].sigma0, model_.views[i].sigma0);
+    }
+    QCOMPARE(m.descriptor.leaf, model_.descriptor.leaf);
+    const auto a = recognizeDescriptor(m, held_[1].desc, {}), b = recognizeDescriptor(model_, held_[1].desc, {});
+    QCOMPARE(a.name, b.name);
+    QCOMPARE(a.q, b.q);
+  }
+
+  void corruptModelFiles() {
+    const std::string good = test::outputPath("recognition_good.vfh");
+    model_.save(good);
+    std::string bytes;
+    {
+      std::ifstream in(good, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto write = [](const std::string& p, const std::string& b) {
+      std::ofstream out(p, std::ios::binary | std::ios::trunc);
+      out.write(b.data(), static_cast<std::streamsize>(b.size()));
+    };
+    auto expectFormat = [](const std::string& p, const char* field) {
+      try {
+        VfhModel::load(p);
+        QFAIL("no error");
+      } catch (const FormatError& e) {
+        QCOMPARE(QString::fromStdString(e.source()), QString::fromStdString(p));
+        QVERIFY2(e.field() == field || QString::fromStdString(e.field()).startsWith(field), e.what());
+      }
+    };
+    const std::string truncated = test::outputPath("recognition_truncated.vfh");
+    write(truncated, bytes.substr(0, bytes.size() / 2));
+    expectFormat(truncated, "descriptors");
+    std::string flipped = bytes;
+    flipped[flipped.size() - 100] ^= 0x5a;
+    const std::string corrupt = test::outputPath("recognition_corrupt.vfh");
+    write(corrupt, flipped);
+    expectFormat(corrupt, "checksum");
+    std::string v2 = bytes;
+    v2[8] = 2;
+    const std::string version = test::outputPath("recognition_version.vfh");
+    write(version, v2);
+    expectFormat(version, "version");
+    const std::string notmodel = test::outputPath("recognition_not_a_model.vfh");
+    write(notmodel, "# .PCD v0.7\nhello");
+    expectFormat(notmodel, "magic");
+    QVERIFY_THROWS_EXCEPTION(IoError, VfhModel::load(test::outputPath("does_not_exist.vfh")));
+  }
+
+  void smallClusterIsUnknown() {
+    Cloud c;
+    for (int i = 0; i < 5; ++i) c.push_back(PointT());
+    const auto d = describeCluster(c, {0, 1, 2, 3, 4}, DescriptorParams{});
+    QVERIFY(!d.valid);
+    const auto r = recognizeDescriptor(model_, d, {});
+    QVERIFY(!r.known);
+    QCOMPARE(QString::fromStdString(r.reason), QString("too small"));
+    QVERIFY_THROWS_EXCEPTION(ParameterError, trainModel({}, TrainOptions{}));
+  }
+};
+
+QTEST_APPLESS_MAIN(TestRecognition)
+#include "tst_recognition.moc"
