@@ -12,5 +12,9 @@ void addSegmentCommand(CLI::App& app);
 void addAlgorithmsCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addTrainCommand(CLI::App& app);
+void addRecognizeCommand(CLI::App& app);
+void addScoreCommand(CLI::App& app);
+void addBenchRecognitionCommand(CLI::App& app);
 
 }  // namespace rasor::cli

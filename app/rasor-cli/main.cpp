@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
   rasor::cli::addRenderPngCommand(app);
   rasor::cli::addEvaluateCommand(app);
   rasor::cli::addBenchCommand(app);
+  rasor::cli::addTrainCommand(app);
+  rasor::cli::addRecognizeCommand(app);
+  rasor::cli::addScoreCommand(app);
+  rasor::cli::addBenchRecognitionCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -123,4 +123,39 @@ std::vector<Recognition> recognizeSegmentation(const Scan& scan, const Segmentat
   return recognizeLabels(*scan.cloud, segmentation.labels, model, params, progress);
 }
 
+std::vector<RecognisedName> recognisedSequence(const std::vector<Recognition>& recognitions) {
+  std::vector<RecognisedName> out;
+  for (const auto& r : recognitions)
+    if (r.known) out.push_back({r.name, r.q});
+  return out;
+}
+
+AnnotationScore scoreRecognitions(const std::vector<std::string>& annotation, const std::vector<Recognition>& recognitions) {
+  return scoreAnnotation(annotation, recognisedSequence(recognitions));
+}
+
+nlohmann::json toJson(const Recognition& r) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"label", r.label},
+          {"name", r.known ? nlohmann::json(r.name) : nlohmann::json(nullptr)},
+          {"best_name", r.best_name},
+          {"known", r.known},
+          {"q", num(r.q)},
+          {"confidence", num(r.confidence)},
+          {"error", num(r.error)},
+          {"centroid", {r.centroid.x(), r.centroid.y(), r.centroid.z()}},
+          {"phi_deg", num(r.phi_deg)},
+          {"theta_deg", num(r.theta_deg)},
+          {"points", r.points},
+          {"voxels", r.voxels},
+          {"reason", r.reason}};
+}
+
+nlohmann::json toJson(const AnnotationScore& s) {
+  nlohmann::json m = nlohmann::json::array();
+  for (const auto& a : s.matches)
+    m.push_back({{"annotation", a.annotation_indices}, {"recognition", a.recognition_indices}, {"score", a.score}});
+  return {{"score", s.score}, {"annotated", s.annotated}, {"matched", s.matched}, {"matches", m}};
+}
+
 }  // namespace rasor

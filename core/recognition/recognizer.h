@@ -26,6 +26,7 @@
 #include "core/common/progress.h"
 #include "core/io/scan.h"
 #include "core/recognition/model.h"
+#include "core/scoring/annotation_score.h"
 #include "core/segmentation/segmentation.h"
 
 namespace rasor {
@@ -75,5 +76,20 @@ std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<s
 /// For the GUI and the score: recognises the object candidates of a segmentation of `scan`.
 std::vector<Recognition> recognizeSegmentation(const Scan& scan, const Segmentation& segmentation, const VfhModel& model,
                                                const RecognitionParams& params = {}, ProgressSink* progress = nullptr);
+
+/// The accepted recognitions (known = true) as the annotation matcher's input, keeping the
+/// left-to-right order of `recognitions`.
+std::vector<RecognisedName> recognisedSequence(const std::vector<Recognition>& recognitions);
+
+/// Recognition-based score of one scan: `annotation` (names left to right) against the accepted
+/// recognitions (thesis eq. 3.9 with normalised Q, see annotation_score.h).
+AnnotationScore scoreRecognitions(const std::vector<std::string>& annotation, const std::vector<Recognition>& recognitions);
+
+/// JSON of one recognition: label, name (null when unknown), best_name, known, q, confidence,
+/// error, centroid [m], phi_deg, theta_deg, points, voxels, reason.
+nlohmann::json toJson(const Recognition& r);
+
+/// JSON of a scan score: score, annotated, matched, matches [{annotation, recognition, score}].
+nlohmann::json toJson(const AnnotationScore& s);
 
 }  // namespace rasor

@@ -1,0 +1,168 @@
+// rasor-cli bench-recognition: renders the virtual turntable of the five known objects, trains
+// one model on every view and one on the even phi steps only, then reports
+//  - time per segment for descriptor + k-NN + confidence against the full model,
+//  - top-1 accuracy on the held-out odd phi steps (model of the even steps),
+//  - rejection rate of unknown objects (keyboard, mug, bowl) against the full model.
+// Rendering dominates the run time (about 0.2-0.4 s per view); --step-deg 6 halves it.
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/rasor-cli/commands.h"
+#include "core/common/error.h"
+#include "core/common/timer.h"
+#include "core/recognition/recognizer.h"
+#include "core/synth/turntable.h"
+
+namespace rasor::cli {
+
+namespace {
+std::vector<float> parseList(const std::string& s, const char* option) {
+  std::vector<float> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stof(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw ParameterError(option, item, "is not a number");
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> splitNames(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+struct Sample {
+  Cloud cluster;  ///< the view's object points (kept for timing)
+  ClusterDescriptor desc;
+};
+}  // namespace
+
+void addBenchRecognitionCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("bench-recognition", "Benchmark VFH recognition on the virtual turntable (timing, accuracy, rejection)");
+  static std::string known = "PRINGLES,PFANNER,KAFFEEKANNE,KAFFEEMASCHINE,CHOCLAIT-CHIPS", unknown = "KEYBOARD,MUG,BOWL";
+  static std::string elevations = "20,25,30,35,40,45";
+  static float step = 3.f, unknown_step = 30.f;
+  static bool as_json = false;
+  static std::string save_model;
+  cmd->add_option("--known", known, "Known objects (comma separated)")->capture_default_str();
+  cmd->add_option("--unknown", unknown, "Unknown objects (comma separated)")->capture_default_str();
+  cmd->add_option("--step-deg", step, "Turntable step of the known objects (deg)")->capture_default_str();
+  cmd->add_option("--unknown-step-deg", unknown_step, "Turntable step of the unknown objects (deg)")->capture_default_str();
+  cmd->add_option("--elevations", elevations, "Sensor elevations (deg)")->capture_default_str();
+  cmd->add_option("--save-model", save_model, "Also write the full model to this file");
+  cmd->add_flag("--json", as_json, "Print JSON");
+  cmd->callback([] {
+    Stopwatch total;
+    synth::TurntableOptions o;
+    o.step_deg = step;
+    o.elevations_deg = parseList(elevations, "--elevations");
+    const auto views = synth::turntableViews(o);
+    const DescriptorParams dp;
+    std::vector<TrainingView> all, even;
+    std::vector<std::pair<std::string, Sample>> held;
+    double render_ms = 0;
+    std::size_t done = 0;
+    const auto objects = splitNames(known);
+    for (const auto& obj : objects)
+      for (const auto& v : views) {
+        Stopwatch sw;
+        const Scan s = synth::renderTurntableView(obj, v, o);
+        render_ms += sw.ms();
+        const auto idx = trainingCluster(s);
+        Sample smp;
+        smp.desc = describeCluster(*s.cloud, idx, dp);
+        std::cerr << "\rbench-recognition: rendered " << ++done << "/" << objects.size() * views.size() << std::flush;
+        if (!smp.desc.valid) continue;
+        TrainingView t;
+        t.object = obj;
+        t.phi_deg = v.phi_deg;
+        t.theta_deg = v.theta_deg;
+        t.hist = smp.desc.hist;
+        all.push_back(t);
+        if (std::lround(v.phi_deg / step) % 2 == 0) {
+          even.push_back(t);
+        } else {
+          for (int i : idx) smp.cluster.push_back(s.cloud->points[i]);
+          held.emplace_back(obj, std::move(smp));
+        }
+      }
+    std::cerr << "\n";
+    Stopwatch tsw;
+    const VfhModel full = trainModel(all, TrainOptions{});
+    const VfhModel half = trainModel(even, TrainOptions{});
+    const double train_ms = tsw.ms();
+    if (!save_model.empty()) full.save(save_model);
+
+    // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
+    int correct = 0, rejected_known = 0;
+    double t_sum = 0, t_small_sum = 0;
+    int t_small = 0;
+    std::vector<int> all_idx;
+    for (const auto& [obj, smp] : held) {
+      const Recognition r = recognizeDescriptor(half, smp.desc, RecognitionParams{});
+      correct += r.known && r.name == obj;
+      rejected_known += !r.known;
+      all_idx.resize(smp.cluster.size());
+      for (std::size_t i = 0; i < all_idx.size(); ++i) all_idx[i] = int(i);
+      Stopwatch sw;
+      const ClusterDescriptor d = describeCluster(smp.cluster, all_idx, full.descriptor);
+      const Recognition rf = recognizeDescriptor(full, d, RecognitionParams{});
+      const double ms = sw.ms();
+      (void)rf;
+      t_sum += ms;
+      if (d.voxels >= 300 && d.voxels <= 500) t_small_sum += ms, ++t_small;
+    }
+
+    // Unknown objects against the full model.
+    synth::TurntableOptions ou = o;
+    ou.step_deg = unknown_step;
+    int rejected = 0, unknown_total = 0;
+    for (const auto& obj : splitNames(unknown))
+      for (const auto& v : synth::turntableViews(ou)) {
+        const Scan s = synth::renderTurntableView(obj, v, ou);
+        const ClusterDescriptor d = describeCluster(*s.cloud, trainingCluster(s), dp);
+        if (!d.valid) continue;
+        rejected += !recognizeDescriptor(full, d, RecognitionParams{}).known;
+        ++unknown_total;
+      }
+    const double acc = held.empty() ? 0.0 : double(correct) / double(held.size());
+    const double rej = unknown_total ? double(rejected) / double(unknown_total) : 0.0;
+    nlohmann::json j = {{"model_descriptors", full.size()},
+                        {"heldout_model_descriptors", half.size()},
+                        {"render_ms_per_view", done ? render_ms / double(done) : 0.0},
+                        {"train_ms", train_ms},
+                        {"ms_per_segment", held.empty() ? 0.0 : t_sum / double(held.size())},
+                        {"ms_per_segment_300_500_voxels", t_small ? t_small_sum / t_small : 0.0},
+                        {"segments_300_500_voxels", t_small},
+                        {"heldout_views", held.size()},
+                        {"heldout_top1", acc},
+                        {"heldout_rejected", rejected_known},
+                        {"unknown_views", unknown_total},
+                        {"unknown_rejection", rej},
+                        {"total_s", total.ms() / 1000.0}};
+    if (as_json) {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::printf("model: %zu descriptors (%zu objects); held-out model %zu; training %.0f ms; render %.0f ms/view\n", full.size(),
+                full.objects.size(), half.size(), train_ms, j["render_ms_per_view"].get<double>());
+    std::printf("time per segment (descriptor + %d-NN + confidence, full model): %.3f ms mean; %.3f ms for %d segments of 300-500 voxels (target <= 2 ms)\n",
+                RecognitionParams{}.k, j["ms_per_segment"].get<double>(), j["ms_per_segment_300_500_voxels"].get<double>(), t_small);
+    std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);
+    std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%)\n", rejected, unknown_total, 100 * rej);
+  });
+}
+
+}  // namespace rasor::cli
