@@ -4,6 +4,7 @@
 //  - top-1 accuracy on the held-out odd phi steps (model of the even steps),
 //  - rejection rate of unknown objects (keyboard, mug, bowl) against the full model.
 // Rendering dominates the run time (about 0.2-0.4 s per view); --step-deg 6 halves it.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -56,12 +57,18 @@ void addBenchRecognitionCommand(CLI::App& app) {
   static float step = 3.f, unknown_step = 30.f;
   static bool as_json = false;
   static std::string save_model;
+  static int timing_descriptors = 3600;
+  static bool size_component = false;
   cmd->add_option("--known", known, "Known objects (comma separated)")->capture_default_str();
   cmd->add_option("--unknown", unknown, "Unknown objects (comma separated)")->capture_default_str();
   cmd->add_option("--step-deg", step, "Turntable step of the known objects (deg)")->capture_default_str();
   cmd->add_option("--unknown-step-deg", unknown_step, "Turntable step of the unknown objects (deg)")->capture_default_str();
   cmd->add_option("--elevations", elevations, "Sensor elevations (deg)")->capture_default_str();
+  cmd->add_option("--timing-descriptors", timing_descriptors,
+                 "Descriptors of the model the timing runs against; a smaller full model is tiled (its real descriptors repeated) up to this size")
+      ->capture_default_str();
   cmd->add_option("--save-model", save_model, "Also write the full model to this file");
+  cmd->add_flag("--size-component", size_component, "Fill VFH's size component (default off)");
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
     Stopwatch total;
@@ -69,7 +76,8 @@ void addBenchRecognitionCommand(CLI::App& app) {
     o.step_deg = step;
     o.elevations_deg = parseList(elevations, "--elevations");
     const auto views = synth::turntableViews(o);
-    const DescriptorParams dp;
+    DescriptorParams dp;
+    dp.size_component = size_component;
     std::vector<TrainingView> all, even;
     std::vector<std::pair<std::string, Sample>> held;
     double render_ms = 0;
@@ -100,15 +108,24 @@ void addBenchRecognitionCommand(CLI::App& app) {
       }
     std::cerr << "\n";
     Stopwatch tsw;
-    const VfhModel full = trainModel(all, TrainOptions{});
-    const VfhModel half = trainModel(even, TrainOptions{});
+    TrainOptions to;
+    to.descriptor = dp;
+    const VfhModel full = trainModel(all, to);
+    const VfhModel half = trainModel(even, to);
     const double train_ms = tsw.ms();
     if (!save_model.empty()) full.save(save_model);
+    // Timing model: k-NN cost grows with the descriptor count, so a reduced turntable is tiled
+    // to the size of a full model (5 objects x 720 views by default).
+    VfhModel timing = full;
+    while (static_cast<int>(timing.size()) < timing_descriptors) {
+      const std::size_t n = std::min(full.size(), std::size_t(timing_descriptors) - timing.size());
+      timing.views.insert(timing.views.end(), full.views.begin(), full.views.begin() + n);
+      timing.histograms.insert(timing.histograms.end(), full.histograms.begin(), full.histograms.begin() + n * kVfhBins);
+    }
 
     // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
     int correct = 0, rejected_known = 0;
-    double t_sum = 0, t_small_sum = 0;
-    int t_small = 0;
+    std::vector<double> times, times_small;
     std::vector<int> all_idx;
     for (const auto& [obj, smp] : held) {
       const Recognition r = recognizeDescriptor(half, smp.desc, RecognitionParams{});
@@ -117,12 +134,12 @@ void addBenchRecognitionCommand(CLI::App& app) {
       all_idx.resize(smp.cluster.size());
       for (std::size_t i = 0; i < all_idx.size(); ++i) all_idx[i] = int(i);
       Stopwatch sw;
-      const ClusterDescriptor d = describeCluster(smp.cluster, all_idx, full.descriptor);
-      const Recognition rf = recognizeDescriptor(full, d, RecognitionParams{});
+      const ClusterDescriptor d = describeCluster(smp.cluster, all_idx, timing.descriptor);
+      const Recognition rf = recognizeDescriptor(timing, d, RecognitionParams{});
       const double ms = sw.ms();
       (void)rf;
-      t_sum += ms;
-      if (d.voxels >= 300 && d.voxels <= 500) t_small_sum += ms, ++t_small;
+      times.push_back(ms);
+      if (d.voxels >= 300 && d.voxels <= 500) times_small.push_back(ms);
     }
 
     // Unknown objects against the full model.
@@ -137,20 +154,31 @@ void addBenchRecognitionCommand(CLI::App& app) {
         rejected += !recognizeDescriptor(full, d, RecognitionParams{}).known;
         ++unknown_total;
       }
+    // Medians: on a shared machine a few preempted runs would dominate a mean.
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    double t_sum = 0;
+    for (double t : times) t_sum += t;
     const double acc = held.empty() ? 0.0 : double(correct) / double(held.size());
     const double rej = unknown_total ? double(rejected) / double(unknown_total) : 0.0;
     nlohmann::json j = {{"model_descriptors", full.size()},
+                        {"timing_model_descriptors", timing.size()},
                         {"heldout_model_descriptors", half.size()},
                         {"render_ms_per_view", done ? render_ms / double(done) : 0.0},
                         {"train_ms", train_ms},
-                        {"ms_per_segment", held.empty() ? 0.0 : t_sum / double(held.size())},
-                        {"ms_per_segment_300_500_voxels", t_small ? t_small_sum / t_small : 0.0},
-                        {"segments_300_500_voxels", t_small},
+                        {"ms_per_segment_mean", times.empty() ? 0.0 : t_sum / double(times.size())},
+                        {"ms_per_segment_median", median(times)},
+                        {"ms_per_segment_300_500_voxels_median", median(times_small)},
+                        {"segments_300_500_voxels", times_small.size()},
                         {"heldout_views", held.size()},
                         {"heldout_top1", acc},
                         {"heldout_rejected", rejected_known},
                         {"unknown_views", unknown_total},
                         {"unknown_rejection", rej},
+                        {"size_component", size_component},
                         {"total_s", total.ms() / 1000.0}};
     if (as_json) {
       std::cout << j.dump(2) << "\n";
@@ -158,8 +186,10 @@ void addBenchRecognitionCommand(CLI::App& app) {
     }
     std::printf("model: %zu descriptors (%zu objects); held-out model %zu; training %.0f ms; render %.0f ms/view\n", full.size(),
                 full.objects.size(), half.size(), train_ms, j["render_ms_per_view"].get<double>());
-    std::printf("time per segment (descriptor + %d-NN + confidence, full model): %.3f ms mean; %.3f ms for %d segments of 300-500 voxels (target <= 2 ms)\n",
-                RecognitionParams{}.k, j["ms_per_segment"].get<double>(), j["ms_per_segment_300_500_voxels"].get<double>(), t_small);
+    std::printf("timing model: %zu descriptors%s\n", timing.size(), timing.size() > full.size() ? " (full model tiled)" : "");
+    std::printf("time per segment (descriptor + %d-NN + confidence): median %.3f ms, mean %.3f ms; median %.3f ms for %zu segments of 300-500 voxels (target <= 2 ms)\n",
+                RecognitionParams{}.k, j["ms_per_segment_median"].get<double>(), j["ms_per_segment_mean"].get<double>(),
+                j["ms_per_segment_300_500_voxels_median"].get<double>(), times_small.size());
     std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);
     std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%)\n", rejected, unknown_total, 100 * rej);
   });

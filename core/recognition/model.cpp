@@ -68,7 +68,8 @@ void VfhModel::save(const std::string& path) const {
   h["descriptor"] = {{"leaf", descriptor.leaf},
                      {"normal_k", descriptor.normal_k},
                      {"normal_cell", descriptor.normal_cell},
-                     {"min_points", descriptor.min_points}};
+                     {"min_points", descriptor.min_points},
+                     {"size_component", descriptor.size_component}};
   h["background"] = {{"mu", mu}, {"sigma", sigma}};
   h["training"] = training;
   const std::string header = h.dump();
@@ -130,6 +131,7 @@ VfhModel VfhModel::load(const std::string& path) {
     m.descriptor.normal_k = d.at("normal_k").get<int>();
     m.descriptor.normal_cell = d.at("normal_cell").get<float>();
     m.descriptor.min_points = d.at("min_points").get<int>();
+    m.descriptor.size_component = d.value("size_component", false);
     m.mu = h.at("background").at("mu").get<float>();
     m.sigma = h.at("background").at("sigma").get<float>();
     if (h.contains("training")) m.training = h["training"];

@@ -19,7 +19,7 @@
 ///   bytes 8-11   uint32 format version (kModelFormatVersion)
 ///   bytes 12-15  uint32 H, length of the JSON header
 ///   H bytes      UTF-8 JSON: {"objects": [names], "descriptors": n, "bins": 308,
-///                "descriptor": {leaf, normal_k, normal_cell, min_points},
+///                "descriptor": {leaf, normal_k, normal_cell, min_points, size_component},
 ///                "background": {mu, sigma}, "training": {...}}
 ///   n records    int32 object index, float32 phi_deg, theta_deg, mu0, sigma0, float32[308] histogram
 ///   8 bytes      uint64 FNV-1a hash of every preceding byte

@@ -53,9 +53,9 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   // VFH itself uses no neighbourhoods, but PCL's Feature insists on a search object.
   vfh.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>(false)));
   vfh.setViewPoint(0.f, 0.f, 0.f);
-  vfh.setFillSizeComponent(false);
+  vfh.setFillSizeComponent(params.size_component);
   vfh.setNormalizeBins(true);
-  vfh.setNormalizeDistance(false);
+  vfh.setNormalizeDistance(false);  // with the size component on: absolute distances (cm bins)
   pcl::PointCloud<pcl::VFHSignature308> sig;
   vfh.compute(sig);
   if (sig.size() != 1) return out;
@@ -82,16 +82,25 @@ float chiSquare(const float* a, const float* b, int n) {
 }
 
 float chiSquareBounded(const float* a, const float* b, float bound, int n) {
-  constexpr int kBlock = 28;  // 308 = 11 blocks; check the bound between blocks
-  float s = 0.f;
-  for (int i0 = 0; i0 < n; i0 += kBlock) {
-    const int i1 = std::min(n, i0 + kBlock);
+  // Blocks of 32 bins with a bound check after each. The viewpoint component (bins 180-307)
+  // differs most between unrelated views, so it goes first and most scans stop early.
+  constexpr int kBlock = 32;
+  auto block = [&](int i0, int i1, float& s) {
     for (int i = i0; i < i1; ++i) {
       const float t = a[i] + b[i];
       const float d = a[i] - b[i];
-      // t == 0 implies d == 0: adding 0 / (t + tiny) avoids a branch in the hot loop.
+      // t == 0 implies d == 0: 0 / (t + tiny) avoids a branch in the hot loop.
       s += d * d / (t + 1e-30f);
     }
+  };
+  float s = 0.f;
+  const int split = n == kVfhBins ? 180 : n;
+  for (int i0 = split; i0 < n; i0 += kBlock) {
+    block(i0, std::min(n, i0 + kBlock), s);
+    if (s > bound) return s;
+  }
+  for (int i0 = 0; i0 < split; i0 += kBlock) {
+    block(i0, std::min(split, i0 + kBlock), s);
     if (s > bound) return s;
   }
   return s;

@@ -3,8 +3,8 @@
 /// training and at recognition time (thesis 3.2.1 and 3.3): the cluster is voxelized with a
 /// 1 cm grid (centroid per voxel, which also smooths sensor noise), normals come from the k
 /// nearest voxels, and PCL's VFHEstimation builds the 308-bin histogram with the viewpoint at
-/// the sensor origin (clouds stay in the sensor frame) and the size component off, so the
-/// descriptor does not depend on the object's distance.
+/// the sensor origin (clouds stay in the sensor frame) and the size component off by default, so
+/// the descriptor does not depend on the object's distance or size.
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -23,6 +23,10 @@ struct DescriptorParams {
   int normal_k = 10;          ///< neighbours per normal (the voxel itself included)
   float normal_cell = 0.02f;  ///< neighbour search cell (m); neighbours are searched within one cell around
   int min_points = 20;        ///< clusters with fewer voxels (with a valid normal) get no descriptor
+  /// Fill VFH's size component (45 bins: distance of each voxel to the centroid, in cm, not
+  /// normalised). Off by default as specified, which makes the descriptor scale invariant: an
+  /// object then matches a scaled look-alike (a mug a coffee pot, a keyboard a flat box).
+  bool size_component = false;
 };
 
 /// A cluster's descriptor and where the cluster is.
