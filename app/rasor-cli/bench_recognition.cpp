@@ -6,6 +6,7 @@
 // Rendering dominates the run time (about 0.2-0.4 s per view); --step-deg 6 halves it.
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -44,6 +45,14 @@ std::vector<std::string> splitNames(const std::string& s) {
   return out;
 }
 
+/// CPU time of the calling thread (ms): unlike wall time it does not count the time other
+/// processes on a shared machine take the core away.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
 struct Sample {
   Cloud cluster;  ///< the view's object points (kept for timing)
   ClusterDescriptor desc;
@@ -59,6 +68,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
   static std::string save_model;
   static int timing_descriptors = 3600;
   static bool size_component = false;
+  static float min_relative_sigma = TrainOptions{}.min_relative_sigma;
   cmd->add_option("--known", known, "Known objects (comma separated)")->capture_default_str();
   cmd->add_option("--unknown", unknown, "Unknown objects (comma separated)")->capture_default_str();
   cmd->add_option("--step-deg", step, "Turntable step of the known objects (deg)")->capture_default_str();
@@ -69,6 +79,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--save-model", save_model, "Also write the full model to this file");
   cmd->add_flag("--size-component", size_component, "Fill VFH's size component (default off)");
+  cmd->add_option("--min-relative-sigma", min_relative_sigma, "Lower bound of sigma_0 relative to mu_0")->capture_default_str();
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
     Stopwatch total;
@@ -110,6 +121,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
     Stopwatch tsw;
     TrainOptions to;
     to.descriptor = dp;
+    to.min_relative_sigma = min_relative_sigma;
     const VfhModel full = trainModel(all, to);
     const VfhModel half = trainModel(even, to);
     const double train_ms = tsw.ms();
@@ -125,7 +137,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
 
     // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
     int correct = 0, rejected_known = 0;
-    std::vector<double> times, times_small;
+    std::vector<double> times, times_small, cpu_small;
     std::vector<int> all_idx;
     for (const auto& [obj, smp] : held) {
       const Recognition r = recognizeDescriptor(half, smp.desc, RecognitionParams{});
@@ -134,12 +146,13 @@ void addBenchRecognitionCommand(CLI::App& app) {
       all_idx.resize(smp.cluster.size());
       for (std::size_t i = 0; i < all_idx.size(); ++i) all_idx[i] = int(i);
       Stopwatch sw;
+      const double cpu0 = threadCpuMs();
       const ClusterDescriptor d = describeCluster(smp.cluster, all_idx, timing.descriptor);
       const Recognition rf = recognizeDescriptor(timing, d, RecognitionParams{});
-      const double ms = sw.ms();
+      const double ms = sw.ms(), cpu = threadCpuMs() - cpu0;
       (void)rf;
       times.push_back(ms);
-      if (d.voxels >= 300 && d.voxels <= 500) times_small.push_back(ms);
+      if (d.voxels >= 300 && d.voxels <= 500) times_small.push_back(ms), cpu_small.push_back(cpu);
     }
 
     // Unknown objects against the full model.
@@ -172,6 +185,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
                         {"ms_per_segment_mean", times.empty() ? 0.0 : t_sum / double(times.size())},
                         {"ms_per_segment_median", median(times)},
                         {"ms_per_segment_300_500_voxels_median", median(times_small)},
+                        {"cpu_ms_per_segment_300_500_voxels_median", median(cpu_small)},
                         {"segments_300_500_voxels", times_small.size()},
                         {"heldout_views", held.size()},
                         {"heldout_top1", acc},
@@ -184,12 +198,13 @@ void addBenchRecognitionCommand(CLI::App& app) {
       std::cout << j.dump(2) << "\n";
       return;
     }
-    std::printf("model: %zu descriptors (%zu objects); held-out model %zu; training %.0f ms; render %.0f ms/view\n", full.size(),
-                full.objects.size(), half.size(), train_ms, j["render_ms_per_view"].get<double>());
+    std::printf("model: %zu descriptors (%zu objects, size component %s); held-out model %zu; training %.0f ms; render %.0f ms/view\n", full.size(),
+                full.objects.size(), size_component ? "on" : "off", half.size(), train_ms, j["render_ms_per_view"].get<double>());
     std::printf("timing model: %zu descriptors%s\n", timing.size(), timing.size() > full.size() ? " (full model tiled)" : "");
     std::printf("time per segment (descriptor + %d-NN + confidence): median %.3f ms, mean %.3f ms; median %.3f ms for %zu segments of 300-500 voxels (target <= 2 ms)\n",
                 RecognitionParams{}.k, j["ms_per_segment_median"].get<double>(), j["ms_per_segment_mean"].get<double>(),
                 j["ms_per_segment_300_500_voxels_median"].get<double>(), times_small.size());
+    std::printf("  thread CPU time, median for 300-500 voxels: %.3f ms\n", j["cpu_ms_per_segment_300_500_voxels_median"].get<double>());
     std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);
     std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%)\n", rejected, unknown_total, 100 * rej);
   });

@@ -30,6 +30,7 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--phi-range", opt.phi_range_deg, "Error-model range in phi (deg); 0 = one turntable step")->capture_default_str();
   cmd->add_option("--theta-range", opt.theta_range_deg, "Error-model range in theta (deg); 0 = one elevation step")->capture_default_str();
   cmd->add_option("--leaf", opt.descriptor.leaf, "Voxel edge (m)")->capture_default_str();
+  cmd->add_option("--min-relative-sigma", opt.min_relative_sigma, "Lower bound of sigma_0 relative to mu_0")->capture_default_str();
   cmd->add_flag("--size-component", opt.descriptor.size_component, "Fill VFH's size component (absolute size; default off)");
   cmd->callback([] {
     Stopwatch sw;
