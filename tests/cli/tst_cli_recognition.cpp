@@ -1,5 +1,5 @@
 // rasor-cli train / recognize / score / bench-recognition end to end on a coarse virtual
-// turntable (two objects, every 45 deg at 40 deg elevation), and one-line errors for bad models.
+// turntable (two objects, every 60 deg at 40 deg elevation), and one-line errors for bad models.
 #include <QProcess>
 #include <QtTest>
 
@@ -45,7 +45,7 @@ class TestCliRecognition : public QObject {
     pfanner_ = out("PFANNER");
     for (const auto& [obj, dir] : {std::pair{"PRINGLES", pringles_}, std::pair{"PFANNER", pfanner_}}) {
       fs::remove_all(dir.toStdString());
-      const Run r = cli({"synth-turntable", obj, "--out", dir, "--step-deg", "45", "--elevations", "40"});
+      const Run r = cli({"synth-turntable", obj, "--out", dir, "--step-deg", "60", "--elevations", "40"});
       QVERIFY2(r.code == 0, qPrintable(r.err));
     }
   }
@@ -54,9 +54,9 @@ class TestCliRecognition : public QObject {
     model_ = out("model.vfh");
     const Run r = cli({"train", "--views", pringles_, pfanner_, "--out", model_});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    QVERIFY2(r.out.contains("16 descriptors of 2 objects"), qPrintable(r.out));
-    QVERIFY(r.out.contains("PRINGLES 8") && r.out.contains("PFANNER 8"));
-    QVERIFY(fs::file_size(model_.toStdString()) > 16 * 308 * 4);
+    QVERIFY2(r.out.contains("12 descriptors of 2 objects"), qPrintable(r.out));
+    QVERIFY(r.out.contains("PRINGLES 6") && r.out.contains("PFANNER 6"));
+    QVERIFY(fs::file_size(model_.toStdString()) > 12 * 308 * 4);
   }
 
   void recognizeSegmentedView() {

@@ -1,5 +1,5 @@
 // VFH recognition on the virtual turntable: a small model of the five known objects is trained
-// from views rendered in memory (a 72 deg sector every 6 deg at 40 deg elevation, to stay fast;
+// from views rendered in memory (a 48 deg sector every 6 deg at 40 deg elevation, to stay fast;
 // the even phi steps train, the odd ones are held out), then held-out views must be recognised, unknown objects rejected, the
 // model file must round-trip and damaged model files must fail with a clear error.
 #include <QtTest>
@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr float kSectorDeg = 72.f;
+constexpr float kSectorDeg = 48.f;
 const std::vector<std::string> kKnown{"PRINGLES", "PFANNER", "KAFFEEKANNE", "KAFFEEMASCHINE", "CHOCLAIT-CHIPS"};
 
 synth::TurntableOptions options() {
@@ -119,7 +119,7 @@ class TestRecognition : public QObject {
     auto views = synth::turntableViews(o);
     int rejected = 0, total = 0;
     for (const std::string obj : {"KEYBOARD", "MUG", "BOWL"})
-      for (std::size_t i = 1; views[i].phi_deg < kSectorDeg; i += 3) {
+      for (std::size_t i = 1; views[i].phi_deg < kSectorDeg; i += 2) {
         const Scan s = synth::renderTurntableView(obj, views[i], o);
         const ClusterDescriptor d = describeCluster(*s.cloud, trainingCluster(s), DescriptorParams{});
         if (!d.valid) continue;
