@@ -138,6 +138,8 @@ VfhModel VfhModel::load(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw FormatError(path, "header", std::string("missing or wrong field: ") + e.what());
   }
+  if (n > (buf.size() - 16 - hlen) / kRecordBytes)
+    throw FormatError(path, "descriptors", "file is truncated (header promises " + std::to_string(n) + " descriptors)");
   const std::size_t expected = 16 + std::size_t(hlen) + n * kRecordBytes + 8;
   if (buf.size() < expected)
     throw FormatError(path, "descriptors", "file is truncated (" + std::to_string(buf.size()) + " of " + std::to_string(expected) + " bytes)");
