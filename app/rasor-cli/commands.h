@@ -14,5 +14,9 @@ void addEvaluateCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addSweepCommand(CLI::App& app);
 void addAnalyzeCommand(CLI::App& app);
+void addTrainCommand(CLI::App& app);
+void addRecognizeCommand(CLI::App& app);
+void addScoreCommand(CLI::App& app);
+void addBenchRecognitionCommand(CLI::App& app);
 
 }  // namespace rasor::cli

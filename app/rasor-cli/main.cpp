@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   rasor::cli::addBenchCommand(app);
   rasor::cli::addSweepCommand(app);
   rasor::cli::addAnalyzeCommand(app);
+  rasor::cli::addTrainCommand(app);
+  rasor::cli::addRecognizeCommand(app);
+  rasor::cli::addScoreCommand(app);
+  rasor::cli::addBenchRecognitionCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

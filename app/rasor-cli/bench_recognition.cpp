@@ -1,0 +1,213 @@
+// rasor-cli bench-recognition: renders the virtual turntable of the five known objects, trains
+// one model on every view and one on the even phi steps only, then reports
+//  - time per segment for descriptor + k-NN + confidence against the full model,
+//  - top-1 accuracy on the held-out odd phi steps (model of the even steps),
+//  - rejection rate of unknown objects (keyboard, mug, bowl) against the full model.
+// Rendering dominates the run time (about 0.2-0.4 s per view); --step-deg 6 halves it.
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/rasor-cli/commands.h"
+#include "core/common/error.h"
+#include "core/common/timer.h"
+#include "core/recognition/recognizer.h"
+#include "core/synth/turntable.h"
+
+namespace rasor::cli {
+
+namespace {
+std::vector<float> parseList(const std::string& s, const char* option) {
+  std::vector<float> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stof(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw ParameterError(option, item, "is not a number");
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> splitNames(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// CPU time of the calling thread (ms): unlike wall time it does not count the time other
+/// processes on a shared machine take the core away.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+struct Sample {
+  Cloud cluster;  ///< the view's object points (kept for timing)
+  ClusterDescriptor desc;
+};
+}  // namespace
+
+void addBenchRecognitionCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("bench-recognition", "Benchmark VFH recognition on the virtual turntable (timing, accuracy, rejection)");
+  static std::string known = "PRINGLES,PFANNER,KAFFEEKANNE,KAFFEEMASCHINE,CHOCLAIT-CHIPS", unknown = "KEYBOARD,MUG,BOWL";
+  static std::string elevations = "20,25,30,35,40,45";
+  static float step = 3.f, unknown_step = 30.f;
+  static bool as_json = false;
+  static std::string save_model;
+  static int timing_descriptors = 3600;
+  static bool size_component = false;
+  static float min_relative_sigma = TrainOptions{}.min_relative_sigma;
+  cmd->add_option("--known", known, "Known objects (comma separated)")->capture_default_str();
+  cmd->add_option("--unknown", unknown, "Unknown objects (comma separated)")->capture_default_str();
+  cmd->add_option("--step-deg", step, "Turntable step of the known objects (deg)")->capture_default_str();
+  cmd->add_option("--unknown-step-deg", unknown_step, "Turntable step of the unknown objects (deg)")->capture_default_str();
+  cmd->add_option("--elevations", elevations, "Sensor elevations (deg)")->capture_default_str();
+  cmd->add_option("--timing-descriptors", timing_descriptors,
+                 "Descriptors of the model the timing runs against; a smaller full model is tiled (its real descriptors repeated) up to this size")
+      ->capture_default_str();
+  cmd->add_option("--save-model", save_model, "Also write the full model to this file");
+  cmd->add_flag("--size-component", size_component, "Fill VFH's size component (default off)");
+  cmd->add_option("--min-relative-sigma", min_relative_sigma, "Lower bound of sigma_0 relative to mu_0")->capture_default_str();
+  cmd->add_flag("--json", as_json, "Print JSON");
+  cmd->callback([] {
+    Stopwatch total;
+    synth::TurntableOptions o;
+    o.step_deg = step;
+    o.elevations_deg = parseList(elevations, "--elevations");
+    const auto views = synth::turntableViews(o);
+    DescriptorParams dp;
+    dp.size_component = size_component;
+    std::vector<TrainingView> all, even;
+    std::vector<std::pair<std::string, Sample>> held;
+    double render_ms = 0;
+    std::size_t done = 0;
+    const auto objects = splitNames(known);
+    for (const auto& obj : objects)
+      for (const auto& v : views) {
+        Stopwatch sw;
+        const Scan s = synth::renderTurntableView(obj, v, o);
+        render_ms += sw.ms();
+        const auto idx = trainingCluster(s);
+        Sample smp;
+        smp.desc = describeCluster(*s.cloud, idx, dp);
+        std::cerr << "\rbench-recognition: rendered " << ++done << "/" << objects.size() * views.size() << std::flush;
+        if (!smp.desc.valid) continue;
+        TrainingView t;
+        t.object = obj;
+        t.phi_deg = v.phi_deg;
+        t.theta_deg = v.theta_deg;
+        t.hist = smp.desc.hist;
+        all.push_back(t);
+        if (std::lround(v.phi_deg / step) % 2 == 0) {
+          even.push_back(t);
+        } else {
+          for (int i : idx) smp.cluster.push_back(s.cloud->points[i]);
+          held.emplace_back(obj, std::move(smp));
+        }
+      }
+    std::cerr << "\n";
+    Stopwatch tsw;
+    TrainOptions to;
+    to.descriptor = dp;
+    to.min_relative_sigma = min_relative_sigma;
+    const VfhModel full = trainModel(all, to);
+    const VfhModel half = trainModel(even, to);
+    const double train_ms = tsw.ms();
+    if (!save_model.empty()) full.save(save_model);
+    // Timing model: k-NN cost grows with the descriptor count, so a reduced turntable is tiled
+    // to the size of a full model (5 objects x 720 views by default).
+    VfhModel timing = full;
+    while (static_cast<int>(timing.size()) < timing_descriptors) {
+      const std::size_t n = std::min(full.size(), std::size_t(timing_descriptors) - timing.size());
+      timing.views.insert(timing.views.end(), full.views.begin(), full.views.begin() + n);
+      timing.histograms.insert(timing.histograms.end(), full.histograms.begin(), full.histograms.begin() + n * kVfhBins);
+    }
+
+    // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
+    int correct = 0, rejected_known = 0;
+    std::vector<double> times, times_small, cpu_small;
+    std::vector<int> all_idx;
+    for (const auto& [obj, smp] : held) {
+      const Recognition r = recognizeDescriptor(half, smp.desc, RecognitionParams{});
+      correct += r.known && r.name == obj;
+      rejected_known += !r.known;
+      all_idx.resize(smp.cluster.size());
+      for (std::size_t i = 0; i < all_idx.size(); ++i) all_idx[i] = int(i);
+      Stopwatch sw;
+      const double cpu0 = threadCpuMs();
+      const ClusterDescriptor d = describeCluster(smp.cluster, all_idx, timing.descriptor);
+      const Recognition rf = recognizeDescriptor(timing, d, RecognitionParams{});
+      const double ms = sw.ms(), cpu = threadCpuMs() - cpu0;
+      (void)rf;
+      times.push_back(ms);
+      if (d.voxels >= 300 && d.voxels <= 500) times_small.push_back(ms), cpu_small.push_back(cpu);
+    }
+
+    // Unknown objects against the full model.
+    synth::TurntableOptions ou = o;
+    ou.step_deg = unknown_step;
+    int rejected = 0, unknown_total = 0;
+    for (const auto& obj : splitNames(unknown))
+      for (const auto& v : synth::turntableViews(ou)) {
+        const Scan s = synth::renderTurntableView(obj, v, ou);
+        const ClusterDescriptor d = describeCluster(*s.cloud, trainingCluster(s), dp);
+        if (!d.valid) continue;
+        rejected += !recognizeDescriptor(full, d, RecognitionParams{}).known;
+        ++unknown_total;
+      }
+    // Medians: on a shared machine a few preempted runs would dominate a mean.
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    double t_sum = 0;
+    for (double t : times) t_sum += t;
+    const double acc = held.empty() ? 0.0 : double(correct) / double(held.size());
+    const double rej = unknown_total ? double(rejected) / double(unknown_total) : 0.0;
+    nlohmann::json j = {{"model_descriptors", full.size()},
+                        {"timing_model_descriptors", timing.size()},
+                        {"heldout_model_descriptors", half.size()},
+                        {"render_ms_per_view", done ? render_ms / double(done) : 0.0},
+                        {"train_ms", train_ms},
+                        {"ms_per_segment_mean", times.empty() ? 0.0 : t_sum / double(times.size())},
+                        {"ms_per_segment_median", median(times)},
+                        {"ms_per_segment_300_500_voxels_median", median(times_small)},
+                        {"cpu_ms_per_segment_300_500_voxels_median", median(cpu_small)},
+                        {"segments_300_500_voxels", times_small.size()},
+                        {"heldout_views", held.size()},
+                        {"heldout_top1", acc},
+                        {"heldout_rejected", rejected_known},
+                        {"unknown_views", unknown_total},
+                        {"unknown_rejection", rej},
+                        {"size_component", size_component},
+                        {"total_s", total.ms() / 1000.0}};
+    if (as_json) {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::printf("model: %zu descriptors (%zu objects, size component %s); held-out model %zu; training %.0f ms; render %.0f ms/view\n", full.size(),
+                full.objects.size(), size_component ? "on" : "off", half.size(), train_ms, j["render_ms_per_view"].get<double>());
+    std::printf("timing model: %zu descriptors%s\n", timing.size(), timing.size() > full.size() ? " (full model tiled)" : "");
+    std::printf("time per segment (descriptor + %d-NN + confidence): median %.3f ms, mean %.3f ms; median %.3f ms for %zu segments of 300-500 voxels (target <= 2 ms)\n",
+                RecognitionParams{}.k, j["ms_per_segment_median"].get<double>(), j["ms_per_segment_mean"].get<double>(),
+                j["ms_per_segment_300_500_voxels_median"].get<double>(), times_small.size());
+    std::printf("  thread CPU time, median for 300-500 voxels: %.3f ms\n", j["cpu_ms_per_segment_300_500_voxels_median"].get<double>());
+    std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);
+    std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%)\n", rejected, unknown_total, 100 * rej);
+  });
+}
+
+}  // namespace rasor::cli
