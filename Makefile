@@ -8,7 +8,13 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots clean
+.PHONY: all deps configure build run test bench screenshots model clean
+
+# Recognition model of the five known objects for `make run`, trained once from the virtual
+# turntable (12 deg steps at three elevations: 450 views, about a minute; the full 3 deg x 6
+# elevations turntable of `rasor-cli synth-turntable` takes several minutes).
+MODEL := $(BUILD_DIR)/models/default.vfh
+MODEL_OBJECTS := KAFFEEMASCHINE KAFFEEKANNE PRINGLES PFANNER CHOCLAIT-CHIPS
 
 all: build
 
@@ -23,8 +29,17 @@ configure: deps $(BUILD_DIR)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-run: build
-	$(BUILD_DIR)/app/rasor $(ARGS)
+$(MODEL): | build
+	@echo "Training the recognition model $(MODEL) (once)"
+	@for o in $(MODEL_OBJECTS); do \
+	  $(BUILD_DIR)/app/rasor-cli synth-turntable $$o --out $(BUILD_DIR)/models/views/$$o --step-deg 12 --elevations 30,35,40 >/dev/null || exit 1; \
+	done
+	$(BUILD_DIR)/app/rasor-cli train --views $(addprefix $(BUILD_DIR)/models/views/,$(MODEL_OBJECTS)) --out $@.tmp && mv $@.tmp $@
+
+model: $(MODEL)
+
+run: build $(MODEL)
+	$(BUILD_DIR)/app/rasor --model $(MODEL) $(ARGS)
 
 test: build
 	cd $(BUILD_DIR) && RASOR_DATA=$(RASOR_DATA) ctest --output-on-failure -j $(JOBS) --no-tests=error

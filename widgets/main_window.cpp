@@ -83,6 +83,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(worker_, &SegmentationWorker::superseded, this, &MainWindow::onSuperseded);
   connect(worker_, &SegmentationWorker::evaluated, this,
           [this](quint64 id, const SegmentationMetrics& m) { pending_metrics_[id] = m; });
+  connect(worker_, &SegmentationWorker::recognized, this,
+          [this](quint64 id, const std::vector<Recognition>& r) { pending_recognitions_[id] = r; });
   connect(worker_, &SegmentationWorker::started, this, [this] { busy_label_->setText(tr("Segmenting…")); });
   connect(source_, &SourceController::frameArrived, this, &MainWindow::onStreamFrame);
   connect(source_, &SourceController::sourceEvent, this, &MainWindow::onSourceEvent);
@@ -294,6 +296,9 @@ void MainWindow::buildMenus() {
   save->setStatusTip(tr("Write the annotation into the scene's scene.json"));
   QAction* save_set = file->addAction(tr("Save Parameter Set &As…"), this, &MainWindow::saveParameterSetDialog);
   save_set->setObjectName("actionSaveParameterSet");
+  QAction* load_model = file->addAction(tr("Load Recognition &Model…"), this, &MainWindow::loadModelDialog);
+  load_model->setObjectName("loadModelAction");
+  load_model->setStatusTip(tr("Load a VFH model (rasor-cli train) to recognise and label the segments"));
   QAction* save_view = file->addAction(tr("Save &View as PNG…"), this, &MainWindow::saveViewDialog);
   save_view->setObjectName("actionSaveView");
   QAction* save_window = file->addAction(tr("Save &Window Screenshot…"), this, &MainWindow::saveWindowDialog);
@@ -385,6 +390,49 @@ void MainWindow::openDialog() {
 void MainWindow::openFolderDialog() {
   const QString path = QFileDialog::getExistingDirectory(this, tr("Open scene folder"), last_dir_);
   if (!path.isEmpty()) openPathAsync(path);
+}
+
+bool MainWindow::loadRecognitionModel(const QString& path) {
+  std::shared_ptr<const VfhModel> model;
+  try {
+    model = std::make_shared<const VfhModel>(VfhModel::load(path.toStdString()));
+  } catch (const std::exception& e) {
+    reportError(tr("Recognition model"), QString::fromStdString(e.what()));
+    return false;
+  }
+  worker_->setRecognitionModel(model);
+  QStringList names;
+  for (const auto& n : model->objects) names << QString::fromStdString(n);
+  statusBar()->showMessage(tr("Recognition model %1: %2").arg(QFileInfo(path).fileName(), names.join(", ")), 10000);
+  resegment();
+  return true;
+}
+
+void MainWindow::loadModelDialog() {
+  const QString path = QFileDialog::getOpenFileName(this, tr("Load recognition model"), last_dir_,
+                                                    tr("VFH models (*.vfh);;All files (*)"));
+  if (!path.isEmpty()) loadRecognitionModel(path);
+}
+
+void MainWindow::showRecognitions() {
+  QList<QPair<QVector3D, QString>> labels;
+  for (const Recognition& r : recognitions_)
+    if (r.known)
+      labels.append({QVector3D(r.centroid.x(), r.centroid.y(), r.centroid.z()), QString::fromStdString(r.name)});
+  setTextLabels(labels);
+  recognition_score_.reset();
+  const auto& annotation = scene_.annotation;
+  int known = 0;
+  for (const Recognition& r : recognitions_) known += r.known ? 1 : 0;
+  QString summary = tr("Recognised %1 of %2 objects").arg(known).arg(recognitions_.size());
+  if (!annotation.empty()) {
+    recognition_score_ = scoreRecognitions(annotation, recognitions_);
+    summary += tr("; score S %1 of %2 (%3 annotated objects matched)")
+                   .arg(recognition_score_->score, 0, 'f', 2)
+                   .arg(recognition_score_->annotated)
+                   .arg(recognition_score_->matched);
+  }
+  setRecognitionSummary(summary);
 }
 
 void MainWindow::saveViewDialog() {
@@ -670,6 +718,9 @@ void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
   std::optional<SegmentationMetrics> metrics;
   if (auto m = pending_metrics_.find(id); m != pending_metrics_.end()) metrics = m->second;
   pending_metrics_.erase(pending_metrics_.begin(), pending_metrics_.upper_bound(id));
+  std::optional<std::vector<Recognition>> recognized;
+  if (auto r = pending_recognitions_.find(id); r != pending_recognitions_.end()) recognized = std::move(r->second);
+  pending_recognitions_.erase(pending_recognitions_.begin(), pending_recognitions_.upper_bound(id));
   // A parameter edit's result is outdated once anything newer was requested; a stream frame's
   // result is shown anyway (newer frames wait for the worker), unless a newer one was shown.
   if (id <= last_shown_id_ || (!req.stream && id != worker_->latestRequestId())) return;
@@ -681,6 +732,10 @@ void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
   metrics_ = metrics;
   last_ms_ = ms;
   display_labels_ = tracker_.track(seg.labels);
+  if (recognized) {
+    recognitions_ = std::move(*recognized);
+    showRecognitions();
+  }
   processed_at_.push_back(clock_.elapsed());
   applyDisplayMode();
   updateStatus();

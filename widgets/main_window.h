@@ -116,6 +116,17 @@ class MainWindow : public QMainWindow {
   /// then on they are saved when the window closes. Off unless called (tests never touch them).
   void restoreSettings();
 
+  /// Loads a VFH recognition model (`rasor-cli train`): from then on every result's object
+  /// candidates are recognised in the worker, their names drawn at the centroids (unknown
+  /// segments stay unlabelled) and, for scenes with an annotation, the recognition score shown.
+  /// Reports an error naming the file and returns false when it cannot be loaded.
+  bool loadRecognitionModel(const QString& path);
+  /// Recognitions of the shown result (empty without a model), left to right.
+  const std::vector<Recognition>& recognitions() const { return recognitions_; }
+  /// Recognition score of the shown result against the scene's annotation (nullopt without a
+  /// model or an annotation).
+  const std::optional<AnnotationScore>& recognitionScore() const { return recognition_score_; }
+
   /// Writes the annotation into the open scene folder's scene.json (atomically). Reports an
   /// error and returns false for scenes that are not folders (a bare scan, a description).
   bool saveAnnotation();
@@ -244,6 +255,11 @@ class MainWindow : public QMainWindow {
   /// Shown over the view until the stream plays again (e.g. "device lost").
   QString stream_notice_;
   QString recognition_summary_;
+  std::map<quint64, std::vector<Recognition>> pending_recognitions_;
+  std::vector<Recognition> recognitions_;
+  std::optional<AnnotationScore> recognition_score_;
+  void loadModelDialog();
+  void showRecognitions();
   double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;

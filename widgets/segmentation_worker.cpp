@@ -17,6 +17,7 @@ void registerMetaTypes() {
     qRegisterMetaType<rasor::ParameterSet>("rasor::ParameterSet");
     qRegisterMetaType<rasor::ScanPtr>("rasor::ScanPtr");
     qRegisterMetaType<rasor::SegmentationMetrics>("rasor::SegmentationMetrics");
+    qRegisterMetaType<std::vector<rasor::Recognition>>("std::vector<rasor::Recognition>");
     return true;
   }();
   (void)done;
@@ -77,6 +78,16 @@ bool SegmentationWorker::busy() const {
   return running_ || pending_.has_value();
 }
 
+void SegmentationWorker::setRecognitionModel(std::shared_ptr<const VfhModel> model) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  model_ = std::move(model);
+}
+
+std::shared_ptr<const VfhModel> SegmentationWorker::recognitionModel() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return model_;
+}
+
 void SegmentationWorker::drain() {
   for (;;) {
     Job job;
@@ -90,6 +101,11 @@ void SegmentationWorker::drain() {
       pending_.reset();
       running_ = true;
       cancel_ = false;
+    }
+    std::shared_ptr<const VfhModel> model;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      model = model_;
     }
     emit started(job.id);
 
@@ -121,6 +137,15 @@ void SegmentationWorker::drain() {
         // Metrics are an extra; a result without them is still worth showing.
       }
     }
+    std::optional<std::vector<Recognition>> recognitions;
+    if (!cancelled && error.isEmpty() && model && result.labels.size() == job.scan->size()) {
+      try {
+        recognitions = recognizeSegmentation(*job.scan, result, *model);
+      } catch (const std::exception& e) {
+        error = QString::fromStdString((job.scan->source.empty() ? std::string() : job.scan->source + ": ") +
+                                       "recognition: " + e.what());
+      }
+    }
 
     bool current = false;
     {
@@ -137,6 +162,7 @@ void SegmentationWorker::drain() {
       emit failed(job.id, error);
     else {
       if (metrics) emit evaluated(job.id, *metrics);
+      if (recognitions) emit recognized(job.id, *recognitions);
       emit finished(job.id, result, ms);
     }
   }

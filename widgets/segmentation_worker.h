@@ -13,6 +13,8 @@
 
 #include "core/io/scan.h"
 #include "core/params/schema.h"
+#include "core/recognition/model.h"
+#include "core/recognition/recognizer.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmentation.h"
 
@@ -48,6 +50,11 @@ class SegmentationWorker : public QObject {
   /// Drops the pending request and cancels the running one; both end as superseded.
   void cancelAll();
 
+  /// Recognition model applied to every result from now on (nullptr: none). Thread-safe; the
+  /// running job keeps the model it started with.
+  void setRecognitionModel(std::shared_ptr<const VfhModel> model);
+  std::shared_ptr<const VfhModel> recognitionModel() const;
+
   /// Id of the newest request (0 before the first).
   quint64 latestRequestId() const { return latest_.load(); }
   /// True while a request is pending or running.
@@ -62,6 +69,9 @@ class SegmentationWorker : public QObject {
   /// Ground-truth metrics of a result, emitted (from the worker thread) just before its
   /// finished() when the scan has ground truth; computed off the GUI thread.
   void evaluated(quint64 request_id, const rasor::SegmentationMetrics& metrics);
+  /// The object candidates of a result recognised with the current model, emitted (from the
+  /// worker thread) just before its finished() when a model is set; left to right.
+  void recognized(quint64 request_id, const std::vector<rasor::Recognition>& recognitions);
   /// The newest request failed; `message` names the algorithm/source and the problem.
   void failed(quint64 request_id, const QString& message);
   /// A request was replaced before it ran, cancelled while running, or its result discarded
@@ -87,6 +97,7 @@ class SegmentationWorker : public QObject {
   bool running_ = false;
   std::atomic<bool> cancel_{false};
   std::atomic<quint64> latest_{0};
+  std::shared_ptr<const VfhModel> model_;  ///< guarded by mutex_
   /// Requests up to this id were cancelled by cancelAll(); their results are dropped.
   quint64 discard_upto_ = 0;
 };
@@ -100,3 +111,4 @@ Q_DECLARE_METATYPE(rasor::Segmentation)
 Q_DECLARE_METATYPE(rasor::ParameterSet)
 Q_DECLARE_METATYPE(rasor::ScanPtr)
 Q_DECLARE_METATYPE(rasor::SegmentationMetrics)
+Q_DECLARE_METATYPE(std::vector<rasor::Recognition>)

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
   QCommandLineOption algorithm("algorithm", "Segmentation algorithm (registry name).", "NAME");
   QCommandLineOption mode("mode", "Colour by rgb, segments, gt or diag (default: segments).", "MODE", "segments");
   QCommandLineOption size("size", "Window size WxH (default 1280x800).", "WxH", "1280x800");
-  parser.addOptions({screenshot, algorithm, mode, size});
+  QCommandLineOption model("model", "VFH recognition model (rasor-cli train): label recognised segments.", "FILE");
+  parser.addOptions({screenshot, algorithm, mode, size, model});
 
   // --help and --version must work without a display, i.e. before the QApplication exists.
   for (int i = 1; i < argc; ++i) {
@@ -70,6 +71,8 @@ int main(int argc, char** argv) {
     std::cerr << "rasor: --mode must be rgb, segments, gt or diag" << std::endl;
     return 2;
   }
+  // The error is reported (stderr, and a message box when interactive); the window still opens.
+  if (parser.isSet(model) && !window.loadRecognitionModel(parser.value(model)) && batch) return 2;
   if (!batch) window.restoreSettings();
   window.show();
 
