@@ -1,5 +1,7 @@
 #include "widgets/main_window.h"
 
+#include "widgets/results_view.h"
+
 #include <QAction>
 #include <QApplication>
 #include <QCloseEvent>
@@ -299,6 +301,9 @@ void MainWindow::buildMenus() {
   QAction* load_model = file->addAction(tr("Load Recognition &Model…"), this, &MainWindow::loadModelDialog);
   load_model->setObjectName("loadModelAction");
   load_model->setStatusTip(tr("Load a VFH model (rasor-cli train) to recognise and label the segments"));
+  QAction* open_results = file->addAction(tr("Open Sweep &Results…"), this, &MainWindow::openResultsDialog);
+  open_results->setObjectName("openResultsAction");
+  open_results->setStatusTip(tr("Open a rasor-cli sweep folder: score matrix, profiles, votes, export"));
   QAction* save_view = file->addAction(tr("Save &View as PNG…"), this, &MainWindow::saveViewDialog);
   save_view->setObjectName("actionSaveView");
   QAction* save_window = file->addAction(tr("Save &Window Screenshot…"), this, &MainWindow::saveWindowDialog);
@@ -406,6 +411,40 @@ bool MainWindow::loadRecognitionModel(const QString& path) {
   statusBar()->showMessage(tr("Recognition model %1: %2").arg(QFileInfo(path).fileName(), names.join(", ")), 10000);
   resegment();
   return true;
+}
+
+bool MainWindow::openResults(const QString& folder) {
+  if (!results_) {
+    results_ = new ResultsView(this);
+    results_->setObjectName("resultsView");
+    results_->setWindowFlag(Qt::Window);
+    results_->resize(1000, 700);
+    connect(results_, &ResultsView::experimentRequested, this, &MainWindow::showExperiment);
+  }
+  QString error;
+  if (!results_->openFolder(folder, &error)) {
+    reportError(tr("Sweep results"), error.isEmpty() ? tr("%1: not a sweep results folder").arg(folder) : error);
+    return false;
+  }
+  results_->setWindowTitle(tr("Sweep results: %1").arg(folder));
+  results_->show();
+  results_->raise();
+  return true;
+}
+
+void MainWindow::openResultsDialog() {
+  const QString folder = QFileDialog::getExistingDirectory(this, tr("Open sweep results"), last_dir_);
+  if (!folder.isEmpty()) openResults(folder);
+}
+
+void MainWindow::showExperiment(const QString& scan_path, const ParameterSet& set) {
+  if (!openPath(scan_path)) return;
+  if (!setAlgorithm(QString::fromStdString(set.algorithm()))) {
+    reportError(tr("Sweep results"), tr("%1: unknown algorithm %2").arg(scan_path, QString::fromStdString(set.algorithm())));
+    return;
+  }
+  panel_->setParameters(set);
+  resegment();
 }
 
 void MainWindow::loadModelDialog() {

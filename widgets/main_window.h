@@ -34,6 +34,7 @@ class QToolButton;
 namespace rasor {
 
 class AnnotationPanel;
+class ResultsView;
 class ParameterPanel;
 class ParameterSetPicker;
 class SourcePanel;
@@ -121,6 +122,13 @@ class MainWindow : public QMainWindow {
   /// segments stay unlabelled) and, for scenes with an annotation, the recognition score shown.
   /// Reports an error naming the file and returns false when it cannot be loaded.
   bool loadRecognitionModel(const QString& path);
+  /// Opens a sweep results folder (`rasor-cli sweep`) in the results window: score-matrix heat
+  /// map, profile and vote charts; double-clicking a cell opens that scan with that parameter
+  /// set here. Reports an error naming the folder and returns false when it is not a sweep.
+  bool openResults(const QString& folder);
+  /// The results window (nullptr until results were opened).
+  ResultsView* resultsView() const { return results_; }
+
   /// Recognitions of the shown result (empty without a model), left to right.
   const std::vector<Recognition>& recognitions() const { return recognitions_; }
   /// Recognition score of the shown result against the scene's annotation (nullopt without a
@@ -259,6 +267,9 @@ class MainWindow : public QMainWindow {
   std::vector<Recognition> recognitions_;
   std::optional<AnnotationScore> recognition_score_;
   void loadModelDialog();
+  void openResultsDialog();
+  void showExperiment(const QString& scan_path, const ParameterSet& set);
+  ResultsView* results_ = nullptr;
   void showRecognitions();
   double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;

@@ -12,6 +12,8 @@
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
 #include "core/experiments/sweep.h"
+#include "widgets/main_window.h"
+#include "widgets/parameter_panel.h"
 #include "widgets/results_view.h"
 
 using namespace rasor;
@@ -76,6 +78,25 @@ class TestResultsView : public QObject {
     QVERIFY(fs::file_size((base + "-votes.png").toStdString()) > 5000);
     QVERIFY(fs::file_size((base + "-votes.svg").toStdString()) > 1000);
     QVERIFY(!view.exportChart("pie", base, &error) && error.contains("pie"));
+  }
+
+  /// The main window opens the results and a double-click shows that scan with that set.
+  void mainWindowOpensTheChosenExperiment() {
+    MainWindow w;
+    w.setErrorDialogsEnabled(false);
+    QVERIFY(!w.openResults(QString::fromStdString(test::outputPath("no_such_sweep"))));
+    QVERIFY(w.lastError().contains("no_such_sweep"));
+    QVERIFY2(w.openResults(QString::fromStdString(out_)), qPrintable(w.lastError()));
+    ResultsView* view = w.resultsView();
+    QVERIFY(view);
+    QSignalSpy shown(&w, &MainWindow::segmentationShown);
+    // Column 1 is the 10 cm tolerance that joins the three boxes into one object.
+    QAbstractItemModel* m = view->table()->model();
+    emit view->table()->doubleClicked(m->index(0, 1));
+    QTRY_VERIFY_WITH_TIMEOUT(w.algorithm() == "euclidean" &&
+                                 w.parameterPanel()->parameters().number("cluster_tolerance") == 0.1,
+                             30000);
+    QTRY_VERIFY_WITH_TIMEOUT(w.currentSegmentation() && w.segmentCount() == 1, 30000);
   }
 
   void reportsBadFolder() {
