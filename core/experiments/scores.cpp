@@ -4,6 +4,10 @@
 #include <functional>
 
 #include "core/common/error.h"
+#include "core/recognition/model.h"
+#include "core/recognition/recognizer.h"
+
+#include <filesystem>
 
 namespace rasor {
 
@@ -43,6 +47,33 @@ class GroundTruthScore : public SweepScore {
   double SegmentationMetrics::*field_;
 };
 
+/// The thesis' recognition-based score S (chapter 3): the candidates are recognised with a VFH
+/// model and the recognised names matched against the scene's left-to-right annotation; S is at
+/// most the number of annotated objects. The model is loaded once, when the definition is read.
+class RecognitionScore : public SweepScore {
+ public:
+  explicit RecognitionScore(std::shared_ptr<const VfhModel> model) : model_(std::move(model)) {}
+  std::string name() const override { return "recognition"; }
+  std::string label() const override { return "recognition score S (0 to annotated objects)"; }
+  double compute(const ScoreInput& in) const override {
+    if (in.scene.annotation.empty())
+      throw FormatError(in.scan.source, "annotation", "the recognition score needs a scene with an annotation");
+    return scoreRecognitions(in.scene.annotation, recognizeSegmentation(in.scan, in.segmentation, *model_)).score;
+  }
+
+ private:
+  std::shared_ptr<const VfhModel> model_;
+};
+
+std::unique_ptr<SweepScore> makeRecognitionScore(const nlohmann::json& options, const std::string& source) {
+  if (!options.contains("model") || !options["model"].is_string())
+    throw ParameterError(source, "scores", "the recognition score needs {\"name\": \"recognition\", \"model\": \"FILE.vfh\"}");
+  std::filesystem::path path = options["model"].get<std::string>();
+  // Relative to the definition file, like its scene paths.
+  if (path.is_relative() && !source.empty()) path = std::filesystem::path(source).parent_path() / path;
+  return std::make_unique<RecognitionScore>(std::make_shared<const VfhModel>(VfhModel::load(path.string())));
+}
+
 struct ScoreEntry {
   const char* name;
   const char* label;
@@ -64,8 +95,7 @@ const std::vector<ScoreEntry>& table() {
        [](const nlohmann::json&, const std::string&) {
          return std::make_unique<GroundTruthScore>("boundary_f", "boundary F (0-1)", &SegmentationMetrics::boundary_f);
        }},
-      // The recognition score S goes here: {"recognition", "recognition score S", factory reading
-      // options["model"]}.
+      {"recognition", "recognition score S (0 to annotated objects)", makeRecognitionScore},
   };
   return t;
 }

@@ -1,0 +1,78 @@
+// The recognition score S as a sweep score: a small model of the default scene's objects, a
+// grid whose large cluster tolerance merges the objects; S must rank the sets the way the
+// segmentations deserve and stay within the number of annotated objects.
+#include <QtTest>
+
+#include <QTemporaryDir>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/common/error.h"
+#include "core/experiments/analysis.h"
+#include "core/experiments/definition.h"
+#include "core/experiments/store.h"
+#include "core/experiments/sweep.h"
+#include "core/recognition/model.h"
+#include "core/synth/turntable.h"
+
+using namespace rasor;
+
+class TestSweepRecognition : public QObject {
+  Q_OBJECT
+  QTemporaryDir dir_;
+  std::string model_;
+
+ private slots:
+  void initTestCase() {
+    synth::TurntableOptions o;
+    o.step_deg = 30.f;
+    o.elevations_deg = {30.f, 40.f};
+    std::vector<TrainingView> views;
+    for (const char* obj : {"PRINGLES", "PFANNER", "KAFFEEKANNE"})
+      for (const auto& v : synth::turntableViews(o))
+        views.push_back(makeTrainingView(synth::renderTurntableView(obj, v, o), obj, v.phi_deg, v.theta_deg, DescriptorParams{}));
+    model_ = dir_.filePath("objects.vfh").toStdString();
+    trainModel(views, TrainOptions{}).save(model_);
+  }
+
+  void scoreRanksTheSets() {
+    const std::string scene = std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json";
+    const nlohmann::json j = {{"algorithm", "euclidean"},
+                              {"grid", {{"cluster_tolerance", {0.02, 0.2}}}},
+                              {"scenes", {scene}},
+                              {"scans_per_scene", 2},
+                              {"scores", {nlohmann::json{{"name", "recognition"}, {"model", model_}}, "overlap_f"}}};
+    const std::string out = dir_.filePath("sweep").toStdString();
+    SweepOptions so;
+    so.out_dir = out;
+    runSweep(parseExperimentDefinition(j, "def.json", dir_.path().toStdString()), so);
+    const StoredSweep stored = ResultStore::load(out);
+    const ScoreMatrix m = buildScoreMatrix(stored, "recognition");
+    QCOMPARE(int(m.rows()), 1);
+    QCOMPARE(int(m.cols()), 2);
+    const double fine = m.values[0][0], merged = m.values[0][1];
+    qInfo("recognition score S: 2 cm tolerance %.2f, 20 cm tolerance %.2f (of 3)", fine, merged);
+    QVERIFY(std::isfinite(fine) && std::isfinite(merged));
+    QVERIFY2(fine > merged, "merging the objects must lower the score");
+    QVERIFY(fine > 1.0 && fine <= 3.0);
+  }
+
+  void missingModelIsAClearError() {
+    const nlohmann::json j = {{"algorithm", "euclidean"},
+                              {"scenes", {std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"}},
+                              {"scores", {nlohmann::json{{"name", "recognition"}}}}};
+    QVERIFY_THROWS_EXCEPTION(ParameterError, parseExperimentDefinition(j, "def.json", dir_.path().toStdString()));
+    const nlohmann::json k = {{"algorithm", "euclidean"},
+                              {"scenes", {std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"}},
+                              {"scores", {nlohmann::json{{"name", "recognition"}, {"model", "/no/such/model.vfh"}}}}};
+    try {
+      parseExperimentDefinition(k, "def.json", dir_.path().toStdString());
+      QFAIL("a missing model was accepted");
+    } catch (const Error& e) {
+      QVERIFY2(std::string(e.what()).find("/no/such/model.vfh") != std::string::npos, e.what());
+    }
+  }
+};
+
+QTEST_APPLESS_MAIN(TestSweepRecognition)
+#include "tst_sweep_recognition.moc"
