@@ -160,6 +160,22 @@ void ParameterSet::assign(const ParameterSchema& schema, const std::string& assi
   set(schema, key, parseValue(spec, assignment.substr(eq + 1), source), source);
 }
 
+ParameterSpec numberSpec(const char* key, const char* label, const char* unit, ParamType type, double min, double max,
+                         double step, double def, const char* help) {
+  ParameterSpec s;
+  s.key = key; s.label = label; s.unit = unit; s.type = type;
+  s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
+  return s;
+}
+
+ParameterSpec choiceSpec(const char* key, const char* label, std::vector<std::string> choices, const char* def,
+                         const char* help) {
+  ParameterSpec s;
+  s.key = key; s.label = label; s.type = ParamType::Choice;
+  s.choices = std::move(choices); s.default_choice = def; s.help = help;
+  return s;
+}
+
 json ParameterSet::toJson() const {
   json params = json::object();
   for (const auto& [k, v] : values_) {

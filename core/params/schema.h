@@ -30,6 +30,13 @@ struct ParameterSpec {
   std::string group = "algorithm";  ///< "preprocess" or "algorithm", for panel layout
 };
 
+/// A numeric (Int, Double, Bool) spec in one call, for the algorithms' schema tables.
+ParameterSpec numberSpec(const char* key, const char* label, const char* unit, ParamType type, double min, double max,
+                         double step, double def, const char* help);
+/// A Choice spec; `def` must be one of `choices`.
+ParameterSpec choiceSpec(const char* key, const char* label, std::vector<std::string> choices, const char* def,
+                         const char* help);
+
 /// A parameter value: numbers (Int, Double, Bool as 0/1) or a choice string.
 using ParamValue = std::variant<double, std::string>;
 

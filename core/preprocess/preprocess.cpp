@@ -7,9 +7,8 @@ namespace rasor {
 
 std::vector<ParameterSpec> preprocessSpecs() {
   auto spec = [](const char* key, const char* label, double min, double max, double step, double def, const char* help) {
-    ParameterSpec s;
-    s.key = key; s.label = label; s.unit = "m"; s.type = ParamType::Double;
-    s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help; s.group = "preprocess";
+    ParameterSpec s = numberSpec(key, label, "m", ParamType::Double, min, max, step, def, help);
+    s.group = "preprocess";
     return s;
   };
   ParameterSpec crop;

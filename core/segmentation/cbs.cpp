@@ -358,64 +358,57 @@ std::vector<Eigen::Vector3f> voxelNormals(const Cloud& cloud, const NeighbourGra
 }  // namespace
 
 CbsSegmenter::CbsSegmenter() {
-  auto spec = [](const char* key, const char* label, const char* unit, ParamType type, double min, double max,
-                 double step, double def, const char* help) {
-    ParameterSpec s;
-    s.key = key; s.label = label; s.unit = unit; s.type = type;
-    s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
-    return s;
-  };
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({
-      spec("distance", "Point distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.012,
+      numberSpec("distance", "Point distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.012,
            "Region growing joins voxels at most this far apart (thesis: 1-5 cm); keep it above the voxel size "
            "(1.2 cm on 1 cm voxels links face neighbours only)."),
-      spec("point_color_threshold", "Point colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 22,
+      numberSpec("point_color_threshold", "Point colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 22,
            "Neighbouring voxels join a region when their RGB colours (0-255) differ by less than this (thesis: 10-30)."),
-      spec("region_color_threshold", "Region colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 6,
+      numberSpec("region_color_threshold", "Region colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 6,
            "Touching regions merge when their mean colours differ by less than this (thesis: 4-7)."),
-      spec("region_distance", "Region distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.02,
+      numberSpec("region_distance", "Region distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.02,
            "Two regions touch when a voxel of one lies within this distance of a voxel of the other."),
-      spec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 40,
+      numberSpec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 40,
            "Regions smaller than this after merging are pooled and re-clustered regardless of colour."),
-      spec("small_cluster_tolerance", "Small-region cluster tolerance", "m", ParamType::Double, 0.002, 0.1, 0.001,
+      numberSpec("small_cluster_tolerance", "Small-region cluster tolerance", "m", ParamType::Double, 0.002, 0.1, 0.001,
            0.02, "Euclidean cluster tolerance for the pool of small regions."),
-      spec("min_pooled_size", "Minimum pooled cluster size", "voxels", ParamType::Int, 1, 100000, 1, 40,
+      numberSpec("min_pooled_size", "Minimum pooled cluster size", "voxels", ParamType::Int, 1, 100000, 1, 40,
            "Segments made of pooled voxels only with fewer voxels are dropped as noise."),
-      spec("facet_angle", "Pool facet angle", "deg", ParamType::Double, 0, 90, 1, 13,
+      numberSpec("facet_angle", "Pool facet angle", "deg", ParamType::Double, 0, 90, 1, 13,
            "The pool is split into smooth facets (neighbour normals within this angle) that the convex "
            "refinement joins again; 0 = plain Euclidean clustering of the pool."),
-      spec("split_regions", "Split regions into facets", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("split_regions", "Split regions into facets", "", ParamType::Bool, 0, 1, 1, 1,
            "Also cut grown colour regions into smooth facets, so a region that leaked across a concave "
            "crease is cut there."),
-      spec("normal_hops", "Normal neighbourhood", "steps", ParamType::Int, 1, 10, 1, 2,
+      numberSpec("normal_hops", "Normal neighbourhood", "steps", ParamType::Int, 1, 10, 1, 2,
            "Voxel normals (for facets) are fitted to the voxels reachable in this many point-distance steps."),
-      spec("min_facet_size", "Minimum facet size", "voxels", ParamType::Int, 1, 1000, 1, 8,
+      numberSpec("min_facet_size", "Minimum facet size", "voxels", ParamType::Int, 1, 1000, 1, 8,
            "Smaller pieces have no reliable normal; they join the neighbour they touch most."),
-      spec("convex_merge", "Convex refinement", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("convex_merge", "Convex refinement", "", ParamType::Bool, 0, 1, 1, 1,
            "Join object segments that meet in a convex or flat edge; concave edges separate objects."),
-      spec("concavity_tolerance", "Concavity tolerance", "deg", ParamType::Double, 0, 90, 1, 20,
+      numberSpec("concavity_tolerance", "Concavity tolerance", "deg", ParamType::Double, 0, 90, 1, 20,
            "Edges whose two sides' normals differ by less than this count as flat and join."),
-      spec("colour_guard", "Colour guard", "", ParamType::Bool, 0, 1, 1, 0,
+      numberSpec("colour_guard", "Colour guard", "", ParamType::Bool, 0, 1, 1, 0,
            "Flat edges never join two different colour regions, not even through pool pieces; only "
            "convex edges do. Keeps flush objects of different colour apart, but splits printed faces."),
-      spec("edge_patch_hops", "Edge patch depth", "steps", ParamType::Int, 1, 20, 1, 3,
+      numberSpec("edge_patch_hops", "Edge patch depth", "steps", ParamType::Int, 1, 20, 1, 3,
            "Depth of the surface patches on both sides of an edge whose normals decide convexity."),
-      spec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 10000000, 10, 1000,
+      numberSpec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 10000000, 10, 1000,
            "Segments with at least this many voxels on one plane can be support."),
-      spec("support_inlier_ratio", "Support inlier ratio", "", ParamType::Double, 0, 1, 0.05, 0.6,
+      numberSpec("support_inlier_ratio", "Support inlier ratio", "", ParamType::Double, 0, 1, 0.05, 0.6,
            "A large segment is support when at least this fraction of it lies on one plane (RANSAC)."),
-      spec("support_min_extent", "Support minimum extent", "m", ParamType::Double, 0, 2, 0.005, 0.08,
+      numberSpec("support_min_extent", "Support minimum extent", "m", ParamType::Double, 0, 2, 0.005, 0.08,
            "Smallest in-plane spread (standard deviation along the second principal axis) of support."),
-      spec("support_margin", "Support margin", "m", ParamType::Double, 0.001, 0.1, 0.001, 0.015,
+      numberSpec("support_margin", "Support margin", "m", ParamType::Double, 0.001, 0.1, 0.001, 0.015,
            "RANSAC inlier distance of support planes; voxels this close to one lie on it."),
-      spec("support_fraction", "Support fragment fraction", "", ParamType::Double, 0, 1, 0.05, 0.7,
+      numberSpec("support_fraction", "Support fragment fraction", "", ParamType::Double, 0, 1, 0.05, 0.7,
            "Segments with at least this fraction of voxels on a support plane are support fragments."),
-      spec("max_object_size", "Maximum object size", "voxels", ParamType::Int, 10, 10000000, 100, 20000,
+      numberSpec("max_object_size", "Maximum object size", "voxels", ParamType::Int, 10, 10000000, 100, 20000,
            "Larger segments that are not support are background, not object candidates."),
-      spec("max_object_length", "Maximum object length", "m", ParamType::Double, 0.05, 10, 0.05, 0.6,
+      numberSpec("max_object_length", "Maximum object length", "m", ParamType::Double, 0.05, 10, 0.05, 0.6,
            "Segments longer than this (along their main axis) are background: table edges, boards, walls."),
-      spec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC plane sampler."),
+      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC plane sampler."),
   });
 }
 

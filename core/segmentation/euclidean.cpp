@@ -9,26 +9,19 @@
 namespace rasor {
 
 EuclideanSegmenter::EuclideanSegmenter() {
-  auto spec = [](const char* key, const char* label, const char* unit, ParamType type, double min, double max,
-                 double step, double def, const char* help) {
-    ParameterSpec s;
-    s.key = key; s.label = label; s.unit = unit; s.type = type;
-    s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
-    return s;
-  };
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({
-      spec("cluster_tolerance", "Cluster tolerance", "m", ParamType::Double, 0.005, 0.2, 0.005, 0.02,
+      numberSpec("cluster_tolerance", "Cluster tolerance", "m", ParamType::Double, 0.005, 0.2, 0.005, 0.02,
            "Points closer than this are joined into one cluster."),
-      spec("min_cluster_size", "Minimum cluster size", "voxels", ParamType::Int, 1, 100000, 1, 50,
+      numberSpec("min_cluster_size", "Minimum cluster size", "voxels", ParamType::Int, 1, 100000, 1, 50,
            "Smaller clusters are dropped as noise."),
-      spec("max_cluster_size", "Maximum cluster size", "voxels", ParamType::Int, 1, 10000000, 100, 1000000,
+      numberSpec("max_cluster_size", "Maximum cluster size", "voxels", ParamType::Int, 1, 10000000, 100, 1000000,
            "Larger clusters are dropped."),
-      spec("remove_plane", "Remove dominant plane", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("remove_plane", "Remove dominant plane", "", ParamType::Bool, 0, 1, 1, 1,
            "Fit the largest plane with RANSAC and treat it as support before clustering."),
-      spec("plane_distance", "Plane inlier distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
+      numberSpec("plane_distance", "Plane inlier distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
            "Points this close to the dominant plane belong to it."),
-      spec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC sampler."),
+      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC sampler."),
   });
 }
 

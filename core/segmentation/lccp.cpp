@@ -18,14 +18,6 @@ namespace rasor {
 
 namespace {
 
-ParameterSpec spec(const char* key, const char* label, const char* unit, ParamType type, double min, double max,
-                   double step, double def, const char* help) {
-  ParameterSpec s;
-  s.key = key; s.label = label; s.unit = unit; s.type = type;
-  s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
-  return s;
-}
-
 /// Shape of one segment: least-squares plane, how well it fits, how wide it is.
 struct SegmentShape {
   Eigen::Vector4f plane{0, 0, 0, 0};
@@ -185,45 +177,45 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
 LccpSegmenter::LccpSegmenter() {
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({
-      spec("voxel_resolution", "Supervoxel voxel size", "m", ParamType::Double, 0.003, 0.05, 0.001, 0.01,
+      numberSpec("voxel_resolution", "Supervoxel voxel size", "m", ParamType::Double, 0.003, 0.05, 0.001, 0.01,
            "Edge of the adjacency octree the supervoxels are built on; below the preprocessing voxel size "
            "it adds nothing."),
-      spec("seed_resolution", "Supervoxel seed spacing", "m", ParamType::Double, 0.01, 0.2, 0.005, 0.035,
+      numberSpec("seed_resolution", "Supervoxel seed spacing", "m", ParamType::Double, 0.01, 0.2, 0.005, 0.035,
            "Distance between supervoxel seeds, i.e. the typical supervoxel diameter."),
-      spec("colour_importance", "Colour importance", "", ParamType::Double, 0, 10, 0.1, 0,
+      numberSpec("colour_importance", "Colour importance", "", ParamType::Double, 0, 10, 0.1, 0,
            "Weight of colour in the supervoxel distance; 0 keeps LCCP purely geometric."),
-      spec("spatial_importance", "Spatial importance", "", ParamType::Double, 0, 10, 0.1, 1,
+      numberSpec("spatial_importance", "Spatial importance", "", ParamType::Double, 0, 10, 0.1, 1,
            "Weight of distance to the seed in the supervoxel distance (compactness)."),
-      spec("normal_importance", "Normal importance", "", ParamType::Double, 0, 10, 0.1, 4,
+      numberSpec("normal_importance", "Normal importance", "", ParamType::Double, 0, 10, 0.1, 4,
            "Weight of normal difference in the supervoxel distance."),
-      spec("refine_iterations", "Supervoxel refinement", "iterations", ParamType::Int, 0, 5, 1, 0,
+      numberSpec("refine_iterations", "Supervoxel refinement", "iterations", ParamType::Int, 0, 5, 1, 0,
            "Extra reseed-and-grow rounds that make supervoxels follow surfaces more closely."),
-      spec("concavity_tolerance", "Concavity tolerance", "deg", ParamType::Double, 0, 90, 0.5, 10,
+      numberSpec("concavity_tolerance", "Concavity tolerance", "deg", ParamType::Double, 0, 90, 0.5, 10,
            "Concave edges flatter than this angle still connect patches (absorbs sensor noise)."),
-      spec("smoothness_check", "Smoothness check", "", ParamType::Bool, 0, 1, 1, 0,
+      numberSpec("smoothness_check", "Smoothness check", "", ParamType::Bool, 0, 1, 1, 0,
            "Cut connections between patches that form a step rather than a crease."),
-      spec("smoothness_threshold", "Smoothness threshold", "", ParamType::Double, 0, 2, 0.05, 0.1,
+      numberSpec("smoothness_threshold", "Smoothness threshold", "", ParamType::Double, 0, 2, 0.05, 0.1,
            "Allowed plane-to-plane step, as a fraction of the voxel size, before the smoothness check cuts."),
-      spec("sanity_check", "Sanity criterion", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("sanity_check", "Sanity criterion", "", ParamType::Bool, 0, 1, 1, 1,
            "Invalidate convex connections whose patches meet only at a singular point."),
-      spec("extended_convexity", "Extended convexity", "", ParamType::Bool, 0, 1, 1, 0,
+      numberSpec("extended_convexity", "Extended convexity", "", ParamType::Bool, 0, 1, 1, 0,
            "A connection is convex only if k common neighbours are convexly connected to both patches."),
-      spec("k_factor", "Extended convexity k", "neighbours", ParamType::Int, 1, 4, 1, 1,
+      numberSpec("k_factor", "Extended convexity k", "neighbours", ParamType::Int, 1, 4, 1, 1,
            "Common neighbours required by extended convexity (ignored when it is off)."),
-      spec("min_segment_size", "Minimum segment size", "supervoxels", ParamType::Int, 0, 1000, 1, 0,
+      numberSpec("min_segment_size", "Minimum segment size", "supervoxels", ParamType::Int, 0, 1000, 1, 0,
            "Segments of fewer supervoxels are merged into their largest neighbour."),
-      spec("support_max_rms", "Support flatness", "m", ParamType::Double, 0.0005, 0.05, 0.0005, 0.005,
+      numberSpec("support_max_rms", "Support flatness", "m", ParamType::Double, 0.0005, 0.05, 0.0005, 0.005,
            "A segment whose RMS distance to its best plane is at most this (and wide enough) is support."),
-      spec("support_min_extent", "Support minimum width", "m", ParamType::Double, 0.05, 5, 0.01, 0.3,
+      numberSpec("support_min_extent", "Support minimum width", "m", ParamType::Double, 0.05, 5, 0.01, 0.3,
            "Smaller in-plane extent a flat segment needs to count as support (tables, shelves, walls)."),
-      spec("support_margin", "Support margin", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
+      numberSpec("support_margin", "Support margin", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
            "Segments lying within this distance of a support plane are fragments of that support."),
-      spec("min_object_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 100,
+      numberSpec("min_object_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 100,
            "Smaller segments are fragments: merged into the object they touch, or background noise."),
-      spec("merge_fragments", "Merge fragments", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("merge_fragments", "Merge fragments", "", ParamType::Bool, 0, 1, 1, 1,
            "Join fragments (e.g. the concave inside of a bowl, which LCCP cuts into single supervoxels) to "
            "the object they touch instead of dropping them."),
-      spec("fragment_tolerance", "Fragment tolerance", "m", ParamType::Double, 0.005, 0.1, 0.001, 0.04,
+      numberSpec("fragment_tolerance", "Fragment tolerance", "m", ParamType::Double, 0.005, 0.1, 0.001, 0.04,
            "Fragments closer than this to each other or to an object are connected."),
   });
 }

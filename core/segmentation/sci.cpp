@@ -35,14 +35,6 @@ constexpr double kSupportEdgeShare = 0.9;
 /// noisy edge are not a contact).
 constexpr int kMinContactVoxels = 5;
 
-ParameterSpec spec(const char* key, const char* label, const char* unit, ParamType type, double min, double max,
-                   double step, double def, const char* help) {
-  ParameterSpec s;
-  s.key = key; s.label = label; s.unit = unit; s.type = type;
-  s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
-  return s;
-}
-
 /// The parameters of one run, read once.
 struct Config {
   float eps, gamma, plane_leaf, plane_tolerance, plane_step, h_min, h_max, top_area, contact, thickness;
@@ -452,73 +444,67 @@ Eigen::Vector3f upFromOrientation(double pitch_deg, double roll_deg) {
 }
 
 SciSegmenter::SciSegmenter() {
-  ParameterSpec up_source;
-  up_source.key = "up_source";
-  up_source.label = "Up vector";
-  up_source.type = ParamType::Choice;
-  up_source.choices = {"auto", "scan", "orientation", "dominant_plane"};
-  up_source.default_choice = "auto";
-  up_source.help =
+  const ParameterSpec up_source = choiceSpec("up_source", "Up vector", {"auto", "scan", "orientation", "dominant_plane"}, "auto",
       "Where the up vector comes from: the scan when it knows it, else the dominant plane (auto); the scan's "
-      "stored up (scan); the sensor pitch and roll (orientation); or always the dominant plane.";
+      "stored up (scan); the sensor pitch and roll (orientation); or always the dominant plane.");
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({
       up_source,
-      spec("sensor_pitch", "Sensor pitch", "deg", ParamType::Double, -90, 90, 1, 0,
+      numberSpec("sensor_pitch", "Sensor pitch", "deg", ParamType::Double, -90, 90, 1, 0,
            "Downward tilt of the sensor; gives up for 'orientation' and the search axis for the dominant plane."),
-      spec("sensor_roll", "Sensor roll", "deg", ParamType::Double, -90, 90, 1, 0,
+      numberSpec("sensor_roll", "Sensor roll", "deg", ParamType::Double, -90, 90, 1, 0,
            "Roll of the sensor about its viewing axis; positive tilts up towards the sensor's +x."),
-      spec("up_search_angle", "Dominant plane search cone", "deg", ParamType::Double, 1, 90, 1, 60,
+      numberSpec("up_search_angle", "Dominant plane search cone", "deg", ParamType::Double, 1, 90, 1, 60,
            "The dominant plane's normal must lie within this angle of the pitch/roll up vector."),
-      spec("normal_k", "Normal neighbours", "points", ParamType::Int, 3, 26, 1, 8,
+      numberSpec("normal_k", "Normal neighbours", "points", ParamType::Int, 3, 26, 1, 8,
            "Normals are fitted to this many nearest voxels (the voxel itself included)."),
-      spec("normal_angle", "Normal angle (gamma)", "deg", ParamType::Double, 1, 90, 1, 30,
+      numberSpec("normal_angle", "Normal angle (gamma)", "deg", ParamType::Double, 1, 90, 1, 30,
            "Voxels whose normal deviates less than this from up are planar-surface candidates."),
-      spec("plane_leaf", "Plane voxel size", "m", ParamType::Double, 0.005, 0.1, 0.005, 0.02,
+      numberSpec("plane_leaf", "Plane voxel size", "m", ParamType::Double, 0.005, 0.1, 0.005, 0.02,
            "Edge of the second voxel grid over the planar candidates (thesis: 2-4 cm)."),
-      spec("plane_cluster_tolerance", "Plane cluster tolerance", "m", ParamType::Double, 0.01, 0.5, 0.005, 0.05,
+      numberSpec("plane_cluster_tolerance", "Plane cluster tolerance", "m", ParamType::Double, 0.01, 0.5, 0.005, 0.05,
            "Planar candidates closer than this form one surface (thesis: 5-15 cm)."),
-      spec("plane_height_tolerance", "Plane step height", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
+      numberSpec("plane_height_tolerance", "Plane step height", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
            "Neighbouring planar candidates further apart than this along up belong to different surfaces."),
-      spec("plane_min_size", "Minimum plane size", "cells", ParamType::Int, 3, 100000, 1, 30,
+      numberSpec("plane_min_size", "Minimum plane size", "cells", ParamType::Int, 3, 100000, 1, 30,
            "Surfaces with fewer cells of the plane voxel grid are dropped."),
-      spec("plane_epsilon", "Plane margin (epsilon)", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
+      numberSpec("plane_epsilon", "Plane margin (epsilon)", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
            "RANSAC inlier distance and the margin around each plane that counts as its surface."),
-      spec("ransac_iterations", "RANSAC iterations", "", ParamType::Int, 10, 5000, 10, 100,
+      numberSpec("ransac_iterations", "RANSAC iterations", "", ParamType::Int, 10, 5000, 10, 100,
            "Plane hypotheses tried per surface."),
-      spec("hull_resolution", "Hull resolution", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.01,
+      numberSpec("hull_resolution", "Hull resolution", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.01,
            "Cell edge of the grid on which each surface's concave hull is computed."),
-      spec("hull_alpha", "Hull concavity radius", "m", ParamType::Double, 0, 1, 0.005, 0.05,
+      numberSpec("hull_alpha", "Hull concavity radius", "m", ParamType::Double, 0, 1, 0.005, 0.05,
            "Gaps and concavities narrower than about twice this are closed; wider notches stay out of the hull."),
-      spec("hull_fill_holes", "Fill hull holes", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("hull_fill_holes", "Fill hull holes", "", ParamType::Bool, 0, 1, 1, 1,
            "Treat enclosed holes of a surface (object footprints and the table they hide) as surface."),
-      spec("h_min", "Prism bottom (h_min)", "m", ParamType::Double, 0, 0.2, 0.001, 0.01,
+      numberSpec("h_min", "Prism bottom (h_min)", "m", ParamType::Double, 0, 0.2, 0.001, 0.01,
            "Points less than this above a surface belong to the surface, not to objects."),
-      spec("h_max", "Prism top (h_max)", "m", ParamType::Double, 0.01, 3, 0.01, 0.5,
+      numberSpec("h_max", "Prism top (h_max)", "m", ParamType::Double, 0.01, 3, 0.01, 0.5,
            "Points more than this above a surface are not its objects."),
-      spec("hull_extension", "Hull occlusion extension", "m", ParamType::Double, 0, 1, 0.01, 0.2,
+      numberSpec("hull_extension", "Hull occlusion extension", "m", ParamType::Double, 0, 1, 0.01, 0.2,
            "Extend each hull up to this far under objects standing on it where nothing is seen below the surface "
            "(the surface hidden under a stacked box); 0 = off."),
-      spec("hull_margin", "Hull margin", "m", ParamType::Double, 0, 0.2, 0.001, 0.05,
+      numberSpec("hull_margin", "Hull margin", "m", ParamType::Double, 0, 0.2, 0.001, 0.05,
            "Each hull is widened by this much, so faces flush with a surface's edge count as standing on it."),
-      spec("object_top_max_area", "Largest object top", "m^2", ParamType::Double, 0, 10, 0.005, 0.1,
+      numberSpec("object_top_max_area", "Largest object top", "m^2", ParamType::Double, 0, 10, 0.005, 0.1,
            "A surface smaller than this standing inside a lower surface's prism is the top of an object: it "
            "still claims the space above it (splitting stacked objects) but stays part of the object."),
-      spec("support_thickness", "Support thickness", "m", ParamType::Double, 0, 0.2, 0.005, 0.05,
+      numberSpec("support_thickness", "Support thickness", "m", ParamType::Double, 0, 0.2, 0.005, 0.05,
            "A cluster lying within this distance below a higher support, at its hull, is that support's edge "
            "(the front face of a shelf board), not an object; 0 turns the test off."),
-      spec("stack_contact_height", "Stack contact height", "m", ParamType::Double, 0, 0.5, 0.005, 0.04,
+      numberSpec("stack_contact_height", "Stack contact height", "m", ParamType::Double, 0, 0.5, 0.005, 0.04,
            "A cluster above an object top that touches the object below higher than this above the top is "
            "merged with it (pots and bowls), else it is a separate, stacked object."),
-      spec("join_occluded", "Join occluded parts", "", ParamType::Bool, 0, 1, 1, 1,
+      numberSpec("join_occluded", "Join occluded parts", "", ParamType::Bool, 0, 1, 1, 1,
            "Join two clusters whose tops are one plane when the gap between them is hidden behind a nearer object."),
-      spec("object_tolerance", "Object cluster tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
+      numberSpec("object_tolerance", "Object cluster tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
            "Points above a surface closer than this are one object."),
-      spec("object_min_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 50,
+      numberSpec("object_min_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 50,
            "Smaller object clusters are dropped as noise."),
-      spec("object_max_size", "Maximum object size", "voxels", ParamType::Int, 1, 10000000, 100, 1000000,
+      numberSpec("object_max_size", "Maximum object size", "voxels", ParamType::Int, 1, 10000000, 100, 1000000,
            "Larger object clusters are dropped."),
-      spec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC samplers."),
+      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC samplers."),
   });
 }
 

@@ -35,22 +35,6 @@ constexpr int kMaxDepth = 12;
 /// values between its extremes).
 constexpr int kSplitCandidates = 32;
 
-ParameterSpec spec(const char* key, const char* label, const char* unit, ParamType type, double min, double max,
-                   double step, double def, const char* help) {
-  ParameterSpec s;
-  s.key = key; s.label = label; s.unit = unit; s.type = type;
-  s.min = min; s.max = max; s.step = step; s.default_number = def; s.help = help;
-  return s;
-}
-
-ParameterSpec choice(const char* key, const char* label, std::vector<std::string> choices, const char* def,
-                     const char* help) {
-  ParameterSpec s;
-  s.key = key; s.label = label; s.type = ParamType::Choice;
-  s.choices = std::move(choices); s.default_choice = def; s.help = help;
-  return s;
-}
-
 struct Config {
   bool nystrom = true;
   enum class K { Fixed, Eigengap, Recursive } kselect = K::Recursive;
@@ -316,52 +300,52 @@ double planarFraction(const Cloud& cloud, const std::vector<int>& seg, float dis
 SpcSegmenter::SpcSegmenter() {
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({
-      choice("mode", "Eigen solver", {"nystrom", "sparse"}, "nystrom",
+      choiceSpec("mode", "Eigen solver", {"nystrom", "sparse"}, "nystrom",
              "nystrom: Fowlkes' Nystrom approximation from sampled points (fast); sparse: exact kNN affinity graph "
              "with a Lanczos solver (keeps small objects)."),
-      choice("k_selection", "Number of clusters", {"recursive", "eigengap", "fixed"}, "recursive",
+      choiceSpec("k_selection", "Number of clusters", {"recursive", "eigengap", "fixed"}, "recursive",
              "eigengap: at the largest gap of the eigenvalues (bounded by max_clusters); fixed: 'clusters'; recursive: "
              "two-way normalised cuts until the Ncut exceeds ncut_max. Disconnected parts are always separate."),
-      spec("clusters", "Clusters (fixed)", "", ParamType::Int, 1, 200, 1, 8,
+      numberSpec("clusters", "Clusters (fixed)", "", ParamType::Int, 1, 200, 1, 8,
            "Number of k-means clusters for k_selection = fixed (at least the number of disconnected parts)."),
-      spec("max_clusters", "Maximum clusters", "", ParamType::Int, 1, 200, 1, 30,
+      numberSpec("max_clusters", "Maximum clusters", "", ParamType::Int, 1, 200, 1, 30,
            "Upper bound of k for the eigengap choice."),
-      spec("ncut_max", "Maximum Ncut", "", ParamType::Double, 0, 2, 0.005, 0.03,
+      numberSpec("ncut_max", "Maximum Ncut", "", ParamType::Double, 0, 2, 0.005, 0.03,
            "Recursive mode: a part is split only while the best two-way normalised cut is below this."),
-      spec("samples", "Nystrom samples (m)", "voxels", ParamType::Int, 2, 20000, 10, 1000,
+      numberSpec("samples", "Nystrom samples (m)", "voxels", ParamType::Int, 2, 20000, 10, 1000,
            "Number of sampled voxels that span the Nystrom approximation."),
-      choice("sampling", "Sampling", {"farthest", "stratified", "uniform"}, "farthest",
+      choiceSpec("sampling", "Sampling", {"farthest", "stratified", "uniform"}, "farthest",
              "How Nystrom samples are drawn: farthest-point order (covers the scene, samples stay apart), one per "
              "grid cell, or uniformly at random."),
-      spec("neighbours", "Graph neighbours (k)", "voxels", ParamType::Int, 2, 100, 1, 10,
+      numberSpec("neighbours", "Graph neighbours (k)", "voxels", ParamType::Int, 2, 100, 1, 10,
            "Sparse mode: every voxel is joined to this many nearest voxels within the kernel support."),
-      spec("spatial_scale", "Spatial scale", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
+      numberSpec("spatial_scale", "Spatial scale", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
            "Sigma of the Gaussian on the distance between voxels."),
-      spec("colour_scale", "Colour scale", "", ParamType::Double, 0, 2, 0.01, 0.5,
+      numberSpec("colour_scale", "Colour scale", "", ParamType::Double, 0, 2, 0.01, 0.5,
            "Sigma of the Gaussian on the RGB difference (channels 0..1); 0 ignores colour."),
-      spec("normal_scale", "Normal scale", "deg", ParamType::Double, 0, 90, 1, 0,
+      numberSpec("normal_scale", "Normal scale", "deg", ParamType::Double, 0, 90, 1, 0,
            "Sigma of the Gaussian on the angle between surface normals; 0 ignores normals."),
-      spec("crease_offset", "Crease offset", "m", ParamType::Double, 0, 0.1, 0.001, 0.03,
+      numberSpec("crease_offset", "Crease offset", "m", ParamType::Double, 0, 0.1, 0.001, 0.03,
            "Points are pushed this far into their surface before the spatial Gaussian: concave creases (objects "
            "touching) weaken, convex edges (faces of one object) strengthen; 0 = plain distance."),
-      spec("normal_neighbours", "Normal neighbours", "voxels", ParamType::Int, 3, 50, 1, 10,
+      numberSpec("normal_neighbours", "Normal neighbours", "voxels", ParamType::Int, 3, 50, 1, 10,
            "Voxels used to fit each normal (only when normal_scale > 0)."),
-      spec("kernel_cutoff", "Kernel cutoff", "sigma", ParamType::Double, 1, 8, 0.1, 3,
+      numberSpec("kernel_cutoff", "Kernel cutoff", "sigma", ParamType::Double, 1, 8, 0.1, 3,
            "Affinities beyond this many spatial sigmas are exactly 0 (sparse blocks)."),
-      choice("support", "Support", {"dominant_plane", "planar_segments", "none"}, "dominant_plane",
+      choiceSpec("support", "Support", {"dominant_plane", "planar_segments", "none"}, "dominant_plane",
              "dominant_plane: remove the largest RANSAC plane and everything beneath it before clustering; "
              "planar_segments: cluster everything and call large planar segments support; none: all segments are objects."),
-      spec("plane_distance", "Plane distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
+      numberSpec("plane_distance", "Plane distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
            "Inlier distance of the support plane and of the planarity test."),
-      spec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 1000000, 10, 1500,
+      numberSpec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 1000000, 10, 1500,
            "A plane or planar segment needs this many voxels to count as support."),
-      spec("connect_tolerance", "Connection tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
+      numberSpec("connect_tolerance", "Connection tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
            "Clusters are split into pieces whose voxels are at most this far apart."),
-      spec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 50,
+      numberSpec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 50,
            "Smaller pieces are dropped as noise."),
-      spec("kmeans_restarts", "k-means restarts", "", ParamType::Int, 1, 100, 1, 5,
+      numberSpec("kmeans_restarts", "k-means restarts", "", ParamType::Int, 1, 100, 1, 5,
            "Independent k-means++ seedings; the lowest inertia wins."),
-      spec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1,
+      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1,
            "Seed of the RANSAC, sampling and k-means generators: same input and seed, same labels."),
   });
 }

@@ -8,29 +8,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "common/cli_runner.h"
 #include "common/testdata.h"
 #include "core/io/scan.h"
 
 namespace {
-struct Run {
-  int code = -1;
-  QString out, err;
-};
-
-Run cli(const QStringList& args, int timeout_ms = 240000) {
-  QProcess p;
-  p.start(RASOR_CLI_PATH, args);
-  Run r;
-  if (!p.waitForFinished(timeout_ms)) {
-    p.kill();
-    r.err = "timeout";
-    return r;
-  }
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2;
-  r.out = QString::fromUtf8(p.readAllStandardOutput());
-  r.err = QString::fromUtf8(p.readAllStandardError());
-  return r;
-}
+using rasor::test::Run;
+using rasor::test::cli;
 
 rasor::PointT pt(float x, float y, float z, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
   rasor::PointT p;

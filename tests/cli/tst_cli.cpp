@@ -7,29 +7,13 @@
 #include <nlohmann/json.hpp>
 #include <pcl/io/pcd_io.h>
 
+#include "common/cli_runner.h"
 #include "common/testdata.h"
 #include "core/io/scan.h"
 
 namespace {
-struct Run {
-  int code = -1;
-  QString out, err;
-};
-
-Run cli(const QStringList& args, int timeout_ms = 120000) {
-  QProcess p;
-  p.start(RASOR_CLI_PATH, args);
-  Run r;
-  if (!p.waitForFinished(timeout_ms)) {
-    p.kill();
-    r.err = "timeout";
-    return r;
-  }
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2;
-  r.out = QString::fromUtf8(p.readAllStandardOutput());
-  r.err = QString::fromUtf8(p.readAllStandardError());
-  return r;
-}
+using rasor::test::Run;
+using rasor::test::cli;
 
 /// A failing run prints exactly one non-empty line naming the file and the problem.
 QString checkOneLineError(const Run& r, const QString& file, const QString& problem) {

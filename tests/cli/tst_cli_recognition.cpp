@@ -7,30 +7,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/cli_runner.h"
 #include "common/testdata.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-struct Run {
-  int code = -1;
-  QString out, err;
-};
-
-Run cli(const QStringList& args, int timeout_ms = 120000) {
-  QProcess p;
-  p.start(RASOR_CLI_PATH, args);
-  Run r;
-  if (!p.waitForFinished(timeout_ms)) {
-    p.kill();
-    r.err = "timeout";
-    return r;
-  }
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2;
-  r.out = QString::fromUtf8(p.readAllStandardOutput());
-  r.err = QString::fromUtf8(p.readAllStandardError());
-  return r;
-}
+using rasor::test::Run;
+using rasor::test::cli;
 
 QString out(const char* name) { return QString::fromStdString(rasor::test::outputPath(QString("cli_recog_") + name)); }
 }  // namespace
