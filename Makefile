@@ -29,7 +29,8 @@ configure: deps $(BUILD_DIR)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-$(MODEL): | build
+# Retrained when the model format or the descriptor changes.
+$(MODEL): core/recognition/model.h core/recognition/vfh.h | build
 	@echo "Training the recognition model $(MODEL) (once)"
 	@for o in $(MODEL_OBJECTS); do \
 	  $(BUILD_DIR)/app/rasor-cli synth-turntable $$o --out $(BUILD_DIR)/models/views/$$o --step-deg 12 --elevations 30,35,40 >/dev/null || exit 1; \

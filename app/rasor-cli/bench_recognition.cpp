@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -56,6 +57,7 @@ double threadCpuMs() {
 struct Sample {
   Cloud cluster;  ///< the view's object points (kept for timing)
   ClusterDescriptor desc;
+  float phi_deg = 0.f, theta_deg = 0.f;  ///< true view angles
 };
 }  // namespace
 
@@ -69,6 +71,8 @@ void addBenchRecognitionCommand(CLI::App& app) {
   static int timing_descriptors = 3600;
   static bool size_component = false;
   static float min_relative_sigma = TrainOptions{}.min_relative_sigma;
+  static RecognitionParams rp;
+  static std::string tolerance_table;
   cmd->add_option("--known", known, "Known objects (comma separated)")->capture_default_str();
   cmd->add_option("--unknown", unknown, "Unknown objects (comma separated)")->capture_default_str();
   cmd->add_option("--step-deg", step, "Turntable step of the known objects (deg)")->capture_default_str();
@@ -80,6 +84,10 @@ void addBenchRecognitionCommand(CLI::App& app) {
   cmd->add_option("--save-model", save_model, "Also write the full model to this file");
   cmd->add_flag("--size-component", size_component, "Fill VFH's size component (default off)");
   cmd->add_option("--min-relative-sigma", min_relative_sigma, "Lower bound of sigma_0 relative to mu_0")->capture_default_str();
+  cmd->add_option("--size-tolerance", rp.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--tolerance-table", tolerance_table, "Also report held-out top-1 and unknown rejection for these size tolerances (comma separated)");
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
     Stopwatch total;
@@ -109,11 +117,14 @@ void addBenchRecognitionCommand(CLI::App& app) {
         t.phi_deg = v.phi_deg;
         t.theta_deg = v.theta_deg;
         t.hist = smp.desc.hist;
+        t.extent = smp.desc.extent;
         all.push_back(t);
         if (std::lround(v.phi_deg / step) % 2 == 0) {
           even.push_back(t);
         } else {
           for (int i : idx) smp.cluster.push_back(s.cloud->points[i]);
+          smp.phi_deg = v.phi_deg;
+          smp.theta_deg = v.theta_deg;
           held.emplace_back(obj, std::move(smp));
         }
       }
@@ -137,18 +148,26 @@ void addBenchRecognitionCommand(CLI::App& app) {
 
     // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
     int correct = 0, rejected_known = 0;
-    std::vector<double> times, times_small, cpu_small;
+    std::vector<double> times, times_small, cpu_small, theta_err;
+    std::map<std::string, std::vector<double>> pose_err;
     std::vector<int> all_idx;
     for (const auto& [obj, smp] : held) {
-      const Recognition r = recognizeDescriptor(half, smp.desc, RecognitionParams{});
+      const Recognition r = recognizeDescriptor(half, smp.desc, rp);
       correct += r.known && r.name == obj;
+      if (r.known && r.name == obj) {
+        // Coarse pose: the matched view's rotation against the true one. Symmetric objects (the
+        // cylinders) have no defined phi, so the error is reported per object.
+        float d = std::fmod(std::fabs(r.phi_deg - smp.phi_deg), 360.f);
+        pose_err[obj].push_back(std::min(d, 360.f - d));
+        theta_err.push_back(std::fabs(r.theta_deg - smp.theta_deg));
+      }
       rejected_known += !r.known;
       all_idx.resize(smp.cluster.size());
       for (std::size_t i = 0; i < all_idx.size(); ++i) all_idx[i] = int(i);
       Stopwatch sw;
       const double cpu0 = threadCpuMs();
       const ClusterDescriptor d = describeCluster(smp.cluster, all_idx, timing.descriptor);
-      const Recognition rf = recognizeDescriptor(timing, d, RecognitionParams{});
+      const Recognition rf = recognizeDescriptor(timing, d, rp);
       const double ms = sw.ms(), cpu = threadCpuMs() - cpu0;
       (void)rf;
       times.push_back(ms);
@@ -159,14 +178,40 @@ void addBenchRecognitionCommand(CLI::App& app) {
     synth::TurntableOptions ou = o;
     ou.step_deg = unknown_step;
     int rejected = 0, unknown_total = 0;
+    std::vector<std::pair<std::string, ClusterDescriptor>> unknown_desc;
     for (const auto& obj : splitNames(unknown))
       for (const auto& v : synth::turntableViews(ou)) {
         const Scan s = synth::renderTurntableView(obj, v, ou);
         const ClusterDescriptor d = describeCluster(*s.cloud, trainingCluster(s), dp);
         if (!d.valid) continue;
-        rejected += !recognizeDescriptor(full, d, RecognitionParams{}).known;
+        rejected += !recognizeDescriptor(full, d, rp).known;
         ++unknown_total;
+        unknown_desc.emplace_back(obj, d);
       }
+    // The trade-off of the size check: accuracy and rejection over a range of tolerances.
+    nlohmann::json table = nlohmann::json::array();
+    for (const float tol : tolerance_table.empty() ? std::vector<float>{} : parseList(tolerance_table, "--tolerance-table")) {
+      RecognitionParams p = rp;
+      p.size_tolerance = tol;
+      int ok = 0, rej = 0;
+      for (const auto& [obj, smp] : held) {
+        const Recognition r = recognizeDescriptor(half, smp.desc, p);
+        ok += r.known && r.name == obj;
+      }
+      std::map<std::string, std::pair<int, int>> per_object;
+      for (const auto& [obj, d] : unknown_desc) {
+        const bool rj = !recognizeDescriptor(full, d, p).known;
+        rej += rj;
+        per_object[obj].first += rj;
+        per_object[obj].second += 1;
+      }
+      nlohmann::json po = nlohmann::json::object();
+      for (const auto& [obj, c] : per_object) po[obj] = double(c.first) / double(c.second);
+      table.push_back({{"size_tolerance", tol},
+                       {"heldout_top1", held.empty() ? 0.0 : double(ok) / double(held.size())},
+                       {"unknown_rejection", unknown_desc.empty() ? 0.0 : double(rej) / double(unknown_desc.size())},
+                       {"unknown_rejection_per_object", po}});
+    }
     // Medians: on a shared machine a few preempted runs would dominate a mean.
     auto median = [](std::vector<double> v) {
       if (v.empty()) return 0.0;
@@ -177,7 +222,10 @@ void addBenchRecognitionCommand(CLI::App& app) {
     for (double t : times) t_sum += t;
     const double acc = held.empty() ? 0.0 : double(correct) / double(held.size());
     const double rej = unknown_total ? double(rejected) / double(unknown_total) : 0.0;
+    nlohmann::json pose = nlohmann::json::object();
+    for (const auto& [obj, e] : pose_err) pose[obj] = median(e);
     nlohmann::json j = {{"model_descriptors", full.size()},
+                        {"heldout_phi_error_deg_median", pose},
                         {"timing_model_descriptors", timing.size()},
                         {"heldout_model_descriptors", half.size()},
                         {"render_ms_per_view", done ? render_ms / double(done) : 0.0},
@@ -190,9 +238,12 @@ void addBenchRecognitionCommand(CLI::App& app) {
                         {"heldout_views", held.size()},
                         {"heldout_top1", acc},
                         {"heldout_rejected", rejected_known},
+                        {"heldout_theta_error_deg_median", median(theta_err)},
                         {"unknown_views", unknown_total},
                         {"unknown_rejection", rej},
                         {"size_component", size_component},
+                        {"size_tolerance", rp.size_tolerance},
+                        {"tolerance_table", table},
                         {"total_s", total.ms() / 1000.0}};
     if (as_json) {
       std::cout << j.dump(2) << "\n";
@@ -206,7 +257,20 @@ void addBenchRecognitionCommand(CLI::App& app) {
                 j["ms_per_segment_300_500_voxels_median"].get<double>(), times_small.size());
     std::printf("  thread CPU time, median for 300-500 voxels: %.3f ms\n", j["cpu_ms_per_segment_300_500_voxels_median"].get<double>());
     std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);
-    std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%)\n", rejected, unknown_total, 100 * rej);
+    std::printf("  coarse pose of correct matches: median elevation error %.1f deg; median rotation error", median(theta_err));
+    for (const auto& [obj, e] : pose_err) std::printf(" %s %.0f deg", obj.c_str(), median(e));
+    std::printf(" (training step %.0f deg)\n", 2 * step);
+    std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%), size tolerance %.2f\n", rejected, unknown_total, 100 * rej, rp.size_tolerance);
+    for (const auto& t : table) {
+      std::printf("  size tolerance %.2f: held-out top-1 %.1f %%, unknown rejected %.1f %% (", t["size_tolerance"].get<double>(),
+                  100 * t["heldout_top1"].get<double>(), 100 * t["unknown_rejection"].get<double>());
+      bool first = true;
+      for (const auto& [obj, r] : t["unknown_rejection_per_object"].items()) {
+        std::printf("%s%s %.0f %%", first ? "" : ", ", obj.c_str(), 100 * r.get<double>());
+        first = false;
+      }
+      std::printf(")\n");
+    }
   });
 }
 

@@ -52,26 +52,42 @@ class GroundTruthScore : public SweepScore {
 /// most the number of annotated objects. The model is loaded once, when the definition is read.
 class RecognitionScore : public SweepScore {
  public:
-  explicit RecognitionScore(std::shared_ptr<const VfhModel> model) : model_(std::move(model)) {}
+  RecognitionScore(std::shared_ptr<const VfhModel> model, RecognitionParams params) : model_(std::move(model)), params_(params) {}
   std::string name() const override { return "recognition"; }
   std::string label() const override { return "recognition score S (0 to annotated objects)"; }
   double compute(const ScoreInput& in) const override {
     if (in.scene.annotation.empty())
       throw FormatError(in.scan.source, "annotation", "the recognition score needs a scene with an annotation");
-    return scoreRecognitions(in.scene.annotation, recognizeSegmentation(in.scan, in.segmentation, *model_)).score;
+    return scoreRecognitions(in.scene.annotation, recognizeSegmentation(in.scan, in.segmentation, *model_, params_, nullptr, in.recognitionCache())).score;
   }
 
  private:
   std::shared_ptr<const VfhModel> model_;
+  RecognitionParams params_;
 };
 
 std::unique_ptr<SweepScore> makeRecognitionScore(const nlohmann::json& options, const std::string& source) {
   if (!options.contains("model") || !options["model"].is_string())
     throw ParameterError(source, "scores", "the recognition score needs {\"name\": \"recognition\", \"model\": \"FILE.vfh\"}");
+  RecognitionParams params;
+  for (const auto& [key, value] : options.items()) {
+    if (key == "name" || key == "model") continue;
+    if (key == "k") {
+      if (!value.is_number_integer() || value.get<int>() < 1 || value.get<int>() > 1000)
+        throw ParameterError(source, "scores.recognition.k", "must be an integer in [1, 1000]");
+      params.k = value.get<int>();
+    } else if (key == "size_tolerance") {
+      if (!value.is_number() || value.get<double>() < 0 || value.get<double>() > 100)
+        throw ParameterError(source, "scores.recognition.size_tolerance", "must be a number in [0, 100] (0 = off)");
+      params.size_tolerance = value.get<float>();
+    } else {
+      throw ParameterError(source, "scores.recognition." + key, "unknown option (known: model, k, size_tolerance)");
+    }
+  }
   std::filesystem::path path = options["model"].get<std::string>();
   // Relative to the definition file, like its scene paths.
   if (path.is_relative() && !source.empty()) path = std::filesystem::path(source).parent_path() / path;
-  return std::make_unique<RecognitionScore>(std::make_shared<const VfhModel>(VfhModel::load(path.string())));
+  return std::make_unique<RecognitionScore>(std::make_shared<const VfhModel>(VfhModel::load(path.string())), params);
 }
 
 struct ScoreEntry {

@@ -5,7 +5,8 @@
 ///
 /// Adding a score: implement SweepScore, and add one line to the table in scores.cpp
 /// (`{"name", "description", factory}`). Options from the definition's score object (e.g.
-/// {"name": "recognition", "model": "models/"}) reach the factory, which should load models once
+/// {"name": "recognition", "model": "MODEL.vfh", "k": 20, "size_tolerance": 0.35}; model relative
+/// to the definition file, k and size_tolerance as RecognitionParams) reach the factory, which should load models once
 /// there; compute() is called concurrently from the worker threads and must be thread-safe.
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,7 @@
 
 #include "core/io/scan.h"
 #include "core/io/scene.h"
+#include "core/recognition/recognizer.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmentation.h"
 
@@ -25,7 +27,9 @@ namespace rasor {
 struct ScanTruth {
   std::vector<std::uint32_t> objects;  ///< Scan::groundTruthObjects() (empty without ground truth)
   std::vector<std::uint8_t> valid;     ///< 1 where the point is finite
-  /// Fills both from a scan.
+  /// Recognitions of this scan's segments, shared by every experiment on it (recognition score).
+  std::shared_ptr<RecognitionCache> recognitions = std::make_shared<RecognitionCache>();
+  /// Fills objects and valid from a scan.
   static ScanTruth of(const Scan& scan);
 };
 
@@ -41,6 +45,8 @@ class ScoreInput {
   /// Ground-truth metrics of the object candidates (computed once however many scores use them).
   /// Throws FormatError naming the scan when it has no ground truth.
   const SegmentationMetrics& groundTruthMetrics() const;
+  /// The scan's shared recognition cache; null without precomputed ScanTruth.
+  RecognitionCache* recognitionCache() const { return truth_ ? truth_->recognitions.get() : nullptr; }
 
  private:
   const ScanTruth* truth_;

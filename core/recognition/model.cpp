@@ -26,7 +26,8 @@ int VfhModel::countOf(int object) const {
 namespace {
 
 constexpr char kMagic[8] = {'R', 'A', 'S', 'O', 'R', 'V', 'F', 'H'};
-constexpr std::size_t kRecordBytes = 4 + 4 * 4 + 4 * kVfhBins;
+constexpr std::size_t kRecordBytesV1 = 4 + 4 * 4 + 4 * kVfhBins;
+constexpr std::size_t kRecordBytesV2 = kRecordBytesV1 + 3 * 4;
 
 std::uint64_t fnv1a(const char* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
   for (std::size_t i = 0; i < n; ++i) {
@@ -74,7 +75,7 @@ void VfhModel::save(const std::string& path) const {
   h["training"] = training;
   const std::string header = h.dump();
   std::string buf;
-  buf.reserve(16 + header.size() + views.size() * kRecordBytes + 8);
+  buf.reserve(16 + header.size() + views.size() * kRecordBytesV2 + 8);
   buf.append(kMagic, 8);
   put<std::uint32_t>(buf, kModelFormatVersion);
   put<std::uint32_t>(buf, static_cast<std::uint32_t>(header.size()));
@@ -86,6 +87,7 @@ void VfhModel::save(const std::string& path) const {
     put<float>(buf, v.theta_deg);
     put<float>(buf, v.mu0);
     put<float>(buf, v.sigma0);
+    for (int a = 0; a < 3; ++a) put<float>(buf, v.extent[a]);
     buf.append(reinterpret_cast<const char*>(histogram(i)), sizeof(float) * kVfhBins);
   }
   put<std::uint64_t>(buf, fnv1a(buf.data(), buf.size()));
@@ -109,9 +111,10 @@ VfhModel VfhModel::load(const std::string& path) {
   if (buf.size() < 16 || std::memcmp(buf.data(), kMagic, 8) != 0)
     throw FormatError(path, "magic", "is not a RASOR VFH model file");
   const auto version = get<std::uint32_t>(buf.data() + 8);
-  if (version != kModelFormatVersion)
-    throw FormatError(path, "version", "model format version " + std::to_string(version) + " is not supported (this build reads version " +
-                                           std::to_string(kModelFormatVersion) + ")");
+  if (version < kModelFormatOldestVersion || version > kModelFormatVersion)
+    throw FormatError(path, "version", "model format version " + std::to_string(version) + " is not supported (this build reads versions " +
+                                           std::to_string(kModelFormatOldestVersion) + " to " + std::to_string(kModelFormatVersion) + ")");
+  const std::size_t record_bytes = version >= 2 ? kRecordBytesV2 : kRecordBytesV1;
   const auto hlen = get<std::uint32_t>(buf.data() + 12);
   if (buf.size() < 16 + std::size_t(hlen) + 8) throw FormatError(path, "header", "file is truncated");
   nlohmann::json h;
@@ -138,9 +141,9 @@ VfhModel VfhModel::load(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw FormatError(path, "header", std::string("missing or wrong field: ") + e.what());
   }
-  if (n > (buf.size() - 16 - hlen) / kRecordBytes)
+  if (n > (buf.size() - 16 - hlen) / record_bytes)
     throw FormatError(path, "descriptors", "file is truncated (header promises " + std::to_string(n) + " descriptors)");
-  const std::size_t expected = 16 + std::size_t(hlen) + n * kRecordBytes + 8;
+  const std::size_t expected = 16 + std::size_t(hlen) + n * record_bytes + 8;
   if (buf.size() < expected)
     throw FormatError(path, "descriptors", "file is truncated (" + std::to_string(buf.size()) + " of " + std::to_string(expected) + " bytes)");
   if (buf.size() > expected) throw FormatError(path, "descriptors", "file has " + std::to_string(buf.size() - expected) + " trailing bytes");
@@ -150,17 +153,24 @@ VfhModel VfhModel::load(const std::string& path) {
   m.views.resize(n);
   m.histograms.resize(n * kVfhBins);
   const char* p = buf.data() + 16 + hlen;
-  for (std::size_t i = 0; i < n; ++i, p += kRecordBytes) {
+  for (std::size_t i = 0; i < n; ++i, p += record_bytes) {
     ModelView& v = m.views[i];
     v.object = get<std::int32_t>(p);
     v.phi_deg = get<float>(p + 4);
     v.theta_deg = get<float>(p + 8);
     v.mu0 = get<float>(p + 12);
     v.sigma0 = get<float>(p + 16);
+    std::size_t hist_at = 20;
+    if (version >= 2) {
+      for (int a = 0; a < 3; ++a) v.extent[a] = get<float>(p + 20 + 4 * a);
+      hist_at += 12;
+      if (v.extent.allFinite() && (v.extent.minCoeff() < 0.f || v.extent.maxCoeff() > 100.f))
+        throw FormatError(path, "descriptor " + std::to_string(i), "extent must be in [0, 100] m");
+    }
     if (v.object < 0 || static_cast<std::size_t>(v.object) >= m.objects.size())
       throw FormatError(path, "descriptor " + std::to_string(i), "names object " + std::to_string(v.object) + " which is not listed");
     if (!(v.sigma0 > 0.f)) throw FormatError(path, "descriptor " + std::to_string(i), "sigma0 must be > 0");
-    std::memcpy(m.histograms.data() + i * kVfhBins, p + 20, sizeof(float) * kVfhBins);
+    std::memcpy(m.histograms.data() + i * kVfhBins, p + hist_at, sizeof(float) * kVfhBins);
   }
   return m;
 }
@@ -205,6 +215,7 @@ TrainingView makeTrainingView(const Scan& scan, const std::string& object, float
   v.phi_deg = phi_deg;
   v.theta_deg = theta_deg;
   v.hist = d.hist;
+  v.extent = d.extent;
   v.source = src;
   return v;
 }
@@ -301,6 +312,7 @@ VfhModel trainModel(const std::vector<TrainingView>& input, const TrainOptions& 
     mv.object = ids[input[i].object];
     mv.phi_deg = input[i].phi_deg;
     mv.theta_deg = input[i].theta_deg;
+    mv.extent = input[i].extent;
     std::copy(input[i].hist.begin(), input[i].hist.end(), m.histograms.begin() + i * kVfhBins);
     members[mv.object].push_back(static_cast<int>(i));
   }

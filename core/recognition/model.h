@@ -21,9 +21,13 @@
 ///   H bytes      UTF-8 JSON: {"objects": [names], "descriptors": n, "bins": 308,
 ///                "descriptor": {leaf, normal_k, normal_cell, min_points, size_component},
 ///                "background": {mu, sigma}, "training": {...}}
-///   n records    int32 object index, float32 phi_deg, theta_deg, mu0, sigma0, float32[308] histogram
+///   n records    int32 object index, float32 phi_deg, theta_deg, mu0, sigma0,
+///                float32[3] extent (version 2 only), float32[308] histogram
 ///   8 bytes      uint64 FNV-1a hash of every preceding byte
 /// Loading checks magic, version, sizes and hash, so truncated or altered files are reported.
+/// Version 1 files (no extents) still load; their views have NaN extents, which switches the
+/// size check of recognition off for them.
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -37,7 +41,9 @@
 
 namespace rasor {
 
-constexpr std::uint32_t kModelFormatVersion = 1;
+constexpr std::uint32_t kModelFormatVersion = 2;
+/// Oldest model format this build still reads.
+constexpr std::uint32_t kModelFormatOldestVersion = 1;
 
 /// Per-descriptor data besides the histogram.
 struct ModelView {
@@ -45,6 +51,8 @@ struct ModelView {
   float phi_deg = 0.f;           ///< object rotation of the view (deg); NaN when unknown
   float theta_deg = 0.f;         ///< sensor elevation of the view (deg); NaN when unknown
   float mu0 = 0.f, sigma0 = 0.f; ///< error model of this descriptor (chi-square units)
+  /// Principal-axis extents of the view's object cluster, largest first (m); NaN when unknown.
+  Eigen::Vector3f extent = Eigen::Vector3f::Constant(NAN);
 };
 
 struct VfhModel {
@@ -72,6 +80,7 @@ struct TrainingView {
   std::string object;
   float phi_deg = NAN, theta_deg = NAN;
   VfhHistogram hist{};
+  Eigen::Vector3f extent = Eigen::Vector3f::Constant(NAN);  ///< ClusterDescriptor::extent (m)
   std::string source;
 };
 

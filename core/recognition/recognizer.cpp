@@ -44,6 +44,19 @@ double matchQuotient(const VfhModel& model, int view, double error) {
   return std::exp(std::min(lq, 700.0));
 }
 
+double sizeDifference(const VfhModel& model, int view, const Eigen::Vector3f& extent) {
+  const Eigen::Vector3f& v = model.views[view].extent;
+  if (!v.allFinite() || !extent.allFinite()) return NAN;
+  auto differ = [](double a, double b) {
+    const double lo = std::min(a, b), hi = std::max(a, b);
+    return lo > 0 ? hi / lo - 1.0 : (hi > 0 ? INFINITY : 0.0);
+  };
+  double worst = std::max(differ(v[0], extent[0]), differ(v[1], extent[1]));
+  // The aspect ratio of the two: a round bowl is as large as a flat box, but not as elongated.
+  if (v[1] > 0 && extent[1] > 0) worst = std::max(worst, differ(double(v[0]) / v[1], double(extent[0]) / extent[1]));
+  return worst;
+}
+
 Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& d, const RecognitionParams& params) {
   Recognition r;
   if (!d.valid) {
@@ -55,12 +68,29 @@ Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& 
     return r;
   }
   const auto nn = nearestDescriptors(model, d.hist, params.k);
-  double sum = 0, best_q = -1;
-  int best = -1;
+  double sum = 0, best_q = -1, unsized_q = -1;
+  int best = -1, unsized = -1, gated = 0;
+  float unsized_error = 0;
   for (const auto& n : nn) {
-    const double q = matchQuotient(model, n.view, n.error);
+    double q = matchQuotient(model, n.view, n.error);
+    if (q > unsized_q) unsized_q = q, unsized = n.view, unsized_error = n.error;
+    const double size = sizeDifference(model, n.view, d.extent);
+    if (params.size_tolerance > 0 && size > params.size_tolerance) q = 0, ++gated;  // NaN (no extent) passes
     sum += q;
     if (q > best_q) best_q = q, best = n.view, r.error = n.error;
+  }
+  if (best_q <= 0 && gated > 0) {
+    // Every candidate failed the size check: report the best one by Q alone, as rejected.
+    best = unsized;
+    r.error = unsized_error;
+    r.model_view = best;
+    r.q = 0;
+    r.best_name = model.objects[model.views[best].object];
+    r.phi_deg = model.views[best].phi_deg;
+    r.theta_deg = model.views[best].theta_deg;
+    r.size_difference = sizeDifference(model, best, d.extent);
+    r.reason = "size mismatch";
+    return r;
   }
   const ModelView& w = model.views[best];
   r.model_view = best;
@@ -68,6 +98,7 @@ Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& 
   r.best_name = model.objects[w.object];
   r.phi_deg = w.phi_deg;
   r.theta_deg = w.theta_deg;
+  r.size_difference = sizeDifference(model, best, d.extent);
   const double pn = sum > 0 ? best_q / sum : 0.0;
   const double nd = static_cast<double>(model.size());
   const double ndo = static_cast<double>(model.countOf(w.object));
@@ -80,8 +111,53 @@ Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& 
   return r;
 }
 
+bool RecognitionCache::find(std::uint64_t key, Recognition& out) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = map_.find(key);
+  if (it == map_.end()) return false;
+  out = it->second;
+  ++hits_;
+  return true;
+}
+
+void RecognitionCache::insert(std::uint64_t key, const Recognition& r) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  map_.emplace(key, r);
+}
+
+std::size_t RecognitionCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+std::size_t RecognitionCache::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return map_.size();
+}
+
+namespace {
+
+/// FNV-1a over the segment's indices, the model's identity and the parameters.
+std::uint64_t segmentKey(const std::vector<int>& idx, const VfhModel& model, const RecognitionParams& params) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  const void* m = &model;
+  mix(&m, sizeof(m));
+  mix(&params.k, sizeof(params.k));
+  mix(&params.size_tolerance, sizeof(params.size_tolerance));
+  const std::size_t n = idx.size();
+  mix(&n, sizeof(n));
+  mix(idx.data(), idx.size() * sizeof(int));
+  return h;
+}
+
+}  // namespace
+
 std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<std::uint32_t>& labels, const VfhModel& model,
-                                         const RecognitionParams& params, ProgressSink* progress) {
+                                         const RecognitionParams& params, ProgressSink* progress, RecognitionCache* cache) {
   if (labels.size() != cloud.size())
     throw ParameterError("labels", "size", std::to_string(labels.size()) + " labels for " + std::to_string(cloud.size()) + " points");
   std::map<std::uint32_t, std::vector<int>> segs;
@@ -92,6 +168,14 @@ std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<s
   std::size_t done = 0;
   for (const auto& [label, idx] : segs) {
     checkCancel(progress);
+    const std::uint64_t key = cache ? segmentKey(idx, model, params) : 0;
+    Recognition cached;
+    if (cache && cache->find(key, cached)) {
+      cached.label = label;
+      out.push_back(std::move(cached));
+      if (progress) progress->report(double(++done) / double(segs.size()), "recognition");
+      continue;
+    }
     const ClusterDescriptor d = describeCluster(cloud, idx, model.descriptor);
     Recognition r = recognizeDescriptor(model, d, params);
     r.label = label;
@@ -109,6 +193,7 @@ std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<s
         }
       if (n) r.centroid = s / float(n);
     }
+    if (cache) cache->insert(key, r);
     out.push_back(std::move(r));
     if (progress) progress->report(double(++done) / double(segs.size()), "recognition");
   }
@@ -119,8 +204,8 @@ std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<s
 }
 
 std::vector<Recognition> recognizeSegmentation(const Scan& scan, const Segmentation& segmentation, const VfhModel& model,
-                                               const RecognitionParams& params, ProgressSink* progress) {
-  return recognizeLabels(*scan.cloud, segmentation.labels, model, params, progress);
+                                               const RecognitionParams& params, ProgressSink* progress, RecognitionCache* cache) {
+  return recognizeLabels(*scan.cloud, segmentation.labels, model, params, progress, cache);
 }
 
 std::vector<RecognisedName> recognisedSequence(const std::vector<Recognition>& recognitions) {
@@ -148,6 +233,7 @@ nlohmann::json toJson(const Recognition& r) {
           {"theta_deg", num(r.theta_deg)},
           {"points", r.points},
           {"voxels", r.voxels},
+          {"size_difference", num(r.size_difference)},
           {"reason", r.reason}};
 }
 

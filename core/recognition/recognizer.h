@@ -18,9 +18,21 @@
 /// closer candidate and accepts unknown objects. With both corrections Q never increases with
 /// the error, and a match is accepted (Q >= 1) only when its error is typical of its descriptor
 /// and not too large: the acceptance band of the thesis' Figure 3.5 on its upper side.
+///
+/// Second deviation, a size check. VFH without its size component is scale invariant, so an
+/// unknown mug matches the coffee pot's descriptor of the same view and an unknown keyboard a
+/// flat box: the quotient alone rejected under half of the unknown objects. Each model view
+/// stores the principal extents of its training cluster; a candidate whose two largest extents,
+/// or their aspect ratio, differ from the segment's by more than the factor 1 + size_tolerance
+/// is no match (Q = 0). The aspect term separates a round bowl from a flat box of similar size.
+/// Both extents belong to the same partial view, so the check needs no full object model; the
+/// cost is that a segment cut short by occlusion or over-segmentation is rejected too, which
+/// the segmentation score should punish anyway. size_tolerance = 0 restores the thesis.
 #include <Eigen/Core>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/common/progress.h"
@@ -33,6 +45,9 @@ namespace rasor {
 
 struct RecognitionParams {
   int k = 20;  ///< nearest descriptors considered
+  /// Relative size difference at which a candidate stops matching (see the file comment);
+  /// 0 switches the size check off.
+  float size_tolerance = 0.2f;
 };
 
 /// Result for one object candidate.
@@ -49,7 +64,9 @@ struct Recognition {
   int model_view = -1;      ///< index of the winning descriptor
   int points = 0;           ///< input points of the segment
   int voxels = 0;           ///< voxels that entered the descriptor
-  std::string reason;       ///< why unknown ("too small", "Q < 1")
+  /// sizeDifference() to the winning descriptor's view; NaN when the model has no extents.
+  double size_difference = NAN;
+  std::string reason;       ///< why unknown ("too small", "Q < 1", "size mismatch")
 };
 
 /// One nearest descriptor.
@@ -64,18 +81,44 @@ std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistog
 /// Quotient Q of a match with error e to model view v (see the file comment).
 double matchQuotient(const VfhModel& model, int view, double error);
 
+/// Size difference of a segment with principal extents `extent` to model view v: the largest
+/// of max(s, v) / min(s, v) - 1 over the two largest extents and over their aspect ratio
+/// (0 = same size and shape); NaN when the view has no extent.
+double sizeDifference(const VfhModel& model, int view, const Eigen::Vector3f& extent);
+
 /// Recognises one descriptor (fills everything but label, centroid, points and voxels).
 Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& d, const RecognitionParams& params);
 
+/// Recognitions of segments of one cloud, keyed by the segment's point set, the model and the
+/// parameters. In a sweep most parameter sets cut most objects identically, so the descriptor
+/// (the expensive part) is computed once per distinct segment of a scan. Thread-safe; valid for
+/// one cloud only (the owner drops it with the scan).
+class RecognitionCache {
+ public:
+  /// The cached recognition of this segment, or false.
+  bool find(std::uint64_t key, Recognition& out) const;
+  void insert(std::uint64_t key, const Recognition& r);
+  std::size_t hits() const;
+  std::size_t size() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::unordered_map<std::uint64_t, Recognition> map_;
+  mutable std::size_t hits_ = 0;
+};
+
 /// Recognises every object candidate of a per-point label image (0 = none) over `cloud`, sorted
 /// left to right from the sensor's point of view (by x / z of the centroid). Throws
-/// ParameterError when labels and cloud differ in size.
+/// ParameterError when labels and cloud differ in size. With a `cache` (for this cloud),
+/// segments recognised before are looked up instead of described again.
 std::vector<Recognition> recognizeLabels(const Cloud& cloud, const std::vector<std::uint32_t>& labels, const VfhModel& model,
-                                         const RecognitionParams& params = {}, ProgressSink* progress = nullptr);
+                                         const RecognitionParams& params = {}, ProgressSink* progress = nullptr,
+                                         RecognitionCache* cache = nullptr);
 
 /// For the GUI and the score: recognises the object candidates of a segmentation of `scan`.
 std::vector<Recognition> recognizeSegmentation(const Scan& scan, const Segmentation& segmentation, const VfhModel& model,
-                                               const RecognitionParams& params = {}, ProgressSink* progress = nullptr);
+                                               const RecognitionParams& params = {}, ProgressSink* progress = nullptr,
+                                               RecognitionCache* cache = nullptr);
 
 /// The accepted recognitions (known = true) as the annotation matcher's input, keeping the
 /// left-to-right order of `recognitions`.
@@ -86,7 +129,7 @@ std::vector<RecognisedName> recognisedSequence(const std::vector<Recognition>& r
 AnnotationScore scoreRecognitions(const std::vector<std::string>& annotation, const std::vector<Recognition>& recognitions);
 
 /// JSON of one recognition: label, name (null when unknown), best_name, known, q, confidence,
-/// error, centroid [m], phi_deg, theta_deg, points, voxels, reason.
+/// error, centroid [m], phi_deg, theta_deg, points, voxels, size_difference, reason.
 nlohmann::json toJson(const Recognition& r);
 
 /// JSON of a scan score: score, annotated, matched, matches [{annotation, recognition, score}].

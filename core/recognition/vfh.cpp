@@ -3,12 +3,36 @@
 #include <pcl/features/vfh.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "core/geometry/normals.h"
 #include "core/preprocess/preprocess.h"
 
 namespace rasor {
+
+Eigen::Vector3f principalExtent(const std::vector<Eigen::Vector3f>& points) {
+  if (points.size() < 2) return Eigen::Vector3f::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p.cast<double>();
+  mean /= double(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = Eigen::Vector3d::Constant(-INFINITY);
+  for (const auto& p : points) {
+    const Eigen::Vector3d c = es.eigenvectors().transpose() * (p.cast<double>() - mean);
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  Eigen::Vector3f e = (hi - lo).cast<float>();
+  std::sort(e.data(), e.data() + 3, [](float a, float b) { return a > b; });
+  return e;
+}
 
 ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& indices, const DescriptorParams& params) {
   ClusterDescriptor out;
@@ -31,6 +55,8 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
   pcl::PointCloud<pcl::Normal>::Ptr nrm(new pcl::PointCloud<pcl::Normal>);
   Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  std::vector<Eigen::Vector3f> used;
+  used.reserve(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (!normals[i].allFinite()) continue;
     xyz->push_back(pcl::PointXYZ(v.points[i].x, v.points[i].y, v.points[i].z));
@@ -41,6 +67,7 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
     n.curvature = 0.f;
     nrm->push_back(n);
     sum += v.points[i].getVector3fMap();
+    used.push_back(v.points[i].getVector3fMap());
   }
   if (static_cast<int>(xyz->size()) < params.min_points) return out;
   xyz->width = nrm->width = static_cast<std::uint32_t>(xyz->size());
@@ -65,6 +92,7 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   }
   out.voxels = static_cast<int>(xyz->size());
   out.centroid = sum / static_cast<float>(out.voxels);
+  out.extent = principalExtent(used);
   out.valid = true;
   return out;
 }

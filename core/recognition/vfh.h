@@ -35,7 +35,15 @@ struct ClusterDescriptor {
   VfhHistogram hist{};
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< mean of the voxel centroids (m, sensor frame)
   int voxels = 0;                                      ///< voxels that entered the histogram
+  /// Extents of the voxels along their principal axes, largest first (m). VFH without its size
+  /// component cannot tell a mug from a coffee pot; comparing this with the matched training
+  /// view's extent can (both are the same partial view of the object).
+  Eigen::Vector3f extent = Eigen::Vector3f::Zero();
 };
+
+/// Principal-axis extents (max - min along each eigenvector of the covariance), largest first (m).
+/// Zero for fewer than two points.
+Eigen::Vector3f principalExtent(const std::vector<Eigen::Vector3f>& points);
 
 /// Voxelizes cloud[indices] (non-finite points skipped), estimates normals and computes the VFH.
 /// Never throws on small or degenerate input (returns valid = false).

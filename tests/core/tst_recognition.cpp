@@ -4,9 +4,11 @@
 // model file must round-trip and damaged model files must fail with a clear error.
 #include <QtTest>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "common/testdata.h"
 #include "core/common/error.h"
@@ -64,6 +66,7 @@ class TestRecognition : public QObject {
           t.phi_deg = v.phi_deg;
           t.theta_deg = v.theta_deg;
           t.hist = r.desc.hist;
+          t.extent = r.desc.extent;
           tv.push_back(t);
           train_.push_back(r);
         } else {
@@ -149,6 +152,8 @@ class TestRecognition : public QObject {
       QCOMPARE(m.views[i].phi_deg, model_.views[i].phi_deg);
       QCOMPARE(m.views[i].mu0, model_.views[i].mu0);
       QCOMPARE(m.views[i].sigma0, model_.views[i].sigma0);
+      QVERIFY(m.views[i].extent.allFinite());
+      QCOMPARE(m.views[i].extent, model_.views[i].extent);
     }
     QCOMPARE(m.descriptor.leaf, model_.descriptor.leaf);
     const auto a = recognizeDescriptor(m, held_[1].desc, {}), b = recognizeDescriptor(model_, held_[1].desc, {});
@@ -185,15 +190,134 @@ class TestRecognition : public QObject {
     const std::string corrupt = test::outputPath("recognition_corrupt.vfh");
     write(corrupt, flipped);
     expectFormat(corrupt, "checksum");
-    std::string v2 = bytes;
-    v2[8] = 2;
+    std::string v99 = bytes;
+    v99[8] = 99;
     const std::string version = test::outputPath("recognition_version.vfh");
-    write(version, v2);
+    write(version, v99);
     expectFormat(version, "version");
     const std::string notmodel = test::outputPath("recognition_not_a_model.vfh");
     write(notmodel, "# .PCD v0.7\nhello");
     expectFormat(notmodel, "magic");
     QVERIFY_THROWS_EXCEPTION(IoError, VfhModel::load(test::outputPath("does_not_exist.vfh")));
+  }
+
+  /// Format version 1 (before extents) still loads, without the size check.
+  void versionOneModelLoads() {
+    const VfhModel& m = model_;
+    nlohmann::json h;
+    h["objects"] = m.objects;
+    h["descriptors"] = m.size();
+    h["bins"] = kVfhBins;
+    h["descriptor"] = {{"leaf", m.descriptor.leaf}, {"normal_k", m.descriptor.normal_k}, {"normal_cell", m.descriptor.normal_cell},
+                       {"min_points", m.descriptor.min_points}};
+    h["background"] = {{"mu", m.mu}, {"sigma", m.sigma}};
+    const std::string header = h.dump();
+    std::string b("RASORVFH");
+    auto put = [&b](const auto v) { b.append(reinterpret_cast<const char*>(&v), sizeof(v)); };
+    put(std::uint32_t(1));
+    put(std::uint32_t(header.size()));
+    b += header;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const ModelView& v = m.views[i];
+      put(std::int32_t(v.object));
+      put(v.phi_deg);
+      put(v.theta_deg);
+      put(v.mu0);
+      put(v.sigma0);
+      b.append(reinterpret_cast<const char*>(m.histogram(i)), sizeof(float) * kVfhBins);
+    }
+    std::uint64_t hash = 1469598103934665603ull;  // FNV-1a, as documented in model.h
+    for (const char c : b) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    put(hash);
+    const std::string path = test::outputPath("recognition_v1.vfh");
+    {
+      std::ofstream out(path, std::ios::binary | std::ios::trunc);
+      out.write(b.data(), static_cast<std::streamsize>(b.size()));
+    }
+    const VfhModel v1 = VfhModel::load(path);
+    QCOMPARE(v1.size(), m.size());
+    QCOMPARE(v1.histograms, m.histograms);
+    QVERIFY(!v1.views[0].extent.allFinite());
+    // Without extents no candidate is size-checked: a scaled-up view is still recognised.
+    ClusterDescriptor big = held_[1].desc;
+    big.extent *= 2.f;
+    const Recognition r = recognizeDescriptor(v1, big, RecognitionParams{});
+    QVERIFY(std::isnan(r.size_difference));
+    QCOMPARE(r.known, recognizeDescriptor(m, held_[1].desc, RecognitionParams{}).known);
+  }
+
+  /// The size check: the same shape at another size is no match; tolerance 0 switches it off.
+  void sizeCheckRejectsScaledObjects() {
+    int checked = 0, mismatches = 0;
+    for (const auto& h : held_) {
+      const Recognition same = recognizeDescriptor(model_, h.desc, RecognitionParams{});
+      if (!same.known) continue;
+      QVERIFY2(same.size_difference <= RecognitionParams{}.size_tolerance, qPrintable(QString::number(same.size_difference)));
+      for (const float scale : {0.5f, 1.6f}) {
+        ClusterDescriptor scaled = h.desc;
+        scaled.extent *= scale;
+        const Recognition r = recognizeDescriptor(model_, scaled, RecognitionParams{});
+        QVERIFY2(!r.known, h.object.c_str());
+        // Either every candidate failed the size check, or the ones of a similar size match badly.
+        QVERIFY2(r.reason == "size mismatch" || r.reason == "Q < 1", r.reason.c_str());
+        if (r.reason == "size mismatch") QCOMPARE(QString::fromStdString(r.best_name), QString::fromStdString(same.best_name));
+        mismatches += r.reason == "size mismatch";
+        RecognitionParams off;
+        off.size_tolerance = 0.f;
+        const Recognition r0 = recognizeDescriptor(model_, scaled, off);
+        QVERIFY(r0.known);
+        QCOMPARE(QString::fromStdString(r0.name), QString::fromStdString(same.name));
+      }
+      ++checked;
+    }
+    QVERIFY(checked >= 10);
+    QVERIFY2(mismatches >= checked, qPrintable(QString("%1 size mismatches in %2 x 2 scaled views").arg(mismatches).arg(checked)));
+  }
+
+  /// Known answer: a rotated, shifted grid box of 30 x 20 x 10 cm has those principal extents.
+  void principalExtentOfABox() {
+    const Eigen::Matrix3f R = (Eigen::AngleAxisf(0.7f, Eigen::Vector3f::UnitZ()) * Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX())).toRotationMatrix();
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i <= 30; ++i)
+      for (int j = 0; j <= 20; ++j)
+        for (int k = 0; k <= 10; ++k) pts.push_back(R * Eigen::Vector3f(0.01f * i, 0.01f * j, 0.01f * k) + Eigen::Vector3f(0.2f, -0.1f, 1.5f));
+    const Eigen::Vector3f e = principalExtent(pts);
+    QVERIFY2((e - Eigen::Vector3f(0.3f, 0.2f, 0.1f)).cwiseAbs().maxCoeff() < 1e-4f, qPrintable(QString("%1 %2 %3").arg(e[0]).arg(e[1]).arg(e[2])));
+    QCOMPARE(principalExtent({}), Eigen::Vector3f(Eigen::Vector3f::Zero()));
+  }
+
+  /// The per-scan cache returns what recognition computes, and keys on the segment's points.
+  void cacheReturnsTheSameRecognitions() {
+    const auto o = options();
+    const Scan s = synth::renderTurntableView("PFANNER", synth::turntableViews(o)[1], o);
+    const auto cluster = trainingCluster(s);
+    std::vector<std::uint32_t> labels(s.size(), 0), shrunk(s.size(), 0);
+    for (int i : cluster) labels[i] = 7;
+    for (std::size_t i = 0; i < cluster.size(); i += 2) shrunk[cluster[i]] = 3;
+    RecognitionCache cache;
+    const auto plain = recognizeLabels(*s.cloud, labels, model_);
+    const auto first = recognizeLabels(*s.cloud, labels, model_, {}, nullptr, &cache);
+    QCOMPARE(cache.size(), std::size_t(1));
+    QCOMPARE(cache.hits(), std::size_t(0));
+    auto relabelled = labels;
+    for (auto& l : relabelled) l = l ? 9 : 0;
+    const auto again = recognizeLabels(*s.cloud, relabelled, model_, {}, nullptr, &cache);
+    QCOMPARE(cache.hits(), std::size_t(1));
+    QCOMPARE(again.size(), std::size_t(1));
+    QCOMPARE(again[0].label, 9u);
+    for (const auto* r : {&first[0], &again[0]}) {
+      QCOMPARE(r->name, plain[0].name);
+      QCOMPARE(r->q, plain[0].q);
+      QCOMPARE(r->voxels, plain[0].voxels);
+    }
+    // Another point set is another segment.
+    recognizeLabels(*s.cloud, shrunk, model_, {}, nullptr, &cache);
+    QCOMPARE(cache.size(), std::size_t(2));
+    // So are other parameters.
+    RecognitionParams p;
+    p.k = 5;
+    recognizeLabels(*s.cloud, labels, model_, p, nullptr, &cache);
+    QCOMPARE(cache.size(), std::size_t(3));
   }
 
   void smallClusterIsUnknown() {

@@ -72,6 +72,28 @@ class TestSweepRecognition : public QObject {
       QVERIFY2(std::string(e.what()).find("/no/such/model.vfh") != std::string::npos, e.what());
     }
   }
+
+  void recognitionOptionsAreValidated() {
+    auto def = [&](const nlohmann::json& score) {
+      return nlohmann::json{{"algorithm", "euclidean"},
+                            {"scenes", {std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"}},
+                            {"scores", {score}}};
+    };
+    // Valid options parse.
+    parseExperimentDefinition(def({{"name", "recognition"}, {"model", model_}, {"k", 10}, {"size_tolerance", 0.3}}), "def.json",
+                              dir_.path().toStdString());
+    for (const auto& [bad, field] : std::vector<std::pair<nlohmann::json, std::string>>{
+             {{{"name", "recognition"}, {"model", model_}, {"k", 0}}, "scores.recognition.k"},
+             {{{"name", "recognition"}, {"model", model_}, {"size_tolerance", -1}}, "scores.recognition.size_tolerance"},
+             {{{"name", "recognition"}, {"model", model_}, {"size_tolerence", 0.2}}, "scores.recognition.size_tolerence"}}) {
+      try {
+        parseExperimentDefinition(def(bad), "def.json", dir_.path().toStdString());
+        QFAIL(qPrintable(QString::fromStdString("accepted " + bad.dump())));
+      } catch (const ParameterError& e) {
+        QCOMPARE(QString::fromStdString(e.field()), QString::fromStdString(field));
+      }
+    }
+  }
 };
 
 QTEST_APPLESS_MAIN(TestSweepRecognition)
