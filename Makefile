@@ -11,8 +11,9 @@ export CCACHE_BASEDIR := $(CURDIR)
 .PHONY: all deps configure build run test bench screenshots model clean
 
 # Recognition model of the five known objects for `make run`, trained once from the virtual
-# turntable (12 deg steps at three elevations: 450 views, about a minute; the full 3 deg x 6
-# elevations turntable of `rasor-cli synth-turntable` takes several minutes).
+# turntable: 12 deg steps at the sensor elevations 10-50 deg that the scene library's cameras
+# and objects span (750 views, two to three minutes; the full 3 deg x 6 elevations turntable of
+# `rasor-cli synth-turntable` takes several minutes more).
 MODEL := $(BUILD_DIR)/models/default.vfh
 MODEL_OBJECTS := KAFFEEMASCHINE KAFFEEKANNE PRINGLES PFANNER CHOCLAIT-CHIPS
 
@@ -33,7 +34,7 @@ build: configure
 $(MODEL): core/recognition/model.h core/recognition/vfh.h | build
 	@echo "Training the recognition model $(MODEL) (once)"
 	@for o in $(MODEL_OBJECTS); do \
-	  $(BUILD_DIR)/app/rasor-cli synth-turntable $$o --out $(BUILD_DIR)/models/views/$$o --step-deg 12 --elevations 30,35,40 >/dev/null || exit 1; \
+	  $(BUILD_DIR)/app/rasor-cli synth-turntable $$o --out $(BUILD_DIR)/models/views/$$o --step-deg 12 --elevations 10,20,30,40,50 >/dev/null || exit 1; \
 	done
 	$(BUILD_DIR)/app/rasor-cli train --views $(addprefix $(BUILD_DIR)/models/views/,$(MODEL_OBJECTS)) --out $@.tmp && mv $@.tmp $@
 

@@ -2,7 +2,11 @@
 /// Shared preprocessing of every algorithm: field-of-view crop box and a colour-averaging voxel
 /// grid, with the mapping that carries voxel labels back to every input pixel.
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/io/scan.h"
@@ -23,6 +27,39 @@ std::vector<ParameterSpec> preprocessSpecs();
 /// Reads the preprocessing parameters from a set whose schema includes preprocessSpecs().
 PreprocessParams preprocessParams(const ParameterSet& set);
 
+/// Results an algorithm derives from one preprocessed cloud (a neighbour graph for a radius,
+/// normals for a neighbourhood), kept with that cloud. A sweep shares one Preprocessed between
+/// all parameter sets of a scan, so what depends only on the cloud and a few parameters is
+/// computed once per scan instead of once per experiment; a fresh Preprocessed starts empty, so
+/// single runs behave exactly as without it. Thread-safe. Keys name the algorithm, the result and
+/// every input that shapes it.
+class DerivedCache {
+ public:
+  /// The value under `key`, made by `make()` on first use (concurrent first uses may both make
+  /// it; one result is kept, and both are equal, because `make` is deterministic).
+  template <typename T>
+  std::shared_ptr<const T> get(const std::string& key, const std::function<T()>& make) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = map_.find(key);
+      if (it != map_.end()) return std::static_pointer_cast<const T>(it->second);
+    }
+    auto value = std::make_shared<const T>(make());
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto [it, inserted] = map_.emplace(key, value);
+    return std::static_pointer_cast<const T>(it->second);
+  }
+  /// Number of stored values.
+  std::size_t size() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return map_.size();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::unordered_map<std::string, std::shared_ptr<const void>> map_;
+};
+
 /// Result of preprocessing: an unorganized cloud of voxel centroids and the input->voxel map.
 struct Preprocessed {
   Cloud::Ptr cloud{new Cloud};
@@ -30,6 +67,8 @@ struct Preprocessed {
   std::vector<int> point_to_voxel;
   /// Per voxel: number of input points averaged into it.
   std::vector<int> voxel_size;
+  /// Results derived from `cloud`, shared by every copy of this result (see DerivedCache).
+  std::shared_ptr<DerivedCache> derived = std::make_shared<DerivedCache>();
 
   /// Labels per voxel -> labels per input point (0 where dropped).
   std::vector<std::uint32_t> backProject(const std::vector<std::uint32_t>& voxel_labels) const;

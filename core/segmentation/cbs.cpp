@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <numeric>
 
@@ -322,6 +323,20 @@ std::vector<std::vector<int>> clusterPieces(const NeighbourGraph& graph, const s
   return out;
 }
 
+/// Exact text of a float for cache keys.
+std::string bitsOf(float v) {
+  std::uint32_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return std::to_string(b);
+}
+
+/// FNV-1a of a byte mask (cache key of mask-dependent results).
+std::uint64_t maskHash(const std::vector<char>& mask) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char c : mask) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h ^ mask.size();
+}
+
 /// Normals (towards the sensor) of the `members` voxels: least-squares plane of the voxels in
 /// `mask` reachable in `hops` steps of at most `distance`. Such geodesic neighbourhoods do not
 /// reach across depth gaps. Zero where fewer than four voxels are reachable.
@@ -435,7 +450,11 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
   const int max_object = params.integer("max_object_size");
   const float max_length = static_cast<float>(params.number("max_object_length"));
 
-  const NeighbourGraph graph(cloud, std::max({distance, region_distance, pool_tolerance}));
+  // Shared between the parameter sets of a sweep that agree on the radius (see DerivedCache).
+  const float radius = std::max({distance, region_distance, pool_tolerance});
+  const auto graph_ptr = pre.derived->get<NeighbourGraph>("cbs.graph " + bitsOf(radius),
+                                                          [&] { return NeighbourGraph(cloud, radius); });
+  const NeighbourGraph& graph = *graph_ptr;
   result.addTiming("neighbours", sw.lap());
   checkCancel(progress);
 
@@ -548,14 +567,17 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
     std::vector<std::vector<int>> pieces;
     if (facets) {
       std::vector<char> mask(n, 0);
-      std::vector<int> members = pool;
-      for (int i = 0; i < n; ++i) mask[i] = label[i] >= 0;
-      if (split_regions) {
-        members.clear();
-        for (int i = 0; i < n; ++i)
-          if (mask[i]) members.push_back(i);
-      }
-      const auto normals = voxelNormals(cloud, graph, members, mask, distance, params.integer("normal_hops"));
+      std::vector<int> members;  // the pool, or with split regions every object voxel too
+      for (int i = 0; i < n; ++i)
+        if ((mask[i] = label[i] >= 0)) members.push_back(i);
+      // The normals depend only on the mask, the distance and the hops; over a sweep the mask
+      // (every voxel off the supports) is mostly the same, so they are shared (DerivedCache).
+      const int hops = params.integer("normal_hops");
+      const std::string key = "cbs.normals " + bitsOf(radius) + " " + bitsOf(distance) + " " + std::to_string(hops) + " " +
+                              std::to_string(maskHash(mask));
+      const auto normals_ptr = pre.derived->get<std::vector<Eigen::Vector3f>>(
+          key, [&] { return voxelNormals(cloud, graph, members, mask, distance, hops); });
+      const auto& normals = *normals_ptr;
       const float cos_facet = std::cos(facet_angle * kPi / 180.f);
       pieces = clusterPieces(graph, pool, label, 0, pool_tolerance, &normals, cos_facet);
       if (split_regions) {

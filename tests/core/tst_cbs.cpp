@@ -13,6 +13,7 @@
 #include <string>
 
 #include "core/common/error.h"
+#include "core/preprocess/preprocess.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
 #include "core/synth/virtual_kinect.h"
@@ -223,6 +224,37 @@ class TestCbs : public QObject {
     QVERIFY(a.labels == c.labels && a.segment_labels == c.segment_labels);
     QVERIFY(a.labels == d.labels && a.segment_labels == d.segment_labels);
     QVERIFY(a.objectCount() > 0);
+  }
+
+  /// A sweep shares one Preprocessed (and so its DerivedCache: neighbour graphs, normals) between
+  /// parameter sets; every set must still give exactly what a fresh run gives.
+  void sharedDerivedResultsChangeNothing() {
+    const Scan scan = texturedBox();
+    struct OneShared : PreprocessCache {
+      std::shared_ptr<const Preprocessed> pre;
+      std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) override {
+        if (!pre) pre = std::make_shared<const Preprocessed>(preprocessUncached(input, params));
+        return pre;
+      }
+    } shared;
+    const std::vector<ParameterSet> sets = {cbs().defaults(), cbsWith({"point_color_threshold=14"}), cbsWith({"distance=0.015"}),
+                                            cbsWith({"min_segment_size=80", "region_color_threshold=4"}), cbs().defaults()};
+    for (const auto& p : sets) {
+      const auto fresh = cbs().segment(scan, p, nullptr);
+      Segmentation cached;
+      {
+        ScopedPreprocessCache use(&shared);
+        cached = cbs().segment(scan, p, nullptr);
+      }
+      QVERIFY(fresh.labels == cached.labels);
+      QVERIFY(fresh.segment_labels == cached.segment_labels);
+      QCOMPARE(fresh.segments.size(), cached.segments.size());
+    }
+    // One neighbour graph (its radius, the largest distance, is 2 cm in all five sets), at most one
+    // set of normals per distinct run: the last run repeats the first and adds nothing.
+    QVERIFY(shared.pre);
+    const std::size_t stored = shared.pre->derived->size();
+    QVERIFY2(stored >= 1 && stored <= sets.size(), qPrintable(QString::number(stored)));
   }
 
   void emptyAllNanAndTinyGiveZeroSegments() {
