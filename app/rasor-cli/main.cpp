@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   rasor::cli::addRecognizeCommand(app);
   rasor::cli::addScoreCommand(app);
   rasor::cli::addBenchRecognitionCommand(app);
+  rasor::cli::addSelectCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

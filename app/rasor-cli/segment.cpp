@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/selection/selector.h"
 #include "core/io/scene.h"
 #include "core/segmentation/segmenter.h"
 
@@ -11,11 +12,12 @@ namespace rasor::cli {
 
 void addSegmentCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("segment", "Segment a scan; writes a PCD with x y z rgba label segment");
-  static std::string algorithm, params_file, input, output;
+  static std::string algorithm, params_file, input, output, selector;
   static std::vector<std::string> sets;
   static bool as_json = false;
   static std::size_t scan_index = 0;
-  cmd->add_option("-a,--algorithm", algorithm, "Algorithm name (see 'rasor-cli algorithms')")->required();
+  cmd->add_option("-a,--algorithm", algorithm, "Algorithm name (see 'rasor-cli algorithms')");
+  cmd->add_option("--selector", selector, "Let this selector (rasor-cli train-selector) choose algorithm and parameter set");
   cmd->add_option("-p,--params", params_file, "Parameter-set JSON file")->check(CLI::ExistingFile);
   cmd->add_option("-s,--set", sets, "Override one parameter: key=value (repeatable)");
   cmd->add_option("-i,--input", input, "PCD/PLY file or scene")->required();
@@ -23,9 +25,18 @@ void addSegmentCommand(CLI::App& app) {
   cmd->add_option("-o,--output", output, "Output PCD (label = object candidates 1..N, segment = all segments)")->required();
   cmd->add_flag("--json", as_json, "Print a JSON summary with timings");
   cmd->callback([] {
-    const ParameterSet params = buildParameterSet(algorithm, params_file, sets);
+    if (algorithm.empty() == selector.empty()) throw ParameterError("segment", "--algorithm/--selector", "give exactly one of them");
+    if (!selector.empty() && !params_file.empty()) throw ParameterError("segment", "--params", "the selector chooses the parameter set");
     const Scene scene = openScene(input);
     const Scan scan = scene.scan(scan_index);
+    ParameterSet params;
+    if (selector.empty()) {
+      params = buildParameterSet(algorithm, params_file, sets);
+    } else {
+      params = AlgorithmSelector::load(selector).choose(scan);
+      algorithm = params.algorithm();
+      for (const auto& a : sets) params.assign(SegmenterRegistry::instance().get(algorithm).schema(), a);
+    }
     const Segmenter& seg = SegmenterRegistry::instance().get(algorithm);
     const Segmentation result = seg.segment(scan, params);
     saveLabelledPcd(output, *scan.cloud, {{"label", &result.labels}, {"segment", &result.segment_labels}});
@@ -35,6 +46,7 @@ void addSegmentCommand(CLI::App& app) {
       nlohmann::json j = {{"input", scan.source.empty() ? input : scan.source},
                           {"output", output},
                           {"algorithm", algorithm},
+                          {"parameter_set", params.name()},
                           {"params", params.toJson()["params"]},
                           {"points", scan.size()},
                           {"segments", result.segments.size()},

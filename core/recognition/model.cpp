@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/common/error.h"
+#include "core/common/hash.h"
 #include "core/preprocess/preprocess.h"
 #include "core/segmentation/segmenter.h"
 
@@ -28,14 +29,6 @@ namespace {
 constexpr char kMagic[8] = {'R', 'A', 'S', 'O', 'R', 'V', 'F', 'H'};
 constexpr std::size_t kRecordBytesV1 = 4 + 4 * 4 + 4 * kVfhBins;
 constexpr std::size_t kRecordBytesV2 = kRecordBytesV1 + 3 * 4;
-
-std::uint64_t fnv1a(const char* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 template <typename T>
 void put(std::string& buf, T v) {

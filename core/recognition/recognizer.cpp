@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/common/error.h"
+#include "core/common/hash.h"
 
 namespace rasor {
 
@@ -139,19 +140,13 @@ namespace {
 
 /// FNV-1a over the segment's indices, the model's identity and the parameters.
 std::uint64_t segmentKey(const std::vector<int>& idx, const VfhModel& model, const RecognitionParams& params) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&h](const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-  };
   const void* m = &model;
-  mix(&m, sizeof(m));
-  mix(&params.k, sizeof(params.k));
-  mix(&params.size_tolerance, sizeof(params.size_tolerance));
   const std::size_t n = idx.size();
-  mix(&n, sizeof(n));
-  mix(idx.data(), idx.size() * sizeof(int));
-  return h;
+  std::uint64_t h = fnv1a(&m, sizeof(m));
+  h = fnv1a(&params.k, sizeof(params.k), h);
+  h = fnv1a(&params.size_tolerance, sizeof(params.size_tolerance), h);
+  h = fnv1a(&n, sizeof(n), h);
+  return fnv1a(idx.data(), n * sizeof(int), h);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <numeric>
 
+#include "core/common/hash.h"
 #include "core/common/timer.h"
 #include "core/geometry/clustering.h"
 #include "core/geometry/plane.h"
@@ -330,13 +331,6 @@ std::string bitsOf(float v) {
   return std::to_string(b);
 }
 
-/// FNV-1a of a byte mask (cache key of mask-dependent results).
-std::uint64_t maskHash(const std::vector<char>& mask) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const char c : mask) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return h ^ mask.size();
-}
-
 /// Normals (towards the sensor) of the `members` voxels: least-squares plane of the voxels in
 /// `mask` reachable in `hops` steps of at most `distance`. Such geodesic neighbourhoods do not
 /// reach across depth gaps. Zero where fewer than four voxels are reachable.
@@ -574,7 +568,7 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
       // (every voxel off the supports) is mostly the same, so they are shared (DerivedCache).
       const int hops = params.integer("normal_hops");
       const std::string key = "cbs.normals " + bitsOf(radius) + " " + bitsOf(distance) + " " + std::to_string(hops) + " " +
-                              std::to_string(maskHash(mask));
+                              std::to_string(fnv1a(mask.data(), mask.size()));
       const auto normals_ptr = pre.derived->get<std::vector<Eigen::Vector3f>>(
           key, [&] { return voxelNormals(cloud, graph, members, mask, distance, hops); });
       const auto& normals = *normals_ptr;

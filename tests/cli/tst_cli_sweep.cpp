@@ -1,7 +1,7 @@
 // `rasor-cli sweep` and `analyze` end to end on three mOSD learn scans: validation before running,
 // kill and resume (the final store equals an uninterrupted run, no experiment ran twice), refusal
 // of another definition in the same folder, and the analysis outputs (CSV, JSON, generic sets,
-// PNG/SVG charts exported without a display).
+// PNG/SVG charts exported without a display), and the algorithm selector trained on them.
 #include <QElapsedTimer>
 #include <QFile>
 #include <QProcess>
@@ -192,6 +192,49 @@ class TestCliSweep : public QObject {
     }
     QVERIFY(q(readAll(ana + "/combined-profile.svg")).contains("Combined profile of the generic sets: cbs vs sci"));
     QVERIFY(q(readAll(ana + "/cbs-profiles.svg")).contains("score in % of the best set on the scene"));
+  }
+
+  /// The selector from the same two folders: leave-one-out figures, the file, and its use by
+  /// `select` and `segment --selector`.
+  void selectorEndToEnd() {
+    const std::string sel = dir_ + "/selector.json";
+    Run r = cli({"train-selector", q(dir_ + "/full"), q(dir_ + "/sci"), "--out", q(sel), "--max-sets", "2", "--classifier", "knn", "-k", "1"});
+    QVERIFY2(r.code == 0, (r.out + r.err).c_str());
+    QVERIFY2(q(r.out).contains("3 scenes") && q(r.out).contains("leave-one-out knn k=1") && q(r.out).contains("leave-one-out single"),
+             r.out.c_str());
+    const json j = json::parse(readAll(sel));
+    QCOMPARE(j["format"].get<std::string>(), std::string("rasor-selector"));
+    QVERIFY(j["candidates"].size() >= 2 && j["candidates"].size() <= 4);
+    const json& loo = j["evaluation"]["leave_one_out"]["knn k=1"];
+    QCOMPARE(loo["scenes"].size(), std::size_t(3));
+    const double chosen = loo["mean_chosen"], oracle = loo["mean_oracle"];
+    QVERIFY(chosen > 0 && chosen <= oracle + 1e-12);
+    QCOMPARE(j["classifier"]["kind"].get<std::string>(), std::string("knn"));
+
+    r = cli({"select", "--selector", q(sel), "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "--json"});
+    QVERIFY2(r.code == 0, r.err.c_str());
+    const json choice = json::parse(r.out);
+    const std::string alg = choice["choice"]["algorithm"];
+    QVERIFY2(alg == "cbs" || alg == "sci", alg.c_str());
+    QCOMPARE(choice["features"].size(), std::size_t(12));
+
+    const std::string out = dir_ + "/auto.pcd";
+    r = cli({"segment", "--selector", q(sel), "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "-o", q(out), "--json"});
+    QVERIFY2(r.code == 0, r.err.c_str());
+    const json seg = json::parse(r.out);
+    QCOMPARE(seg["algorithm"].get<std::string>(), alg);
+    QCOMPARE(seg["parameter_set"].get<std::string>(), choice["choice"]["name"].get<std::string>());
+    QVERIFY(seg["objects"].get<int>() >= 1);
+    QVERIFY(fs::exists(out));
+
+    // Errors name the problem: both -a and --selector, a broken selector file.
+    r = cli({"segment", "--selector", q(sel), "-a", "cbs", "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "-o", q(out)});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(q(r.err).contains("--algorithm/--selector"), r.err.c_str());
+    std::ofstream(dir_ + "/broken.json") << "{\"format\": \"rasor-selector\", \"version\": 1";
+    r = cli({"select", "--selector", q(dir_ + "/broken.json"), "-i", q(test::dataFile("mosd/learn/learn20.pcd"))});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(q(r.err).contains("broken.json") && q(r.err).contains("JSON"), r.err.c_str());
   }
 };
 

@@ -12,6 +12,7 @@
 
 #include "common/testdata.h"
 #include "core/common/error.h"
+#include "core/common/hash.h"
 #include "core/common/timer.h"
 #include "core/recognition/model.h"
 #include "core/recognition/recognizer.h"
@@ -226,9 +227,7 @@ class TestRecognition : public QObject {
       put(v.sigma0);
       b.append(reinterpret_cast<const char*>(m.histogram(i)), sizeof(float) * kVfhBins);
     }
-    std::uint64_t hash = 1469598103934665603ull;  // FNV-1a, as documented in model.h
-    for (const char c : b) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-    put(hash);
+    put(fnv1a(b.data(), b.size()));  // the checksum documented in model.h
     const std::string path = test::outputPath("recognition_v1.vfh");
     {
       std::ofstream out(path, std::ios::binary | std::ios::trunc);
