@@ -149,7 +149,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
     // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
     int correct = 0, rejected_known = 0;
     std::vector<double> times, times_small, cpu_small, theta_err;
-    std::map<std::string, std::vector<double>> pose_err;
+    std::map<std::string, std::vector<double>> pose_err, pose_err_180;
     std::vector<int> all_idx;
     for (const auto& [obj, smp] : held) {
       const Recognition r = recognizeDescriptor(half, smp.desc, rp);
@@ -158,7 +158,10 @@ void addBenchRecognitionCommand(CLI::App& app) {
         // Coarse pose: the matched view's rotation against the true one. Symmetric objects (the
         // cylinders) have no defined phi, so the error is reported per object.
         float d = std::fmod(std::fabs(r.phi_deg - smp.phi_deg), 360.f);
-        pose_err[obj].push_back(std::min(d, 360.f - d));
+        d = std::min(d, 360.f - d);
+        pose_err[obj].push_back(d);
+        // VFH sees geometry only: a box is the same box turned by 180 deg.
+        pose_err_180[obj].push_back(std::min(d, 180.f - d));
         theta_err.push_back(std::fabs(r.theta_deg - smp.theta_deg));
       }
       rejected_known += !r.known;
@@ -222,10 +225,12 @@ void addBenchRecognitionCommand(CLI::App& app) {
     for (double t : times) t_sum += t;
     const double acc = held.empty() ? 0.0 : double(correct) / double(held.size());
     const double rej = unknown_total ? double(rejected) / double(unknown_total) : 0.0;
-    nlohmann::json pose = nlohmann::json::object();
+    nlohmann::json pose = nlohmann::json::object(), pose180 = nlohmann::json::object();
     for (const auto& [obj, e] : pose_err) pose[obj] = median(e);
+    for (const auto& [obj, e] : pose_err_180) pose180[obj] = median(e);
     nlohmann::json j = {{"model_descriptors", full.size()},
                         {"heldout_phi_error_deg_median", pose},
+                        {"heldout_phi_error_mod180_deg_median", pose180},
                         {"timing_model_descriptors", timing.size()},
                         {"heldout_model_descriptors", half.size()},
                         {"render_ms_per_view", done ? render_ms / double(done) : 0.0},
@@ -259,6 +264,8 @@ void addBenchRecognitionCommand(CLI::App& app) {
     std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);
     std::printf("  coarse pose of correct matches: median elevation error %.1f deg; median rotation error", median(theta_err));
     for (const auto& [obj, e] : pose_err) std::printf(" %s %.0f deg", obj.c_str(), median(e));
+    std::printf("; modulo 180 deg");
+    for (const auto& [obj, e] : pose_err_180) std::printf(" %s %.0f", obj.c_str(), median(e));
     std::printf(" (training step %.0f deg)\n", 2 * step);
     std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%), size tolerance %.2f\n", rejected, unknown_total, 100 * rej, rp.size_tolerance);
     for (const auto& t : table) {

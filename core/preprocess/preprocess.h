@@ -2,6 +2,7 @@
 /// Shared preprocessing of every algorithm: field-of-view crop box and a colour-averaging voxel
 /// grid, with the mapping that carries voxel labels back to every input pixel.
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -48,6 +49,12 @@ class DerivedCache {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto [it, inserted] = map_.emplace(key, value);
     return std::static_pointer_cast<const T>(it->second);
+  }
+  /// Exact text of a float for keys (two values give one key only when they are equal).
+  static std::string key(float v) {
+    std::uint32_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return std::to_string(b);
   }
   /// Number of stored values.
   std::size_t size() const {

@@ -324,13 +324,6 @@ std::vector<std::vector<int>> clusterPieces(const NeighbourGraph& graph, const s
   return out;
 }
 
-/// Exact text of a float for cache keys.
-std::string bitsOf(float v) {
-  std::uint32_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return std::to_string(b);
-}
-
 /// Normals (towards the sensor) of the `members` voxels: least-squares plane of the voxels in
 /// `mask` reachable in `hops` steps of at most `distance`. Such geodesic neighbourhoods do not
 /// reach across depth gaps. Zero where fewer than four voxels are reachable.
@@ -446,7 +439,7 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
 
   // Shared between the parameter sets of a sweep that agree on the radius (see DerivedCache).
   const float radius = std::max({distance, region_distance, pool_tolerance});
-  const auto graph_ptr = pre.derived->get<NeighbourGraph>("cbs.graph " + bitsOf(radius),
+  const auto graph_ptr = pre.derived->get<NeighbourGraph>("cbs.graph " + DerivedCache::key(radius),
                                                           [&] { return NeighbourGraph(cloud, radius); });
   const NeighbourGraph& graph = *graph_ptr;
   result.addTiming("neighbours", sw.lap());
@@ -567,7 +560,7 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
       // The normals depend only on the mask, the distance and the hops; over a sweep the mask
       // (every voxel off the supports) is mostly the same, so they are shared (DerivedCache).
       const int hops = params.integer("normal_hops");
-      const std::string key = "cbs.normals " + bitsOf(radius) + " " + bitsOf(distance) + " " + std::to_string(hops) + " " +
+      const std::string key = "cbs.normals " + DerivedCache::key(radius) + " " + DerivedCache::key(distance) + " " + std::to_string(hops) + " " +
                               std::to_string(fnv1a(mask.data(), mask.size()));
       const auto normals_ptr = pre.derived->get<std::vector<Eigen::Vector3f>>(
           key, [&] { return voxelNormals(cloud, graph, members, mask, distance, hops); });

@@ -533,7 +533,13 @@ Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params,
   // Isolating planar points: normals of the k nearest voxels within gamma of up.
   const Eigen::Vector3f up = findUp(scan, cloud, params, c, result.diagnostics.notes);
   stage("up", 0.2, sw);
-  const auto up_facing = facingUp(cloud, up, c.normal_k, pp.leaf > 0.f ? pp.leaf : 0.01f, c.gamma);
+  // The same for every set of a sweep that keeps up, k and gamma (see DerivedCache).
+  const float cell = pp.leaf > 0.f ? pp.leaf : 0.01f;
+  const auto up_facing_ptr = pre.derived->get<std::vector<std::uint8_t>>(
+      "sci.facing_up " + DerivedCache::key(up.x()) + " " + DerivedCache::key(up.y()) + " " + DerivedCache::key(up.z()) + " " +
+          std::to_string(c.normal_k) + " " + DerivedCache::key(cell) + " " + DerivedCache::key(c.gamma),
+      [&] { return facingUp(cloud, up, c.normal_k, cell, c.gamma); });
+  const auto& up_facing = *up_facing_ptr;
   std::vector<int> planar;
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (up_facing[i]) planar.push_back(static_cast<int>(i));

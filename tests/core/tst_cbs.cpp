@@ -13,7 +13,7 @@
 #include <string>
 
 #include "core/common/error.h"
-#include "core/preprocess/preprocess.h"
+#include "common/shared_preprocess.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
 #include "core/synth/virtual_kinect.h"
@@ -230,13 +230,7 @@ class TestCbs : public QObject {
   /// parameter sets; every set must still give exactly what a fresh run gives.
   void sharedDerivedResultsChangeNothing() {
     const Scan scan = texturedBox();
-    struct OneShared : PreprocessCache {
-      std::shared_ptr<const Preprocessed> pre;
-      std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) override {
-        if (!pre) pre = std::make_shared<const Preprocessed>(preprocessUncached(input, params));
-        return pre;
-      }
-    } shared;
+    test::SharedPreprocessing shared;
     const std::vector<ParameterSet> sets = {cbs().defaults(), cbsWith({"point_color_threshold=14"}), cbsWith({"distance=0.015"}),
                                             cbsWith({"min_segment_size=80", "region_color_threshold=4"}), cbs().defaults()};
     for (const auto& p : sets) {

@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "common/shared_preprocess.h"
 #include "core/common/error.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/sci.h"
@@ -138,6 +139,30 @@ class TestSci : public QObject {
     const Segmentation b = sci().segment(scan, sci().defaults(), nullptr);
     QVERIFY(a.labels == b.labels);
     QVERIFY(a.segment_labels == b.segment_labels);
+  }
+
+  /// A sweep shares one Preprocessed (and its DerivedCache: the up-facing voxels) between the
+  /// parameter sets of a scan; every set must still give what a fresh run gives.
+  void sharedDerivedResultsChangeNothing() {
+    const Scan scan = stackedSurfaces(5);
+    test::SharedPreprocessing shared;
+    std::vector<ParameterSet> sets(4, sci().defaults());
+    sets[1].assign(sci().schema(), "plane_leaf=0.04");
+    sets[2].assign(sci().schema(), "object_min_size=100");
+    sets[3].assign(sci().schema(), "normal_angle=20");
+    for (const auto& p : sets) {
+      const Segmentation fresh = sci().segment(scan, p, nullptr);
+      Segmentation cached;
+      {
+        ScopedPreprocessCache use(&shared);
+        cached = sci().segment(scan, p, nullptr);
+      }
+      QVERIFY(fresh.labels == cached.labels);
+      QVERIFY(fresh.segment_labels == cached.segment_labels);
+    }
+    // One set of up-facing voxels for the three sets with the default normal angle, one more for 20 deg.
+    QVERIFY(shared.pre);
+    QCOMPARE(shared.pre->derived->size(), std::size_t(2));
   }
 
   void badParametersAreRejected() {
