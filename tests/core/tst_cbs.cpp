@@ -233,17 +233,8 @@ class TestCbs : public QObject {
     test::SharedPreprocessing shared;
     const std::vector<ParameterSet> sets = {cbs().defaults(), cbsWith({"point_color_threshold=14"}), cbsWith({"distance=0.015"}),
                                             cbsWith({"min_segment_size=80", "region_color_threshold=4"}), cbs().defaults()};
-    for (const auto& p : sets) {
-      const auto fresh = cbs().segment(scan, p, nullptr);
-      Segmentation cached;
-      {
-        ScopedPreprocessCache use(&shared);
-        cached = cbs().segment(scan, p, nullptr);
-      }
-      QVERIFY(fresh.labels == cached.labels);
-      QVERIFY(fresh.segment_labels == cached.segment_labels);
-      QCOMPARE(fresh.segments.size(), cached.segments.size());
-    }
+    const std::string diff = test::firstDifference(cbs(), scan, sets, shared);
+    QVERIFY2(diff.empty(), diff.c_str());
     // One neighbour graph (its radius, the largest distance, is 2 cm in all five sets), at most one
     // set of normals per distinct run: the last run repeats the first and adds nothing.
     QVERIFY(shared.pre);

@@ -150,16 +150,8 @@ class TestSci : public QObject {
     sets[1].assign(sci().schema(), "plane_leaf=0.04");
     sets[2].assign(sci().schema(), "object_min_size=100");
     sets[3].assign(sci().schema(), "normal_angle=20");
-    for (const auto& p : sets) {
-      const Segmentation fresh = sci().segment(scan, p, nullptr);
-      Segmentation cached;
-      {
-        ScopedPreprocessCache use(&shared);
-        cached = sci().segment(scan, p, nullptr);
-      }
-      QVERIFY(fresh.labels == cached.labels);
-      QVERIFY(fresh.segment_labels == cached.segment_labels);
-    }
+    const std::string diff = test::firstDifference(sci(), scan, sets, shared);
+    QVERIFY2(diff.empty(), diff.c_str());
     // One set of up-facing voxels for the three sets with the default normal angle, one more for 20 deg.
     QVERIFY(shared.pre);
     QCOMPARE(shared.pre->derived->size(), std::size_t(2));
