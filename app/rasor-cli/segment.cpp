@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/recognition/model.h"
+#include "core/selection/recursive.h"
 #include "core/selection/selector.h"
 #include "core/io/scene.h"
 #include "core/segmentation/segmenter.h"
@@ -12,8 +14,9 @@ namespace rasor::cli {
 
 void addSegmentCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("segment", "Segment a scan; writes a PCD with x y z rgba label segment");
-  static std::string algorithm, params_file, input, output, selector;
-  static std::vector<std::string> sets;
+  static std::string algorithm, params_file, input, output, selector, model_path;
+  static std::vector<std::string> sets, refine;
+  static RecursionOptions recursion;
   static bool as_json = false;
   static std::size_t scan_index = 0;
   cmd->add_option("-a,--algorithm", algorithm, "Algorithm name (see 'rasor-cli algorithms')");
@@ -23,8 +26,16 @@ void addSegmentCommand(CLI::App& app) {
   cmd->add_option("-i,--input", input, "PCD/PLY file or scene")->required();
   cmd->add_option("--scan", scan_index, "Scan index within a scene");
   cmd->add_option("-o,--output", output, "Output PCD (label = object candidates 1..N, segment = all segments)")->required();
+  cmd->add_option("--refine", refine,
+                  "Segment unrecognised candidates again with ALG or ALG:SET.json (repeatable: one per depth, the last repeats); needs --model");
+  cmd->add_option("--model", model_path, "Recognition model for --refine (rasor-cli train)");
+  cmd->add_option("--depth", recursion.max_depth, "Refinement levels below the scene")->check(CLI::Range(0, 20))->capture_default_str();
+  cmd->add_option("--min-points", recursion.min_points, "Candidates with fewer points are not refined")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
   cmd->add_flag("--json", as_json, "Print a JSON summary with timings");
   cmd->callback([] {
+    if (!refine.empty() && model_path.empty()) throw ParameterError("segment", "--model", "--refine needs a recognition model");
     if (algorithm.empty() == selector.empty()) throw ParameterError("segment", "--algorithm/--selector", "give exactly one of them");
     if (!selector.empty() && !params_file.empty()) throw ParameterError("segment", "--params", "the selector chooses the parameter set");
     const Scene scene = openScene(input);
@@ -37,8 +48,23 @@ void addSegmentCommand(CLI::App& app) {
       algorithm = params.algorithm();
       for (const auto& a : sets) params.assign(SegmenterRegistry::instance().get(algorithm).schema(), a);
     }
-    const Segmenter& seg = SegmenterRegistry::instance().get(algorithm);
-    const Segmentation result = seg.segment(scan, params);
+    Segmentation result;
+    nlohmann::json recursive;
+    if (refine.empty()) {
+      result = SegmenterRegistry::instance().get(algorithm).segment(scan, params);
+    } else {
+      std::vector<ParameterSet> stages{params};
+      for (const auto& r : refine) {
+        const auto colon = r.find(':');
+        stages.push_back(buildParameterSet(r.substr(0, colon), colon == std::string::npos ? "" : r.substr(colon + 1), {}));
+      }
+      const VfhModel model = VfhModel::load(model_path);
+      const RecursiveSegmentation rs = segmentRecursively(scan, stages, model, recursion);
+      result = rs.segmentation;
+      nlohmann::json names = nlohmann::json::array();
+      for (const auto& r : rs.recognitions) names.push_back(r.known ? nlohmann::json(r.name) : nlohmann::json(nullptr));
+      recursive = {{"attempts", rs.attempts}, {"splits", rs.splits}, {"recognised", names}};
+    }
     saveLabelledPcd(output, *scan.cloud, {{"label", &result.labels}, {"segment", &result.segment_labels}});
     if (as_json) {
       nlohmann::json t = nlohmann::json::array();
@@ -53,6 +79,7 @@ void addSegmentCommand(CLI::App& app) {
                           {"objects", result.objectCount()},
                           {"total_ms", result.totalMs()},
                           {"timings", t}};
+      if (!recursive.is_null()) j["recursive"] = recursive;
       std::cout << j.dump(2) << "\n";
     } else {
       std::cout << output << ": " << result.objectCount() << " object candidates, " << result.segments.size()

@@ -99,6 +99,24 @@ class TestCliRecognition : public QObject {
     QVERIFY(e.err.contains("--labels/--algorithm"));
   }
 
+  /// `segment --refine`: the recursive segmentation's summary; a known object is not refined.
+  void segmentRefine() {
+    const QString view = pringles_ + "/view_0002.pcd", labels = out("refined.pcd");
+    Run r = cli({"segment", "-a", "euclidean", "--refine", "euclidean", "--model", model_, "-i", view, "-o", labels, "--json"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const auto j = nlohmann::json::parse(r.out.toStdString());
+    QVERIFY(j.contains("recursive"));
+    QCOMPARE(j["recursive"]["recognised"].size(), j["objects"].get<std::size_t>());
+    QVERIFY(j["recursive"]["splits"].get<int>() <= j["recursive"]["attempts"].get<int>());
+    bool pringles = false;
+    for (const auto& n : j["recursive"]["recognised"]) pringles = pringles || n == "PRINGLES";
+    QVERIFY2(pringles, r.out.toUtf8().constData());
+    QVERIFY(fs::exists(labels.toStdString()));
+    r = cli({"segment", "-a", "euclidean", "--refine", "euclidean", "-i", view, "-o", labels});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.contains("--model"), qPrintable(r.err));
+  }
+
   void badModelFiles() {
     const QString bad = out("bad.vfh");
     {

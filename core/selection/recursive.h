@@ -1,0 +1,39 @@
+#pragma once
+/// Recursive segmentation of segments (the thesis' proposal for scenes whose parts live at
+/// different scales, chapter 1 and 5): a coarse stage segments the scene; every object candidate
+/// that recognition does not know is segmented again, on its own points, by the next stage; the
+/// pieces are recognised and refined the same way. A split is kept only when it pays off: at least
+/// one piece below it is recognised. Recursion stops at known objects, at candidates smaller than
+/// `min_points`, at `max_depth`, and when a stage does not split a candidate (no progress).
+#include <vector>
+
+#include "core/common/progress.h"
+#include "core/io/scan.h"
+#include "core/params/schema.h"
+#include "core/recognition/recognizer.h"
+#include "core/segmentation/segmentation.h"
+
+namespace rasor {
+
+struct RecursionOptions {
+  int max_depth = 3;      ///< levels below the scene; 0 = the first stage only
+  int min_points = 200;   ///< candidates with fewer input points are not split again
+  RecognitionParams recognition;
+};
+
+struct RecursiveSegmentation {
+  /// Background segments of the first stage plus the final object candidates.
+  Segmentation segmentation;
+  /// Recognitions of the final object candidates, left to right.
+  std::vector<Recognition> recognitions;
+  int attempts = 0;  ///< candidates segmented again
+  int splits = 0;    ///< of those, splits kept
+};
+
+/// Segments `scan` with `stages[0]`, then refines unknown candidates at depth d with
+/// `stages[min(d, size - 1)]` (parameter sets name their algorithm). Throws ParameterError for no
+/// stages, AlgorithmError for an unknown algorithm.
+RecursiveSegmentation segmentRecursively(const Scan& scan, const std::vector<ParameterSet>& stages, const VfhModel& model,
+                                         const RecursionOptions& options = {}, ProgressSink* progress = nullptr);
+
+}  // namespace rasor
