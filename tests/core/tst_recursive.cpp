@@ -1,8 +1,9 @@
 // Recursive segmentation: a coarse Euclidean stage that merges the objects of the default tabletop
-// into one unknown candidate, refined by a fine stage, gives the objects back and recognises them;
+// into unknown candidates, refined by a fine stage, gives the objects back and recognises them;
 // a refinement that cannot split changes nothing, and depth 0 is the first stage alone.
 #include <QtTest>
 
+#include "common/default_scene_model.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
 #include "core/recognition/model.h"
@@ -36,14 +37,7 @@ class TestRecursive : public QObject {
 
  private slots:
   void initTestCase() {
-    synth::TurntableOptions o;
-    o.step_deg = 30.f;
-    o.elevations_deg = {30.f, 40.f};
-    std::vector<TrainingView> views;
-    for (const char* obj : {"PRINGLES", "PFANNER", "KAFFEEKANNE"})
-      for (const auto& v : synth::turntableViews(o))
-        views.push_back(makeTrainingView(synth::renderTurntableView(obj, v, o), obj, v.phi_deg, v.theta_deg, DescriptorParams{}));
-    model_ = trainModel(views, TrainOptions{});
+    model_ = test::defaultSceneModel();
     scan_ = openScene(std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json").scan(0);
   }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "common/default_scene_model.h"
 #include "core/common/error.h"
 #include "core/experiments/analysis.h"
 #include "core/experiments/definition.h"
@@ -24,15 +25,8 @@ class TestSweepRecognition : public QObject {
 
  private slots:
   void initTestCase() {
-    synth::TurntableOptions o;
-    o.step_deg = 30.f;
-    o.elevations_deg = {30.f, 40.f};
-    std::vector<TrainingView> views;
-    for (const char* obj : {"PRINGLES", "PFANNER", "KAFFEEKANNE"})
-      for (const auto& v : synth::turntableViews(o))
-        views.push_back(makeTrainingView(synth::renderTurntableView(obj, v, o), obj, v.phi_deg, v.theta_deg, DescriptorParams{}));
     model_ = dir_.filePath("objects.vfh").toStdString();
-    trainModel(views, TrainOptions{}).save(model_);
+    test::defaultSceneModel().save(model_);
   }
 
   void scoreRanksTheSets() {

@@ -6,6 +6,7 @@
 #include <QTemporaryDir>
 #include <fstream>
 
+#include "common/default_scene_model.h"
 #include "core/recognition/model.h"
 #include "core/synth/turntable.h"
 #include "widgets/main_window.h"
@@ -23,15 +24,7 @@ class TstRecognitionGui : public QObject {
 
  private slots:
   void initTestCase() {
-    // A small model of the default scene's three objects: 30 deg steps at the scene's 35 deg.
-    synth::TurntableOptions o;
-    o.step_deg = 30.f;
-    o.elevations_deg = {30.f, 40.f};
-    std::vector<TrainingView> views;
-    for (const char* obj : {"PRINGLES", "PFANNER", "KAFFEEKANNE"})
-      for (const auto& v : synth::turntableViews(o))
-        views.push_back(makeTrainingView(synth::renderTurntableView(obj, v, o), obj, v.phi_deg, v.theta_deg, DescriptorParams{}));
-    const VfhModel model = trainModel(views, TrainOptions{});
+    const VfhModel model = test::defaultSceneModel();
     model_path_ = dir_.filePath("default.vfh");
     model.save(model_path_.toStdString());
   }
