@@ -84,9 +84,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
   cmd->add_option("--save-model", save_model, "Also write the full model to this file");
   cmd->add_flag("--size-component", size_component, "Fill VFH's size component (default off)");
   cmd->add_option("--min-relative-sigma", min_relative_sigma, "Lower bound of sigma_0 relative to mu_0")->capture_default_str();
-  cmd->add_option("--size-tolerance", rp.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
+  addRecognitionOptions(cmd, rp);
   cmd->add_option("--tolerance-table", tolerance_table, "Also report held-out top-1 and unknown rejection for these size tolerances (comma separated)");
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
@@ -258,7 +256,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
                 full.objects.size(), size_component ? "on" : "off", half.size(), train_ms, j["render_ms_per_view"].get<double>());
     std::printf("timing model: %zu descriptors%s\n", timing.size(), timing.size() > full.size() ? " (full model tiled)" : "");
     std::printf("time per segment (descriptor + %d-NN + confidence): median %.3f ms, mean %.3f ms; median %.3f ms for %zu segments of 300-500 voxels (target <= 2 ms)\n",
-                RecognitionParams{}.k, j["ms_per_segment_median"].get<double>(), j["ms_per_segment_mean"].get<double>(),
+                rp.k, j["ms_per_segment_median"].get<double>(), j["ms_per_segment_mean"].get<double>(),
                 j["ms_per_segment_300_500_voxels_median"].get<double>(), times_small.size());
     std::printf("  thread CPU time, median for 300-500 voxels: %.3f ms\n", j["cpu_ms_per_segment_300_500_voxels_median"].get<double>());
     std::printf("held-out top-1: %d / %zu = %.1f %% (%d rejected) (target >= 95 %%)\n", correct, held.size(), 100 * acc, rejected_known);

@@ -2,7 +2,14 @@
 /// Each rasor-cli subcommand lives in its own file and registers itself on the CLI11 app here.
 #include <CLI/CLI.hpp>
 
+namespace rasor {
+struct RecognitionParams;
+}
+
 namespace rasor::cli {
+
+/// The recognition options every recognising command shares (-k, --size-tolerance).
+void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params);
 
 void addInfoCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);

@@ -12,6 +12,13 @@
 
 namespace rasor::cli {
 
+void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) {
+  cmd->add_option("-k", params.k, "Nearest descriptors considered")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--size-tolerance", params.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+}
+
 void addRecognizeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("recognize", "Recognise the object candidates of a segmented scan with a VFH model");
   static std::string model_path, input, labels_path;
@@ -22,10 +29,7 @@ void addRecognizeCommand(CLI::App& app) {
   cmd->add_option("-i,--input", input, "Scan (PCD/PLY) or scene")->required();
   cmd->add_option("--scan", scan_index, "Scan index within a scene");
   cmd->add_option("-l,--labels", labels_path, "PCD written by `rasor-cli segment` (field label = object candidates)")->required();
-  cmd->add_option("-k", params.k, "Nearest descriptors considered")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--size-tolerance", params.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
+  addRecognitionOptions(cmd, params);
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
     const VfhModel model = VfhModel::load(model_path);

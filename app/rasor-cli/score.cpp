@@ -45,10 +45,7 @@ void addScoreCommand(CLI::App& app) {
   cmd->add_option("--scans", scans, "Scans per scene (0 = all recorded scans, 1 for descriptions)")->check(CLI::Range(0, 100000));
   cmd->add_option("--annotation", annotation, "Object names left to right, comma separated (overrides the scene's)");
   cmd->add_option("-o,--out", out_dir, "Folder for per-scan score files <scene>.<algorithm>.score");
-  cmd->add_option("-k", params.k, "Nearest descriptors considered")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--size-tolerance", params.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
+  addRecognitionOptions(cmd, params);
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
     if (labels_path.empty() == algorithm.empty()) throw ParameterError("score", "--labels/--algorithm", "give exactly one of them");
