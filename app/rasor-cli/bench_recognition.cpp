@@ -37,15 +37,6 @@ std::vector<float> parseList(const std::string& s, const char* option) {
   return out;
 }
 
-std::vector<std::string> splitNames(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 /// CPU time of the calling thread (ms): unlike wall time it does not count the time other
 /// processes on a shared machine take the core away.
 double threadCpuMs() {
@@ -110,12 +101,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
         smp.desc = describeCluster(*s.cloud, idx, dp);
         std::cerr << "\rbench-recognition: rendered " << ++done << "/" << objects.size() * views.size() << std::flush;
         if (!smp.desc.valid) continue;
-        TrainingView t;
-        t.object = obj;
-        t.phi_deg = v.phi_deg;
-        t.theta_deg = v.theta_deg;
-        t.hist = smp.desc.hist;
-        t.extent = smp.desc.extent;
+        const TrainingView t = TrainingView::of(obj, v.phi_deg, v.theta_deg, smp.desc);
         all.push_back(t);
         if (std::lround(v.phi_deg / step) % 2 == 0) {
           even.push_back(t);

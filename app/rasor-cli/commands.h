@@ -2,12 +2,17 @@
 /// Each rasor-cli subcommand lives in its own file and registers itself on the CLI11 app here.
 #include <CLI/CLI.hpp>
 
+#include <string>
+#include <vector>
+
 namespace rasor {
 struct RecognitionParams;
 }
 
 namespace rasor::cli {
 
+/// Comma-separated names ("A,B,,C" -> A, B, C; empty items dropped).
+std::vector<std::string> splitNames(const std::string& s);
 /// The recognition options every recognising command shares (-k, --size-tolerance).
 void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params);
 

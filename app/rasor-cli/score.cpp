@@ -16,7 +16,6 @@
 
 namespace rasor::cli {
 
-namespace {
 std::vector<std::string> splitNames(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -25,7 +24,6 @@ std::vector<std::string> splitNames(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   return out;
 }
-}  // namespace
 
 void addScoreCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "Recognition-based segmentation score of scans against the scene annotation");

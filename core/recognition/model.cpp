@@ -203,14 +203,7 @@ TrainingView makeTrainingView(const Scan& scan, const std::string& object, float
   const ClusterDescriptor d = describeCluster(*scan.cloud, cluster, params);
   if (!d.valid)
     throw FormatError(src, "object", "object cluster is too small for a descriptor (" + std::to_string(cluster.size()) + " points)");
-  TrainingView v;
-  v.object = object;
-  v.phi_deg = phi_deg;
-  v.theta_deg = theta_deg;
-  v.hist = d.hist;
-  v.extent = d.extent;
-  v.source = src;
-  return v;
+  return TrainingView::of(object, phi_deg, theta_deg, d, src);
 }
 
 std::vector<TrainingView> loadTrainingFolder(const std::string& folder, const DescriptorParams& params, const std::string& object,

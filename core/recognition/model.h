@@ -82,6 +82,19 @@ struct TrainingView {
   VfhHistogram hist{};
   Eigen::Vector3f extent = Eigen::Vector3f::Constant(NAN);  ///< ClusterDescriptor::extent (m)
   std::string source;
+
+  /// The view of `object` at the given angles with a computed descriptor (histogram and extent).
+  static TrainingView of(const std::string& object, float phi_deg, float theta_deg, const ClusterDescriptor& d,
+                         const std::string& source = "") {
+    TrainingView v;
+    v.object = object;
+    v.phi_deg = phi_deg;
+    v.theta_deg = theta_deg;
+    v.hist = d.hist;
+    v.extent = d.extent;
+    v.source = source;
+    return v;
+  }
 };
 
 /// Training options (descriptor parameters are stored in the model).

@@ -62,13 +62,7 @@ class TestRecognition : public QObject {
         QVERIFY2(r.desc.valid, obj.c_str());
         const int step = static_cast<int>(std::lround(v.phi_deg / o.step_deg));
         if (step % 2 == 0) {
-          TrainingView t;
-          t.object = obj;
-          t.phi_deg = v.phi_deg;
-          t.theta_deg = v.theta_deg;
-          t.hist = r.desc.hist;
-          t.extent = r.desc.extent;
-          tv.push_back(t);
+          tv.push_back(TrainingView::of(obj, v.phi_deg, v.theta_deg, r.desc));
           train_.push_back(r);
         } else {
           held_.push_back(r);
