@@ -12,11 +12,12 @@
 #include <exception>
 
 #include "core/segmentation/segmenter.h"
+#include "core/common/build_info.h"
 
 namespace rasor {
 
 ParameterSetPicker::ParameterSetPicker(QWidget* parent) : QWidget(parent) {
-  builtin_dir_ = QString(RASOR_SOURCE_DIR) + "/resources/parameter-sets";
+  builtin_dir_ = QString::fromStdString(rasor::sourceDir()) + "/resources/parameter-sets";
   user_dir_ = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/parameter-sets";
   auto* h = new QHBoxLayout(this);
   h->setContentsMargins(0, 0, 0, 0);

@@ -8,6 +8,7 @@
 
 #include "widgets/cloud_view.h"
 #include "widgets/main_window.h"
+#include "core/common/build_info.h"
 
 int main(int argc, char** argv) {
   QCoreApplication::setApplicationName("rasor");
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
   parser.process(app);
 
   const QString path = parser.positionalArguments().isEmpty()
-                           ? QString(RASOR_SOURCE_DIR "/scenes/tabletop/default.json")
+                           ? QString::fromStdString(rasor::sourceDir() + "/scenes/tabletop/default.json")
                            : parser.positionalArguments().front();
   const QString shot = parser.value(screenshot);
   const bool batch = !shot.isEmpty();

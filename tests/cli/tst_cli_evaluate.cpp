@@ -21,7 +21,7 @@ struct Run {
 
 Run cli(const QStringList& args) {
   QProcess p;
-  p.start(RASOR_CLI_PATH, args);
+  p.start(rasor::test::cliPath(), args);
   p.waitForFinished(120000);
   return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, p.readAllStandardOutput().toStdString(),
           p.readAllStandardError().toStdString()};

@@ -30,7 +30,7 @@ struct Run {
 Run cli(const QStringList& args, const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment()) {
   QProcess p;
   p.setProcessEnvironment(env);
-  p.start(RASOR_CLI_PATH, args);
+  p.start(rasor::test::cliPath(), args);
   p.waitForFinished(60000);
   return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, p.readAllStandardOutput().toStdString(),
           p.readAllStandardError().toStdString()};
@@ -95,7 +95,7 @@ class TestCliSweep : public QObject {
                  q(r.err).contains("ETA"), r.err.c_str());
 
     QProcess p;
-    p.start(RASOR_CLI_PATH, {"sweep", q(def_), "--out", q(part), "--jobs", "1"});
+    p.start(rasor::test::cliPath(), {"sweep", q(def_), "--out", q(part), "--jobs", "1"});
     QVERIFY(p.waitForStarted());
     QElapsedTimer t;
     t.start();
@@ -132,7 +132,7 @@ class TestCliSweep : public QObject {
   void stopsCleanlyOnSigterm() {
     const std::string term = dir_ + "/term";
     QProcess p;
-    p.start(RASOR_CLI_PATH, {"sweep", q(def_), "--out", q(term), "--jobs", "1"});
+    p.start(rasor::test::cliPath(), {"sweep", q(def_), "--out", q(term), "--jobs", "1"});
     QVERIFY(p.waitForStarted());
     QElapsedTimer t;
     t.start();

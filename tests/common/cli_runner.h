@@ -4,6 +4,8 @@
 #include <QString>
 #include <QStringList>
 
+#include "common/test_paths.h"
+
 namespace rasor::test {
 
 /// Exit code (-1 timeout, -2 crash) and the decoded output of one run.
@@ -14,7 +16,7 @@ struct Run {
 
 inline Run cli(const QStringList& args, int timeout_ms = 240000) {
   QProcess p;
-  p.start(RASOR_CLI_PATH, args);
+  p.start(cliPath(), args);
   Run r;
   if (!p.waitForFinished(timeout_ms)) {
     p.kill();

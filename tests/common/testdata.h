@@ -6,12 +6,15 @@
 #include <QtTest>
 #include <string>
 
+#include "common/test_paths.h"
+#include "core/common/build_info.h"
+
 namespace rasor::test {
 
 /// Root of the shared real data. $RASOR_DATA wins; otherwise ../shared/data beside the checkout.
 inline QString dataRoot() {
   const QString env = qEnvironmentVariable("RASOR_DATA");
-  return env.isEmpty() ? QString(RASOR_DEFAULT_DATA) : env;
+  return env.isEmpty() ? QString(defaultDataDir()) : env;
 }
 
 /// True when RASOR_DATA was set explicitly: then missing data is a failure, not a skip.
@@ -22,8 +25,8 @@ inline std::string dataFile(const QString& rel) { return (dataRoot() + "/" + rel
 
 /// Folder for files a test writes (PNGs, PCDs); created on demand.
 inline std::string outputPath(const QString& name) {
-  QDir().mkpath(RASOR_TEST_OUTPUT_DIR);
-  return (QString(RASOR_TEST_OUTPUT_DIR) + "/" + name).toStdString();
+  QDir().mkpath(outputDir());
+  return (QString(outputDir()) + "/" + name).toStdString();
 }
 
 }  // namespace rasor::test

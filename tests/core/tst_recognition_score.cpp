@@ -35,7 +35,7 @@ class TestRecognitionScore : public QObject {
 
  private slots:
   void initTestCase() {
-    scene_ = openScene(std::string(RASOR_SOURCE_DIR) + "/scenes/box/box-1.json");
+    scene_ = openScene(rasor::sourceDir() + "/scenes/box/box-1.json");
     QCOMPARE(scene_.annotation, (std::vector<std::string>{"PRINGLES", "PFANNER", "KAFFEEKANNE"}));
     scan_ = scene_.scan(0);
     synth::TurntableOptions o;
@@ -93,3 +93,4 @@ class TestRecognitionScore : public QObject {
 
 QTEST_APPLESS_MAIN(TestRecognitionScore)
 #include "tst_recognition_score.moc"
+#include "core/common/build_info.h"

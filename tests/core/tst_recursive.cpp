@@ -38,7 +38,7 @@ class TestRecursive : public QObject {
  private slots:
   void initTestCase() {
     model_ = test::defaultSceneModel();
-    scan_ = openScene(std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json").scan(0);
+    scan_ = openScene(rasor::sourceDir() + "/scenes/tabletop/default.json").scan(0);
   }
 
   void refinementSplitsMergedObjects() {
@@ -55,8 +55,8 @@ class TestRecursive : public QObject {
     QCOMPARE(r.segmentation.labels.size(), scan_.size());
     QCOMPARE(r.segmentation.objectCount(), r.recognitions.size());
     // The scene's annotation scores higher than with the coarse stage alone.
-    QVERIFY(scoreRecognitions(openScene(std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json").annotation, r.recognitions).score >
-            scoreRecognitions(openScene(std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json").annotation, flat).score);
+    QVERIFY(scoreRecognitions(openScene(rasor::sourceDir() + "/scenes/tabletop/default.json").annotation, r.recognitions).score >
+            scoreRecognitions(openScene(rasor::sourceDir() + "/scenes/tabletop/default.json").annotation, flat).score);
   }
 
   void noProgressAndDepthZeroChangeNothing() {
@@ -78,3 +78,4 @@ class TestRecursive : public QObject {
 
 QTEST_APPLESS_MAIN(TestRecursive)
 #include "tst_recursive.moc"
+#include "core/common/build_info.h"

@@ -30,7 +30,7 @@ const char* kKnown[] = {"KAFFEEMASCHINE", "KAFFEEKANNE", "PRINGLES", "PFANNER", 
 std::vector<std::string> libraryScenes() {
   std::vector<std::string> out;
   for (const char* g : kGroups) {
-    const fs::path dir = fs::path(RASOR_SOURCE_DIR) / "scenes" / g;
+    const fs::path dir = fs::path(rasor::sourceDir()) / "scenes" / g;
     if (!fs::is_directory(dir)) continue;
     for (const auto& e : fs::directory_iterator(dir))
       if (e.path().extension() == ".json" && e.path().filename() != "default.json") out.push_back(e.path().string());
@@ -150,7 +150,7 @@ class TestSceneLibrary : public QObject {
 
   // Same seed: byte-identical files; another seed: different noise.
   void sameSeedSameFiles() {
-    const std::string scene = std::string(RASOR_SOURCE_DIR) + "/scenes/couch/couch-1.json";
+    const std::string scene = rasor::sourceDir() + "/scenes/couch/couch-1.json";
     QTemporaryDir tmp;
     QVERIFY(tmp.isValid());
     const std::string a = tmp.path().toStdString() + "/a", b = tmp.path().toStdString() + "/b";
@@ -221,3 +221,4 @@ class TestSceneLibrary : public QObject {
 
 QTEST_APPLESS_MAIN(TestSceneLibrary)
 #include "tst_scene_library.moc"
+#include "core/common/build_info.h"

@@ -110,7 +110,7 @@ class TestSelection : public QObject {
   }
 
   void sceneDescriptionOfGeneratedScenes() {
-    const std::string root = RASOR_SOURCE_DIR;
+    const std::string root = rasor::sourceDir();
     const SceneFeatures shelf = describeScene(openScene(root + "/scenes/shelf/shelf-1.json").scan(0));
     const SceneFeatures table = describeScene(openScene(root + "/scenes/tabletop/tabletop-1.json").scan(0));
     QCOMPARE(shelf.values.size(), SceneFeatures::names().size());
@@ -203,3 +203,4 @@ class TestSelection : public QObject {
 
 QTEST_APPLESS_MAIN(TestSelection)
 #include "tst_selection.moc"
+#include "core/common/build_info.h"

@@ -30,7 +30,7 @@ class TestSweepRecognition : public QObject {
   }
 
   void scoreRanksTheSets() {
-    const std::string scene = std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json";
+    const std::string scene = rasor::sourceDir() + "/scenes/tabletop/default.json";
     const nlohmann::json j = {{"algorithm", "euclidean"},
                               {"grid", {{"cluster_tolerance", {0.02, 0.2}}}},
                               {"scenes", {scene}},
@@ -53,11 +53,11 @@ class TestSweepRecognition : public QObject {
 
   void missingModelIsAClearError() {
     const nlohmann::json j = {{"algorithm", "euclidean"},
-                              {"scenes", {std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"}},
+                              {"scenes", {rasor::sourceDir() + "/scenes/tabletop/default.json"}},
                               {"scores", {nlohmann::json{{"name", "recognition"}}}}};
     QVERIFY_THROWS_EXCEPTION(ParameterError, parseExperimentDefinition(j, "def.json", dir_.path().toStdString()));
     const nlohmann::json k = {{"algorithm", "euclidean"},
-                              {"scenes", {std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"}},
+                              {"scenes", {rasor::sourceDir() + "/scenes/tabletop/default.json"}},
                               {"scores", {nlohmann::json{{"name", "recognition"}, {"model", "/no/such/model.vfh"}}}}};
     try {
       parseExperimentDefinition(k, "def.json", dir_.path().toStdString());
@@ -70,7 +70,7 @@ class TestSweepRecognition : public QObject {
   void recognitionOptionsAreValidated() {
     auto def = [&](const nlohmann::json& score) {
       return nlohmann::json{{"algorithm", "euclidean"},
-                            {"scenes", {std::string(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"}},
+                            {"scenes", {rasor::sourceDir() + "/scenes/tabletop/default.json"}},
                             {"scores", {score}}};
     };
     // Valid options parse.
@@ -92,3 +92,4 @@ class TestSweepRecognition : public QObject {
 
 QTEST_APPLESS_MAIN(TestSweepRecognition)
 #include "tst_sweep_recognition.moc"
+#include "core/common/build_info.h"

@@ -210,7 +210,7 @@ class TestVirtualKinect : public QObject {
   }
 
   void deterministic() {
-    const auto d = synth::loadSceneDescription(RASOR_SOURCE_DIR "/scenes/tabletop/default.json");
+    const auto d = synth::loadSceneDescription(rasor::sourceDir() + "/scenes/tabletop/default.json");
     const Scan a = synth::renderScan(*d, 3, 42);
     const Scan b = synth::renderScan(*d, 3, 42);
     QVERIFY(sameCloud(a, b));
@@ -299,7 +299,7 @@ class TestVirtualKinect : public QObject {
   }
 
   void defaultScene() {
-    const auto d = synth::loadSceneDescription(RASOR_SOURCE_DIR "/scenes/tabletop/default.json");
+    const auto d = synth::loadSceneDescription(rasor::sourceDir() + "/scenes/tabletop/default.json");
     QCOMPARE(synth::sceneName(*d), std::string("default"));
     QCOMPARE(synth::sceneGroup(*d), std::string("tabletop"));
     const std::vector<std::string> expected{"PRINGLES", "PFANNER", "KAFFEEKANNE"};
@@ -342,7 +342,7 @@ class TestVirtualKinect : public QObject {
     QVERIFY(std::fabs(std::asin(-s.up.z()) * 180 / M_PI - 35) < 1.5);
 
     // Without the annotation key it is computed, with the same result.
-    QFile f(RASOR_SOURCE_DIR "/scenes/tabletop/default.json");
+    QFile f(QString::fromStdString(rasor::sourceDir() + "/scenes/tabletop/default.json"));
     QVERIFY(f.open(QIODevice::ReadOnly));
     json j = json::parse(f.readAll().toStdString());
     QVERIFY(synth::isSceneDescription(j));
@@ -425,3 +425,4 @@ class TestVirtualKinect : public QObject {
 
 QTEST_APPLESS_MAIN(TestVirtualKinect)
 #include "tst_virtual_kinect.moc"
+#include "core/common/build_info.h"

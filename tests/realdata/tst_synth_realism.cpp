@@ -196,7 +196,7 @@ class TestSynthRealism : public QObject {
 
  private slots:
   void initTestCase() {
-    const auto d = synth::loadSceneDescription(RASOR_SOURCE_DIR "/scenes/tabletop/default.json");
+    const auto d = synth::loadSceneDescription(rasor::sourceDir() + "/scenes/tabletop/default.json");
     for (int i = 0; i < 3; ++i) synthetic_.push_back(synth::renderScan(*d, i, synth::sceneSeed(*d)));
   }
 
@@ -283,3 +283,4 @@ class TestSynthRealism : public QObject {
 
 QTEST_APPLESS_MAIN(TestSynthRealism)
 #include "tst_synth_realism.moc"
+#include "core/common/build_info.h"

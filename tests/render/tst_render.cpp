@@ -219,14 +219,14 @@ void TstRender::realScanSegmentsAndDrawTime() {
 }
 
 void TstRender::defaultSceneScreenshot() {
-  const QString scene = QString(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json";
+  const QString scene = QString::fromStdString(rasor::sourceDir()) + "/scenes/tabletop/default.json";
   if (!QFileInfo::exists(scene)) QSKIP("scenes/tabletop/default.json does not exist yet");
   showAndSegment(scene);
   const QImage img = window_->cloudView()->grabImage();
   QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("screenshot.png"))));
   // The README's main picture, refreshed only on request (`make screenshots`).
   if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS"))
-    QVERIFY(window_->grab().save(QString(RASOR_SOURCE_DIR) + "/resources/screenshots/main-window.png"));
+    QVERIFY(window_->grab().save(QString::fromStdString(rasor::sourceDir()) + "/resources/screenshots/main-window.png"));
   QVERIFY(foregroundFraction(img) > 0.2);
   QVERIFY2(window_->segmentCount() >= 3, qPrintable(QString("segments: %1").arg(window_->segmentCount())));
   QVERIFY(coloursDrawn(paletteHistogram(img, static_cast<std::uint32_t>(window_->segmentCount())), 200) >= 3);
@@ -338,7 +338,7 @@ QPoint project(CloudView* view, const QVector3D& p) {
 void TstRender::displayModeScreenshots() {
   // The README's GUI pictures: the bundled tabletop scene segmented by Scene Interpretation, in
   // every display mode, with recognised-style names drawn at the segment centroids.
-  const QString scene = QString(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json";
+  const QString scene = QString::fromStdString(rasor::sourceDir()) + "/scenes/tabletop/default.json";
   if (!QFileInfo::exists(scene)) QSKIP("scenes/tabletop/default.json does not exist yet");
   QVERIFY(window_->setAlgorithm("sci"));
   showAndSegment(scene);
@@ -354,7 +354,7 @@ void TstRender::displayModeScreenshots() {
   // The committed copies are refreshed only on request (`make screenshots`), so running the
   // suite never modifies the source tree.
   const bool update = qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS");
-  const QString shots = QString(RASOR_SOURCE_DIR) + "/resources/screenshots";
+  const QString shots = QString::fromStdString(rasor::sourceDir()) + "/resources/screenshots";
   if (update) QDir().mkpath(shots);
   const std::pair<MainWindow::DisplayMode, const char*> modes[] = {
       {MainWindow::DisplayMode::Rgb, "rgb"},
@@ -431,3 +431,4 @@ int main(int argc, char** argv) {
 }
 
 #include "tst_render.moc"
+#include "core/common/build_info.h"

@@ -35,7 +35,7 @@ class TstRecognitionGui : public QObject {
     QVERIFY(w.setAlgorithm("sci"));
     QVERIFY(w.loadRecognitionModel(model_path_));
     QSignalSpy shown(&w, &MainWindow::segmentationShown);
-    QVERIFY(w.openPath(QString(RASOR_SOURCE_DIR) + "/scenes/tabletop/default.json"));
+    QVERIFY(w.openPath(QString::fromStdString(rasor::sourceDir()) + "/scenes/tabletop/default.json"));
     QVERIFY(shown.wait(kWaitMs));
     const Segmentation* seg = w.currentSegmentation();
     QVERIFY(seg);
@@ -77,3 +77,4 @@ class TstRecognitionGui : public QObject {
 
 QTEST_MAIN(TstRecognitionGui)
 #include "tst_recognition_gui.moc"
+#include "core/common/build_info.h"

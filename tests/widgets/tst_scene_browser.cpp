@@ -21,7 +21,7 @@ class TstSceneBrowser : public QObject {
  private slots:
   void opensOneSceneOfEveryGroup_data() {
     QTest::addColumn<QString>("path");
-    const fs::path root = fs::path(RASOR_SOURCE_DIR) / "scenes";
+    const fs::path root = fs::path(rasor::sourceDir()) / "scenes";
     std::vector<fs::path> groups;
     for (const auto& e : fs::directory_iterator(root))
       if (e.is_directory()) groups.push_back(e.path());
@@ -63,3 +63,4 @@ class TstSceneBrowser : public QObject {
 
 QTEST_MAIN(TstSceneBrowser)
 #include "tst_scene_browser.moc"
+#include "core/common/build_info.h"
