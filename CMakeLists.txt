@@ -36,6 +36,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(SQLite3 REQUIRED)
+# Pair classifiers of the learned grouping (core/grouping): OpenCV's ml module and XGBoost.
+# Debian splits OpenCV per module and ships OpenCVConfig.cmake only with the full libopencv-dev
+# (every module, hundreds of MB), so the two libraries RASOR needs are found directly.
+find_library(OPENCV_CORE_LIBRARY NAMES opencv_core REQUIRED)
+find_library(OPENCV_ML_LIBRARY NAMES opencv_ml REQUIRED)
+find_path(OPENCV_INCLUDE_DIR opencv2/ml.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(XGBOOST_LIBRARY NAMES xgboost REQUIRED)
+find_path(XGBOOST_INCLUDE_DIR xgboost/c_api.h REQUIRED)
 
 enable_testing()
 

@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model clean
+.PHONY: all deps configure build run test bench screenshots model grouping-model clean
 
 # Recognition model of the five known objects for `make run`, trained once from the virtual
 # turntable: 12 deg steps at the sensor elevations 10-50 deg that the scene library's cameras
@@ -49,6 +49,13 @@ test: build
 # Refreshes the committed README pictures (resources/screenshots) from the render test.
 screenshots: build
 	cd $(BUILD_DIR) && RASOR_DATA=$(RASOR_DATA) RASOR_UPDATE_SCREENSHOTS=1 ctest -L render --output-on-failure
+
+# The shipped default model of the `grouping` algorithm: trained on all 45 mOSD learn scans with a
+# fixed backend and seed, so a rebuild writes the same bytes (committed in resources/models/).
+GROUPING_BACKEND ?= xgboost
+grouping-model: build
+	$(BUILD_DIR)/app/rasor-cli train-grouping --scans $(RASOR_DATA)/mosd/learn --backend $(GROUPING_BACKEND) --seed 1 \
+	  --out resources/models/grouping-default.rgm
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3

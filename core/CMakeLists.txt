@@ -9,5 +9,8 @@ target_include_directories(rasor_core PUBLIC ${PROJECT_SOURCE_DIR} ${PCL_INCLUDE
 target_compile_definitions(rasor_core PUBLIC ${PCL_DEFINITIONS}
   RASOR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rasor_core PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen nlohmann_json::nlohmann_json
-  OpenMP::OpenMP_CXX SQLite::SQLite3)
+  OpenMP::OpenMP_CXX SQLite::SQLite3 ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${XGBOOST_LIBRARY})
+# OpenCV's headers only where they are used: a flag on every unit would change every unit's
+# command line (and miss every ccache entry).
+set_source_files_properties(grouping/classifier.cpp PROPERTIES INCLUDE_DIRECTORIES "${OPENCV_INCLUDE_DIR}")
 target_compile_options(rasor_core PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -30,6 +30,7 @@ void addTrainCommand(CLI::App& app);
 void addRecognizeCommand(CLI::App& app);
 void addScoreCommand(CLI::App& app);
 void addBenchRecognitionCommand(CLI::App& app);
-void addSelectCommands(CLI::App& app);  // train-selector, select
+void addSelectCommands(CLI::App& app);
+void addTrainGroupingCommand(CLI::App& app);  // train-selector, select
 
 }  // namespace rasor::cli

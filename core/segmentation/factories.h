@@ -9,4 +9,5 @@ std::unique_ptr<Segmenter> makeCbsSegmenter();
 std::unique_ptr<Segmenter> makeLccpSegmenter();
 std::unique_ptr<Segmenter> makeSciSegmenter();
 std::unique_ptr<Segmenter> makeSpcSegmenter();
+std::unique_ptr<Segmenter> makeGroupingSegmenter();
 }  // namespace rasor

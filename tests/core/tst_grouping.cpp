@@ -1,0 +1,240 @@
+// The `grouping` algorithm (core/grouping): known answers on virtual-Kinect scenes with the
+// shipped default model, reproducible training, and clear errors for damaged model files.
+#include <QtTest>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/testdata.h"
+#include "core/common/error.h"
+#include "core/grouping/grouping.h"
+#include "core/segmentation/segmenter.h"
+#include "core/synth/virtual_kinect.h"
+
+using namespace rasor;
+
+namespace {
+
+Scan render(const char* json, int index = 0) {
+  const auto scene = synth::parseSceneDescription(nlohmann::json::parse(json), "tst_grouping");
+  return synth::renderScan(*scene, index, 7);
+}
+
+/// A blue box 20 cm wide behind a red cylinder standing in front of its middle: the sensor sees
+/// the box as two parts with the cylinder between them.
+const char* kOccludedBox = R"({
+  "name": "grouping-occluded-box", "group": "tests", "seed": 5,
+  "camera": {"target": [0.0, 0.0, 0.80], "elevation_deg": 30, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
+  "furniture": [
+    {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [170, 160, 150]}
+  ],
+  "objects": [
+    {"name": "BOX", "pose": {"position": [0.0, 0.12, 0.75], "yaw_deg": 0},
+     "primitives": [{"type": "box", "position": [0, 0, 0.08], "size": [0.22, 0.10, 0.16], "material": [40, 70, 170]}]},
+    {"name": "CAN", "pose": {"position": [0.0, -0.10, 0.75], "yaw_deg": 0},
+     "primitives": [{"type": "cylinder", "position": [0, 0, 0.15], "radius": 0.03, "height": 0.30, "material": [190, 40, 35]}]}
+  ],
+  "annotation": ["BOX", "CAN"]
+})";
+
+/// Two boxes side by side, touching along a face: a green one and a taller yellow one that sticks
+/// out 3 cm towards the sensor. Colour and the concave creases where they meet separate them.
+/// (Flush boxes of equal size would be one plane whose colour change is what a printed box shows
+/// too; the mOSD training scans are full of such prints, so no learned model calls that two.)
+const char* kTouchingBoxes = R"({
+  "name": "grouping-touching-boxes", "group": "tests", "seed": 6,
+  "camera": {"target": [0.0, 0.0, 0.80], "elevation_deg": 35, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
+  "furniture": [
+    {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [170, 160, 150]}
+  ],
+  "objects": [
+    {"name": "GREEN", "pose": {"position": [-0.06, 0.0, 0.75], "yaw_deg": 0},
+     "primitives": [{"type": "box", "position": [0, 0, 0.07], "size": [0.12, 0.10, 0.14], "material": [40, 150, 60]}]},
+    {"name": "YELLOW", "pose": {"position": [0.06, 0.0, 0.75], "yaw_deg": 0},
+     "primitives": [{"type": "box", "position": [0, 0, 0.10], "size": [0.12, 0.16, 0.20], "material": [220, 200, 40]}]}
+  ],
+  "annotation": ["GREEN", "YELLOW"]
+})";
+
+/// Per ground-truth object: the predicted label covering most of it and that share.
+std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const Scan& scan, const std::vector<std::uint32_t>& pred) {
+  const auto gt = scan.groundTruthObjects();
+  std::map<std::uint32_t, std::map<std::uint32_t, int>> counts;
+  std::map<std::uint32_t, int> sizes;
+  for (std::size_t i = 0; i < gt.size(); ++i)
+    if (gt[i]) {
+      ++counts[gt[i]][pred[i]];
+      ++sizes[gt[i]];
+    }
+  std::map<std::uint32_t, std::pair<std::uint32_t, double>> out;
+  for (const auto& [g, c] : counts) {
+    auto best = std::max_element(c.begin(), c.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    out[g] = {best->first, double(best->second) / sizes[g]};
+  }
+  return out;
+}
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void writeAll(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+
+/// A few labelled virtual-Kinect scans to train small models on.
+std::vector<Scan> trainingScans() {
+  return {render(kOccludedBox, 0), render(kTouchingBoxes, 0), render(kOccludedBox, 1), render(kTouchingBoxes, 1)};
+}
+
+/// Expects exactly one FormatError whose message names `path`.
+void expectFormatError(const std::string& path, const char* what) {
+  try {
+    grouping::loadModel(path);
+    QFAIL(qPrintable(QString("no error for a %1 model file").arg(what)));
+  } catch (const FormatError& e) {
+    QVERIFY2(std::string(e.what()).find(path) != std::string::npos, e.what());
+  } catch (const std::exception& e) {
+    QFAIL(qPrintable(QString("%1 model file: not a FormatError: %2").arg(what, e.what())));
+  }
+}
+
+}  // namespace
+
+class TestGrouping : public QObject {
+  Q_OBJECT
+ private slots:
+  void registeredWithSchema() {
+    const Segmenter& s = SegmenterRegistry::instance().get("grouping");
+    for (const char* key : {"crop", "leaf_size", "patch_normal_angle", "patch_colour", "patch_max_size", "max_gap",
+                            "occluder_depth", "stop_probability", "min_object_size", "support_margin"})
+      QVERIFY2(s.schema().find(key), key);
+    ParameterSet p = s.defaults();
+    QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "stop_probability=2"));
+    QCOMPARE(grouping::featureNames().size(), std::size_t(29));
+  }
+
+  void occludedBoxIsOneObject() {
+    const Scan scan = render(kOccludedBox);
+    const auto seg = SegmenterRegistry::instance().get("grouping").segment(scan, SegmenterRegistry::instance().get("grouping").defaults());
+    const auto dom = dominantLabels(scan, seg.labels);
+    QCOMPARE(dom.size(), std::size_t(2));
+    // The box (object 1) is one candidate covering most of it, the can another.
+    const auto box = dom.at(1), can = dom.at(2);
+    QVERIFY2(box.first != 0 && box.second >= 0.85, qPrintable(QString("box share %1").arg(box.second)));
+    QVERIFY2(can.first != 0 && can.second >= 0.85, qPrintable(QString("can share %1").arg(can.second)));
+    QVERIFY(box.first != can.first);
+    // ... and the box really is seen in two parts: the can cuts it in the image.
+    const auto gt = scan.groundTruthObjects();
+    const int W = static_cast<int>(scan.cloud->width);
+    bool split_row = false;
+    for (int y = 0; y < static_cast<int>(scan.cloud->height) && !split_row; ++y) {
+      int runs = 0;
+      bool in = false;
+      for (int x = 0; x < W; ++x) {
+        const bool b = gt[y * W + x] == 1;
+        runs += b && !in;
+        in = b;
+      }
+      split_row = runs >= 2;
+    }
+    QVERIFY(split_row);
+  }
+
+  void touchingBoxesOfDifferentColourAreTwo() {
+    const Scan scan = render(kTouchingBoxes);
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto seg = s.segment(scan, s.defaults());
+    const auto dom = dominantLabels(scan, seg.labels);
+    QCOMPARE(dom.size(), std::size_t(2));
+    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0);
+    QVERIFY(dom.at(1).first != dom.at(2).first);
+    QVERIFY2(dom.at(1).second >= 0.8 && dom.at(2).second >= 0.8,
+             qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
+  }
+
+  void agreementPrefersTheRightSegmentation() {
+    const Scan scan = render(kTouchingBoxes);
+    const auto& model = grouping::defaultModel();
+    const auto ev = grouping::evidence(scan, model);
+    Segmentation truth, merged;
+    truth.labels = scan.groundTruthObjects();
+    merged.labels = truth.labels;
+    for (auto& l : merged.labels) l = l ? 1 : 0;
+    const double good = grouping::agreement(ev, truth), bad = grouping::agreement(ev, merged);
+    QVERIFY2(good > bad, qPrintable(QString("%1 vs %2").arg(good).arg(bad)));
+    QVERIFY(good >= 0 && good <= 1 && bad >= 0 && bad <= 1);
+    QCOMPARE(grouping::agreement(scan, truth, model), good);
+  }
+
+  void trainingIsReproducible_data() {
+    QTest::addColumn<QString>("backend");
+    for (const auto& b : grouping::classifierBackends()) QTest::newRow(b.c_str()) << QString::fromStdString(b);
+  }
+  void trainingIsReproducible() {
+    QFETCH(QString, backend);
+    static const std::vector<Scan> scans = trainingScans();
+    grouping::TrainOptions o;
+    o.backend = backend.toStdString();
+    o.seed = 3;
+    const grouping::Model a = grouping::train(scans, o), b = grouping::train(scans, o);
+    QCOMPARE(a.backend(), o.backend);
+    QVERIFY(a.serialize() == b.serialize());
+    // The file round trip keeps every label.
+    const std::string path = test::outputPath("grouping-" + backend + ".rgm");
+    grouping::save(a, path);
+    const grouping::Model c = grouping::loadModel(path);
+    QVERIFY(c.serialize() == a.serialize());
+    const Scan probe = render(kOccludedBox, 2);
+    const ParameterSet p("grouping", grouping::groupingSchema());
+    const auto la = grouping::segment(probe, p, a).labels, lc = grouping::segment(probe, p, c).labels;
+    QVERIFY(la == lc);
+    QVERIFY(std::count_if(la.begin(), la.end(), [](std::uint32_t l) { return l != 0; }) > 1000);
+  }
+
+  void damagedModelFilesGiveOneClearError() {
+    static const std::vector<Scan> scans = trainingScans();
+    grouping::TrainOptions o;
+    o.backend = "xgboost";
+    const std::string good = grouping::train(scans, o).serialize();
+    const std::string dir = test::outputPath("");
+    const std::string truncated = dir + "/grouping-truncated.rgm", flipped = dir + "/grouping-flipped.rgm",
+                      version = dir + "/grouping-version.rgm", foreign = dir + "/grouping-foreign.rgm";
+    writeAll(truncated, good.substr(0, good.size() / 2));
+    std::string f = good;
+    f[f.size() / 3] ^= 0x10;
+    writeAll(flipped, f);
+    std::string v = good;
+    v[8] = char(kModelVersionForTest + 1);
+    writeAll(version, v);
+    writeAll(foreign, "not a model at all");
+    expectFormatError(truncated, "truncated");
+    expectFormatError(flipped, "bit-flipped");
+    expectFormatError(version, "wrong-version");
+    expectFormatError(foreign, "foreign");
+    try {
+      grouping::loadModel(version);
+    } catch (const FormatError& e) {
+      QVERIFY2(std::string(e.what()).find("version") != std::string::npos, e.what());
+    }
+    QVERIFY_THROWS_EXCEPTION(IoError, grouping::loadModel(dir + "/no-such-model.rgm"));
+    // Every truncation point is caught, not only the middle.
+    for (std::size_t n : {std::size_t(0), std::size_t(7), std::size_t(12), std::size_t(40), good.size() - 9, good.size() - 1}) {
+      writeAll(truncated, good.substr(0, n));
+      QVERIFY_THROWS_EXCEPTION(FormatError, grouping::loadModel(truncated));
+    }
+  }
+
+ private:
+  static constexpr std::uint32_t kModelVersionForTest = grouping::kModelVersion;
+};
+
+QTEST_GUILESS_MAIN(TestGrouping)
+#include "tst_grouping.moc"

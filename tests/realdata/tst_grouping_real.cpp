@@ -1,0 +1,51 @@
+// The `grouping` algorithm on real mOSD learn scans, with a model that never saw their category:
+// trained inside the test on a few scans of the stacked and cylindric categories, then scored
+// on box and occluded scans (overlap F against their ground truth).
+#include <QtTest>
+
+#include "common/testdata.h"
+#include "core/grouping/grouping.h"
+#include "core/scoring/evaluate.h"
+#include "core/scoring/metrics.h"
+
+using namespace rasor;
+
+class TestGroupingReal : public QObject {
+  Q_OBJECT
+ private slots:
+  void initTestCase() {
+    for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43, 2, 7, 13, 25, 27, 29, 31})
+      RASOR_REQUIRE_DATA(QString("mosd/learn/learn%1.pcd").arg(k));
+    std::vector<std::string> files;
+    for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43})
+      files.push_back(test::dataFile(QString("mosd/learn/learn%1.pcd").arg(k)));
+    grouping::TrainOptions o;
+    o.backend = "xgboost";
+    model_ = grouping::trainFiles(files, o);
+  }
+
+  void unseenCategories_data() {
+    QTest::addColumn<int>("scan");
+    QTest::addColumn<double>("min_f");
+    // Boxes on the table: every algorithm gets these nearly right.
+    for (int k : {2, 7, 13}) QTest::newRow(qPrintable(QString("learn%1 boxes").arg(k))) << k << 0.9;
+    // Occluded: an object cut into two visible parts must still come out whole.
+    for (int k : {25, 27, 29, 31}) QTest::newRow(qPrintable(QString("learn%1 occluded").arg(k))) << k << 0.8;
+  }
+  void unseenCategories() {
+    QFETCH(int, scan);
+    QFETCH(double, min_f);
+    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+    const Scan s = loadScan(path);
+    const auto seg = grouping::segment(s, ParameterSet("grouping", grouping::groupingSchema()), model_);
+    const GroundTruthImage gt = loadGroundTruth(path);
+    const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+    QVERIFY2(m.overlap_f >= min_f, qPrintable(QString("overlap F %1 < %2").arg(m.overlap_f).arg(min_f)));
+  }
+
+ private:
+  grouping::Model model_;
+};
+
+QTEST_GUILESS_MAIN(TestGroupingReal)
+#include "tst_grouping_real.moc"
