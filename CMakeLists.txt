@@ -36,6 +36,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(PNG REQUIRED)
 
 enable_testing()
 
@@ -43,3 +44,4 @@ add_subdirectory(core)
 add_subdirectory(widgets)
 add_subdirectory(app)
 add_subdirectory(tests)
+include(cmake/Install.cmake)

@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model clean
+.PHONY: all deps configure build run test bench screenshots model package package-check clean
 
 # Recognition model of the five known objects for `make run`, trained once from the virtual
 # turntable: 12 deg steps at the sensor elevations 10-50 deg that the scene library's cameras
@@ -52,6 +52,15 @@ screenshots: build
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+
+# The Debian package (CPack; dependencies from dpkg-shlibdeps): $(BUILD_DIR)/rasor_VERSION_ARCH.deb.
+package: build
+	cd $(BUILD_DIR) && cpack -G DEB
+
+# Slow checks of the package, not part of `make test`: lintian, and an install into a fresh
+# Debian 12 chroot made with debootstrap (scripts/package-check.sh).
+package-check: package
+	bash scripts/package-check.sh $(BUILD_DIR)
 
 clean:
 	rm -rf $(BUILD_DIR)

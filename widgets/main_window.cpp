@@ -65,7 +65,7 @@ QStringList knownObjectNames(const Scene& scene) {
   for (const auto& n : scene.annotation) names << QString::fromStdString(n);
   for (const auto& [id, n] : scene.object_names) names << QString::fromStdString(n);
   const QFileInfoList models =
-      QDir(QString::fromStdString(rasor::sourceDir()) + "/resources/objects").entryInfoList({"*.json"}, QDir::Files, QDir::Name);
+      QDir(QString::fromStdString(rasor::resourceRoot()) + "/resources/objects").entryInfoList({"*.json"}, QDir::Files, QDir::Name);
   for (const QFileInfo& f : models) names << f.completeBaseName();
   names.removeDuplicates();
   return names;

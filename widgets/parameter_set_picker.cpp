@@ -17,7 +17,7 @@
 namespace rasor {
 
 ParameterSetPicker::ParameterSetPicker(QWidget* parent) : QWidget(parent) {
-  builtin_dir_ = QString::fromStdString(rasor::sourceDir()) + "/resources/parameter-sets";
+  builtin_dir_ = QString::fromStdString(rasor::resourceRoot()) + "/resources/parameter-sets";
   user_dir_ = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/parameter-sets";
   auto* h = new QHBoxLayout(this);
   h->setContentsMargins(0, 0, 0, 0);

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   parser.process(app);
 
   const QString path = parser.positionalArguments().isEmpty()
-                           ? QString::fromStdString(rasor::sourceDir() + "/scenes/tabletop/default.json")
+                           ? QString::fromStdString(rasor::resourceRoot() + "/scenes/tabletop/default.json")
                            : parser.positionalArguments().front();
   const QString shot = parser.value(screenshot);
   const bool batch = !shot.isEmpty();

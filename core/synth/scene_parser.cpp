@@ -465,7 +465,7 @@ std::string resolveModelPath(const Node& n, const std::string& scene_source) {
 
 }  // namespace
 
-std::string objectModelPath(const std::string& name) { return rasor::sourceDir() + "/resources/objects/" + name + ".json"; }
+std::string objectModelPath(const std::string& name) { return rasor::resourceRoot() + "/resources/objects/" + name + ".json"; }
 
 float imageX(const SceneDescription& d, const Eigen::Vector3f& world_point) {
   const Eigen::Vector3f c = d.camera.rotation.transpose() * (world_point - d.camera.position);

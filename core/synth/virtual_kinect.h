@@ -23,7 +23,7 @@ bool isSceneDescription(const nlohmann::json& j);
 /// Parses and validates a description; FormatError / ParameterError name `source` and the field.
 std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::json& j, const std::string& source);
 
-/// File of the named object model in the source tree (sourceDir()/resources/objects/NAME.json).
+/// File of the named object model among the installed or source resources (resourceRoot()/resources/objects/NAME.json).
 std::string objectModelPath(const std::string& name);
 
 /// Reads and parses a description file.
