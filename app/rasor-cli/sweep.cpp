@@ -35,12 +35,15 @@ void addSweepCommand(CLI::App& app) {
   static std::string definition, out;
   static int jobs = 0;
   static std::size_t limit = 0;
-  static bool quiet = false;
+  static bool quiet = false, mpi = false;
   cmd->add_option("definition", definition, "Experiment definition (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", out, "Results folder (created; an existing one of the same definition is resumed)")->required();
   cmd->add_option("-j,--jobs", jobs, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--limit", limit, "Stop after this many new experiments (0 = all)")->capture_default_str();
   cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
+  cmd->add_flag("--mpi", mpi,
+                "Spread the experiments over MPI ranks (run under mpirun -np N, N >= 2): rank 0 owns the store, "
+                "the others compute; resumes and is resumed by thread runs");
   cmd->callback([] {
     const ExperimentDefinition def = loadExperimentDefinition(definition);  // validated before anything runs
     std::signal(SIGINT, onSignal);
@@ -61,14 +64,19 @@ void addSweepCommand(CLI::App& app) {
     options.out_dir = out;
     options.jobs = jobs;
     options.limit = limit;
-    const SweepSummary s = runSweep(def, options, progress, &g_cancel);
+    const SweepSummary s = mpi ? runSweepMpi(def, options, progress, &g_cancel) : runSweep(def, options, progress, &g_cancel);
+    if (s.worker_rank) return;  // rank 0 reports for the whole run
     if (tty && !quiet) std::fprintf(stderr, "\n");
     std::printf("sweep '%s' (%s): %zu sets x %zu scans of %zu scenes = %zu experiments\n", def.name.c_str(),
                 def.algorithm.c_str(), s.sets, s.scans, s.scenes, s.progress.total);
     std::printf("ran %zu experiments (%zu failed), skipped %zu already in %s, in %.1f s: %.1f experiments/s\n",
                 s.progress.done, s.progress.failed, s.progress.skipped, out.c_str(), s.progress.elapsed_s, s.progress.rate());
-    std::printf("scan loading %.0f ms; preprocessing computed %zu times, shared %zu times\n", s.load_ms,
-                s.preprocess_computed, s.preprocess_shared);
+    if (s.ranks > 0)
+      std::printf("MPI: %d ranks (%d workers); rank 0 spent %.3f ms per experiment storing and dispatching\n", s.ranks,
+                  s.ranks - 1, s.rank0_ms_per_experiment);
+    else
+      std::printf("scan loading %.0f ms; preprocessing computed %zu times, shared %zu times\n", s.load_ms,
+                  s.preprocess_computed, s.preprocess_shared);
     if (s.cancelled) {
       std::printf("interrupted: rerun the same command to resume\n");
       throw CancelledError("sweep interrupted; rerun to resume");

@@ -14,8 +14,7 @@
 #include "core/common/timer.h"
 #include "core/experiments/scores.h"
 #include "core/experiments/store.h"
-#include "core/preprocess/preprocess.h"
-#include "core/segmentation/segmenter.h"
+#include "core/experiments/sweep_work.h"
 
 namespace rasor {
 
@@ -28,48 +27,37 @@ double SweepProgress::etaSeconds() const {
   return r > 0 ? remaining / r : -1;
 }
 
-namespace {
+namespace detail {
 
-/// One scan of the sweep: loaded on first use, shared by every experiment on it, freed after the
-/// last one; holds the preprocessing results per distinct preprocessing parameters.
-struct ScanSlot {
-  const SweepScene* scene = nullptr;
-  std::size_t index = 0;  ///< scan index within the scene
-  std::mutex mutex;
-  std::shared_ptr<const Scan> scan;
-  std::shared_ptr<const ScanTruth> truth;
-  std::size_t remaining = 0;  ///< experiments still to run on it
-  std::vector<std::pair<PreprocessParams, std::shared_ptr<const Preprocessed>>> preprocessed;
-};
+namespace {
 
 /// The cache a worker thread installs while it segments the scan of `slot`.
 class SlotCache : public PreprocessCache {
  public:
-  SlotCache(ScanSlot& slot, std::atomic<std::size_t>& computed, std::atomic<std::size_t>& shared)
-      : slot_(slot), computed_(computed), shared_(shared) {}
+  SlotCache(ScanSlot& slot, SweepCounters& counters) : slot_(slot), counters_(counters) {}
   std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) override {
     if (!slot_.scan || &input != slot_.scan->cloud.get()) return nullptr;
     // Computed under the lock: the other workers on this scan need the same result anyway.
     std::lock_guard<std::mutex> lock(slot_.mutex);
     for (const auto& [p, pre] : slot_.preprocessed)
       if (samePreprocessing(p, params)) {
-        ++shared_;
+        ++counters_.shared;
         return pre;
       }
     auto pre = std::make_shared<const Preprocessed>(preprocessUncached(input, params));
     slot_.preprocessed.emplace_back(params, pre);
-    ++computed_;
+    ++counters_.computed;
     return pre;
   }
 
  private:
   ScanSlot& slot_;
-  std::atomic<std::size_t>& computed_;
-  std::atomic<std::size_t>& shared_;
+  SweepCounters& counters_;
 };
 
-/// Writes `text` to `path` unless it exists with that content (temporary file + rename).
-void writeFileOnce(const fs::path& path, const std::string& text) {
+}  // namespace
+
+void writeFileOnce(const std::string& path, const std::string& text) {
   {
     std::ifstream in(path);
     if (in) {
@@ -77,45 +65,95 @@ void writeFileOnce(const fs::path& path, const std::string& text) {
       if (have == text) return;
     }
   }
-  writeFileAtomic(path.string(), text);
+  writeFileAtomic(path, text);
 }
 
-}  // namespace
-
-SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& options,
-                      const std::function<void(const SweepProgress&)>& on_progress, const std::atomic<bool>* cancel) {
-  if (options.out_dir.empty()) throw Error(def.source, "out", "no output folder given");
-  const Segmenter& segmenter = SegmenterRegistry::instance().get(def.algorithm);
-  const std::vector<ParameterSet> sets = expandGrid(def);
-  const std::vector<SweepScene> scenes = resolveScenes(def);
-  std::vector<std::unique_ptr<SweepScore>> scores;
-  std::vector<std::string> score_names;
+SweepJob prepareSweep(const ExperimentDefinition& def) {
+  SweepJob job;
+  job.segmenter = &SegmenterRegistry::instance().get(def.algorithm);
+  job.sets = expandGrid(def);
+  job.scenes = resolveScenes(def);
   for (const auto& spec : def.scores) {
-    scores.push_back(makeScore(spec, def.source));
-    score_names.push_back(scores.back()->name());
+    job.scores.push_back(makeScore(spec, def.source));
+    job.score_names.push_back(job.scores.back()->name());
   }
-
-  std::vector<StoredScene> stored_scenes;
-  std::vector<StoredScan> stored_scans;
-  std::vector<std::unique_ptr<ScanSlot>> slots;
-  for (std::size_t i = 0; i < scenes.size(); ++i) {
-    const auto& s = scenes[i];
-    stored_scenes.push_back({s.name, s.group, s.scene.path});
+  for (std::size_t i = 0; i < job.scenes.size(); ++i) {
+    const auto& s = job.scenes[i];
+    job.stored_scenes.push_back({s.name, s.group, s.scene.path});
     for (std::size_t k = 0; k < s.scans; ++k) {
       const std::string source = s.scene.description ? s.scene.path + "#" + std::to_string(k) : s.scene.scanPath(k);
-      stored_scans.push_back({i, k, source});
+      job.stored_scans.push_back({i, k, source});
       auto slot = std::make_unique<ScanSlot>();
       slot->scene = &s;
       slot->index = k;
-      slots.push_back(std::move(slot));
+      job.slots.push_back(std::move(slot));
     }
   }
+  return job;
+}
+
+ExperimentResult runExperiment(SweepJob& job, std::size_t set, std::size_t scan, SweepCounters& counters) {
+  ScanSlot& slot = *job.slots[scan];
+  std::shared_ptr<const Scan> loaded;
+  std::shared_ptr<const ScanTruth> truth;
+  {
+    std::lock_guard<std::mutex> lock(slot.mutex);
+    if (!slot.scan) {
+      Stopwatch sw;
+      slot.scan = std::make_shared<const Scan>(slot.scene->scene.scan(slot.index));
+      slot.truth = std::make_shared<const ScanTruth>(ScanTruth::of(*slot.scan));
+      counters.load_us += static_cast<long long>(sw.ms() * 1000.0);
+    }
+    loaded = slot.scan;
+    truth = slot.truth;
+  }
+  ExperimentResult r;
+  r.set = set;
+  r.scan = scan;
+  try {
+    SlotCache cache(slot, counters);
+    ScopedPreprocessCache use(&cache);
+    const Segmentation seg = job.segmenter->segment(*loaded, job.sets[set]);
+    r.segments = static_cast<int>(seg.segments.size());
+    r.objects = static_cast<int>(seg.objectCount());
+    r.total_ms = seg.totalMs();
+    r.timings = seg.timings;
+    const ScoreInput in(slot.scene->scene, *loaded, seg, truth.get());
+    for (const auto& s : job.scores) r.scores.push_back(s->compute(in));
+  } catch (const CancelledError&) {
+    throw;
+  } catch (const Error& e) {
+    // One bad experiment is recorded, not fatal: the rest of the grid still tells something.
+    r.error = e.what();
+    r.scores.assign(job.scores.size(), NAN);
+  }
+  return r;
+}
+
+void finishExperiment(ScanSlot& slot) {
+  std::lock_guard<std::mutex> lock(slot.mutex);
+  if (slot.remaining > 0 && --slot.remaining == 0) {
+    slot.scan.reset();
+    slot.truth.reset();
+    slot.preprocessed.clear();
+  }
+}
+
+}  // namespace detail
+
+SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& options,
+                      const std::function<void(const SweepProgress&)>& on_progress, const std::atomic<bool>* cancel) {
+  using namespace detail;
+  if (options.out_dir.empty()) throw Error(def.source, "out", "no output folder given");
+  SweepJob job = prepareSweep(def);
+  auto& slots = job.slots;
+  const auto& sets = job.sets;
 
   const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   auto store = ResultStore::openForSweep(options.out_dir, def.canonical(), def.raw, def.algorithm, def.name, sets,
-                                         stored_scenes, stored_scans, score_names, jobs);
-  writeFileOnce(fs::path(options.out_dir) / "definition.json", def.raw.dump(2) + "\n");
-  writeFileOnce(fs::path(options.out_dir) / "version.txt", std::string("rasor ") + RASOR_VERSION + "\n");
+                                         job.stored_scenes, job.stored_scans, job.score_names, jobs);
+  writeFileOnce((fs::path(options.out_dir) / "definition.json").string(), def.raw.dump(2) + "\n");
+  writeFileOnce((fs::path(options.out_dir) / "version.txt").string(), std::string("rasor ") + RASOR_VERSION + "\n");
 
   // Scan-major work list of the experiments not yet in the store.
   const auto finished = store->finished();
@@ -133,17 +171,17 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
 
   SweepSummary summary;
   summary.sets = sets.size();
-  summary.scenes = scenes.size();
+  summary.scenes = job.scenes.size();
   summary.scans = slots.size();
   SweepProgress progress;
   progress.total = sets.size() * slots.size();
   progress.skipped = finished.size();
 
-  std::atomic<std::size_t> next{0}, computed{0}, shared{0};
+  std::atomic<std::size_t> next{0};
+  SweepCounters counters;
   std::atomic<bool> stop{false};
   std::mutex progress_mutex, error_mutex;
   std::exception_ptr fatal;
-  double load_ms = 0;
   Stopwatch clock;
 
   auto worker = [&] {
@@ -157,51 +195,10 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
       const std::size_t w = next.fetch_add(1);
       if (w >= work.size()) break;
       const Work item = work[w];
-      ScanSlot& slot = *slots[item.scan];
       try {
-        std::shared_ptr<const Scan> scan;
-        std::shared_ptr<const ScanTruth> truth;
-        {
-          std::lock_guard<std::mutex> lock(slot.mutex);
-          if (!slot.scan) {
-            Stopwatch sw;
-            slot.scan = std::make_shared<const Scan>(slot.scene->scene.scan(slot.index));
-            slot.truth = std::make_shared<const ScanTruth>(ScanTruth::of(*slot.scan));
-            std::lock_guard<std::mutex> plock(progress_mutex);
-            load_ms += sw.ms();
-          }
-          scan = slot.scan;
-          truth = slot.truth;
-        }
-        ExperimentResult r;
-        r.set = item.set;
-        r.scan = item.scan;
-        try {
-          SlotCache cache(slot, computed, shared);
-          ScopedPreprocessCache use(&cache);
-          const Segmentation seg = segmenter.segment(*scan, sets[item.set]);
-          r.segments = static_cast<int>(seg.segments.size());
-          r.objects = static_cast<int>(seg.objectCount());
-          r.total_ms = seg.totalMs();
-          r.timings = seg.timings;
-          const ScoreInput in(slot.scene->scene, *scan, seg, truth.get());
-          for (const auto& s : scores) r.scores.push_back(s->compute(in));
-        } catch (const CancelledError&) {
-          throw;
-        } catch (const Error& e) {
-          // One bad experiment is recorded, not fatal: the rest of the grid still tells something.
-          r.error = e.what();
-          r.scores.assign(scores.size(), NAN);
-        }
+        const ExperimentResult r = runExperiment(job, item.set, item.scan, counters);
         store->add(r);
-        {
-          std::lock_guard<std::mutex> lock(slot.mutex);
-          if (--slot.remaining == 0) {
-            slot.scan.reset();
-            slot.truth.reset();
-            slot.preprocessed.clear();
-          }
-        }
+        finishExperiment(*slots[item.scan]);
         std::lock_guard<std::mutex> lock(progress_mutex);
         ++progress.done;
         if (!r.error.empty()) ++progress.failed;
@@ -223,9 +220,9 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
 
   progress.elapsed_s = clock.ms() / 1000.0;
   summary.progress = progress;
-  summary.load_ms = load_ms;
-  summary.preprocess_computed = computed.load();
-  summary.preprocess_shared = shared.load();
+  summary.load_ms = counters.load_us.load() / 1000.0;
+  summary.preprocess_computed = counters.computed.load();
+  summary.preprocess_shared = counters.shared.load();
   summary.cancelled = cancel && cancel->load() && progress.done + progress.skipped < progress.total;
   return summary;
 }

@@ -42,6 +42,9 @@ struct SweepSummary {
   double load_ms = 0;        ///< total time spent loading or rendering scans
   std::size_t preprocess_computed = 0, preprocess_shared = 0;  ///< cache misses / hits
   bool cancelled = false;
+  int ranks = 0;                  ///< MPI: processes in the run (0 = thread runner)
+  bool worker_rank = false;       ///< MPI: this process was a worker; rank 0 holds the figures
+  double rank0_ms_per_experiment = 0;  ///< MPI: rank 0's own time (decode, store, dispatch) per result
 };
 
 /// Runs (or resumes) the sweep. Validates and resolves everything, opens the store (Error when the
@@ -51,5 +54,21 @@ struct SweepSummary {
 SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& options,
                       const std::function<void(const SweepProgress&)>& on_progress = {},
                       const std::atomic<bool>* cancel = nullptr);
+
+/// True when this build has MPI (OpenMPI at configure time).
+bool sweepMpiAvailable();
+
+/// The same sweep spread over MPI ranks (`mpirun -np N rasor-cli sweep DEF --out DIR --mpi`).
+/// Initialises and finalises MPI itself. Rank 0 resolves the work, owns the results store and is
+/// its only writer; ranks 1..N-1 are workers that take batches of experiments grouped by scan
+/// (a worker keeps its scan and the scan's preprocessing while its batches stay on that scan) and
+/// send the results back. Each experiment is computed exactly as by runSweep, so the stored scores
+/// are identical bit for bit, and the store is the same: an MPI run resumes a thread run and vice
+/// versa. A killed rank takes the whole job down with it (OpenMPI aborts the job); what rank 0
+/// had committed stays, and rerunning the command re-issues what was in flight. Needs >= 2 ranks;
+/// throws Error when built without MPI.
+SweepSummary runSweepMpi(const ExperimentDefinition& def, const SweepOptions& options,
+                         const std::function<void(const SweepProgress&)>& on_progress = {},
+                         const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rasor
