@@ -57,6 +57,9 @@ rasor_add_tests(realdata "core;real-data")
 rasor_add_tests(cli "cli")
 rasor_add_tests(widgets "widgets")
 rasor_add_tests(render "render")
+set_tests_properties(cli_tst_cli_sweep_mpi PROPERTIES LABELS "cli;mpi" RUN_SERIAL TRUE)
+# Reads the 16-bit label PNG back with QImage.
+target_link_libraries(cli_tst_cli_export PRIVATE Qt6::Gui)
 
 # The 3-D view must never link Qt 5 (Debian's VTK Qt module is built for it): check both the
 # binaries and the generated build files, since --as-needed can hide a listed library from ldd.
@@ -65,3 +68,10 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -DBINARIES=$<TARGET_FILE:rasor>\;$<TARGET_FILE:rasor-cli>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
+
+# Installs into a temporary prefix, runs the installed CLI from outside the tree, and builds and
+# inspects the Debian package (CPack + dpkg-deb).
+add_test(NAME install_and_package COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DPACKAGE=ON
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(install_and_package PROPERTIES LABELS "package" TIMEOUT 600 RUN_SERIAL TRUE)

@@ -4,12 +4,13 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/build_info.h"
 #include "core/common/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"RASOR - Recurring Adaptive Segmentation and Object Recognition (version " RASOR_VERSION ")"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(RASOR_VERSION));
+  app.set_version_flag("--version", std::string("rasor-cli " RASOR_VERSION " (resources: ") + rasor::resourceRoot() + ")");
   rasor::cli::addInfoCommand(app);
   rasor::cli::addAlgorithmsCommand(app);
   rasor::cli::addSegmentCommand(app);
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   rasor::cli::addScoreCommand(app);
   rasor::cli::addBenchRecognitionCommand(app);
   rasor::cli::addSelectCommands(app);
+  rasor::cli::addExportAslibCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,12 +1,14 @@
 // rasor-cli segment: run one algorithm on a scan and write x y z rgba label segment.
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
 #include "core/recognition/model.h"
 #include "core/selection/recursive.h"
 #include "core/selection/selector.h"
+#include "core/io/label_export.h"
 #include "core/io/scene.h"
 #include "core/segmentation/segmenter.h"
 
@@ -14,7 +16,7 @@ namespace rasor::cli {
 
 void addSegmentCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("segment", "Segment a scan; writes a PCD with x y z rgba label segment");
-  static std::string algorithm, params_file, input, output, selector, model_path;
+  static std::string algorithm, params_file, input, output, selector, model_path, label_png;
   static std::vector<std::string> sets, refine;
   static RecursionOptions recursion;
   static bool as_json = false;
@@ -25,7 +27,9 @@ void addSegmentCommand(CLI::App& app) {
   cmd->add_option("-s,--set", sets, "Override one parameter: key=value (repeatable)");
   cmd->add_option("-i,--input", input, "PCD/PLY file or scene")->required();
   cmd->add_option("--scan", scan_index, "Scan index within a scene");
-  cmd->add_option("-o,--output", output, "Output PCD (label = object candidates 1..N, segment = all segments)")->required();
+  cmd->add_option("-o,--output", output,
+                  "Output .pcd or .ply (label = object candidates 1..N, segment = all segments)")->required();
+  cmd->add_option("--label-png", label_png, "Also write the object labels as a 16-bit PNG (organized scans)");
   cmd->add_option("--refine", refine,
                   "Segment unrecognised candidates again with ALG or ALG:SET.json (repeatable: one per depth, the last repeats); needs --model");
   cmd->add_option("--model", model_path, "Recognition model for --refine (rasor-cli train)");
@@ -65,7 +69,12 @@ void addSegmentCommand(CLI::App& app) {
       for (const auto& r : rs.recognitions) names.push_back(r.known ? nlohmann::json(r.name) : nlohmann::json(nullptr));
       recursive = {{"attempts", rs.attempts}, {"splits", rs.splits}, {"recognised", names}};
     }
-    saveLabelledPcd(output, *scan.cloud, {{"label", &result.labels}, {"segment", &result.segment_labels}});
+    const std::vector<LabelField> fields{{"label", &result.labels}, {"segment", &result.segment_labels}};
+    if (std::filesystem::path(output).extension() == ".ply")
+      saveLabelledPly(output, *scan.cloud, fields);
+    else
+      saveLabelledPcd(output, *scan.cloud, fields);
+    if (!label_png.empty()) saveLabelPng(label_png, result.labels, scan.cloud->width, scan.cloud->height);
     if (as_json) {
       nlohmann::json t = nlohmann::json::array();
       for (const auto& st : result.timings) t.push_back({{"stage", st.stage}, {"ms", st.ms}});
