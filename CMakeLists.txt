@@ -44,6 +44,7 @@ find_library(OPENCV_ML_LIBRARY NAMES opencv_ml REQUIRED)
 find_path(OPENCV_INCLUDE_DIR opencv2/ml.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(XGBOOST_LIBRARY NAMES xgboost REQUIRED)
 find_path(XGBOOST_INCLUDE_DIR xgboost/c_api.h REQUIRED)
+find_package(PNG REQUIRED)
 
 enable_testing()
 
@@ -51,3 +52,4 @@ add_subdirectory(core)
 add_subdirectory(widgets)
 add_subdirectory(app)
 add_subdirectory(tests)
+include(cmake/Install.cmake)

@@ -30,7 +30,8 @@ void addTrainCommand(CLI::App& app);
 void addRecognizeCommand(CLI::App& app);
 void addScoreCommand(CLI::App& app);
 void addBenchRecognitionCommand(CLI::App& app);
-void addSelectCommands(CLI::App& app);
-void addTrainGroupingCommand(CLI::App& app);  // train-selector, select
+void addSelectCommands(CLI::App& app);  // train-selector, select
+void addExportAslibCommand(CLI::App& app);
+void addTrainGroupingCommand(CLI::App& app);
 
 }  // namespace rasor::cli
