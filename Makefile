@@ -10,12 +10,12 @@ export CCACHE_BASEDIR := $(CURDIR)
 
 .PHONY: all deps configure build run test bench screenshots model clean
 
-# Recognition model of the five known objects for `make run`, trained once from the virtual
-# turntable: 12 deg steps at the sensor elevations 10-50 deg that the scene library's cameras
-# and objects span (750 views, two to three minutes; the full 3 deg x 6 elevations turntable of
-# `rasor-cli synth-turntable` takes several minutes more).
-MODEL := $(BUILD_DIR)/models/default.vfh
-MODEL_OBJECTS := KAFFEEMASCHINE KAFFEEKANNE PRINGLES PFANNER CHOCLAIT-CHIPS
+# The default recognition model ships in resources/models (generated, committed): `make run`
+# opens the window without training. `make model` retrains it from its recipe
+# (core/recognition/default_model.h: the five known objects on the virtual turntable, 12 deg
+# steps at 10-50 deg elevation, 750 views, a few minutes) and writes identical bytes from the same
+# sources; tst_default_model tells when the object files, options or format changed since.
+MODEL := resources/models/default.vfh
 
 all: build
 
@@ -30,17 +30,10 @@ configure: deps $(BUILD_DIR)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# Retrained when the model format or the descriptor changes.
-$(MODEL): core/recognition/model.h core/recognition/vfh.h | build
-	@echo "Training the recognition model $(MODEL) (once)"
-	@for o in $(MODEL_OBJECTS); do \
-	  $(BUILD_DIR)/app/rasor-cli synth-turntable $$o --out $(BUILD_DIR)/models/views/$$o --step-deg 12 --elevations 10,20,30,40,50 >/dev/null || exit 1; \
-	done
-	$(BUILD_DIR)/app/rasor-cli train --views $(addprefix $(BUILD_DIR)/models/views/,$(MODEL_OBJECTS)) --out $@.tmp && mv $@.tmp $@
+model: build
+	$(BUILD_DIR)/app/rasor-cli train --default --out $(MODEL)
 
-model: $(MODEL)
-
-run: build $(MODEL)
+run: build
 	$(BUILD_DIR)/app/rasor --model $(MODEL) $(ARGS)
 
 test: build

@@ -2,11 +2,15 @@
 // one model on every view and one on the even phi steps only, then reports
 //  - time per segment for descriptor + k-NN + confidence against the full model,
 //  - top-1 accuracy on the held-out odd phi steps (model of the even steps),
-//  - rejection rate of unknown objects (keyboard, mug, bowl) against the full model.
+//  - rejection rate of unknown objects (keyboard, mug, bowl) against the full model,
+//  - with --negatives DIR: on real scans that contain none of the model's objects (the mOSD learn
+//    scans for the default model), the share of each algorithm's object candidates (schema
+//    defaults) that get a name, i.e. false recognitions, with and without the colour evidence.
 // Rendering dominates the run time (about 0.2-0.4 s per view); --step-deg 6 halves it.
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -15,7 +19,9 @@
 #include "app/rasor-cli/commands.h"
 #include "core/common/error.h"
 #include "core/common/timer.h"
+#include "core/io/scan.h"
 #include "core/recognition/recognizer.h"
+#include "core/segmentation/segmenter.h"
 #include "core/synth/turntable.h"
 
 namespace rasor::cli {
@@ -45,6 +51,71 @@ double threadCpuMs() {
   return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
 }
 
+/// False recognitions on scans without any model object: per algorithm (schema defaults) the
+/// object candidates, how many got a name with the given parameters and with colour off, and
+/// which names.
+nlohmann::json falseNames(const std::string& dir, const VfhModel& model, const std::vector<std::string>& algorithms,
+                          const RecognitionParams& rp) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) throw IoError(dir, "", "negatives folder does not exist");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".pcd" || e.path().extension() == ".ply") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw IoError(dir, "", "no scans (.pcd / .ply) in the negatives folder");
+  struct Count {
+    int candidates = 0, named = 0, named_no_colour = 0;
+    std::map<std::string, int> names, names_no_colour;
+  };
+  std::map<std::string, Count> counts;
+  RecognitionParams off = rp;
+  off.colour = false;
+  std::size_t done = 0;
+  for (const auto& f : files) {
+    const Scan scan = loadScan(f);
+    for (const auto& a : algorithms) {
+      const Segmenter& seg = SegmenterRegistry::instance().get(a);
+      const auto labels = seg.segment(scan, seg.defaults()).labels;
+      Count& c = counts[a];
+      const RecognitionParams* both[] = {&rp, &off};
+      for (const RecognitionParams* p : both) {
+        for (const auto& r : recognizeLabels(*scan.cloud, labels, model, *p)) {
+          if (p == &rp) ++c.candidates;
+          if (!r.known) continue;
+          if (p == &rp) ++c.named, ++c.names[r.name];
+          else ++c.named_no_colour, ++c.names_no_colour[r.name];
+        }
+      }
+    }
+    std::cerr << "\rbench-recognition: negatives " << ++done << "/" << files.size() << std::flush;
+  }
+  std::cerr << "\n";
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& a : algorithms) {
+    const Count& c = counts[a];
+    auto share = [&](int n) { return c.candidates ? double(n) / double(c.candidates) : 0.0; };
+    out[a] = {{"scans", files.size()},       {"candidates", c.candidates},          {"named", c.named},
+              {"named_share", share(c.named)}, {"named_without_colour", c.named_no_colour}, {"named_share_without_colour", share(c.named_no_colour)},
+              {"names", c.names},            {"names_without_colour", c.names_no_colour}};
+  }
+  return out;
+}
+
+void printFalseNames(const nlohmann::json& fn, const std::string& dir) {
+  std::printf("false recognitions on %s (scans without any model object; schema defaults; target <= 3 %%):\n", dir.c_str());
+  for (const auto& [a, c] : fn.items()) {
+    std::printf("  %-10s %3d of %3d candidates named = %5.1f %% (without colour %3d = %5.1f %%)", a.c_str(), c["named"].get<int>(),
+                c["candidates"].get<int>(), 100 * c["named_share"].get<double>(), c["named_without_colour"].get<int>(),
+                100 * c["named_share_without_colour"].get<double>());
+    bool first = true;
+    for (const auto& [n, k] : c["names"].items()) {
+      std::printf("%s%s %d", first ? ": " : ", ", n.c_str(), k.get<int>());
+      first = false;
+    }
+    std::printf("\n");
+  }
+}
+
 struct Sample {
   Cloud cluster;  ///< the view's object points (kept for timing)
   ClusterDescriptor desc;
@@ -64,6 +135,8 @@ void addBenchRecognitionCommand(CLI::App& app) {
   static float min_relative_sigma = TrainOptions{}.min_relative_sigma;
   static RecognitionParams rp;
   static std::string tolerance_table;
+  static std::string negatives, negatives_model, algorithms;
+  static bool negatives_only = false;
   cmd->add_option("--known", known, "Known objects (comma separated)")->capture_default_str();
   cmd->add_option("--unknown", unknown, "Unknown objects (comma separated)")->capture_default_str();
   cmd->add_option("--step-deg", step, "Turntable step of the known objects (deg)")->capture_default_str();
@@ -77,9 +150,26 @@ void addBenchRecognitionCommand(CLI::App& app) {
   cmd->add_option("--min-relative-sigma", min_relative_sigma, "Lower bound of sigma_0 relative to mu_0")->capture_default_str();
   addRecognitionOptions(cmd, rp);
   cmd->add_option("--tolerance-table", tolerance_table, "Also report held-out top-1 and unknown rejection for these size tolerances (comma separated)");
+  cmd->add_option("--negatives", negatives, "Folder of real scans that contain none of the model's objects: report the share of object candidates named")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--model", negatives_model, "Model for --negatives (default: the full turntable model this benchmark trains)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--algorithms", algorithms, "Algorithms for --negatives, comma separated (default: all, schema defaults)");
+  cmd->add_flag("--negatives-only", negatives_only, "Only the --negatives measure (needs --model; no turntable)");
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
     Stopwatch total;
+    const std::vector<std::string> algs = algorithms.empty() ? SegmenterRegistry::instance().names() : splitNames(algorithms);
+    for (const auto& a : algs) SegmenterRegistry::instance().get(a);  // unknown names fail before any work
+    if (negatives_only) {
+      if (negatives.empty() || negatives_model.empty()) throw ParameterError("bench-recognition", "--negatives-only", "needs --negatives and --model");
+      const nlohmann::json fn = falseNames(negatives, VfhModel::load(negatives_model), algs, rp);
+      if (as_json)
+        std::cout << nlohmann::json{{"negatives", negatives}, {"model", negatives_model}, {"false_names", fn}}.dump(2) << "\n";
+      else
+        printFalseNames(fn, negatives);
+      return;
+    }
     synth::TurntableOptions o;
     o.step_deg = step;
     o.elevations_deg = parseList(elevations, "--elevations");
@@ -175,6 +265,17 @@ void addBenchRecognitionCommand(CLI::App& app) {
         ++unknown_total;
         unknown_desc.emplace_back(obj, d);
       }
+    // The same without the colour evidence (what recognition did before it).
+    int correct_nc = 0, rejected_nc = 0;
+    {
+      RecognitionParams p = rp;
+      p.colour = false;
+      for (const auto& [obj, smp] : held) {
+        const Recognition r = recognizeDescriptor(half, smp.desc, p);
+        correct_nc += r.known && r.name == obj;
+      }
+      for (const auto& [obj, d] : unknown_desc) rejected_nc += !recognizeDescriptor(full, d, p).known;
+    }
     // The trade-off of the size check: accuracy and rejection over a range of tolerances.
     nlohmann::json table = nlohmann::json::array();
     for (const float tol : tolerance_table.empty() ? std::vector<float>{} : parseList(tolerance_table, "--tolerance-table")) {
@@ -232,8 +333,17 @@ void addBenchRecognitionCommand(CLI::App& app) {
                         {"unknown_rejection", rej},
                         {"size_component", size_component},
                         {"size_tolerance", rp.size_tolerance},
+                        {"colour", rp.colour},
+                        {"heldout_top1_without_colour", held.empty() ? 0.0 : double(correct_nc) / double(held.size())},
+                        {"unknown_rejection_without_colour", unknown_total ? double(rejected_nc) / double(unknown_total) : 0.0},
                         {"tolerance_table", table},
                         {"total_s", total.ms() / 1000.0}};
+    if (!negatives.empty()) {
+      j["negatives"] = negatives;
+      j["negatives_model"] = negatives_model.empty() ? "(turntable model)" : negatives_model;
+      j["false_names"] = falseNames(negatives, negatives_model.empty() ? full : VfhModel::load(negatives_model), algs, rp);
+    }
+    j["total_s"] = total.ms() / 1000.0;
     if (as_json) {
       std::cout << j.dump(2) << "\n";
       return;
@@ -251,7 +361,10 @@ void addBenchRecognitionCommand(CLI::App& app) {
     std::printf("; modulo 180 deg");
     for (const auto& [obj, e] : pose_err_180) std::printf(" %s %.0f", obj.c_str(), median(e));
     std::printf(" (training step %.0f deg)\n", 2 * step);
-    std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%), size tolerance %.2f\n", rejected, unknown_total, 100 * rej, rp.size_tolerance);
+    std::printf("unknown rejected: %d / %d = %.1f %% (target >= 90 %%), size tolerance %.2f, colour %s\n", rejected, unknown_total, 100 * rej,
+                rp.size_tolerance, rp.colour ? "on" : "off");
+    std::printf("  without colour: held-out top-1 %.1f %%, unknown rejected %.1f %%\n", 100 * j["heldout_top1_without_colour"].get<double>(),
+                100 * j["unknown_rejection_without_colour"].get<double>());
     for (const auto& t : table) {
       std::printf("  size tolerance %.2f: held-out top-1 %.1f %%, unknown rejected %.1f %% (", t["size_tolerance"].get<double>(),
                   100 * t["heldout_top1"].get<double>(), 100 * t["unknown_rejection"].get<double>());
@@ -262,6 +375,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
       }
       std::printf(")\n");
     }
+    if (j.contains("false_names")) printFalseNames(j["false_names"], negatives);
   });
 }
 

@@ -17,6 +17,7 @@ void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) {
   cmd->add_option("--size-tolerance", params.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+  cmd->add_flag_callback("--no-colour", [&params] { params.colour = false; }, "Ignore the model's colour evidence (shape and size only; with --size-tolerance 0 the thesis)");
 }
 
 void addRecognizeCommand(CLI::App& app) {
@@ -51,9 +52,10 @@ void addRecognizeCommand(CLI::App& app) {
       return;
     }
     for (const auto& r : rec) {
-      std::printf("label %3u  %-16s Q %9.3g  p(O) %.3f  e %6.1f  centroid (%.3f, %.3f, %.3f) m  phi %5.0f theta %3.0f  %d voxels%s%s\n",
-                  r.label, r.known ? r.name.c_str() : "unknown", r.q, r.confidence, r.error, r.centroid.x(), r.centroid.y(),
-                  r.centroid.z(), r.phi_deg, r.theta_deg, r.voxels, r.reason.empty() ? "" : "  ", r.reason.c_str());
+      std::printf("label %3u  %-16s Q %9.3g  p(O) %.3f  e %6.1f  colour %5.3f  centroid (%.3f, %.3f, %.3f) m  phi %5.0f theta %3.0f  %d voxels%s%s%s%s\n",
+                  r.label, r.known ? r.name.c_str() : "unknown", r.q, r.confidence, r.error, r.colour_difference, r.centroid.x(),
+                  r.centroid.y(), r.centroid.z(), r.phi_deg, r.theta_deg, r.voxels, r.reason.empty() ? "" : "  ", r.reason.c_str(),
+                  r.known || r.best_name.empty() ? "" : " (best: ", r.known || r.best_name.empty() ? "" : (r.best_name + ")").c_str());
     }
     if (!scene.annotation.empty()) std::printf("score %.3f of %zu annotated objects\n", scoreRecognitions(scene.annotation, rec).score, scene.annotation.size());
     std::printf("%zu segments in %.1f ms\n", rec.size(), ms);

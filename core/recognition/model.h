@@ -14,19 +14,28 @@
 /// without known angles (recorded scans) use their `fallback_neighbours` nearest same-object
 /// descriptors instead.
 ///
+/// Colour (format 3, a deviation from the thesis, see recognizer.h and colour.h): every view also
+/// stores the colour histogram of its training cluster and a colour error model built the same
+/// way from the same neighbours (median and scaled MAD of their colour distances: colour_mu0,
+/// colour_sigma0), with a pooled colour background (colour mu, sigma).
+///
 /// Model file (extension .vfh by convention), little-endian:
 ///   bytes 0-7    magic "RASORVFH"
 ///   bytes 8-11   uint32 format version (kModelFormatVersion)
 ///   bytes 12-15  uint32 H, length of the JSON header
 ///   H bytes      UTF-8 JSON: {"objects": [names], "descriptors": n, "bins": 308,
 ///                "descriptor": {leaf, normal_k, normal_cell, min_points, size_component},
-///                "background": {mu, sigma}, "training": {...}}
+///                "background": {mu, sigma}, "colour": {bins, mu, sigma} (version 3),
+///                "training": {...}}
 ///   n records    int32 object index, float32 phi_deg, theta_deg, mu0, sigma0,
-///                float32[3] extent (version 2 only), float32[308] histogram
+///                float32[3] extent (version >= 2), float32 colour_mu0, colour_sigma0 and
+///                float32[kColourBins] colour histogram (version 3), float32[308] histogram
 ///   8 bytes      uint64 FNV-1a hash of every preceding byte
-/// Loading checks magic, version, sizes and hash, so truncated or altered files are reported.
-/// Version 1 files (no extents) still load; their views have NaN extents, which switches the
-/// size check of recognition off for them.
+/// Loading checks magic, version, sizes and hash, then every number against its range (finite
+/// histograms and error models, positive sigmas, descriptor parameters that can work), so a
+/// damaged or hand-made file is one FormatError naming the file and the field, never a crash.
+/// Version 1 files (no extents) and version 2 files (no colour) still load; their views have NaN
+/// extents or no colour, which switches the size or colour check of recognition off for them.
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
@@ -41,7 +50,7 @@
 
 namespace rasor {
 
-constexpr std::uint32_t kModelFormatVersion = 2;
+constexpr std::uint32_t kModelFormatVersion = 3;
 /// Oldest model format this build still reads.
 constexpr std::uint32_t kModelFormatOldestVersion = 1;
 
@@ -53,6 +62,8 @@ struct ModelView {
   float mu0 = 0.f, sigma0 = 0.f; ///< error model of this descriptor (chi-square units)
   /// Principal-axis extents of the view's object cluster, largest first (m); NaN when unknown.
   Eigen::Vector3f extent = Eigen::Vector3f::Constant(NAN);
+  /// Colour error model of this descriptor (chi-square units of colour.h); unused without colour.
+  float colour_mu0 = 0.f, colour_sigma0 = 0.f;
 };
 
 struct VfhModel {
@@ -60,18 +71,26 @@ struct VfhModel {
   std::vector<ModelView> views;
   std::vector<float> histograms;  ///< views.size() x kVfhBins, row-major
   float mu = 0.f, sigma = 0.f;    ///< background error model (pooled)
+  /// True when the views carry colour (format 3); false for older files, which switches the
+  /// colour check off.
+  bool has_colour = false;
+  std::vector<float> colours;            ///< views.size() x kColourBins, row-major (has_colour)
+  float colour_mu = 0.f, colour_sigma = 0.f;  ///< pooled colour background (has_colour)
   DescriptorParams descriptor;
   nlohmann::json training = nlohmann::json::object();  ///< free-form training record (sources, options)
 
   std::size_t size() const { return views.size(); }
   const float* histogram(std::size_t i) const { return histograms.data() + i * kVfhBins; }
+  const float* colour(std::size_t i) const { return colours.data() + i * kColourBins; }
   /// Number of descriptors of object o (n_d_omega of eq. 3.5).
   int countOf(int object) const;
 
-  /// Writes the model file atomically. IoError when it cannot be written.
+  /// Writes the model file atomically (format 3; format 2 when the model has no colour, so an
+  /// old model stays what it was). IoError when it cannot be written.
   void save(const std::string& path) const;
   /// Reads a model file. IoError (missing / unreadable), FormatError naming the file and what is
-  /// wrong (not a model, unsupported version, truncated, hash mismatch, bad header).
+  /// wrong (not a model, unsupported version, truncated, hash mismatch, bad header, a value out
+  /// of range).
   static VfhModel load(const std::string& path);
 };
 
@@ -81,6 +100,7 @@ struct TrainingView {
   float phi_deg = NAN, theta_deg = NAN;
   VfhHistogram hist{};
   Eigen::Vector3f extent = Eigen::Vector3f::Constant(NAN);  ///< ClusterDescriptor::extent (m)
+  ColourHistogram colour{};                                  ///< ClusterDescriptor::colour
   std::string source;
 
   /// The view of `object` at the given angles with a computed descriptor (histogram and extent).
@@ -92,6 +112,7 @@ struct TrainingView {
     v.theta_deg = theta_deg;
     v.hist = d.hist;
     v.extent = d.extent;
+    v.colour = d.colour;
     v.source = source;
     return v;
   }
@@ -106,6 +127,10 @@ struct TrainOptions {
   /// Lower bound of sigma_0 as a fraction of mu_0: a handful of neighbours can agree by chance,
   /// and a near-zero sigma_0 would make the quotient reject every slightly different match.
   float min_relative_sigma = 0.15f;
+  /// Lower bound of colour_sigma_0 (colour chi-square units). Neighbouring turntable views of a
+  /// plain object differ in colour by almost nothing, but a segment in a scene carries a few
+  /// points of its surroundings and other light: the colour check must tolerate that much.
+  float min_colour_sigma = 0.03f;
 };
 
 /// Indices of the object cluster of a labelled training view: the ground-truth object with the
@@ -126,8 +151,22 @@ TrainingView makeTrainingView(const Scan& scan, const std::string& object, float
 std::vector<TrainingView> loadTrainingFolder(const std::string& folder, const DescriptorParams& params,
                                              const std::string& object = "", ProgressSink* progress = nullptr);
 
-/// Builds the model and its error model from descriptors. Throws ParameterError when `views` is
-/// empty or an object has a single view (no error model possible).
+/// The training views a model holds (histograms, colour, extents, angles, object names), so it
+/// can be retrained with more views (`train --base`): training is a function of these alone.
+/// ParameterError when the model has no colour (format 1 / 2: its views are incomplete).
+std::vector<TrainingView> trainingViewsOf(const VfhModel& model, const std::string& source = "model");
+
+/// Descriptor of a labelled segment of a recorded scan: the points cloud[indices] are the
+/// object. FormatError naming the scan when the segment is too small for a descriptor.
+TrainingView makeSegmentView(const Scan& scan, const std::vector<int>& indices, const std::string& object, const DescriptorParams& params);
+
+/// Reads a point-index file (whitespace-separated integers in [0, points), as PCL's
+/// `*_indices_*.txt`). FormatError naming the file for anything else, or for no index at all.
+std::vector<int> loadIndexFile(const std::string& path, std::size_t points);
+
+/// Builds the model and its error model from descriptors. An object with a single view (one
+/// labelled recording) borrows the median error model of the other objects' views. Throws
+/// ParameterError when `views` is empty or no object has two views (no error model possible).
 VfhModel trainModel(const std::vector<TrainingView>& views, const TrainOptions& options, ProgressSink* progress = nullptr);
 
 }  // namespace rasor

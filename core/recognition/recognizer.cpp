@@ -28,6 +28,10 @@ std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistog
 
 namespace {
 
+/// Cap of log Q per feature: the product of both quotients and their sum over k candidates stay
+/// finite (e^300 is far beyond any meaningful evidence).
+constexpr double kMaxLogQuotient = 300.0;
+
 /// log of the normal density.
 double logNormal(double x, double mu, double sigma) {
   const double z = (x - mu) / sigma;
@@ -42,7 +46,7 @@ double matchQuotient(const VfhModel& model, int view, double error) {
   // density flat above mu. In logs: both densities underflow far in the tails, their ratio need not.
   const double lq = logNormal(std::max(error, double(v.mu0)), v.mu0, v.sigma0) -
                     logNormal(std::min(error, double(model.mu)), model.mu, model.sigma);
-  return std::exp(std::min(lq, 700.0));
+  return std::exp(std::min(lq, kMaxLogQuotient));
 }
 
 double sizeDifference(const VfhModel& model, int view, const Eigen::Vector3f& extent) {
@@ -58,6 +62,15 @@ double sizeDifference(const VfhModel& model, int view, const Eigen::Vector3f& ex
   return worst;
 }
 
+double colourQuotient(const VfhModel& model, int view, double distance) {
+  const ModelView& v = model.views[view];
+  // The same tail corrections as matchQuotient: a colour closer than any neighbour's is no
+  // worse, one farther than typical for other objects no better.
+  const double lq = logNormal(std::max(distance, double(v.colour_mu0)), v.colour_mu0, v.colour_sigma0) -
+                    logNormal(std::min(distance, double(model.colour_mu)), model.colour_mu, model.colour_sigma);
+  return std::exp(std::min(lq, kMaxLogQuotient));
+}
+
 Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& d, const RecognitionParams& params) {
   Recognition r;
   if (!d.valid) {
@@ -68,43 +81,70 @@ Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& 
     r.reason = "empty model";
     return r;
   }
+  const bool use_colour = params.colour && model.has_colour;
   const auto nn = nearestDescriptors(model, d.hist, params.k);
-  double sum = 0, best_q = -1, unsized_q = -1;
-  int best = -1, unsized = -1, gated = 0;
-  float unsized_error = 0;
+  struct Candidate {
+    int view = -1;
+    float error = 0;
+    double q_shape = 0, q_colour = 1, colour = NAN, size = NAN;
+    bool size_ok = true, colour_ok = true;
+  };
+  std::vector<Candidate> cands;
+  cands.reserve(nn.size());
   for (const auto& n : nn) {
-    double q = matchQuotient(model, n.view, n.error);
-    if (q > unsized_q) unsized_q = q, unsized = n.view, unsized_error = n.error;
-    const double size = sizeDifference(model, n.view, d.extent);
-    if (params.size_tolerance > 0 && size > params.size_tolerance) q = 0, ++gated;  // NaN (no extent) passes
-    sum += q;
-    if (q > best_q) best_q = q, best = n.view, r.error = n.error;
+    Candidate c;
+    c.view = n.view;
+    c.error = n.error;
+    c.q_shape = matchQuotient(model, n.view, n.error);
+    c.size = sizeDifference(model, n.view, d.extent);
+    c.size_ok = !(params.size_tolerance > 0 && c.size > params.size_tolerance);  // NaN (no extent) passes
+    if (use_colour) {
+      c.colour = colourDistance(d.colour.data(), model.colour(n.view));
+      c.q_colour = colourQuotient(model, n.view, c.colour);
+      c.colour_ok = c.q_colour >= 1.0;
+    }
+    cands.push_back(c);
   }
-  if (best_q <= 0 && gated > 0) {
-    // Every candidate failed the size check: report the best one by Q alone, as rejected.
-    best = unsized;
-    r.error = unsized_error;
-    r.model_view = best;
+  auto fill = [&](const Candidate& c) {
+    const ModelView& w = model.views[c.view];
+    r.model_view = c.view;
+    r.error = c.error;
+    r.best_name = model.objects[w.object];
+    r.phi_deg = w.phi_deg;
+    r.theta_deg = w.theta_deg;
+    r.size_difference = c.size;
+    r.colour_difference = c.colour;
+    r.q_shape = c.q_shape;
+    r.q_colour = use_colour ? c.q_colour : NAN;
+  };
+  double sum = 0, best_q = -1;
+  int best = -1;
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    if (!cands[i].size_ok || !cands[i].colour_ok) continue;
+    const double q = cands[i].q_shape * cands[i].q_colour;
+    sum += q;
+    if (q > best_q) best_q = q, best = int(i);
+  }
+  if (best < 0 || (best_q <= 0 && !std::all_of(cands.begin(), cands.end(), [](const Candidate& c) { return c.size_ok && c.colour_ok; }))) {
+    // Every candidate failed a check: report the best one by shape alone, as rejected, and say
+    // which check it failed (size first: a wrong size makes the colour irrelevant).
+    const auto it = std::max_element(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.q_shape < b.q_shape; });
+    fill(*it);
     r.q = 0;
-    r.best_name = model.objects[model.views[best].object];
-    r.phi_deg = model.views[best].phi_deg;
-    r.theta_deg = model.views[best].theta_deg;
-    r.size_difference = sizeDifference(model, best, d.extent);
-    r.reason = "size mismatch";
+    const bool colour_failed = std::any_of(cands.begin(), cands.end(), [](const Candidate& c) { return c.size_ok && !c.colour_ok; });
+    r.reason = colour_failed ? "colour mismatch" : "size mismatch";
     return r;
   }
-  const ModelView& w = model.views[best];
-  r.model_view = best;
+  const Candidate& c = cands[best];
+  fill(c);
   r.q = best_q;
-  r.best_name = model.objects[w.object];
-  r.phi_deg = w.phi_deg;
-  r.theta_deg = w.theta_deg;
-  r.size_difference = sizeDifference(model, best, d.extent);
   const double pn = sum > 0 ? best_q / sum : 0.0;
   const double nd = static_cast<double>(model.size());
-  const double ndo = static_cast<double>(model.countOf(w.object));
+  const double ndo = static_cast<double>(model.countOf(model.views[c.view].object));
   r.confidence = pn + (ndo - 1.0) / nd * (1.0 - pn);
-  r.known = best_q >= 1.0;
+  // Each feature must favour the match on its own: a strong colour must not carry a shape the
+  // VFH quotient rejects (a red mug is not the red coffee pot).
+  r.known = best_q >= 1.0 && c.q_shape >= 1.0;
   if (r.known)
     r.name = r.best_name;
   else
@@ -145,6 +185,7 @@ std::uint64_t segmentKey(const std::vector<int>& idx, const VfhModel& model, con
   std::uint64_t h = fnv1a(&m, sizeof(m));
   h = fnv1a(&params.k, sizeof(params.k), h);
   h = fnv1a(&params.size_tolerance, sizeof(params.size_tolerance), h);
+  h = fnv1a(&params.colour, sizeof(params.colour), h);
   h = fnv1a(&n, sizeof(n), h);
   return fnv1a(idx.data(), n * sizeof(int), h);
 }
@@ -229,6 +270,9 @@ nlohmann::json toJson(const Recognition& r) {
           {"points", r.points},
           {"voxels", r.voxels},
           {"size_difference", num(r.size_difference)},
+          {"colour_difference", num(r.colour_difference)},
+          {"q_shape", num(r.q_shape)},
+          {"q_colour", num(r.q_colour)},
           {"reason", r.reason}};
 }
 

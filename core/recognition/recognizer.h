@@ -28,6 +28,22 @@
 /// Both extents belong to the same partial view, so the check needs no full object model; the
 /// cost is that a segment cut short by occlusion or over-segmentation is rejected too, which
 /// the segmentation score should punish anyway. size_tolerance = 0 restores the thesis.
+///
+/// Third deviation, colour evidence (models of format 3; colour.h). VFH and the size check see
+/// geometry only, so on real shelves every ordinary box of a model box's size was named after it
+/// (28 % of lccp's candidates on the 45 mOSD learn scans, which contain no model object). Each
+/// model view stores its cluster's hue / saturation / grey histogram and a colour error model from
+/// the same neighbouring views as VFH's (colour_mu0, colour_sigma0); the background is the colour
+/// distance between views of different objects. The candidate's colour quotient
+/// Q_c = phi(e_c; colour_mu0, colour_sigma0) / phi(e_c; colour_mu, colour_sigma), with the same
+/// tail corrections, is a likelihood ratio of its own; under independence the evidence of both
+/// multiplies, so a candidate's quotient is Q = Q_shape * Q_c. A candidate whose colour is more
+/// likely another object's (Q_c < 1) is no match, and a segment is known only when the winner's
+/// shape quotient alone is >= 1 too, so a good colour never carries a rejected shape. The
+/// histogram ignores brightness, so the same object under other light, or at another distance,
+/// keeps its colour; but a model trained on one sensor's colours expects that sensor (train
+/// recorded views for real scans, see README). colour = false (or a model of format 1 / 2)
+/// restores the behaviour without colour; with size_tolerance = 0 as well, the thesis.
 #include <Eigen/Core>
 #include <cstdint>
 #include <mutex>
@@ -48,6 +64,8 @@ struct RecognitionParams {
   /// Relative size difference at which a candidate stops matching (see the file comment);
   /// 0 switches the size check off.
   float size_tolerance = 0.2f;
+  /// Use the colour evidence when the model has it (see the file comment); false switches it off.
+  bool colour = true;
 };
 
 /// Result for one object candidate.
@@ -66,7 +84,11 @@ struct Recognition {
   int voxels = 0;           ///< voxels that entered the descriptor
   /// sizeDifference() to the winning descriptor's view; NaN when the model has no extents.
   double size_difference = NAN;
-  std::string reason;       ///< why unknown ("too small", "Q < 1", "size mismatch")
+  /// Colour distance (colour.h) to the winning descriptor; NaN without colour.
+  double colour_difference = NAN;
+  double q_shape = 0;       ///< VFH quotient of the winner alone
+  double q_colour = NAN;    ///< colour quotient of the winner; NaN without colour
+  std::string reason;       ///< why unknown ("too small", "Q < 1", "size mismatch", "colour mismatch")
 };
 
 /// One nearest descriptor.
@@ -80,6 +102,10 @@ std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistog
 
 /// Quotient Q of a match with error e to model view v (see the file comment).
 double matchQuotient(const VfhModel& model, int view, double error);
+
+/// Colour quotient Q_c of a colour distance to model view v (see the file comment); the model
+/// must have colour.
+double colourQuotient(const VfhModel& model, int view, double distance);
 
 /// Size difference of a segment with principal extents `extent` to model view v: the largest
 /// of max(s, v) / min(s, v) - 1 over the two largest extents and over their aspect ratio
@@ -129,7 +155,8 @@ std::vector<RecognisedName> recognisedSequence(const std::vector<Recognition>& r
 AnnotationScore scoreRecognitions(const std::vector<std::string>& annotation, const std::vector<Recognition>& recognitions);
 
 /// JSON of one recognition: label, name (null when unknown), best_name, known, q, confidence,
-/// error, centroid [m], phi_deg, theta_deg, points, voxels, size_difference, reason.
+/// error, centroid [m], phi_deg, theta_deg, points, voxels, size_difference, colour_difference,
+/// q_shape, q_colour, reason.
 nlohmann::json toJson(const Recognition& r);
 
 /// JSON of a scan score: score, annotated, matched, matches [{annotation, recognition, score}].

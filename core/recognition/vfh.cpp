@@ -93,6 +93,9 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   out.voxels = static_cast<int>(xyz->size());
   out.centroid = sum / static_cast<float>(out.voxels);
   out.extent = principalExtent(used);
+  // Colour from every input point, not the voxel means: averaging a printed surface's colours
+  // inside a voxel would invent colours that are on neither the model nor the segment.
+  out.colour = colourHistogram(cloud, indices);
   out.valid = true;
   return out;
 }

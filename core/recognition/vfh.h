@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/io/scan.h"
+#include "core/recognition/colour.h"
 
 namespace rasor {
 
@@ -39,6 +40,8 @@ struct ClusterDescriptor {
   /// component cannot tell a mug from a coffee pot; comparing this with the matched training
   /// view's extent can (both are the same partial view of the object).
   Eigen::Vector3f extent = Eigen::Vector3f::Zero();
+  /// Colour histogram of the cluster's input points (colour.h); all zeros when invalid.
+  ColourHistogram colour{};
 };
 
 /// Principal-axis extents (max - min along each eigenvector of the covariance), largest first (m).
