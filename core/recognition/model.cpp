@@ -578,7 +578,9 @@ VfhModel trainModel(const std::vector<TrainingView>& input, const TrainOptions& 
     for (std::size_t j = i + 1; j < m.size(); ++j)
       if (m.views[i].object != m.views[j].object) between.push_back(colourDistance(m.colour(i), m.colour(j)));
   if (between.size() >= 2) {
-    background(between, std::max(1e-4, double(options.min_colour_sigma)), m.colour_mu, m.colour_sigma);
+    // Floored: with two objects of steady colours the spread of "another object's colour" would
+    // be estimated as tiny, and every colour between them would count as a match.
+    background(between, std::max(0.25, double(options.min_colour_sigma)), m.colour_mu, m.colour_sigma);
   } else {
     m.colour_mu = 1.f;
     m.colour_sigma = 0.5f;

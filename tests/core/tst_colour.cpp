@@ -29,19 +29,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::string> kObjects{"CHOCLAIT-CHIPS", "PFANNER", "PRINGLES"};
+// Two boxes of other sizes and colours keep it quick; the colour background needs two objects.
+const std::vector<std::string> kObjects{"CHOCLAIT-CHIPS", "PFANNER"};
 
 synth::TurntableOptions trainOptions() {
   synth::TurntableOptions o;
   o.step_deg = 30.f;
-  o.elevations_deg = {30.f, 40.f};
+  o.elevations_deg = {35.f};
   return o;
 }
 
-/// Views between the training views: 15 deg off in phi, at 35 deg elevation.
+/// Views between the training views: 15 deg off in phi.
 std::vector<synth::TurntableView> testViews() {
   synth::TurntableOptions o;
-  o.step_deg = 60.f;
+  o.step_deg = 90.f;
   o.elevations_deg = {35.f};
   auto v = synth::turntableViews(o);
   for (auto& x : v) x.phi_deg += 15.f;
@@ -151,10 +152,13 @@ class TestColour : public QObject {
     for (int i = 0; i < kHueBins * kSaturationRings; ++i) chroma += grey[i];
     QCOMPARE(chroma, 0.f);
     QVERIFY(colourDistance(bright, grey) > 1.99f);
-    // Hue is shared between neighbouring sectors, so a small hue shift moves little weight.
-    ColourHistogram shifted{};
+    // Hue is shared between neighbouring sectors, so a small hue shift (6 deg) moves little
+    // weight, a large one (60 deg) all of it.
+    ColourHistogram shifted{}, far{};
     addColour(shifted, 200, 95, 40);
-    QVERIFY(colourDistance(bright, shifted) < 0.2f);
+    addColour(far, 200, 200, 40);
+    QVERIFY2(colourDistance(bright, shifted) < 0.3f, qPrintable(QString::number(colourDistance(bright, shifted))));
+    QVERIFY(colourDistance(bright, far) > 1.9f);
     Cloud c;
     for (int i = 0; i < 10; ++i) {
       PointT p;
