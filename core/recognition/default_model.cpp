@@ -20,7 +20,7 @@ ModelRecipe defaultModelRecipe() {
   return r;
 }
 
-std::string defaultModelPath() { return sourceDir() + "/resources/models/default.vfh"; }
+std::string defaultModelPath() { return resourceRoot() + "/resources/models/default.vfh"; }
 
 namespace {
 
