@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model clean
+.PHONY: all deps configure build run test bench screenshots model clean fuzz sanitize robustness
 
 # Recognition model of the five known objects for `make run`, trained once from the virtual
 # turntable: 12 deg steps at the sensor elevations 10-50 deg that the scene library's cameras
@@ -52,6 +52,43 @@ screenshots: build
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+
+# --- Hardening (not part of `make test`: minutes, not seconds) ------------------------------
+# libFuzzer harnesses (tests/fuzz/) in their own clang build with ASan + UBSan, each run for
+# FUZZ_SECONDS; crash inputs go to build-fuzz/fuzz/<name>/artifacts.
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZERS ?= pcd ply params sweep scene_description annotation model selector
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+fuzz: build
+	@bash scripts/install-deps.sh fuzz
+	cmake -S . -B $(FUZZ_DIR) $(GENERATOR) -DRASOR_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS) -fsanitize=fuzzer-no-link" \
+	  -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)"
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZERS))
+	RASOR_DATA=$(RASOR_DATA) bash tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZERS)
+
+# ASan + UBSan build of core, CLI, GUI and tests in its own folder, then the whole suite.
+# LCCP: see core/segmentation/lccp.cpp for the allocation mismatch inside PCL that is worked
+# around there.
+SAN_DIR ?= build-sanitize
+sanitize: deps
+	cmake -S . -B $(SAN_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)"
+	cmake --build $(SAN_DIR) -j $(JOBS)
+	cd $(SAN_DIR) && RASOR_DATA=$(RASOR_DATA) \
+	  ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j $(JOBS) --no-tests=error $(CTEST_ARGS)
+
+# The malformed-file corpus (tests/robustness) through every CLI loader: counts crashes, hangs,
+# memory, internal errors, unnamed or multi-line messages and leftovers.
+robustness: build
+	python3 tests/robustness/make_corpus.py $(BUILD_DIR)/robustness --cli $(BUILD_DIR)/app/rasor-cli
+	python3 tests/robustness/run_corpus.py $(BUILD_DIR)/robustness --cli $(BUILD_DIR)/app/rasor-cli \
+	  --report $(BUILD_DIR)/robustness/report.json
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -8,6 +8,10 @@ PKGS=(
   nlohmann-json3-dev libcli11-dev libspectra-dev libsqlite3-dev libtbb-dev
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
 )
+# `install-deps.sh fuzz` (make fuzz) adds clang with libFuzzer and clang's OpenMP runtime.
+if [ "${1:-}" = "fuzz" ]; then
+  PKGS+=(clang libfuzzer-14-dev libomp-14-dev)
+fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -65,3 +65,26 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -DBINARIES=$<TARGET_FILE:rasor>\;$<TARGET_FILE:rasor-cli>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
+
+# Fuzz harnesses (tests/fuzz/fuzz_<name>.cpp, one per loader). With RASOR_FUZZ=ON (`make fuzz`,
+# clang, own build folder) they link libFuzzer; in every other build each is linked with a small
+# replay main and ctest replays the inputs kept in tests/fuzz/corpus/<name>/ (found crashes and
+# a few seeds) in well under a second.
+option(RASOR_FUZZ "Build the libFuzzer harnesses (clang only; make fuzz)" OFF)
+file(GLOB rasor_fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+foreach(src ${rasor_fuzzers})
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "fuzz_" "" short ${name})
+  if(RASOR_FUZZ)
+    add_executable(${name} ${src})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(name fuzz_replay_${short})
+    add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+    add_test(NAME ${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${short})
+    set_tests_properties(${name} PROPERTIES LABELS "core;fuzz-replay" TIMEOUT 120
+      ENVIRONMENT "TMPDIR=${RASOR_TEST_OUTPUT_DIR}" WORKING_DIRECTORY ${RASOR_TEST_OUTPUT_DIR})
+  endif()
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE rasor_core)
+endforeach()

@@ -1,6 +1,8 @@
 // rasor-cli: every capability of RASOR from the command line. Each subcommand lives in its own
-// file (see commands.h); this main only assembles them and turns errors into one stderr line.
+// file (see commands.h); this main only assembles them and turns errors into one stderr line
+// and the documented exit code (commands.h, README "Exit codes").
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
@@ -28,13 +30,28 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line, like every other failure, instead of CLI11's message plus a hint line.
+    std::cerr << "rasor-cli: " << e.what() << " (see --help)\n";
+    return rasor::cli::kExitBadInput;
+  } catch (const rasor::IoError& e) {
+    std::cerr << "rasor-cli: " << e.what() << "\n";
+    return rasor::cli::kExitIo;
+  } catch (const rasor::SensorError& e) {
+    std::cerr << "rasor-cli: " << e.what() << "\n";
+    return rasor::cli::kExitIo;
   } catch (const rasor::Error& e) {
     std::cerr << "rasor-cli: " << e.what() << "\n";
-    return 1;
+    return rasor::cli::kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "rasor-cli: " << e.what() << "\n";  // names the path(s) itself
+    return rasor::cli::kExitIo;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "rasor-cli: internal error: out of memory\n";
+    return rasor::cli::kExitInternal;
   } catch (const std::exception& e) {
     std::cerr << "rasor-cli: internal error: " << e.what() << "\n";
-    return 2;
+    return rasor::cli::kExitInternal;
   }
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
 #include "core/recognition/recognizer.h"
@@ -53,7 +54,7 @@ void addScoreCommand(CLI::App& app) {
     const Segmenter* seg = nullptr;
     if (!algorithm.empty()) {
       pset = buildParameterSet(algorithm, params_file, sets);
-      seg = &SegmenterRegistry::instance().get(algorithm);
+      seg = &SegmenterRegistry::instance().get(algorithm, "--algorithm");
     }
     nlohmann::json report = nlohmann::json::array();
     for (const auto& in : inputs) {
@@ -97,9 +98,7 @@ void addScoreCommand(CLI::App& app) {
       if (!out_dir.empty()) {
         std::filesystem::create_directories(out_dir);
         score_file = (std::filesystem::path(out_dir) / (name + "." + (algorithm.empty() ? "labels" : algorithm) + ".score")).string();
-        std::ofstream f(score_file);
-        if (!f) throw IoError(score_file, "", "cannot write score file");
-        f << "# scan\tscore\tmatched\tannotated  (scene " << name << ", model " << model_path << ")\n" << lines;
+        writeFileAtomic(score_file, "# scan\tscore\tmatched\tannotated  (scene " + name + ", model " + model_path + ")\n" + lines);
       }
       report.push_back({{"scene", name}, {"input", in}, {"annotation", ann}, {"mean", mean}, {"scans", per_scan}, {"score_file", score_file}});
       if (!as_json) std::printf("%s: mean score %.3f over %zu scans (max %zu)%s%s\n", name.c_str(), mean, which.size(), ann.size(),

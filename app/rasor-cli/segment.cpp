@@ -56,6 +56,7 @@ void addSegmentCommand(CLI::App& app) {
       std::vector<ParameterSet> stages{params};
       for (const auto& r : refine) {
         const auto colon = r.find(':');
+        SegmenterRegistry::instance().get(r.substr(0, colon), "--refine");  // names the option when unknown
         stages.push_back(buildParameterSet(r.substr(0, colon), colon == std::string::npos ? "" : r.substr(colon + 1), {}));
       }
       const VfhModel model = VfhModel::load(model_path);

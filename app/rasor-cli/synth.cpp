@@ -1,4 +1,6 @@
 // rasor-cli synth: render a scene description with the virtual Kinect into a scene folder.
+#include <unistd.h>
+#include <cstdio>
 #include <algorithm>
 #include <iostream>
 #include <vector>
@@ -40,8 +42,11 @@ void addSynthCommand(CLI::App& app) {
       return;
     }
     Stopwatch sw;
-    writeScene(scene, out, [](std::size_t i, std::size_t n) { std::cerr << "\rsynth: " << i << "/" << n << std::flush; });
-    std::cerr << "\n";
+    // Progress only on a terminal: a log keeps one line per failure.
+    static const bool tty = isatty(fileno(stderr));
+    writeScene(scene, out, [](std::size_t i, std::size_t n) {
+      if (tty) std::cerr << "\rsynth: " << i << "/" << n << (i == n ? "\n" : "") << std::flush;
+    });
     const double ms = sw.ms();
     std::cout << out << ": " << scans << " scans of " << scene.name << " in " << static_cast<int>(ms) << " ms ("
               << static_cast<int>(ms / scans) << " ms per scan, rendering and writing)\n";

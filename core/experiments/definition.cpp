@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 #include "core/experiments/bench.h"
 #include "core/experiments/scores.h"
 #include "core/scoring/evaluate.h"
@@ -83,8 +84,10 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
   d.raw = j;
   if (!j.contains("algorithm") || !j["algorithm"].is_string()) throw FormatError(source, "algorithm", "must name an algorithm");
   d.algorithm = j["algorithm"].get<std::string>();
-  const Segmenter& seg = SegmenterRegistry::instance().get(d.algorithm);
+  const Segmenter& seg = SegmenterRegistry::instance().get(d.algorithm, source);
   const ParameterSchema& schema = seg.schema();
+  if (j.contains("name") && !j["name"].is_string()) throw FormatError(source, "name", "must be a string");
+  if (j.contains("description") && !j["description"].is_string()) throw FormatError(source, "description", "must be a string");
   d.name = j.value("name", source.empty() ? d.algorithm : fs::path(source).stem().string());
 
   // Base set: defaults, a parameter-set file, or inline key: value.
@@ -131,6 +134,9 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
           if (prev == pv) throw ParameterError(source, spec.key, "grid value " + formatValue(pv) + " is listed twice");
         axis.values.push_back(pv);
       }
+      // Checked per axis: the product of many axes would overflow before the final check.
+      if (d.gridSize() * axis.values.size() > 1000000 || axis.values.size() > 1000000)
+        throw ParameterError(source, "grid", "expands to more than a million parameter sets");
       d.grid.push_back(std::move(axis));
     }
   }
@@ -150,8 +156,8 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
   if (d.scene_entries.empty()) throw FormatError(source, "scenes", "list is empty");
 
   if (j.contains("scans_per_scene")) {
-    if (!j["scans_per_scene"].is_number_integer() || j["scans_per_scene"].get<int>() < 0)
-      throw ParameterError(source, "scans_per_scene", "must be an integer >= 0 (0 = all scans)");
+    if (!j["scans_per_scene"].is_number_integer() || j["scans_per_scene"].get<long long>() < 0 || j["scans_per_scene"].get<long long>() > 1000000)
+      throw ParameterError(source, "scans_per_scene", "must be an integer from 0 to 1000000 (0 = all scans)");
     d.scans_per_scene = j["scans_per_scene"].get<int>();
   }
 
@@ -168,12 +174,13 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
 }
 
 ExperimentDefinition loadExperimentDefinition(const std::string& path) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path);
   if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
   }
   return parseExperimentDefinition(j, path, fs::absolute(path).parent_path().string());

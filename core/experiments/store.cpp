@@ -232,7 +232,7 @@ StoredSweep ResultStore::load(const std::string& folder) {
   } catch (const json::exception&) {
     throw FormatError(path, "meta.definition", "stored definition is not valid JSON");
   }
-  const Segmenter& seg = SegmenterRegistry::instance().get(out.algorithm);
+  const Segmenter& seg = SegmenterRegistry::instance().get(out.algorithm, path);
   {
     Stmt s(db, "SELECT id, name, params FROM sets ORDER BY id", path);
     while (s.step()) {

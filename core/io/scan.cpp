@@ -5,13 +5,22 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 
 namespace fs = std::filesystem;
 
@@ -47,29 +56,82 @@ long long toInt(const std::string& path, const std::string& field, const std::st
     if (used != s.size()) throw std::invalid_argument(s);
     return v;
   } catch (const std::exception&) {
-    throw FormatError(path, field, "'" + s + "' is not an integer");
+    throw FormatError(path, field, "'" + s.substr(0, 40) + "' is not an integer (or out of range)");
   }
 }
 
+/// a * b, or a FormatError when it overflows 64 bits (header arithmetic on untrusted numbers).
+long long mulChecked(const std::string& path, const std::string& field, long long a, long long b) {
+  long long r = 0;
+  if (a < 0 || b < 0 || __builtin_mul_overflow(a, b, &r)) throw FormatError(path, field, "size overflows: " + std::to_string(a) + " x " + std::to_string(b));
+  return r;
+}
+
+/// Reads at most the first `limit` bytes: headers must end within them, so a file without
+/// newlines never makes a header line as long as the file.
+std::string readPrefix(std::ifstream& in, std::size_t limit) {
+  std::string buf(limit, '\0');
+  in.read(buf.data(), static_cast<std::streamsize>(limit));
+  buf.resize(static_cast<std::size_t>(in.gcount()));
+  in.clear();
+  return buf;
+}
+
+/// Splits `text` at '\n' from `pos`; returns false at the end. `line` excludes the newline and a '\r'.
+bool nextLine(const std::string& text, std::size_t& pos, std::string& line) {
+  if (pos >= text.size()) return false;
+  const std::size_t nl = text.find('\n', pos);
+  const std::size_t end = nl == std::string::npos ? text.size() : nl;
+  line.assign(text, pos, end - pos);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  pos = nl == std::string::npos ? text.size() : nl + 1;
+  return true;
+}
+
+/// True when `tok` is a complete number: an integer when `integer`, else any float including
+/// nan / inf (PCL writes nan for invalid points). Leading '-' is refused when `non_negative`.
+bool isNumber(const char* tok, std::size_t len, bool integer, bool non_negative) {
+  if (len == 0 || len > 64) return false;
+  char buf[72];
+  std::memcpy(buf, tok, len);
+  buf[len] = '\0';
+  if (non_negative && buf[0] == '-') return false;
+  char* end = nullptr;
+  errno = 0;
+  if (integer) {
+    (void)std::strtoll(buf, &end, 10);
+    if (errno == ERANGE) return false;
+  } else {
+    (void)std::strtod(buf, &end);
+  }
+  return end == buf + len;
+}
+
+const char* typeName(char type, long long size) {
+  if (type == 'F') return size == 4 ? "float32" : "float64";
+  return type == 'U' ? "unsigned integer" : "signed integer";
+}
+
 /// Checks a PCD header against the bytes that follow it, so PCL never reads past the end of a
-/// truncated file or trusts a lying POINTS count.
-void validatePcd(const std::string& path) {
+/// truncated file, trusts a lying POINTS count, allocates what the file cannot hold, or turns
+/// garbage into points. All header arithmetic is 64-bit and overflow-checked.
+void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_t max_points) {
+  const long long file_size = static_cast<long long>(file_size_u);
+  if (file_size == 0) throw FormatError(path, "", "file is empty");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "", "cannot open file");
-  in.seekg(0, std::ios::end);
-  const auto file_size = static_cast<long long>(in.tellg());
-  in.seekg(0);
-  if (file_size == 0) throw FormatError(path, "", "file is empty");
+  const std::string head = readPrefix(in, 64 * 1024);
 
   std::vector<std::string> fields, types;
   std::vector<long long> sizes, counts;
   long long width = -1, height = -1, points = -1;
+  bool has_points = false;
   std::string data;
   std::string line;
+  std::size_t pos = 0;
   int lines = 0;
-  while (std::getline(in, line)) {
+  while (nextLine(head, pos, line)) {
     if (++lines > 64) throw FormatError(path, "header", "no DATA line in the first 64 lines: not a PCD file");
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     auto t = tokens(line);
     if (t.empty()) continue;
@@ -78,118 +140,233 @@ void validatePcd(const std::string& path) {
     if (key == "VERSION" || key == "VIEWPOINT") continue;
     if (key == "FIELDS") fields = t;
     else if (key == "TYPE") types = t;
-    else if (key == "SIZE") for (auto& s : t) sizes.push_back(toInt(path, "SIZE", s));
-    else if (key == "COUNT") for (auto& s : t) counts.push_back(toInt(path, "COUNT", s));
+    else if (key == "SIZE") { sizes.clear(); for (auto& s : t) sizes.push_back(toInt(path, "SIZE", s)); }
+    else if (key == "COUNT") { counts.clear(); for (auto& s : t) counts.push_back(toInt(path, "COUNT", s)); }
     else if (key == "WIDTH" && t.size() == 1) width = toInt(path, "WIDTH", t[0]);
     else if (key == "HEIGHT" && t.size() == 1) height = toInt(path, "HEIGHT", t[0]);
-    else if (key == "POINTS" && t.size() == 1) points = toInt(path, "POINTS", t[0]);
+    else if (key == "POINTS" && t.size() == 1) { points = toInt(path, "POINTS", t[0]); has_points = true; }
     else if (key == "DATA" && t.size() == 1) { data = t[0]; break; }
     else throw FormatError(path, "header", "unexpected header line '" + line.substr(0, 60) + "'");
   }
   if (data.empty()) throw FormatError(path, "DATA", "header has no DATA line: not a PCD file or truncated header");
   if (fields.empty()) throw FormatError(path, "FIELDS", "header has no FIELDS");
+  if (fields.size() > 256) throw FormatError(path, "FIELDS", std::to_string(fields.size()) + " fields, at most 256 supported");
   if (sizes.size() != fields.size()) throw FormatError(path, "SIZE", "SIZE has " + std::to_string(sizes.size()) + " entries for " + std::to_string(fields.size()) + " FIELDS");
   if (types.size() != fields.size()) throw FormatError(path, "TYPE", "TYPE has " + std::to_string(types.size()) + " entries for " + std::to_string(fields.size()) + " FIELDS");
   if (counts.empty()) counts.assign(fields.size(), 1);
   if (counts.size() != fields.size()) throw FormatError(path, "COUNT", "COUNT has " + std::to_string(counts.size()) + " entries for " + std::to_string(fields.size()) + " FIELDS");
   if (width < 0 || height < 0) throw FormatError(path, width < 0 ? "WIDTH" : "HEIGHT", "missing or negative");
-  if (points < 0) points = width * height;
-  if (points != width * height)
+  const long long cells = mulChecked(path, "WIDTH x HEIGHT", width, height);
+  if (has_points && points < 0) throw FormatError(path, "POINTS", "is negative (" + std::to_string(points) + ")");
+  if (!has_points) points = cells;
+  if (points != cells)
     throw FormatError(path, "POINTS", "POINTS " + std::to_string(points) + " disagrees with WIDTH x HEIGHT = " +
                                           std::to_string(width) + " x " + std::to_string(height));
-  long long point_size = 0;
+  if (points > static_cast<long long>(max_points))
+    throw FormatError(path, "POINTS", std::to_string(points) + " points, more than the " + std::to_string(max_points) +
+                                          " a scan may have (RASOR_MAX_POINTS raises the limit)");
+  long long point_size = 0, tokens_per_row = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::string& ty = types[i];
+    if (ty != "F" && ty != "U" && ty != "I") throw FormatError(path, "TYPE", "field '" + fields[i] + "' has unknown type '" + ty.substr(0, 20) + "' (expected F, U or I)");
     if (sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8)
       throw FormatError(path, "SIZE", "field '" + fields[i] + "' has unsupported size " + std::to_string(sizes[i]));
-    if (counts[i] < 1) throw FormatError(path, "COUNT", "field '" + fields[i] + "' has count < 1");
-    point_size += sizes[i] * counts[i];
+    if (ty == "F" && sizes[i] != 4 && sizes[i] != 8)
+      throw FormatError(path, "SIZE", "float field '" + fields[i] + "' has size " + std::to_string(sizes[i]) + " (floats are 4 or 8 bytes)");
+    if (counts[i] < 1 || counts[i] > 65536)
+      throw FormatError(path, "COUNT", "field '" + fields[i] + "' has count " + std::to_string(counts[i]) + " (expected 1 to 65536)");
+    point_size += sizes[i] * counts[i];  // bounded: 256 fields x 8 bytes x 65536
+    tokens_per_row += counts[i];
   }
-  auto has = [&](const char* f) { return std::find(fields.begin(), fields.end(), f) != fields.end(); };
-  if (!has("x") || !has("y") || !has("z")) throw FormatError(path, "FIELDS", "needs fields x, y and z");
+  auto index = [&](const char* f) -> int {
+    const auto it = std::find(fields.begin(), fields.end(), f);
+    return it == fields.end() ? -1 : static_cast<int>(it - fields.begin());
+  };
+  for (const char* c : {"x", "y", "z"}) {
+    const int i = index(c);
+    if (i < 0) throw FormatError(path, "FIELDS", "needs fields x, y and z");
+    if (types[i] != "F" || sizes[i] != 4 || counts[i] != 1)
+      throw FormatError(path, std::string("FIELDS ") + c, std::string("coordinate '") + c + "' must be one float32 (TYPE F, SIZE 4, COUNT 1), not " +
+                                                        std::to_string(counts[i]) + " x " + typeName(types[i][0], sizes[i]) + " of size " + std::to_string(sizes[i]));
+  }
+  for (const char* c : {"rgb", "rgba"}) {
+    const int i = index(c);
+    if (i >= 0 && (sizes[i] != 4 || counts[i] != 1))
+      throw FormatError(path, std::string("FIELDS ") + c, std::string("colour '") + c + "' must be one packed 4-byte value (SIZE 4, COUNT 1)");
+  }
+  const int label = index("label");
+  if (label >= 0 && (counts[label] != 1 || !((sizes[label] == 4) || (sizes[label] == 2 && types[label] == "U"))))
+    throw FormatError(path, "label", "label field must be one 32-bit integer per point");
 
-  const long long header_end = static_cast<long long>(in.tellg());
+  // Where the header ends: DATA is the last header line.
+  const long long header_end = static_cast<long long>(pos);
   const long long remaining = file_size - header_end;
   if (data == "binary") {
-    if (remaining < points * point_size)
+    const long long need = mulChecked(path, "POINTS", points, point_size);
+    if (remaining < need)
       throw FormatError(path, "DATA", "truncated: binary data holds " + std::to_string(remaining / std::max(1LL, point_size)) +
                                           " of " + std::to_string(points) + " points");
   } else if (data == "binary_compressed") {
     std::uint32_t sz[2] = {0, 0};
+    in.seekg(header_end);
     if (remaining < 8 || !in.read(reinterpret_cast<char*>(sz), 8)) throw FormatError(path, "DATA", "truncated: compressed block header missing");
-    if (static_cast<long long>(sz[1]) != points * point_size)
+    const long long need = mulChecked(path, "POINTS", points, point_size);
+    if (static_cast<long long>(sz[1]) != need)
       throw FormatError(path, "POINTS", "header promises " + std::to_string(points) + " points but the compressed block holds " +
                                             std::to_string(sz[1] / std::max(1LL, point_size)));
     if (remaining - 8 < static_cast<long long>(sz[0]))
       throw FormatError(path, "DATA", "truncated: compressed block has " + std::to_string(remaining - 8) + " of " + std::to_string(sz[0]) + " bytes");
+    // LZF expands at most 264 bytes per 3-byte back reference, so a block can never grow more
+    // than ~88 times; anything claiming more is a lie that would only cost memory and time.
+    if (need > 0 && (sz[0] == 0 || need > 90LL * static_cast<long long>(sz[0]) + 1024))
+      throw FormatError(path, "DATA", "compressed block of " + std::to_string(sz[0]) + " bytes cannot hold " + std::to_string(need) +
+                                          " bytes of points (" + std::to_string(points) + " points)");
   } else if (data == "ascii") {
+    // Every value must be a number of its field's kind: PCL would turn garbage into zeros.
+    std::vector<char> integer, non_negative;
+    for (std::size_t i = 0; i < fields.size(); ++i)
+      for (long long c = 0; c < counts[i]; ++c) {
+        integer.push_back(types[i] != "F" && fields[i] != "rgb" && fields[i] != "rgba");
+        non_negative.push_back(types[i] == "U" || static_cast<int>(i) == label);
+      }
+    in.clear();
+    in.seekg(header_end);
+    std::string row;
     long long rows = 0;
-    const std::size_t ntok = [&] { long long n = 0; for (auto c : counts) n += c; return static_cast<std::size_t>(n); }();
-    while (std::getline(in, line)) {
-      auto t = tokens(line);
-      if (t.empty()) continue;
-      if (t.size() != ntok)
-        throw FormatError(path, "DATA", "row " + std::to_string(rows + 1) + " has " + std::to_string(t.size()) + " values, expected " + std::to_string(ntok));
+    while (rows < points && std::getline(in, row)) {
+      const char* p = row.data();
+      const char* e = p + row.size();
+      std::size_t k = 0;
+      while (p < e) {
+        while (p < e && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+        if (p == e) break;
+        const char* b = p;
+        while (p < e && *p != ' ' && *p != '\t' && *p != '\r') ++p;
+        if (k < integer.size() && !isNumber(b, static_cast<std::size_t>(p - b), integer[k], non_negative[k])) {
+          const std::size_t f = [&] { long long acc = 0; for (std::size_t i = 0; i < fields.size(); ++i) { acc += counts[i]; if (static_cast<long long>(k) < acc) return i; } return fields.size() - 1; }();
+          throw FormatError(path, "DATA", "row " + std::to_string(rows + 1) + ": '" + std::string(b, std::min<std::size_t>(p - b, 30)) +
+                                              "' is not a valid value for field '" + fields[f] + "' (" +
+                                              (non_negative[k] ? "non-negative " : "") + (integer[k] ? "integer" : "number") + ")");
+        }
+        ++k;
+      }
+      if (k == 0) continue;
+      if (static_cast<long long>(k) != tokens_per_row)
+        throw FormatError(path, "DATA", "row " + std::to_string(rows + 1) + " has " + std::to_string(k) + " values, expected " + std::to_string(tokens_per_row));
       ++rows;
     }
     if (rows < points) throw FormatError(path, "DATA", "truncated: " + std::to_string(rows) + " of " + std::to_string(points) + " points");
   } else {
-    throw FormatError(path, "DATA", "unknown encoding '" + data + "'");
+    throw FormatError(path, "DATA", "unknown encoding '" + data.substr(0, 30) + "' (expected ascii, binary or binary_compressed)");
   }
 }
 
-/// Checks a PLY header against the data that follows (vertex element only).
-void validatePly(const std::string& path) {
+/// Checks a PLY header against the data that follows: x, y, z float vertices, element counts
+/// bounded by the points ceiling and by what the file can hold.
+void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_t max_points) {
+  const long long file_size = static_cast<long long>(file_size_u);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "", "cannot open file");
-  in.seekg(0, std::ios::end);
-  const auto file_size = static_cast<long long>(in.tellg());
-  in.seekg(0);
+  const std::string head = readPrefix(in, 64 * 1024);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw FormatError(path, "header", "missing 'ply' magic: not a PLY file");
+  std::size_t pos = 0;
+  if (!nextLine(head, pos, line) || line.rfind("ply", 0) != 0) throw FormatError(path, "header", "missing 'ply' magic: not a PLY file");
   std::string format;
-  long long vertices = -1, vertex_size = 0;
-  bool in_vertex = false, others_after = false, has_x = false;
+  long long vertices = -1, vertex_size = 0, others_min_bytes = 0;
+  std::string element;
+  long long element_count = 0, element_size = 0;
+  bool others_after = false, others_before = false;
+  std::map<std::string, std::string> xyz_type;
   int lines = 0;
   auto type_size = [&](const std::string& t) -> long long {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
     if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
     if (t == "double" || t == "float64") return 8;
-    throw FormatError(path, "property", "unknown type '" + t + "'");
+    throw FormatError(path, "property", "unknown type '" + t.substr(0, 20) + "'");
+  };
+  auto close_element = [&] {
+    if (element.empty() || element == "vertex") return;
+    others_min_bytes += mulChecked(path, "element " + element, element_count, std::max(1LL, element_size));
   };
   bool ended = false;
-  while (std::getline(in, line)) {
+  while (nextLine(head, pos, line)) {
     if (++lines > 200) break;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     auto t = tokens(line);
     if (t.empty()) continue;
     if (t[0] == "format" && t.size() >= 2) format = t[1];
-    else if (t[0] == "element" && t.size() == 3) {
-      in_vertex = t[1] == "vertex";
-      if (in_vertex) vertices = toInt(path, "element vertex", t[2]);
-      else if (vertices >= 0) others_after = true;
-    } else if (t[0] == "property" && in_vertex) {
-      if (t.size() >= 2 && t[1] == "list") throw FormatError(path, "property", "list properties on vertices are not supported");
-      if (t.size() < 3) throw FormatError(path, "property", "malformed line '" + line + "'");
-      vertex_size += type_size(t[1]);
-      if (t[2] == "x") has_x = true;
+    else if (t[0] == "element") {
+      if (t.size() != 3) throw FormatError(path, "element", "malformed line '" + line.substr(0, 60) + "'");
+      close_element();
+      element = t[1];
+      element_count = toInt(path, "element " + t[1].substr(0, 20), t[2]);
+      element_size = 0;
+      if (element_count < 0) throw FormatError(path, "element " + element.substr(0, 20), "negative count");
+      if (element_count > static_cast<long long>(max_points))
+        throw FormatError(path, "element " + element.substr(0, 20), std::to_string(element_count) + " entries, more than the " +
+                                                         std::to_string(max_points) + " a scan may have (RASOR_MAX_POINTS raises the limit)");
+      if (element == "vertex") {
+        if (vertices >= 0) throw FormatError(path, "element vertex", "appears twice");
+        vertices = element_count;
+      } else if (vertices >= 0) others_after = true;
+      else others_before = true;
+    } else if (t[0] == "property") {
+      if (element.empty()) throw FormatError(path, "property", "property before any element");
+      if (t.size() >= 2 && t[1] == "list") {
+        if (element == "vertex") throw FormatError(path, "property", "list properties on vertices are not supported");
+        if (t.size() < 5) throw FormatError(path, "property", "malformed line '" + line.substr(0, 60) + "'");
+        element_size += type_size(t[2]);
+        (void)type_size(t[3]);
+        continue;
+      }
+      if (t.size() < 3) throw FormatError(path, "property", "malformed line '" + line.substr(0, 60) + "'");
+      const long long sz = type_size(t[1]);
+      if (element == "vertex") {
+        vertex_size += sz;
+        if (t[2] == "x" || t[2] == "y" || t[2] == "z") {
+          if (xyz_type.count(t[2])) throw FormatError(path, "property " + t[2], "appears twice");
+          xyz_type[t[2]] = t[1];
+        }
+      } else {
+        element_size += sz;
+      }
     } else if (t[0] == "end_header") { ended = true; break; }
   }
   if (!ended) throw FormatError(path, "header", "no end_header: truncated or not a PLY file");
+  close_element();
   if (vertices < 0) throw FormatError(path, "element vertex", "missing");
-  if (!has_x) throw FormatError(path, "property", "vertices need x, y and z");
-  const long long remaining = file_size - static_cast<long long>(in.tellg());
+  for (const char* c : {"x", "y", "z"}) {
+    const auto it = xyz_type.find(c);
+    if (it == xyz_type.end()) throw FormatError(path, "property", std::string("vertices need x, y and z (no '") + c + "')");
+    if (it->second != "float" && it->second != "float32")
+      throw FormatError(path, std::string("property ") + c, "coordinate must be float (float32), not '" + it->second + "'");
+  }
+  const long long remaining = file_size - static_cast<long long>(pos);
   if (format == "binary_little_endian" || format == "binary_big_endian") {
-    if (remaining < vertices * vertex_size)
+    const long long need = mulChecked(path, "element vertex", vertices, vertex_size);
+    if (remaining < need)
       throw FormatError(path, "element vertex", "truncated: data holds " + std::to_string(remaining / std::max(1LL, vertex_size)) + " of " + std::to_string(vertices) + " vertices");
+    if (remaining - need < others_min_bytes)
+      throw FormatError(path, "element", "truncated: the other elements need at least " + std::to_string(others_min_bytes) + " more bytes");
   } else if (format == "ascii") {
-    if (!others_after) {
-      long long rows = 0;
-      while (std::getline(in, line)) if (!tokens(line).empty()) ++rows;
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(pos));
+    long long rows = 0;
+    std::string row;
+    if (!others_before) {
+      while (rows < vertices && std::getline(in, row)) {
+        const auto t = tokens(row);
+        if (t.empty()) continue;
+        for (const auto& v : t)
+          if (!isNumber(v.data(), v.size(), false, false))
+            throw FormatError(path, "element vertex", "row " + std::to_string(rows + 1) + ": '" + v.substr(0, 30) + "' is not a number");
+        ++rows;
+      }
       if (rows < vertices) throw FormatError(path, "element vertex", "truncated: " + std::to_string(rows) + " of " + std::to_string(vertices) + " vertices");
     }
+    (void)others_after;
   } else {
-    throw FormatError(path, "format", "unknown PLY format '" + format + "'");
+    throw FormatError(path, "format", "unknown PLY format '" + format.substr(0, 30) + "'");
   }
 }
 
@@ -200,24 +377,60 @@ std::string lower(std::string s) {
 
 }  // namespace
 
+std::size_t maxScanPoints() {
+  static const std::size_t limit = [] {
+    const char* env = std::getenv("RASOR_MAX_POINTS");
+    if (env && *env) {
+      char* end = nullptr;
+      const unsigned long long v = std::strtoull(env, &end, 10);
+      if (end && *end == '\0' && v > 0) return static_cast<std::size_t>(v);
+    }
+    return kDefaultMaxScanPoints;
+  }();
+  return limit;
+}
+
+void silencePclConsole() {
+  static std::once_flag once;
+  std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
+}
+
+void checkScanFile(const std::string& path) {
+  const std::uintmax_t file_size = requireRegularFile(path);
+  const std::string ext = lower(fs::path(path).extension().string());
+  if (ext == ".pcd") validatePcd(path, file_size, maxScanPoints());
+  else if (ext == ".ply") validatePly(path, file_size, maxScanPoints());
+  else throw FormatError(path, "", "unsupported extension '" + ext + "' (expected .pcd or .ply)");
+}
+
 Scan loadScan(const std::string& path) {
-  if (!fs::exists(path)) throw IoError(path, "", "file does not exist");
-  if (fs::is_directory(path)) throw IoError(path, "", "is a folder, expected a .pcd or .ply file");
+  const std::uintmax_t file_size = requireRegularFile(path);
+  silencePclConsole();
   const std::string ext = lower(fs::path(path).extension().string());
   pcl::PCLPointCloud2 blob;
-  if (ext == ".pcd") {
-    validatePcd(path);
-    pcl::PCDReader reader;
-    Eigen::Vector4f origin;
-    Eigen::Quaternionf orientation;
-    int version = 0;
-    if (reader.read(path, blob, origin, orientation, version) < 0) throw FormatError(path, "", "PCL could not parse the file");
-  } else if (ext == ".ply") {
-    validatePly(path);
-    pcl::PLYReader reader;
-    if (reader.read(path, blob) < 0) throw FormatError(path, "", "PCL could not parse the file");
-  } else {
-    throw FormatError(path, "", "unsupported extension '" + ext + "' (expected .pcd or .ply)");
+  // Validation above is meant to leave PCL nothing to fail on; should it still throw, the
+  // message is folded into one line naming the file.
+  try {
+    if (ext == ".pcd") {
+      validatePcd(path, file_size, maxScanPoints());
+      pcl::PCDReader reader;
+      Eigen::Vector4f origin;
+      Eigen::Quaternionf orientation;
+      int version = 0;
+      if (reader.read(path, blob, origin, orientation, version) < 0) throw FormatError(path, "", "PCL could not parse the file");
+    } else if (ext == ".ply") {
+      validatePly(path, file_size, maxScanPoints());
+      pcl::PLYReader reader;
+      if (reader.read(path, blob) < 0) throw FormatError(path, "", "PCL could not parse the file");
+    } else {
+      throw FormatError(path, "", "unsupported extension '" + ext + "' (expected .pcd or .ply)");
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw FormatError(path, "", "out of memory while reading the file");
+  } catch (const std::exception& e) {
+    throw FormatError(path, "", std::string("PCL could not parse the file: ") + e.what());
   }
   if (blob.width * blob.height == 0) throw FormatError(path, "POINTS", "cloud has no points");
   if (static_cast<std::size_t>(blob.row_step) * blob.height > blob.data.size())
@@ -247,7 +460,10 @@ Scan loadScan(const std::string& path) {
       } else if (f.datatype == pcl::PCLPointField::FLOAT32) {
         float v; std::memcpy(&v, ptr, 4); scan.gt_labels[i] = std::isfinite(v) && v > 0 ? static_cast<std::uint32_t>(v) : 0;
       } else {
-        std::uint32_t v; std::memcpy(&v, ptr, 4); scan.gt_labels[i] = v;
+        std::uint32_t v; std::memcpy(&v, ptr, 4);
+        if (f.datatype == pcl::PCLPointField::INT32 && static_cast<std::int32_t>(v) < 0)
+          throw FormatError(path, "label", "point " + std::to_string(i) + " has the negative label " + std::to_string(static_cast<std::int32_t>(v)));
+        scan.gt_labels[i] = v;
       }
     }
   }
@@ -289,19 +505,12 @@ void saveLabelledPcd(const std::string& path, const Cloud& cloud, const std::vec
     std::memcpy(dst + 12, &rgba, 4);
     for (std::size_t k = 0; k < fields.size(); ++k) std::memcpy(dst + 16 + 4 * k, &(*fields[k].values)[i], 4);
   }
-  const fs::path target(path);
-  if (target.has_parent_path() && !fs::exists(target.parent_path()))
-    throw IoError(path, "", "folder " + target.parent_path().string() + " does not exist");
-  const std::string tmp = path + ".part";
+  // PCL's file writer memory-maps its output and dies with SIGBUS on a full disk; its stream
+  // writer plus writeFileAtomic checks every step instead.
+  std::ostringstream os;
   pcl::PCDWriter writer;
-  if (writer.writeBinaryCompressed(tmp, blob) < 0) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw IoError(path, "", "cannot write file");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw IoError(path, "", "cannot move finished file into place: " + ec.message());
+  if (writer.writeBinaryCompressed(os, blob) < 0 || !os) throw IoError(path, "", "cannot encode the point cloud");
+  writeFileAtomic(path, os.str());
 }
 
 }  // namespace rasor

@@ -6,7 +6,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 #include "core/synth/virtual_kinect.h"
 
 namespace fs = std::filesystem;
@@ -17,11 +19,12 @@ namespace rasor {
 namespace {
 
 json readJson(const std::string& path) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path);
   if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
   try {
     return json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
   }
 }
@@ -105,6 +108,8 @@ Scan Scene::scan(std::size_t i) const {
 Scene openScene(const std::string& path, int synthetic_scans) {
   if (!fs::exists(path)) throw IoError(path, "", "does not exist");
   if (fs::is_directory(path)) {
+    if (fs::exists(fs::path(path) / kIncompleteMarker))
+      throw FormatError(path, kIncompleteMarker, "the folder was not completely written (an interrupted synth or recording); write it again");
     const fs::path sj = fs::path(path) / "scene.json";
     if (fs::exists(sj)) return sceneFromJson(readJson(sj.string()), sj.string());
     Scene s;
@@ -154,32 +159,28 @@ void saveSceneJson(const Scene& s, const std::string& folder) {
   for (const auto& [id, n] : s.object_names) names[std::to_string(id)] = n;
   j["object_names"] = names;
   j["scans"] = s.scan_files;
-  const fs::path target = fs::path(folder) / "scene.json";
-  const std::string tmp = target.string() + ".part";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw IoError(target.string(), "", "cannot write file");
-    out << j.dump(2) << "\n";
-    out.flush();
-    if (!out) throw IoError(target.string(), "", "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) throw IoError(target.string(), "", "cannot move finished file into place: " + ec.message());
+  writeFileAtomic((fs::path(folder) / "scene.json").string(), j.dump(2) + "\n");
 }
 
 Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(std::size_t, std::size_t)) {
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw IoError(folder, "", "cannot create folder: " + ec.message());
   Scene out = scene;
   out.description.reset();
   out.synthetic_scans = 0;
   out.path = folder;
   out.scan_files.clear();
   const std::size_t n = scene.scanCount();
+  const fs::path marker = fs::path(folder) / kIncompleteMarker;
   for (std::size_t i = 0; i < n; ++i) {
     const Scan s = scene.scan(i);
+    if (i == 0) {
+      // Created only once the first scan rendered or loaded: bad input leaves no folder. The
+      // marker stays until scene.json is written, so an interrupted write is never taken for
+      // a scene folder of fewer scans.
+      std::error_code ec;
+      fs::create_directories(folder, ec);
+      if (ec) throw IoError(folder, "", "cannot create folder: " + ec.message());
+      writeFileAtomic(marker.string(), "written by rasor; removed when scene.json is complete\n");
+    }
     char name[32];
     std::snprintf(name, sizeof name, "scan_%03zu.pcd", i);
     std::vector<LabelField> fields;
@@ -194,6 +195,8 @@ Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(
     if (on_scan) on_scan(i + 1, n);
   }
   saveSceneJson(out, folder);
+  std::error_code ec;
+  fs::remove(marker, ec);
   return out;
 }
 

@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 
 namespace rasor {
 
@@ -218,12 +220,13 @@ ParameterSet ParameterSet::fromJson(const json& j, const std::string& algorithm,
 }
 
 ParameterSet ParameterSet::load(const std::string& path, const std::string& algorithm, const ParameterSchema& schema) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path);
   if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
   }
   auto set = fromJson(j, algorithm, schema, path);
@@ -231,17 +234,6 @@ ParameterSet ParameterSet::load(const std::string& path, const std::string& algo
   return set;
 }
 
-void ParameterSet::save(const std::string& path) const {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw IoError(path, "", "cannot write file");
-    out << toJson().dump(2) << "\n";
-    if (!out) throw IoError(path, "", "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw IoError(path, "", "cannot move finished file into place: " + ec.message());
-}
+void ParameterSet::save(const std::string& path) const { writeFileAtomic(path, toJson().dump(2) + "\n"); }
 
 }  // namespace rasor

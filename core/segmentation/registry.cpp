@@ -28,11 +28,11 @@ const Segmenter* SegmenterRegistry::find(const std::string& name) const {
   return nullptr;
 }
 
-const Segmenter& SegmenterRegistry::get(const std::string& name) const {
+const Segmenter& SegmenterRegistry::get(const std::string& name, const std::string& source) const {
   if (const auto* s = find(name)) return *s;
   std::string known;
   for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-  throw AlgorithmError("", name, "unknown algorithm; known: " + known);
+  throw AlgorithmError(source, "algorithm", "unknown algorithm '" + name.substr(0, 60) + "'; known: " + known);
 }
 
 }  // namespace rasor
@@ -41,34 +41,39 @@ const Segmenter& SegmenterRegistry::get(const std::string& name) const {
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/error.h"
+#include "core/common/input_file.h"
+
 namespace rasor {
 
 bool isParameterSetFile(const std::string& path) {
-  if (std::filesystem::path(path).extension() != ".json" || !std::filesystem::is_regular_file(path)) return false;
+  std::error_code ec;
+  if (std::filesystem::path(path).extension() != ".json" || !std::filesystem::is_regular_file(path, ec)) return false;
   std::ifstream in(path);
   const auto j = nlohmann::json::parse(in, nullptr, false);
   return j.is_object() && j.contains("algorithm") && j.contains("params");
 }
 
 ParameterSet loadParameterSetFile(const std::string& path) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path);
   if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("algorithm") || !j["algorithm"].is_string())
     throw FormatError(path, "algorithm", "a parameter set needs an \"algorithm\" name");
   const Segmenter* s = SegmenterRegistry::instance().find(j["algorithm"].get<std::string>());
-  if (!s) SegmenterRegistry::instance().get(j["algorithm"].get<std::string>());  // throws with the known names
+  if (!s) SegmenterRegistry::instance().get(j["algorithm"].get<std::string>(), path);  // throws with the known names
   return ParameterSet::load(path, s->name(), s->schema());
 }
 
 ParameterSet buildParameterSet(const std::string& algorithm, const std::string& params_file,
                                const std::vector<std::string>& assignments) {
-  const Segmenter& s = SegmenterRegistry::instance().get(algorithm);
+  const Segmenter& s = SegmenterRegistry::instance().get(algorithm, "--algorithm");
   ParameterSet set = params_file.empty() ? s.defaults() : ParameterSet::load(params_file, algorithm, s.schema());
   for (const auto& a : assignments) set.assign(s.schema(), a);
   return set;

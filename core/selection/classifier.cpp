@@ -33,9 +33,15 @@ struct Standardizer {
     return out;
   }
   nlohmann::json toJson() const { return {{"mean", mean}, {"sigma", sigma}}; }
-  void fromJson(const nlohmann::json& j) {
+  void fromJson(const nlohmann::json& j, const std::string& source) {
     mean = j.at("mean").get<std::vector<double>>();
     sigma = j.at("sigma").get<std::vector<double>>();
+    if (mean.empty() || sigma.size() != mean.size())
+      throw FormatError(source, "classifier.standardize", "mean has " + std::to_string(mean.size()) + " values and sigma " +
+                                                              std::to_string(sigma.size()) + ": both need one per feature");
+    for (std::size_t i = 0; i < mean.size(); ++i)
+      if (!std::isfinite(mean[i]) || !std::isfinite(sigma[i]) || !(sigma[i] > 0))
+        throw FormatError(source, "classifier.standardize", "feature " + std::to_string(i) + " needs a finite mean and a finite sigma > 0");
   }
 };
 
@@ -85,6 +91,27 @@ void checkLength(const std::vector<double>& x, const Standardizer& s, const std:
                          std::to_string(x.size()) + " features, trained on " + std::to_string(s.mean.size()));
 }
 
+/// Every row `rows[i]` has `n` finite values.
+void checkRows(const std::vector<std::vector<double>>& rows, std::size_t n, const std::string& source, const std::string& key) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].size() != n)
+      throw FormatError(source, key + "[" + std::to_string(i) + "]", "has " + std::to_string(rows[i].size()) + " values, expected " + std::to_string(n));
+    for (double v : rows[i])
+      if (!std::isfinite(v)) throw FormatError(source, key + "[" + std::to_string(i) + "]", "holds a value that is not finite");
+  }
+}
+
+/// An integer member of `j` in [lo, hi]; FormatError naming the key otherwise (never a silent
+/// narrowing of 1e20 or 2.5).
+long long intIn(const nlohmann::json& j, const char* key, long long lo, long long hi, const std::string& source) {
+  if (!j.contains(key) || !j[key].is_number_integer())
+    throw FormatError(source, std::string("classifier.") + key, "must be an integer");
+  const long long v = j[key].get<long long>();
+  if (v < lo || v > hi)
+    throw FormatError(source, std::string("classifier.") + key, std::to_string(v) + " is outside " + std::to_string(lo) + " to " + std::to_string(hi));
+  return v;
+}
+
 template <typename F>
 void parse(const std::string& source, const std::string& kind, F&& f) {
   try {
@@ -120,20 +147,22 @@ class KnnClassifier : public SceneClassifier {
     return b >= 0 ? b : fallback_;
   }
   int candidates() const override { return profiles_.empty() ? 0 : static_cast<int>(profiles_.front().size()); }
+  std::size_t featureCount() const override { return std_.mean.size(); }
   nlohmann::json toJson() const override {
     return {{"kind", kind()}, {"k", k_}, {"standardize", std_.toJson()}, {"rows", rows_}, {"profiles", profiles_}, {"fallback", fallback_}};
   }
   void fromJson(const nlohmann::json& j, const std::string& source) override {
     parse(source, kind(), [&] {
-      k_ = std::max(1, j.at("k").get<int>());
-      std_.fromJson(j.at("standardize"));
+      k_ = static_cast<int>(intIn(j, "k", 1, 100000, source));
+      std_.fromJson(j.at("standardize"), source);
       rows_ = j.at("rows").get<std::vector<std::vector<double>>>();
       profiles_ = j.at("profiles").get<std::vector<std::vector<double>>>();
-      fallback_ = j.at("fallback").get<int>();
+      fallback_ = static_cast<int>(intIn(j, "fallback", 0, 1000000, source));
     });
     if (rows_.empty() || rows_.size() != profiles_.size()) throw FormatError(source, "classifier", "knn classifier needs one profile per row");
-    for (const auto& p : profiles_)
-      if (p.size() != profiles_.front().size()) throw FormatError(source, "classifier", "knn profiles differ in length");
+    checkRows(rows_, std_.mean.size(), source, "classifier.rows");
+    if (profiles_.front().empty()) throw FormatError(source, "classifier.profiles", "needs at least one candidate");
+    checkRows(profiles_, profiles_.front().size(), source, "classifier.profiles");
     if (fallback_ < 0 || fallback_ >= candidates()) throw FormatError(source, "classifier", "knn fallback names no candidate");
   }
 
@@ -185,18 +214,20 @@ class CentroidClassifier : public SceneClassifier {
     return best;
   }
   int candidates() const override { return n_; }
+  std::size_t featureCount() const override { return std_.mean.size(); }
   nlohmann::json toJson() const override {
     return {{"kind", kind()}, {"candidates", n_}, {"standardize", std_.toJson()}, {"centroids", centroids_}, {"labels", labels_}};
   }
   void fromJson(const nlohmann::json& j, const std::string& source) override {
     parse(source, kind(), [&] {
-      n_ = j.at("candidates").get<int>();
-      std_.fromJson(j.at("standardize"));
+      n_ = static_cast<int>(intIn(j, "candidates", 1, 1000000, source));
+      std_.fromJson(j.at("standardize"), source);
       centroids_ = j.at("centroids").get<std::vector<std::vector<double>>>();
       labels_ = j.at("labels").get<std::vector<int>>();
     });
     if (centroids_.empty() || centroids_.size() != labels_.size())
       throw FormatError(source, "classifier", "centroid classifier needs one label per centroid");
+    checkRows(centroids_, std_.mean.size(), source, "classifier.centroids");
     for (int l : labels_)
       if (l < 0 || l >= n_) throw FormatError(source, "classifier", "a centroid label names no candidate");
   }
@@ -223,12 +254,13 @@ class SingleClassifier : public SceneClassifier {
     return choice_;
   }
   int candidates() const override { return n_; }
+  std::size_t featureCount() const override { return features_; }
   nlohmann::json toJson() const override { return {{"kind", kind()}, {"candidates", n_}, {"features", features_}, {"choice", choice_}}; }
   void fromJson(const nlohmann::json& j, const std::string& source) override {
     parse(source, kind(), [&] {
-      n_ = j.at("candidates").get<int>();
-      features_ = j.at("features").get<std::size_t>();
-      choice_ = j.at("choice").get<int>();
+      n_ = static_cast<int>(intIn(j, "candidates", 1, 1000000, source));
+      features_ = static_cast<std::size_t>(intIn(j, "features", 1, 1000000, source));
+      choice_ = static_cast<int>(intIn(j, "choice", 0, 1000000, source));
     });
     if (choice_ < 0 || choice_ >= n_) throw FormatError(source, "classifier", "the single choice names no candidate");
   }

@@ -6,6 +6,7 @@
 
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 #include "core/io/scene.h"
 #include "core/segmentation/segmenter.h"
 
@@ -171,6 +172,7 @@ void AlgorithmSelector::save(const std::string& path) const {
 }
 
 AlgorithmSelector AlgorithmSelector::load(const std::string& path) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path);
   if (!in) throw IoError(path, "", "cannot open selector file");
   nlohmann::json j;
@@ -179,12 +181,13 @@ AlgorithmSelector AlgorithmSelector::load(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw FormatError(path, "", std::string("is not valid JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "rasor-selector") throw FormatError(path, "format", "is not a RASOR selector file");
+  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "rasor-selector") throw FormatError(path, "format", "is not a RASOR selector file");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kSelectorVersion)
     throw FormatError(path, "version", "selector version must be " + std::to_string(kSelectorVersion));
   if (!j.contains("features") || j["features"] != nlohmann::json(SceneFeatures::names()))
     throw FormatError(path, "features", "were computed by another build (the scene description differs)");
   AlgorithmSelector sel;
+  if (j.contains("score") && !j["score"].is_string()) throw FormatError(path, "score", "must be a string");
   sel.score_ = j.value("score", "");
   if (!j.contains("candidates") || !j["candidates"].is_array() || j["candidates"].empty())
     throw FormatError(path, "candidates", "must be a non-empty array of parameter sets");
@@ -208,7 +211,11 @@ AlgorithmSelector AlgorithmSelector::load(const std::string& path) {
   if (sel.classifier_->candidates() != static_cast<int>(sel.candidates_.size()))
     throw FormatError(path, "classifier", "was trained for " + std::to_string(sel.classifier_->candidates()) + " candidates, the file lists " +
                                               std::to_string(sel.candidates_.size()));
-  sel.evaluation = j.value("evaluation", nlohmann::json::object());
+  const std::size_t nf = sel.classifier_->featureCount();
+  if (nf != 0 && nf != SceneFeatures::names().size())
+    throw FormatError(path, "classifier", "was trained on " + std::to_string(nf) + " features, this build describes scenes with " +
+                                              std::to_string(SceneFeatures::names().size()));
+  sel.evaluation = j.contains("evaluation") && j["evaluation"].is_object() ? j["evaluation"] : nlohmann::json::object();
   return sel;
 }
 

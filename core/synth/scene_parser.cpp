@@ -70,6 +70,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 #include "core/synth/scene_description.h"
 #include "core/synth/virtual_kinect.h"
 #include "core/common/build_info.h"
@@ -440,13 +441,14 @@ void parseSensor(const Node& n, SensorModel& s) {
 }
 
 json readJsonFile(const std::string& path) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "", "cannot open file");
   std::stringstream ss;
   ss << in.rdbuf();
   try {
     return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
   }
 }
@@ -590,6 +592,7 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
 }
 
 std::shared_ptr<const SceneDescription> loadSceneDescription(const std::string& path) {
+  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "", "cannot open scene description");
   std::stringstream ss;
@@ -597,7 +600,7 @@ std::shared_ptr<const SceneDescription> loadSceneDescription(const std::string& 
   json j;
   try {
     j = json::parse(ss.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
   }
   if (!isSceneDescription(j)) throw FormatError(path, "camera", "is missing: not a scene description");

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/synth/virtual_kinect.h"
 
@@ -83,9 +84,7 @@ std::vector<TurntableView> writeTurntable(const std::string& object, const std::
     if (on_view) on_view(std::size_t(v.index) + 1, views.size());
   }
   const std::string path = (fs::path(folder) / "views.json").string();
-  std::ofstream out(path);
-  if (!out) throw IoError(path, "", "cannot write");
-  out << index.dump(1) << "\n";
+  writeFileAtomic(path, index.dump(1) + "\n");
   return views;
 }
 

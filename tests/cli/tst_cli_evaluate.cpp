@@ -104,18 +104,20 @@ class TestCliEvaluate : public QObject {
   void errorsAreOneLine_data() {
     QTest::addColumn<QStringList>("args");
     QTest::addColumn<QString>("mentions");
+    QTest::addColumn<int>("code");  // 3 for I/O (missing files), 1 for bad content
     const QString gt = q(gt_dir_ + "/learn3.pcd"), pred = q(pred_dir_ + "/learn3.pcd");
-    QTest::newRow("missing gt") << QStringList{"evaluate", "--gt", "/nonexistent/x.pcd", "--pred", pred} << "/nonexistent/x.pcd";
-    QTest::newRow("missing field") << QStringList{"evaluate", "--gt", gt, "--pred", pred, "--pred-field", "nope"} << "nope";
+    QTest::newRow("missing gt") << QStringList{"evaluate", "--gt", "/nonexistent/x.pcd", "--pred", pred} << "/nonexistent/x.pcd" << 3;
+    QTest::newRow("missing field") << QStringList{"evaluate", "--gt", gt, "--pred", pred, "--pred-field", "nope"} << "nope" << 1;
     QTest::newRow("no pairs") << QStringList{"evaluate", "--gt", q(gt_dir_), "--pred", q(test::outputPath("cli_evaluate_empty"))}
-                              << "cli_evaluate_empty";
+                              << "cli_evaluate_empty" << 3;
   }
   void errorsAreOneLine() {
     QFETCH(QStringList, args);
     QFETCH(QString, mentions);
+    QFETCH(int, code);
     fs::create_directories(test::outputPath("cli_evaluate_empty"));
     const Run r = cli(args);
-    QCOMPARE(r.code, 1);
+    QCOMPARE(r.code, code);
     QVERIFY2(r.err.rfind("rasor-cli: ", 0) == 0, r.err.c_str());
     QCOMPARE(std::count(r.err.begin(), r.err.end(), '\n'), 1L);
     QVERIFY2(r.err.find(mentions.toStdString()) != std::string::npos, r.err.c_str());
