@@ -11,16 +11,6 @@ struct RecognitionParams;
 
 namespace rasor::cli {
 
-/// Exit codes of rasor-cli (README "Exit codes"): every failure is one stderr line naming the
-/// file (and key) plus one of these.
-constexpr int kExitOk = 0;
-/// Bad input: malformed or out-of-range file content, unknown algorithm, bad option, interrupted.
-constexpr int kExitBadInput = 1;
-/// A bug: an exception no input check anticipated (message starts with "internal error").
-constexpr int kExitInternal = 2;
-/// I/O: a file or folder missing, unreadable, not a regular file, or not writable (disk full).
-constexpr int kExitIo = 3;
-
 /// Comma-separated names ("A,B,,C" -> A, B, C; empty items dropped).
 std::vector<std::string> splitNames(const std::string& s);
 /// The recognition options every recognising command shares (-k, --size-tolerance).

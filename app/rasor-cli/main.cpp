@@ -8,6 +8,16 @@
 #include "app/rasor-cli/commands.h"
 #include "core/common/error.h"
 
+namespace {
+// Exit codes (README "Exit codes and bad input"); every failure is also one stderr line.
+/// Bad input: malformed or out-of-range content, unknown algorithm, bad option, interrupted.
+constexpr int kExitBadInput = 1;
+/// A bug: an exception no input check anticipated (the line starts with "internal error").
+constexpr int kExitInternal = 2;
+/// I/O: a file or folder missing, unreadable, not a regular file, or not writable (disk full).
+constexpr int kExitIo = 3;
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"RASOR - Recurring Adaptive Segmentation and Object Recognition (version " RASOR_VERSION ")"};
   app.require_subcommand(1);
@@ -33,25 +43,25 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     // One line, like every other failure, instead of CLI11's message plus a hint line.
     std::cerr << "rasor-cli: " << e.what() << " (see --help)\n";
-    return rasor::cli::kExitBadInput;
+    return kExitBadInput;
   } catch (const rasor::IoError& e) {
     std::cerr << "rasor-cli: " << e.what() << "\n";
-    return rasor::cli::kExitIo;
+    return kExitIo;
   } catch (const rasor::SensorError& e) {
     std::cerr << "rasor-cli: " << e.what() << "\n";
-    return rasor::cli::kExitIo;
+    return kExitIo;
   } catch (const rasor::Error& e) {
     std::cerr << "rasor-cli: " << e.what() << "\n";
-    return rasor::cli::kExitBadInput;
+    return kExitBadInput;
   } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << "rasor-cli: " << e.what() << "\n";  // names the path(s) itself
-    return rasor::cli::kExitIo;
+    return kExitIo;
   } catch (const std::bad_alloc&) {
     std::cerr << "rasor-cli: internal error: out of memory\n";
-    return rasor::cli::kExitInternal;
+    return kExitInternal;
   } catch (const std::exception& e) {
     std::cerr << "rasor-cli: internal error: " << e.what() << "\n";
-    return rasor::cli::kExitInternal;
+    return kExitInternal;
   }
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/input_file.h"
 #include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/io/scene.h"
@@ -32,6 +33,7 @@ void addRecognizeCommand(CLI::App& app) {
   addRecognitionOptions(cmd, params);
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
+    requireRegularFile(model_path);  // a FIFO would block the model reader
     const VfhModel model = VfhModel::load(model_path);
     const Scene scene = openScene(input);
     const Scan scan = scene.scan(scan_index);

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/input_file.h"
+#include "core/segmentation/lookup.h"
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
@@ -49,12 +51,13 @@ void addScoreCommand(CLI::App& app) {
   cmd->callback([] {
     if (labels_path.empty() == algorithm.empty()) throw ParameterError("score", "--labels/--algorithm", "give exactly one of them");
     if (!labels_path.empty() && inputs.size() != 1) throw ParameterError("score", "--input", "--labels scores exactly one scan");
+    requireRegularFile(model_path);  // a FIFO would block the model reader
     const VfhModel model = VfhModel::load(model_path);
     ParameterSet pset;
     const Segmenter* seg = nullptr;
     if (!algorithm.empty()) {
       pset = buildParameterSet(algorithm, params_file, sets);
-      seg = &SegmenterRegistry::instance().get(algorithm, "--algorithm");
+      seg = &segmenterNamedIn(algorithm, "--algorithm");
     }
     nlohmann::json report = nlohmann::json::array();
     for (const auto& in : inputs) {

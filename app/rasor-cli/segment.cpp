@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/input_file.h"
+#include "core/segmentation/lookup.h"
 #include "core/recognition/model.h"
 #include "core/selection/recursive.h"
 #include "core/selection/selector.h"
@@ -56,9 +58,10 @@ void addSegmentCommand(CLI::App& app) {
       std::vector<ParameterSet> stages{params};
       for (const auto& r : refine) {
         const auto colon = r.find(':');
-        SegmenterRegistry::instance().get(r.substr(0, colon), "--refine");  // names the option when unknown
+        segmenterNamedIn(r.substr(0, colon), "--refine");  // names the option when unknown
         stages.push_back(buildParameterSet(r.substr(0, colon), colon == std::string::npos ? "" : r.substr(colon + 1), {}));
       }
+      requireRegularFile(model_path);  // a FIFO would block the model reader
       const VfhModel model = VfhModel::load(model_path);
       const RecursiveSegmentation rs = segmentRecursively(scan, stages, model, recursion);
       result = rs.segmentation;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/segmentation/lookup.h"
 #include "core/common/input_file.h"
 #include "core/experiments/bench.h"
 #include "core/experiments/scores.h"
@@ -84,7 +85,7 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
   d.raw = j;
   if (!j.contains("algorithm") || !j["algorithm"].is_string()) throw FormatError(source, "algorithm", "must name an algorithm");
   d.algorithm = j["algorithm"].get<std::string>();
-  const Segmenter& seg = SegmenterRegistry::instance().get(d.algorithm, source);
+  const Segmenter& seg = segmenterNamedIn(d.algorithm, source);
   const ParameterSchema& schema = seg.schema();
   if (j.contains("name") && !j["name"].is_string()) throw FormatError(source, "name", "must be a string");
   if (j.contains("description") && !j["description"].is_string()) throw FormatError(source, "description", "must be a string");
@@ -97,7 +98,11 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
     if (b.is_string()) {
       fs::path p = b.get<std::string>();
       if (p.is_relative()) p = fs::path(base_dir) / p;
-      d.base = ParameterSet::load(p.string(), d.algorithm, schema);
+      try {
+        d.base = ParameterSet::load(p.string(), d.algorithm, schema);
+      } catch (const IoError& e) {
+        throw IoError(source, "base", e.what());  // names the definition, then the set file
+      }
     } else if (b.is_object()) {
       d.base = ParameterSet::fromJson(json{{"params", b}}, d.algorithm, schema, source + ": base");
     } else {

@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 #include "core/recognition/model.h"
 #include "core/recognition/recognizer.h"
 
@@ -87,7 +88,15 @@ std::unique_ptr<SweepScore> makeRecognitionScore(const nlohmann::json& options, 
   std::filesystem::path path = options["model"].get<std::string>();
   // Relative to the definition file, like its scene paths.
   if (path.is_relative() && !source.empty()) path = std::filesystem::path(source).parent_path() / path;
-  return std::make_unique<RecognitionScore>(std::make_shared<const VfhModel>(VfhModel::load(path.string())), params);
+  // Errors name the definition and key first, then the model file and its problem.
+  try {
+    requireRegularFile(path.string());  // a FIFO would block the model reader
+    return std::make_unique<RecognitionScore>(std::make_shared<const VfhModel>(VfhModel::load(path.string())), params);
+  } catch (const IoError& e) {
+    throw IoError(source, "scores.recognition.model", e.what());
+  } catch (const Error& e) {
+    throw FormatError(source, "scores.recognition.model", e.what());
+  }
 }
 
 struct ScoreEntry {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "core/common/error.h"
+#include "core/segmentation/lookup.h"
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -232,7 +233,7 @@ StoredSweep ResultStore::load(const std::string& folder) {
   } catch (const json::exception&) {
     throw FormatError(path, "meta.definition", "stored definition is not valid JSON");
   }
-  const Segmenter& seg = SegmenterRegistry::instance().get(out.algorithm, path);
+  const Segmenter& seg = segmenterNamedIn(out.algorithm, path);
   {
     Stmt s(db, "SELECT id, name, params FROM sets ORDER BY id", path);
     while (s.step()) {

@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "core/common/atomic_file.h"
+#include "core/io/scan_check.h"
 #include "core/common/error.h"
+#include "core/segmentation/lookup.h"
 #include "core/common/timer.h"
 #include "core/experiments/scores.h"
 #include "core/experiments/store.h"
@@ -85,7 +87,7 @@ void writeFileOnce(const fs::path& path, const std::string& text) {
 SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& options,
                       const std::function<void(const SweepProgress&)>& on_progress, const std::atomic<bool>* cancel) {
   if (options.out_dir.empty()) throw Error(def.source, "out", "no output folder given");
-  const Segmenter& segmenter = SegmenterRegistry::instance().get(def.algorithm, def.source);
+  const Segmenter& segmenter = segmenterNamedIn(def.algorithm, def.source);
   const std::vector<ParameterSet> sets = expandGrid(def);
   const std::vector<SweepScene> scenes = resolveScenes(def);
   std::vector<std::unique_ptr<SweepScore>> scores;
@@ -113,8 +115,16 @@ SweepSummary runSweep(const ExperimentDefinition& def, const SweepOptions& optio
 
   // Every scan file is checked before the results folder exists: a sweep that cannot run leaves
   // nothing behind (rendered scene descriptions were validated when they were parsed).
-  for (const auto& st : stored_scans)
-    if (!scenes[st.scene].scene.description) checkScanFile(st.source);
+  for (const auto& st : stored_scans) {
+    if (scenes[st.scene].scene.description) continue;
+    try {
+      checkScanFile(st.source);
+    } catch (const IoError& e) {
+      throw IoError(def.source, "scenes", e.what());
+    } catch (const Error& e) {
+      throw FormatError(def.source, "scenes", e.what());
+    }
+  }
 
   const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   auto store = ResultStore::openForSweep(options.out_dir, def.canonical(), def.raw, def.algorithm, def.name, sets,

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -21,6 +22,7 @@
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/common/input_file.h"
+#include "core/io/scan_check.h"
 
 namespace fs = std::filesystem;
 
@@ -49,6 +51,15 @@ std::vector<std::string> tokens(const std::string& line) {
   return out;
 }
 
+/// At most `max` characters of file content for a message: control and non-ASCII bytes become
+/// '?', so a quoted header line can never break the one-line error.
+std::string printable(const std::string& s, std::size_t max = 60) {
+  std::string out = s.substr(0, max);
+  for (auto& c : out)
+    if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+  return out;
+}
+
 long long toInt(const std::string& path, const std::string& field, const std::string& s) {
   try {
     std::size_t used = 0;
@@ -56,7 +67,7 @@ long long toInt(const std::string& path, const std::string& field, const std::st
     if (used != s.size()) throw std::invalid_argument(s);
     return v;
   } catch (const std::exception&) {
-    throw FormatError(path, field, "'" + s.substr(0, 40) + "' is not an integer (or out of range)");
+    throw FormatError(path, field, "'" + printable(s, 40) + "' is not an integer (or out of range)");
   }
 }
 
@@ -90,7 +101,7 @@ bool nextLine(const std::string& text, std::size_t& pos, std::string& line) {
 
 /// True when `tok` is a complete number: an integer when `integer`, else any float including
 /// nan / inf (PCL writes nan for invalid points). Leading '-' is refused when `non_negative`.
-bool isNumber(const char* tok, std::size_t len, bool integer, bool non_negative) {
+bool isNumber(const char* tok, std::size_t len, bool integer, bool non_negative, long long lo = 0, long long hi = -1) {
   if (len == 0 || len > 64) return false;
   char buf[72];
   std::memcpy(buf, tok, len);
@@ -99,8 +110,9 @@ bool isNumber(const char* tok, std::size_t len, bool integer, bool non_negative)
   char* end = nullptr;
   errno = 0;
   if (integer) {
-    (void)std::strtoll(buf, &end, 10);
+    const long long v = std::strtoll(buf, &end, 10);
     if (errno == ERANGE) return false;
+    if (hi >= lo && (v < lo || v > hi)) return false;  // would wrap in the field's type
   } else {
     (void)std::strtod(buf, &end);
   }
@@ -146,7 +158,7 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
     else if (key == "HEIGHT" && t.size() == 1) height = toInt(path, "HEIGHT", t[0]);
     else if (key == "POINTS" && t.size() == 1) { points = toInt(path, "POINTS", t[0]); has_points = true; }
     else if (key == "DATA" && t.size() == 1) { data = t[0]; break; }
-    else throw FormatError(path, "header", "unexpected header line '" + line.substr(0, 60) + "'");
+    else throw FormatError(path, "header", "unexpected header line '" + printable(line, 60) + "'");
   }
   if (data.empty()) throw FormatError(path, "DATA", "header has no DATA line: not a PCD file or truncated header");
   if (fields.empty()) throw FormatError(path, "FIELDS", "header has no FIELDS");
@@ -168,13 +180,13 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
   long long point_size = 0, tokens_per_row = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::string& ty = types[i];
-    if (ty != "F" && ty != "U" && ty != "I") throw FormatError(path, "TYPE", "field '" + fields[i] + "' has unknown type '" + ty.substr(0, 20) + "' (expected F, U or I)");
+    if (ty != "F" && ty != "U" && ty != "I") throw FormatError(path, "TYPE", "field '" + printable(fields[i], 30) + "' has unknown type '" + printable(ty, 20) + "' (expected F, U or I)");
     if (sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8)
-      throw FormatError(path, "SIZE", "field '" + fields[i] + "' has unsupported size " + std::to_string(sizes[i]));
+      throw FormatError(path, "SIZE", "field '" + printable(fields[i], 30) + "' has unsupported size " + std::to_string(sizes[i]));
     if (ty == "F" && sizes[i] != 4 && sizes[i] != 8)
-      throw FormatError(path, "SIZE", "float field '" + fields[i] + "' has size " + std::to_string(sizes[i]) + " (floats are 4 or 8 bytes)");
+      throw FormatError(path, "SIZE", "float field '" + printable(fields[i], 30) + "' has size " + std::to_string(sizes[i]) + " (floats are 4 or 8 bytes)");
     if (counts[i] < 1 || counts[i] > 65536)
-      throw FormatError(path, "COUNT", "field '" + fields[i] + "' has count " + std::to_string(counts[i]) + " (expected 1 to 65536)");
+      throw FormatError(path, "COUNT", "field '" + printable(fields[i], 30) + "' has count " + std::to_string(counts[i]) + " (expected 1 to 65536)");
     point_size += sizes[i] * counts[i];  // bounded: 256 fields x 8 bytes x 65536
     tokens_per_row += counts[i];
   }
@@ -224,10 +236,23 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
   } else if (data == "ascii") {
     // Every value must be a number of its field's kind: PCL would turn garbage into zeros.
     std::vector<char> integer, non_negative;
+    std::vector<long long> lo, hi;
     for (std::size_t i = 0; i < fields.size(); ++i)
       for (long long c = 0; c < counts[i]; ++c) {
-        integer.push_back(types[i] != "F" && fields[i] != "rgb" && fields[i] != "rgba");
+        integer.push_back(types[i] != "F");
         non_negative.push_back(types[i] == "U" || static_cast<int>(i) == label);
+        // Range of the field's integer type (8-byte fields: what strtoll accepts).
+        const int bits = static_cast<int>(sizes[i]) * 8;
+        if (types[i] == "U") {
+          lo.push_back(0);
+          hi.push_back(bits >= 64 ? LLONG_MAX : (1LL << bits) - 1);
+        } else if (types[i] == "I") {
+          lo.push_back(bits >= 64 ? LLONG_MIN : -(1LL << (bits - 1)));
+          hi.push_back(bits >= 64 ? LLONG_MAX : (1LL << (bits - 1)) - 1);
+        } else {
+          lo.push_back(0);
+          hi.push_back(-1);
+        }
       }
     in.clear();
     in.seekg(header_end);
@@ -242,10 +267,10 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
         if (p == e) break;
         const char* b = p;
         while (p < e && *p != ' ' && *p != '\t' && *p != '\r') ++p;
-        if (k < integer.size() && !isNumber(b, static_cast<std::size_t>(p - b), integer[k], non_negative[k])) {
+        if (k < integer.size() && !isNumber(b, static_cast<std::size_t>(p - b), integer[k], non_negative[k], lo[k], hi[k])) {
           const std::size_t f = [&] { long long acc = 0; for (std::size_t i = 0; i < fields.size(); ++i) { acc += counts[i]; if (static_cast<long long>(k) < acc) return i; } return fields.size() - 1; }();
-          throw FormatError(path, "DATA", "row " + std::to_string(rows + 1) + ": '" + std::string(b, std::min<std::size_t>(p - b, 30)) +
-                                              "' is not a valid value for field '" + fields[f] + "' (" +
+          throw FormatError(path, "DATA", "row " + std::to_string(rows + 1) + ": '" + printable(std::string(b, std::min<std::size_t>(p - b, 30))) +
+                                              "' is not a valid value for field '" + printable(fields[f], 30) + "' (" +
                                               (non_negative[k] ? "non-negative " : "") + (integer[k] ? "integer" : "number") + ")");
         }
         ++k;
@@ -257,7 +282,7 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
     }
     if (rows < points) throw FormatError(path, "DATA", "truncated: " + std::to_string(rows) + " of " + std::to_string(points) + " points");
   } else {
-    throw FormatError(path, "DATA", "unknown encoding '" + data.substr(0, 30) + "' (expected ascii, binary or binary_compressed)");
+    throw FormatError(path, "DATA", "unknown encoding '" + printable(data, 30) + "' (expected ascii, binary or binary_compressed)");
   }
 }
 
@@ -283,11 +308,11 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
     if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
     if (t == "double" || t == "float64") return 8;
-    throw FormatError(path, "property", "unknown type '" + t.substr(0, 20) + "'");
+    throw FormatError(path, "property", "unknown type '" + printable(t, 20) + "'");
   };
   auto close_element = [&] {
     if (element.empty() || element == "vertex") return;
-    others_min_bytes += mulChecked(path, "element " + element, element_count, std::max(1LL, element_size));
+    others_min_bytes += mulChecked(path, "element " + printable(element, 20), element_count, std::max(1LL, element_size));
   };
   bool ended = false;
   while (nextLine(head, pos, line)) {
@@ -296,14 +321,14 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
     if (t.empty()) continue;
     if (t[0] == "format" && t.size() >= 2) format = t[1];
     else if (t[0] == "element") {
-      if (t.size() != 3) throw FormatError(path, "element", "malformed line '" + line.substr(0, 60) + "'");
+      if (t.size() != 3) throw FormatError(path, "element", "malformed line '" + printable(line, 60) + "'");
       close_element();
       element = t[1];
-      element_count = toInt(path, "element " + t[1].substr(0, 20), t[2]);
+      element_count = toInt(path, "element " + printable(t[1], 20), t[2]);
       element_size = 0;
-      if (element_count < 0) throw FormatError(path, "element " + element.substr(0, 20), "negative count");
+      if (element_count < 0) throw FormatError(path, "element " + printable(element, 20), "negative count");
       if (element_count > static_cast<long long>(max_points))
-        throw FormatError(path, "element " + element.substr(0, 20), std::to_string(element_count) + " entries, more than the " +
+        throw FormatError(path, "element " + printable(element, 20), std::to_string(element_count) + " entries, more than the " +
                                                          std::to_string(max_points) + " a scan may have (RASOR_MAX_POINTS raises the limit)");
       if (element == "vertex") {
         if (vertices >= 0) throw FormatError(path, "element vertex", "appears twice");
@@ -314,12 +339,12 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
       if (element.empty()) throw FormatError(path, "property", "property before any element");
       if (t.size() >= 2 && t[1] == "list") {
         if (element == "vertex") throw FormatError(path, "property", "list properties on vertices are not supported");
-        if (t.size() < 5) throw FormatError(path, "property", "malformed line '" + line.substr(0, 60) + "'");
+        if (t.size() < 5) throw FormatError(path, "property", "malformed line '" + printable(line, 60) + "'");
         element_size += type_size(t[2]);
         (void)type_size(t[3]);
         continue;
       }
-      if (t.size() < 3) throw FormatError(path, "property", "malformed line '" + line.substr(0, 60) + "'");
+      if (t.size() < 3) throw FormatError(path, "property", "malformed line '" + printable(line, 60) + "'");
       const long long sz = type_size(t[1]);
       if (element == "vertex") {
         vertex_size += sz;
@@ -359,14 +384,14 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
         if (t.empty()) continue;
         for (const auto& v : t)
           if (!isNumber(v.data(), v.size(), false, false))
-            throw FormatError(path, "element vertex", "row " + std::to_string(rows + 1) + ": '" + v.substr(0, 30) + "' is not a number");
+            throw FormatError(path, "element vertex", "row " + std::to_string(rows + 1) + ": '" + printable(v, 30) + "' is not a number");
         ++rows;
       }
       if (rows < vertices) throw FormatError(path, "element vertex", "truncated: " + std::to_string(rows) + " of " + std::to_string(vertices) + " vertices");
     }
     (void)others_after;
   } else {
-    throw FormatError(path, "format", "unknown PLY format '" + format.substr(0, 30) + "'");
+    throw FormatError(path, "format", "unknown PLY format '" + printable(format, 30) + "'");
   }
 }
 

@@ -45,28 +45,10 @@ struct Scan {
 /// Converts one raw mOSD label to an object id (0 = none).
 inline std::uint32_t objectIdFromLabel(std::uint32_t label) { return label / 10 >= 2 ? label / 10 - 1 : 0; }
 
-/// Default ceiling on the points of one scan: 50 million, 160 times a Kinect v1 frame and well
-/// above any RGB-D or lidar frame; about 1.6 GB as XYZRGBA. A header claiming more is refused
-/// before anything is allocated.
-constexpr std::size_t kDefaultMaxScanPoints = 50'000'000;
-
-/// The ceiling in force: the environment variable RASOR_MAX_POINTS when set to a positive
-/// integer, else kDefaultMaxScanPoints (read once).
-std::size_t maxScanPoints();
-
 /// Reads a PCD or PLY file (by extension). Validates the header against the data size before
 /// parsing; a `label` field becomes ground truth. Throws IoError or FormatError naming the file.
 /// NaN-only clouds are rejected (FormatError), because nothing downstream can use them.
-/// Only regular files are opened (a FIFO or device is an IoError); header arithmetic is
-/// overflow-checked; x, y, z must be float32, ASCII values numbers of their field's type,
-/// labels non-negative; sizes are bounded by the file size and maxScanPoints(). PCL's own
-/// console output is switched off: every failure is the one exception.
 Scan loadScan(const std::string& path);
-
-/// Runs loadScan's checks of `path` (regular file, header, sizes, ASCII values) without parsing
-/// the points: cheap for binary files, so a batch (a sweep) can refuse a bad scan before it
-/// creates anything. Throws what loadScan would.
-void checkScanFile(const std::string& path);
 
 /// Extra per-point fields written by saveLabelledPcd besides x y z rgba.
 struct LabelField {

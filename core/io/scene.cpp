@@ -18,6 +18,11 @@ namespace rasor {
 
 namespace {
 
+/// Marker file inside a scene folder while writeScene is still writing it (from the first scan
+/// to scene.json); openScene refuses a folder that holds it, so an interrupted synth is never
+/// taken for a scene of fewer scans.
+constexpr const char* kIncompleteMarker = ".rasor-incomplete";
+
 json readJson(const std::string& path) {
   requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
   std::ifstream in(path);
@@ -66,11 +71,11 @@ Scene sceneFromJson(const json& j, const std::string& file) {
     if (!j["object_names"].is_object()) throw FormatError(file, "object_names", "must map object ids to names");
     for (auto it = j["object_names"].begin(); it != j["object_names"].end(); ++it) {
       if (!it.value().is_string()) throw FormatError(file, "object_names." + it.key(), "must be a string");
-      try {
-        s.object_names[static_cast<std::uint32_t>(std::stoul(it.key()))] = it.value().get<std::string>();
-      } catch (const std::exception&) {
-        throw FormatError(file, "object_names." + it.key(), "key must be an object id");
-      }
+      const std::string& key = it.key();
+      const bool digits = !key.empty() && key.size() <= 10 && std::all_of(key.begin(), key.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (!digits || std::stoull(key) > 0xFFFFFFFFull)
+        throw FormatError(file, "object_names." + key.substr(0, 30), "key must be an object id (an integer from 0 to 4294967295)");
+      s.object_names[static_cast<std::uint32_t>(std::stoull(key))] = it.value().get<std::string>();
     }
   }
   if (!j.contains("scans") || !j["scans"].is_array()) throw FormatError(file, "scans", "must be an array of scan file names");
@@ -78,6 +83,7 @@ Scene sceneFromJson(const json& j, const std::string& file) {
     if (!f.is_string()) throw FormatError(file, "scans", "entries must be file names");
     s.scan_files.push_back(f.get<std::string>());
   }
+  if (s.scan_files.empty()) throw FormatError(file, "scans", "lists no scan");
   return s;
 }
 

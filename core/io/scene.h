@@ -46,14 +46,8 @@ Scene openScene(const std::string& path, int synthetic_scans = 1);
 /// Writes scene.json into `folder` atomically (temporary file + rename).
 void saveSceneJson(const Scene& scene, const std::string& folder);
 
-/// Marker file inside a scene folder while writeScene is still writing it; openScene refuses a
-/// folder that holds it.
-inline constexpr const char* kIncompleteMarker = ".rasor-incomplete";
-
 /// Writes every scan of a (synthetic) scene as scan_NNN.pcd plus scene.json into `folder`.
-/// The folder is created only after the first scan rendered (bad input creates nothing) and
-/// carries kIncompleteMarker until scene.json is written. Returns the written scene. Calls
-/// `on_scan(i, n)` after each scan when given.
+/// Returns the written scene. Calls `on_scan(i, n)` after each scan when given.
 Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(std::size_t, std::size_t) = nullptr);
 
 }  // namespace rasor

@@ -1,5 +1,6 @@
 #include "core/segmentation/factories.h"
 #include "core/segmentation/segmenter.h"
+#include "core/segmentation/lookup.h"
 
 namespace rasor {
 
@@ -28,11 +29,11 @@ const Segmenter* SegmenterRegistry::find(const std::string& name) const {
   return nullptr;
 }
 
-const Segmenter& SegmenterRegistry::get(const std::string& name, const std::string& source) const {
+const Segmenter& SegmenterRegistry::get(const std::string& name) const {
   if (const auto* s = find(name)) return *s;
   std::string known;
   for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-  throw AlgorithmError(source, "algorithm", "unknown algorithm '" + name.substr(0, 60) + "'; known: " + known);
+  throw AlgorithmError("", "algorithm", "unknown algorithm '" + name.substr(0, 60) + "'; known: " + known);
 }
 
 }  // namespace rasor
@@ -45,6 +46,14 @@ const Segmenter& SegmenterRegistry::get(const std::string& name, const std::stri
 #include "core/common/input_file.h"
 
 namespace rasor {
+
+const Segmenter& segmenterNamedIn(const std::string& name, const std::string& source) {
+  try {
+    return SegmenterRegistry::instance().get(name);
+  } catch (const AlgorithmError& e) {
+    throw AlgorithmError(source, e.field(), e.problem());
+  }
+}
 
 bool isParameterSetFile(const std::string& path) {
   std::error_code ec;
@@ -67,13 +76,13 @@ ParameterSet loadParameterSetFile(const std::string& path) {
   if (!j.is_object() || !j.contains("algorithm") || !j["algorithm"].is_string())
     throw FormatError(path, "algorithm", "a parameter set needs an \"algorithm\" name");
   const Segmenter* s = SegmenterRegistry::instance().find(j["algorithm"].get<std::string>());
-  if (!s) SegmenterRegistry::instance().get(j["algorithm"].get<std::string>(), path);  // throws with the known names
+  if (!s) segmenterNamedIn(j["algorithm"].get<std::string>(), path);  // throws with the known names
   return ParameterSet::load(path, s->name(), s->schema());
 }
 
 ParameterSet buildParameterSet(const std::string& algorithm, const std::string& params_file,
                                const std::vector<std::string>& assignments) {
-  const Segmenter& s = SegmenterRegistry::instance().get(algorithm, "--algorithm");
+  const Segmenter& s = segmenterNamedIn(algorithm, "--algorithm");
   ParameterSet set = params_file.empty() ? s.defaults() : ParameterSet::load(params_file, algorithm, s.schema());
   for (const auto& a : assignments) set.assign(s.schema(), a);
   return set;

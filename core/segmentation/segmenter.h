@@ -36,9 +36,8 @@ class SegmenterRegistry {
   /// static library drops self-registering objects nobody references).
   static const SegmenterRegistry& instance();
   std::vector<std::string> names() const;
-  /// Throws AlgorithmError listing the known names; `source` says where the name came from (a
-  /// file, a JSON key path or a command-line option) so the message points at it.
-  const Segmenter& get(const std::string& name, const std::string& source = "") const;
+  /// Throws AlgorithmError listing the known names.
+  const Segmenter& get(const std::string& name) const;
   const Segmenter* find(const std::string& name) const;
 
  private:

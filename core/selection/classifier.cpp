@@ -147,7 +147,6 @@ class KnnClassifier : public SceneClassifier {
     return b >= 0 ? b : fallback_;
   }
   int candidates() const override { return profiles_.empty() ? 0 : static_cast<int>(profiles_.front().size()); }
-  std::size_t featureCount() const override { return std_.mean.size(); }
   nlohmann::json toJson() const override {
     return {{"kind", kind()}, {"k", k_}, {"standardize", std_.toJson()}, {"rows", rows_}, {"profiles", profiles_}, {"fallback", fallback_}};
   }
@@ -214,7 +213,6 @@ class CentroidClassifier : public SceneClassifier {
     return best;
   }
   int candidates() const override { return n_; }
-  std::size_t featureCount() const override { return std_.mean.size(); }
   nlohmann::json toJson() const override {
     return {{"kind", kind()}, {"candidates", n_}, {"standardize", std_.toJson()}, {"centroids", centroids_}, {"labels", labels_}};
   }
@@ -254,7 +252,6 @@ class SingleClassifier : public SceneClassifier {
     return choice_;
   }
   int candidates() const override { return n_; }
-  std::size_t featureCount() const override { return features_; }
   nlohmann::json toJson() const override { return {{"kind", kind()}, {"candidates", n_}, {"features", features_}, {"choice", choice_}}; }
   void fromJson(const nlohmann::json& j, const std::string& source) override {
     parse(source, kind(), [&] {

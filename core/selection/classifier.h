@@ -30,9 +30,6 @@ class SceneClassifier {
   virtual int predict(const std::vector<double>& x) const = 0;
   /// Number of candidates it was trained for.
   virtual int candidates() const = 0;
-  /// Length of the feature vectors it was trained on (0 when the kind does not know); a loaded
-  /// selector compares it with the scene description of this build.
-  virtual std::size_t featureCount() const { return 0; }
   virtual nlohmann::json toJson() const = 0;
   /// Restores a trained classifier; FormatError naming `source` when `j` is not one.
   virtual void fromJson(const nlohmann::json& j, const std::string& source) = 0;

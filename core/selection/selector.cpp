@@ -211,10 +211,16 @@ AlgorithmSelector AlgorithmSelector::load(const std::string& path) {
   if (sel.classifier_->candidates() != static_cast<int>(sel.candidates_.size()))
     throw FormatError(path, "classifier", "was trained for " + std::to_string(sel.classifier_->candidates()) + " candidates, the file lists " +
                                               std::to_string(sel.candidates_.size()));
-  const std::size_t nf = sel.classifier_->featureCount();
-  if (nf != 0 && nf != SceneFeatures::names().size())
-    throw FormatError(path, "classifier", "was trained on " + std::to_string(nf) + " features, this build describes scenes with " +
-                                              std::to_string(SceneFeatures::names().size()));
+  // The classifier must fit this build's scene description: a trial prediction checks its
+  // feature count (predict reads every row at that length) and that it names a candidate.
+  try {
+    const int c = sel.classifier_->predict(std::vector<double>(SceneFeatures::names().size(), 0.0));
+    if (c < 0 || static_cast<std::size_t>(c) >= sel.candidates_.size())
+      throw FormatError(path, "classifier", "chooses candidate " + std::to_string(c) + ", the file lists " + std::to_string(sel.candidates_.size()));
+  } catch (const ParameterError& e) {
+    throw FormatError(path, "classifier", "does not fit this build's " + std::to_string(SceneFeatures::names().size()) +
+                                              " scene features: " + e.problem());
+  }
   sel.evaluation = j.contains("evaluation") && j["evaluation"].is_object() ? j["evaluation"] : nlohmann::json::object();
   return sel;
 }

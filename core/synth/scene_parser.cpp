@@ -62,6 +62,7 @@
 //   surface (u around / along, v up on box sides and cylinder mantles).
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <filesystem>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -76,6 +77,13 @@
 #include "core/common/build_info.h"
 
 namespace rasor::synth {
+
+namespace {
+/// Primitives per scene. The ray caster tests every primitive per pixel (about 2 ms per
+/// primitive and 640x480 scan on the build machine), so 1000 bound a scan to ~2 s; the largest
+/// scene of the library has 28.
+constexpr std::size_t kMaxPrimitives = 1000;
+}  // namespace
 namespace {
 
 using nlohmann::json;
@@ -454,13 +462,16 @@ json readJsonFile(const std::string& path) {
 }
 
 /// A bare name (letters, digits, '-', '_') is a model of the source tree's resources/objects;
-/// anything else is a file path, relative to the directory of the scene description.
+/// anything else is a file path relative to the directory of the scene description and must
+/// stay inside it (no absolute path, no ".."): a description cannot make RASOR open any file.
 std::string resolveModelPath(const Node& n, const std::string& scene_source) {
   const std::string model = n.string();
   if (model.empty()) n.fail("must not be empty");
   const bool bare = std::all_of(model.begin(), model.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; });
   if (bare) return objectModelPath(model);
-  if (model.front() == '/') return model;
+  const std::filesystem::path rel(model);
+  const bool escapes = rel.is_absolute() || std::any_of(rel.begin(), rel.end(), [](const std::filesystem::path& c) { return c == ".."; });
+  if (escapes) n.fail("'" + model.substr(0, 80) + "' must be a model name or a path inside the scene description's folder");
   const auto slash = scene_source.find_last_of('/');
   return slash == std::string::npos ? model : scene_source.substr(0, slash + 1) + model;
 }
@@ -505,11 +516,13 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
   if (root.has("furniture")) {
     const Node f = root["furniture"];
     f.requireArray();
+    if (f.j.size() > kMaxPrimitives) f.fail("has " + std::to_string(f.j.size()) + " entries, at most " + std::to_string(kMaxPrimitives) + " primitives per scene");
     for (std::size_t i = 0; i < f.j.size(); ++i) d->primitives.push_back(parsePrimitive(f.at(i), Pose{}, 1, 0, *d));
   }
   if (root.has("objects")) {
     const Node objs = root["objects"];
     objs.requireArray();
+    if (objs.j.size() > kMaxPrimitives) objs.fail("has " + std::to_string(objs.j.size()) + " entries, at most " + std::to_string(kMaxPrimitives) + " primitives per scene");
     for (std::size_t i = 0; i < objs.j.size(); ++i) {
       const Node o = objs.at(i);
       o.requireObject();
@@ -543,7 +556,12 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
           pose.rotation = orientation(o);
         }
         const std::string model_path = resolveModelPath(o["model"], source);
-        const json model = readJsonFile(model_path);
+        json model;
+        try {
+          model = readJsonFile(model_path);
+        } catch (const rasor::Error& e) {
+          o["model"].fail(e.what());  // names the description and the key, then the model file
+        }
         const Node m{model, "", model_path};
         m.allowKeys({"name", "size", "known", "primitives"}, "object model");
         const Node prims = m["primitives"];
@@ -567,7 +585,8 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
     }
   }
 
-  if (d->primitives.size() > 30000) root.fail("too many primitives (" + std::to_string(d->primitives.size()) + ", at most 30000)");
+  if (d->primitives.size() > kMaxPrimitives)
+    root.fail("too many primitives (" + std::to_string(d->primitives.size()) + ", at most " + std::to_string(kMaxPrimitives) + ")");
 
   if (root.has("annotation")) {
     const Node a = root["annotation"];

@@ -10,6 +10,7 @@
 #include <QtTest>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 
@@ -17,6 +18,7 @@
 #include "common/testdata.h"
 #include "core/common/build_info.h"
 #include "core/io/scan.h"
+#include "core/selection/scene_features.h"
 
 namespace fs = std::filesystem;
 using namespace rasor;
@@ -142,14 +144,13 @@ class TestCliFaults : public QObject {
     fill(0);
     const fs::path target = mnt_ / "chosen.json";
     const std::string sel = (dir_ / "selector.json").string();
-    std::ofstream(sel) << R"({"format": "rasor-selector", "version": 1, "score": "overlap_f", "features": )"
-                       << R"(["valid fraction (0-1)", "median depth (m)", "depth spread, 10-90 % (m)", "up-facing voxels (0-1)",)"
-                       << R"( "vertical-facing voxels (0-1)", "dominant support plane (0-1)", "support levels (count)",)"
-                       << R"( "height range of up-facing voxels (m)", "voxels 1-40 cm above the support (0-1)",)"
-                       << R"( "mean colour saturation (0-1)", "intensity spread (0-1)",)"
-                       << R"( "object clusters above the support (log2 of 1 + count)"],)"
-                       << R"( "candidates": [{"algorithm": "euclidean", "name": "e1", "params": {}}],)"
-                       << R"( "classifier": {"kind": "single", "candidates": 1, "features": 12, "choice": 0}})";
+    const nlohmann::json j = {{"format", "rasor-selector"},
+                              {"version", 1},
+                              {"score", "overlap_f"},
+                              {"features", SceneFeatures::names()},
+                              {"candidates", nlohmann::json::array({{{"algorithm", "euclidean"}, {"name", "e1"}, {"params", nlohmann::json::object()}}})},
+                              {"classifier", {{"kind", "single"}, {"candidates", 1}, {"features", SceneFeatures::names().size()}, {"choice", 0}}}};
+    std::ofstream(sel) << j.dump();
     expectCleanFailure(cli({"select", "--selector", q(sel), "-i", q(scan_), "--write-params", q(target.string())}), target);
   }
   void scoreOutOnFullDisk() {

@@ -148,10 +148,11 @@ def pcd_cases(out):
         hdr_case(f"{e}-label-count2", enc, body, counts=[1, 1, 1, 1, 2])
         hdr_case(f"{e}-fields-no-z", enc, body, fields=["x", "y", "w", "rgba", "label"])
         hdr_case(f"{e}-fields-short", enc, body, fields=["x", "y", "z", "rgba"])
-        hdr_case(f"{e}-width-negative", enc, body, points=w * h)
+        hdr_case(f"{e}-points-explicit", enc, body, "accept", points=w * h)
         hdr_case(f"{e}-data-unknown", "binary_lz4", body)
         for cut in (0, 1, 7, 8, 9, len(body) // 3, len(body) // 2, len(body) - 1):
-            hdr_case(f"{e}-truncated-{cut}", enc, body[:cut])
+            # An ASCII file missing only its final newline is still complete.
+            hdr_case(f"{e}-truncated-{cut}", enc, body[:cut], "any" if enc == "ascii" and cut == len(body) - 1 else "reject")
         # Width x height overflow and giant but consistent headers.
         p = os.path.join(d, f"{e}-wh-overflow.pcd")
         write(p, pcd_header(4294967296, 4294967296, enc, points=0).encode() + body)
@@ -550,7 +551,7 @@ def selector_cases(out, names):
 
 
 def fnv1a64(data):
-    h = 0xcbf29ce484222325
+    h = 1469598103934665603  # kFnvOffset of core/common/hash.h (as the model files use it)
     for b in data:
         h ^= b
         h = (h * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF

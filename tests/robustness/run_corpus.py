@@ -20,6 +20,7 @@ occurred. Each case gets its own empty output folder.
 import argparse
 import json
 import os
+import re
 import resource
 import shutil
 import signal
@@ -117,8 +118,15 @@ def main():
                 name = os.path.basename(c["file"].rstrip("/"))
                 folder = os.path.basename(os.path.dirname(c["file"]))
                 named = name in se or (name == "scene.json" and folder in se)
-                # Errors about an output or the command line may name that instead of the input.
+                # Errors about an output or the command line may name that instead of the input,
+                # and an error in a file the input refers to may name that file (a scene.json's scan).
                 named = named or any(x in se for x in ("/nonexistent/dir", "--algorithm", out))
+                if not named and os.path.isfile(c["file"]) and not c["file"].endswith((".pcd", ".ply", ".vfh")):
+                    try:
+                        text = open(c["file"], errors="replace").read(1 << 20)
+                        named = any(tok in se for tok in re.findall(r'"(/[^"]+)"', text))
+                    except OSError:
+                        pass
                 if not named:
                     problems.append("unnamed")
                 if leftovers(out):
