@@ -95,6 +95,7 @@ foreach(src ${rasor_fuzzers})
     set_tests_properties(${name} PROPERTIES LABELS "core;fuzz-replay" TIMEOUT 120
       ENVIRONMENT "TMPDIR=${RASOR_TEST_OUTPUT_DIR}" WORKING_DIRECTORY ${RASOR_TEST_OUTPUT_DIR})
   endif()
+  set_target_properties(${name} PROPERTIES AUTOMOC OFF)  # no Qt in the harnesses
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE rasor_core)
 endforeach()
