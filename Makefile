@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model clean
+.PHONY: all deps configure build run test bench screenshots model auto-chooser crossval clean
 
 # Recognition model of the five known objects for `make run`, trained once from the virtual
 # turntable: 12 deg steps at the sensor elevations 10-50 deg that the scene library's cameras
@@ -52,6 +52,16 @@ screenshots: build
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+
+# auto's shipped chooser (resources/auto/chooser.json), fitted on all 45 mOSD learn scans; the
+# same run prints the leave-one-category-out protocol of auto (a few minutes on 2 cores).
+auto-chooser: build
+	$(BUILD_DIR)/app/rasor-cli crossval --input $(RASOR_DATA)/mosd/learn --methods auto \
+	  --write-chooser resources/auto/chooser.json
+
+# The protocol table of the README: every method, per fold, plus the generated scenes.
+crossval: build
+	$(BUILD_DIR)/app/rasor-cli crossval --input $(RASOR_DATA)/mosd/learn --scenes --out $(BUILD_DIR)/crossval.json
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -31,5 +31,6 @@ void addRecognizeCommand(CLI::App& app);
 void addScoreCommand(CLI::App& app);
 void addBenchRecognitionCommand(CLI::App& app);
 void addSelectCommands(CLI::App& app);  // train-selector, select
+void addCrossvalCommand(CLI::App& app);
 
 }  // namespace rasor::cli

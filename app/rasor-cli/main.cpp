@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   rasor::cli::addScoreCommand(app);
   rasor::cli::addBenchRecognitionCommand(app);
   rasor::cli::addSelectCommands(app);
+  rasor::cli::addCrossvalCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -72,6 +72,8 @@ thread_local PreprocessCache* t_cache = nullptr;
 ScopedPreprocessCache::ScopedPreprocessCache(PreprocessCache* cache) : previous_(t_cache) { t_cache = cache; }
 ScopedPreprocessCache::~ScopedPreprocessCache() { t_cache = previous_; }
 
+PreprocessCache* currentPreprocessCache() { return t_cache; }
+
 bool samePreprocessing(const PreprocessParams& a, const PreprocessParams& b) {
   return a.crop == b.crop && a.box_min == b.box_min && a.box_max == b.box_max && a.leaf == b.leaf;
 }

@@ -115,6 +115,10 @@ class ScopedPreprocessCache {
   PreprocessCache* previous_;
 };
 
+/// The cache installed on the calling thread (nullptr when none): a cache that wraps another
+/// (auto's per-scan cache inside a sweep) asks it first.
+PreprocessCache* currentPreprocessCache();
+
 /// True when both select the same points and voxels (exact comparison; cache keys).
 bool samePreprocessing(const PreprocessParams& a, const PreprocessParams& b);
 

@@ -9,6 +9,7 @@ SegmenterRegistry::SegmenterRegistry() {
   algorithms_.push_back(makeLccpSegmenter());
   algorithms_.push_back(makeSciSegmenter());
   algorithms_.push_back(makeSpcSegmenter());
+  algorithms_.push_back(makeAutoSegmenter());
 }
 
 const SegmenterRegistry& SegmenterRegistry::instance() {

@@ -1,0 +1,158 @@
+#pragma once
+/// The honest protocol for scenes RASOR has never seen (issue 12, part 1): leave-one-category-out
+/// on the mOSD learn scans. Every method is fitted on three categories (parameter set, chooser
+/// weights, classifier, feature scaling, models) and scored on the fourth; the figure is the mean
+/// over the four folds with every scan weighted equally. The generated scenes of scenes/ are a
+/// second, different domain: methods fitted on all of learn are scored there too.
+///
+/// Methods: every fixed algorithm ("euclidean", "cbs", ...) picks, inside each fold, the set a
+/// sweep would pick: the best mean overlap F on the training categories among its schema
+/// defaults and its shipped sets (resources/parameter-sets/); "auto" fits the chooser of
+/// core/selection/auto_chooser.h per fold ("auto-scene" and "auto-single" the other chooser
+/// kinds). Ties go to the first set (the defaults).
+///
+/// Cost: every (set, scan) segmentation is computed once, scored against ground truth and cached
+/// with the features auto measures without ground truth; folds only re-fit on the cached values.
+///
+/// Sits above core/selection (the auto chooser) although it lives in core/experiments beside the
+/// other experiment drivers.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/common/progress.h"
+#include "core/io/scan.h"
+#include "core/params/schema.h"
+#include "core/segmentation/segmentation.h"
+
+namespace rasor {
+
+/// Ground-truth score of one segmentation of one scan.
+struct ScanScore {
+  double f = 0;    ///< overlap F
+  double p75 = 0;  ///< share of GT objects detected with pair F > 0.75
+};
+
+/// One scan of the protocol.
+struct ProtocolScan {
+  std::string name;      ///< "learn7", or "group/scene#k" for generated scans
+  std::string category;  ///< fold (mOSD category) or the scene for generated scans
+  std::string path;      ///< file or scene description
+  std::size_t index = 0; ///< scan index within a scene description
+};
+
+/// Everything the folds share, computed once: per (pool set, scan) the ground-truth score; per
+/// scan the chooser's features of auto's candidates and the scene description.
+struct ProtocolData {
+  std::vector<ProtocolScan> scans;
+  std::vector<ParameterSet> pool;        ///< every set any method may pick
+  std::vector<std::string> pool_labels;  ///< "cbs" (defaults) or the set file's stem
+  std::vector<std::vector<ScanScore>> scores;  ///< [pool set][scan]
+  std::vector<std::size_t> auto_candidates;    ///< pool indices of auto's candidates, in order
+  std::vector<std::vector<std::vector<double>>> features;  ///< [scan][auto candidate][feature]
+  std::vector<std::vector<double>> scene;                  ///< [scan] describeScene values
+  double seconds = 0;                                      ///< wall-clock time to compute it
+};
+
+/// The pool: for every algorithm except auto its defaults and shipped sets, then any of
+/// `auto_candidates` (labels as candidateSet) not yet in it.
+void buildPool(ProtocolData& data, const std::vector<std::string>& algorithms,
+               const std::vector<std::string>& auto_candidates);
+/// Segments every scan with every pool set (`jobs` scans in parallel), scores and caches.
+void computeProtocolData(ProtocolData& data, int jobs, ProgressSink* progress = nullptr);
+
+/// What a method may see while it is fitted: the training scans only. Asking for any other scan
+/// throws Error, so no method can look at the held-out fold.
+class FoldTraining {
+ public:
+  FoldTraining(const ProtocolData& data, std::vector<std::size_t> training);
+  const std::vector<std::size_t>& scans() const { return training_; }
+  const ProtocolData& poolOnly() const { return data_; }  ///< use only pool / labels / candidates
+  const ProtocolScan& scan(std::size_t i) const;
+  const ScanScore& score(std::size_t set, std::size_t i) const;
+  const std::vector<std::vector<double>>& features(std::size_t i) const;
+  const std::vector<double>& scene(std::size_t i) const;
+  const std::vector<ParameterSet>& pool() const { return data_.pool; }
+
+ private:
+  void check(std::size_t i) const;
+  const ProtocolData& data_;
+  std::vector<std::size_t> training_;
+  std::vector<char> allowed_;
+};
+
+/// A fitted predictor.
+class FittedMethod {
+ public:
+  virtual ~FittedMethod() = default;
+  /// What the fit chose (e.g. the set's label), for the report.
+  virtual std::string choice() const = 0;
+  /// Score on scan `i` of `data` (cached segmentations where possible).
+  virtual ScanScore score(const ProtocolData& data, std::size_t i) const = 0;
+  /// Segments a new scan as score() did.
+  virtual Segmentation predict(const Scan& scan) const = 0;
+};
+
+class ProtocolMethod {
+ public:
+  virtual ~ProtocolMethod() = default;
+  virtual std::string name() const = 0;
+  virtual std::unique_ptr<FittedMethod> fit(const FoldTraining& training) const = 0;
+};
+
+/// Known method names: the registered algorithms except auto, then auto, auto-scene, auto-single.
+std::vector<std::string> protocolMethodNames();
+/// ParameterError listing the known names for an unknown one.
+std::unique_ptr<ProtocolMethod> makeProtocolMethod(const std::string& name);
+
+/// Scan indices of each category, in `categories` order (the folds). Scans of other categories
+/// belong to no fold.
+std::vector<std::vector<std::size_t>> foldsByCategory(const std::vector<ProtocolScan>& scans,
+                                                      const std::vector<std::string>& categories);
+
+struct CrossvalOptions {
+  std::string learn_dir;               ///< folder holding learn0.pcd ... learn44.pcd
+  std::vector<std::string> methods;    ///< empty = all of protocolMethodNames()
+  std::vector<std::string> candidates; ///< auto's candidates; empty = defaultAutoCandidateLabels()
+  int per_category = 0;                ///< > 0: only the first N scans of each category (quick runs)
+  bool scenes = false;                 ///< also score on the generated scenes
+  std::string scenes_dir;              ///< folder of scene descriptions (scenes/<group>/*.json)
+  int scene_scans = 2;                 ///< virtual-Kinect scans per scene
+  int jobs = 0;                        ///< scans segmented in parallel (0 = all cores)
+};
+
+struct FoldResult {
+  std::string category;
+  std::size_t scans = 0;
+  ScanScore mean;
+  std::string choice;
+};
+
+struct MethodResult {
+  std::string method;
+  std::vector<FoldResult> folds;
+  ScanScore mean;             ///< over every scan of every fold
+  bool has_scenes = false;
+  double scenes_f = 0;        ///< mean over scenes of the mean over each scene's scans
+  std::string scenes_choice;  ///< what the fit on all learn chose
+};
+
+struct CrossvalReport {
+  std::vector<MethodResult> methods;
+  std::size_t learn_scans = 0, scene_count = 0, scene_scans = 0;
+  double oracle_f = 0;  ///< per scan the best of auto's candidates (no method: for reference)
+  double seconds = 0;
+  nlohmann::json toJson() const;
+  std::string table() const;
+};
+
+/// Loads the learn scans (IoError naming the folder or a missing learn file), computes the
+/// protocol data and runs every method. `chooser_out` (optional) receives auto's chooser fitted
+/// on all learn scans, ready to save as the shipped file.
+CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progress = nullptr,
+                           std::string chooser_out = "");
+
+}  // namespace rasor

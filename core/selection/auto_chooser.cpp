@@ -1,0 +1,322 @@
+#include "core/selection/auto_chooser.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <unordered_map>
+
+#include "core/common/atomic_file.h"
+#include "core/common/build_info.h"
+#include "core/common/error.h"
+#include "core/scoring/hungarian.h"
+#include "core/segmentation/segmenter.h"
+
+namespace rasor {
+
+namespace {
+
+/// Objects smaller than this (input points) count as fragments.
+constexpr std::size_t kFragmentPoints = 400;
+
+}  // namespace
+
+const std::vector<std::string>& defaultAutoCandidateLabels() {
+  static const std::vector<std::string> labels = {"lccp", "cbs", "sci", "cbs-generic-1", "sci-generic-1"};
+  return labels;
+}
+
+ParameterSet candidateSet(const std::string& label) {
+  if (const Segmenter* s = SegmenterRegistry::instance().find(label)) {
+    ParameterSet d = s->defaults();
+    d.setName(label);
+    return d;
+  }
+  ParameterSet set = loadParameterSetFile(sourceDir() + "/resources/parameter-sets/" + label + ".json");
+  set.setName(label);
+  return set;
+}
+
+double overlapF(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  if (a.size() != b.size()) throw Error("", "labels", "overlapF: label images differ in size");
+  // Dense relabelling: ids need not be consecutive.
+  std::unordered_map<std::uint32_t, int> ia, ib;
+  std::vector<std::size_t> na, nb;
+  std::unordered_map<std::uint64_t, std::size_t> inter;
+  std::size_t total_a = 0, total_b = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    int x = -1, y = -1;
+    if (a[i]) {
+      auto [it, fresh] = ia.emplace(a[i], static_cast<int>(na.size()));
+      if (fresh) na.push_back(0);
+      x = it->second;
+      ++na[x];
+      ++total_a;
+    }
+    if (b[i]) {
+      auto [it, fresh] = ib.emplace(b[i], static_cast<int>(nb.size()));
+      if (fresh) nb.push_back(0);
+      y = it->second;
+      ++nb[y];
+      ++total_b;
+    }
+    if (x >= 0 && y >= 0) ++inter[(std::uint64_t(x) << 32) | std::uint64_t(y)];
+  }
+  if (total_a == 0 && total_b == 0) return 1.0;
+  if (total_a == 0 || total_b == 0) return 0.0;
+  const std::size_t rows = na.size(), cols = nb.size();
+  std::vector<double> w(rows * cols, 0.0);
+  std::vector<std::size_t> tp(rows * cols, 0);
+  for (const auto& [key, n] : inter) {
+    const std::size_t r = key >> 32, c = key & 0xffffffffu;
+    w[r * cols + c] = 2.0 * n / double(na[r] + nb[c]);
+    tp[r * cols + c] = n;
+  }
+  const std::vector<int> match = maxWeightAssignment(w, rows, cols);
+  std::size_t matched = 0;
+  for (std::size_t r = 0; r < rows; ++r)
+    if (match[r] >= 0) matched += tp[r * cols + match[r]];
+  const double p = double(matched) / total_b, rc = double(matched) / total_a;
+  return p + rc > 0 ? 2 * p * rc / (p + rc) : 0.0;
+}
+
+const std::vector<std::string>& candidateFeatureNames() {
+  static const std::vector<std::string> names = {
+      "consensus_mean_f",    // mean overlap F with the other candidates
+      "consensus_max_f",     // best overlap F with another candidate
+      "consensus_min_f",     // worst overlap F with another candidate
+      "objects_vs_median",   // log((1 + objects) / (1 + median objects of the candidates))
+      "log_objects",         // log(1 + objects)
+      "coverage",            // object points / valid points
+      "fragment_share",      // objects below kFragmentPoints / objects
+      "largest_share",       // largest object's points / object points
+  };
+  return names;
+}
+
+std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::vector<std::uint32_t>*>& labels,
+                                                   std::size_t valid) {
+  const std::size_t n = labels.size();
+  std::vector<std::vector<double>> pair(n, std::vector<double>(n, 1.0));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) pair[i][j] = pair[j][i] = overlapF(*labels[i], *labels[j]);
+  std::vector<double> objects(n, 0);
+  std::vector<std::vector<double>> out(n);
+  std::vector<std::vector<std::size_t>> sizes(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    std::unordered_map<std::uint32_t, std::size_t> count;
+    for (auto l : *labels[c])
+      if (l) ++count[l];
+    for (const auto& [id, k] : count) sizes[c].push_back(k);
+    objects[c] = double(count.size());
+  }
+  std::vector<double> sorted = objects;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = n ? (n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2])) : 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    double sum = 0, mx = 0, mn = 1;
+    for (std::size_t d = 0; d < n; ++d) {
+      if (d == c) continue;
+      sum += pair[c][d];
+      mx = std::max(mx, pair[c][d]);
+      mn = std::min(mn, pair[c][d]);
+    }
+    const double mean = n > 1 ? sum / double(n - 1) : 1.0;
+    if (n <= 1) mx = mn = 1.0;
+    std::size_t covered = 0, largest = 0, fragments = 0;
+    for (auto k : sizes[c]) {
+      covered += k;
+      largest = std::max(largest, k);
+      if (k < kFragmentPoints) ++fragments;
+    }
+    out[c] = {mean,
+              mx,
+              mn,
+              std::log((1 + objects[c]) / (1 + median)),
+              std::log1p(objects[c]),
+              valid ? double(covered) / double(valid) : 0.0,
+              sizes[c].empty() ? 0.0 : double(fragments) / double(sizes[c].size()),
+              covered ? double(largest) / double(covered) : 0.0};
+  }
+  return out;
+}
+
+const std::vector<std::string>& AutoChooser::kinds() {
+  static const std::vector<std::string> k = {"consensus", "scene", "single"};
+  return k;
+}
+
+AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
+                             const std::vector<ChooserSample>& samples, double ridge, int k) {
+  const std::size_t nc = candidates.size(), nf = candidateFeatureNames().size();
+  if (nc == 0) throw ParameterError("", "candidates", "auto chooser: no candidate");
+  if (labels.size() != nc) throw ParameterError("", "labels", "auto chooser: one label per candidate needed");
+  if (samples.empty()) throw ParameterError("", "samples", "auto chooser: no training scan");
+  for (const auto& s : samples) {
+    if (s.features.size() != nc || s.truth_f.size() != nc)
+      throw ParameterError("", "samples", "auto chooser: a training scan has the wrong number of candidates");
+    for (const auto& f : s.features)
+      if (f.size() != nf) throw ParameterError("", "features", "auto chooser: wrong number of features");
+  }
+  AutoChooser out;
+  out.candidates_ = candidates;
+  out.labels_ = labels;
+  out.ridge_ = ridge;
+
+  // Standardisation over every (scan, candidate) row of the training data only.
+  const std::size_t rows = samples.size() * nc;
+  out.mean_.assign(nf, 0.0);
+  out.scale_.assign(nf, 1.0);
+  for (const auto& s : samples)
+    for (const auto& f : s.features)
+      for (std::size_t j = 0; j < nf; ++j) out.mean_[j] += f[j] / double(rows);
+  for (std::size_t j = 0; j < nf; ++j) {
+    double var = 0;
+    for (const auto& s : samples)
+      for (const auto& f : s.features) var += (f[j] - out.mean_[j]) * (f[j] - out.mean_[j]) / double(rows);
+    out.scale_[j] = var > 1e-12 ? std::sqrt(var) : 1.0;
+  }
+  // Ridge regression: [one-hot candidate | standardised features] -> true F; the candidate
+  // biases are not penalised (they are the per-candidate mean), the feature weights are.
+  const std::size_t p = nc + nf;
+  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(p, p);
+  Eigen::VectorXd atb = Eigen::VectorXd::Zero(p);
+  for (const auto& s : samples)
+    for (std::size_t c = 0; c < nc; ++c) {
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(p);
+      x(c) = 1;
+      for (std::size_t j = 0; j < nf; ++j) x(nc + j) = (s.features[c][j] - out.mean_[j]) / out.scale_[j];
+      const double y = std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0;
+      ata += x * x.transpose();
+      atb += y * x;
+    }
+  for (std::size_t j = 0; j < nf; ++j) ata(nc + j, nc + j) += ridge;
+  for (std::size_t c = 0; c < nc; ++c) ata(c, c) += 1e-9;
+  const Eigen::VectorXd beta = ata.ldlt().solve(atb);
+  out.bias_.assign(beta.data(), beta.data() + nc);
+  out.weights_.assign(beta.data() + nc, beta.data() + p);
+
+  // Single: best mean F (lowest index among ties).
+  std::vector<double> mean_f(nc, 0.0);
+  for (const auto& s : samples)
+    for (std::size_t c = 0; c < nc; ++c) mean_f[c] += (std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0);
+  out.single_ = static_cast<int>(std::max_element(mean_f.begin(), mean_f.end()) - mean_f.begin());
+
+  // Scene description classifier.
+  std::vector<std::vector<double>> x, y;
+  for (const auto& s : samples) {
+    x.push_back(s.scene);
+    y.push_back(s.truth_f);
+  }
+  out.scene_ = makeClassifier("knn", k);
+  out.scene_->train(x, y);
+  return out;
+}
+
+std::vector<double> AutoChooser::predictedF(const std::vector<std::vector<double>>& features) const {
+  const std::size_t nc = candidates_.size(), nf = weights_.size();
+  if (features.size() != nc) throw ParameterError("", "features", "auto chooser: wrong number of candidates");
+  std::vector<double> out(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (features[c].size() != nf) throw ParameterError("", "features", "auto chooser: wrong number of features");
+    double v = bias_[c];
+    for (std::size_t j = 0; j < nf; ++j) v += weights_[j] * (features[c][j] - mean_[j]) / scale_[j];
+    out[c] = v;
+  }
+  return out;
+}
+
+int AutoChooser::choose(const std::string& kind, const std::vector<std::vector<double>>& features,
+                        const std::vector<double>& scene) const {
+  if (kind == "single") return single_;
+  if (kind == "scene") return scene_->predict(scene);
+  if (kind != "consensus") throw ParameterError("", "chooser", "unknown chooser '" + kind + "'; known: consensus, scene, single");
+  const std::vector<double> f = predictedF(features);
+  return static_cast<int>(std::max_element(f.begin(), f.end()) - f.begin());
+}
+
+nlohmann::json AutoChooser::toJson() const {
+  nlohmann::json cands = nlohmann::json::array();
+  for (std::size_t c = 0; c < candidates_.size(); ++c) cands.push_back({{"label", labels_[c]}, {"set", candidates_[c].toJson()}});
+  return {{"format", "rasor-auto-chooser"},
+          {"version", 1},
+          {"trained_on", trained_on},
+          {"candidates", cands},
+          {"features", candidateFeatureNames()},
+          {"consensus", {{"mean", mean_}, {"scale", scale_}, {"weights", weights_}, {"bias", bias_}, {"ridge", ridge_}}},
+          {"scene", scene_ ? scene_->toJson() : nlohmann::json()},
+          {"single", single_}};
+}
+
+void AutoChooser::save(const std::string& path) const { writeFileAtomic(path, toJson().dump(1) + "\n"); }
+
+AutoChooser AutoChooser::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
+  }
+  auto need = [&](const char* field) -> const nlohmann::json& {
+    if (!j.is_object() || !j.contains(field)) throw FormatError(path, field, "missing in an auto chooser file");
+    return j[field];
+  };
+  if (need("format") != "rasor-auto-chooser") throw FormatError(path, "format", "not an auto chooser file");
+  if (need("version") != 1) throw FormatError(path, "version", "unsupported auto chooser version (this build reads 1)");
+  if (need("features") != nlohmann::json(candidateFeatureNames()))
+    throw FormatError(path, "features", "the file's features differ from this build's; rebuild it (make auto-chooser)");
+  AutoChooser out;
+  try {
+    out.trained_on = j.value("trained_on", "");
+    for (const auto& c : need("candidates")) {
+      const auto& set = c.at("set");
+      const Segmenter& s = SegmenterRegistry::instance().get(set.at("algorithm").get<std::string>());
+      out.candidates_.push_back(ParameterSet::fromJson(set, s.name(), s.schema(), path));
+      out.labels_.push_back(c.at("label").get<std::string>());
+    }
+    const auto& cons = need("consensus");
+    out.mean_ = cons.at("mean").get<std::vector<double>>();
+    out.scale_ = cons.at("scale").get<std::vector<double>>();
+    out.weights_ = cons.at("weights").get<std::vector<double>>();
+    out.bias_ = cons.at("bias").get<std::vector<double>>();
+    out.ridge_ = cons.at("ridge").get<double>();
+    out.single_ = need("single").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(path, "candidates", std::string("malformed auto chooser: ") + e.what());
+  }
+  const std::size_t nc = out.candidates_.size(), nf = candidateFeatureNames().size();
+  if (nc == 0) throw FormatError(path, "candidates", "no candidate");
+  if (out.mean_.size() != nf || out.scale_.size() != nf || out.weights_.size() != nf)
+    throw FormatError(path, "consensus", "weights do not match the features");
+  if (out.bias_.size() != nc) throw FormatError(path, "consensus.bias", "one bias per candidate needed");
+  if (out.single_ < 0 || out.single_ >= static_cast<int>(nc)) throw FormatError(path, "single", "no such candidate");
+  const auto& scene = need("scene");
+  if (!scene.is_object() || !scene.contains("kind")) throw FormatError(path, "scene", "missing classifier");
+  out.scene_ = makeClassifier(scene["kind"].get<std::string>());
+  out.scene_->fromJson(scene, path);
+  if (out.scene_->candidates() != static_cast<int>(nc)) throw FormatError(path, "scene", "classifier candidates differ");
+  return out;
+}
+
+std::string AutoChooser::shippedPath() { return sourceDir() + "/resources/auto/chooser.json"; }
+
+const AutoChooser& AutoChooser::shipped() {
+  static std::once_flag once;
+  static std::unique_ptr<AutoChooser> chooser;
+  static std::string error;
+  std::call_once(once, [] {
+    try {
+      chooser = std::make_unique<AutoChooser>(load(shippedPath()));
+    } catch (const Error& e) {
+      error = e.what();
+    }
+  });
+  if (!chooser) throw AlgorithmError(shippedPath(), "auto", error + " (rebuild it with `make auto-chooser`)");
+  return *chooser;
+}
+
+}  // namespace rasor

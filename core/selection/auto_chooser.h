@@ -1,0 +1,108 @@
+#pragma once
+/// The chooser behind `segment -a auto`: several complementary candidate segmentations of one
+/// scan (algorithms and parameter sets) are scored WITHOUT ground truth from what RASOR can
+/// measure on an unlabelled scan, and the best-scored candidate is returned.
+///
+/// What is measured per candidate (candidateFeatureNames):
+///  - consensus: the overlap F (UOIS definition, Hungarian-matched objects) of the candidate's
+///    objects with every other candidate's; heterogeneous algorithms fail in different ways, so the
+///    candidate that the others agree with is rarely the broken one;
+///  - plausibility of its segments: object count relative to the candidates' median, coverage of
+///    the valid points, share of tiny fragments, share of the largest object (under-segmentation);
+///  - the scene description of core/selection (scene_features.h) for the "scene" chooser.
+///
+/// The chooser's weights are fitted on labelled scans (the leave-one-category-out protocol fits
+/// them per fold on the training categories; `make auto-chooser` fits the shipped file on all 45
+/// mOSD learn scans). Chooser kinds, exchangeable in one file:
+///  - "consensus": ridge regression of each candidate's true overlap F on its standardised
+///    features plus one bias per candidate; the candidate with the highest predicted F wins;
+///  - "scene": the scene-description classifier of selector.h (k nearest scenes' candidate
+///    scores, classifier.h) - the thesis' selector, kept as one exchangeable chooser;
+///  - "single": always the candidate with the best mean F in training.
+///
+/// File (JSON, written atomically): {"format": "rasor-auto-chooser", "version": 1,
+/// "candidates": [{"label", "set"}], "features": [names], "consensus": {"mean", "scale",
+/// "weights", "bias", "ridge"}, "scene": classifier JSON, "single": index, "trained_on": text}.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/io/scan.h"
+#include "core/params/schema.h"
+#include "core/selection/classifier.h"
+
+namespace rasor {
+
+/// Labels of auto's default candidates (chosen by design for complementary failure modes, never
+/// per scan): an algorithm name stands for its schema defaults, anything else for
+/// resources/parameter-sets/<label>.json.
+const std::vector<std::string>& defaultAutoCandidateLabels();
+/// The parameter set a candidate label stands for (see above). IoError naming the file when a
+/// set file is missing, AlgorithmError for an unknown algorithm.
+ParameterSet candidateSet(const std::string& label);
+
+/// Overlap F (UOIS: Hungarian matching of objects by pair F, precision / recall pooled over the
+/// matched pixels) between two object-label images of equal size (0 = no object). Symmetric.
+/// 1 when neither has an object, 0 when only one has. Far cheaper than evaluateSegmentation
+/// (no boundaries, no VI): the consensus features need it for every pair of candidates.
+double overlapF(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b);
+
+/// Names of the per-candidate features, in order.
+const std::vector<std::string>& candidateFeatureNames();
+
+/// Per candidate, its feature row (candidateFeatureNames) from the object-label images of every
+/// candidate segmentation of one scan (`labels[c]`, all of the scan's size). `valid` = number of
+/// finite points of the scan.
+std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::vector<std::uint32_t>*>& labels,
+                                                   std::size_t valid);
+
+/// One labelled training scan for the chooser.
+struct ChooserSample {
+  std::vector<std::vector<double>> features;  ///< per candidate (candidateFeatures)
+  std::vector<double> scene;                  ///< describeScene(scan).values
+  std::vector<double> truth_f;                ///< per candidate: true overlap F against ground truth
+};
+
+class AutoChooser {
+ public:
+  /// Chooser kinds, in listing order ("consensus" is the default).
+  static const std::vector<std::string>& kinds();
+
+  /// Fits every kind on `samples` for `candidates` (labels name them in reports). ParameterError
+  /// when there is no sample, no candidate or a sample of the wrong shape.
+  static AutoChooser fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
+                         const std::vector<ChooserSample>& samples, double ridge = 1.0, int k = 5);
+
+  /// Index of the chosen candidate for one scan, by chooser `kind`. ParameterError for an
+  /// unknown kind or features of the wrong shape.
+  int choose(const std::string& kind, const std::vector<std::vector<double>>& features,
+             const std::vector<double>& scene) const;
+  /// The consensus chooser's predicted F of each candidate.
+  std::vector<double> predictedF(const std::vector<std::vector<double>>& features) const;
+
+  const std::vector<ParameterSet>& candidates() const { return candidates_; }
+  const std::vector<std::string>& labels() const { return labels_; }
+  std::string trained_on;  ///< free text stored with the file (which scans)
+
+  nlohmann::json toJson() const;
+  void save(const std::string& path) const;
+  /// IoError for a missing file, FormatError naming the file and the field for anything else.
+  static AutoChooser load(const std::string& path);
+  /// The shipped chooser, resources/auto/chooser.json of the source tree (loaded once; throws
+  /// as load() when the file is missing or broken).
+  static const AutoChooser& shipped();
+  static std::string shippedPath();
+
+ private:
+  std::vector<ParameterSet> candidates_;
+  std::vector<std::string> labels_;
+  std::vector<double> mean_, scale_, weights_, bias_;
+  double ridge_ = 1.0;
+  int single_ = 0;
+  std::shared_ptr<SceneClassifier> scene_;
+};
+
+}  // namespace rasor

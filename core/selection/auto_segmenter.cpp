@@ -1,0 +1,135 @@
+#include "core/selection/auto_segmenter.h"
+
+#include <omp.h>
+
+#include <exception>
+#include <mutex>
+
+#include "core/common/error.h"
+#include "core/common/timer.h"
+#include "core/preprocess/preprocess.h"
+#include "core/segmentation/factories.h"
+#include "core/selection/scene_features.h"
+
+namespace rasor {
+
+namespace {
+
+/// One preprocessing per distinct crop/voxel parameters for the candidates of one scan; asks
+/// the cache of the calling thread first (a sweep's per-scan cache).
+class CandidateCache : public PreprocessCache {
+ public:
+  explicit CandidateCache(PreprocessCache* outer) : outer_(outer) {}
+  std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [p, pre] : done_)
+      if (samePreprocessing(p, params)) return pre;
+    std::shared_ptr<const Preprocessed> pre = outer_ ? outer_->lookup(input, params) : nullptr;
+    if (!pre) pre = std::make_shared<const Preprocessed>(preprocessUncached(input, params));
+    done_.emplace_back(params, pre);
+    return pre;
+  }
+
+ private:
+  PreprocessCache* outer_;
+  std::mutex mutex_;
+  std::vector<std::pair<PreprocessParams, std::shared_ptr<const Preprocessed>>> done_;
+};
+
+const char* kChooserKey = "chooser";
+
+/// Forwards only cancellation: candidates run on several threads, and a caller's sink need not
+/// take reports from more than one.
+class CancelOnlySink : public ProgressSink {
+ public:
+  explicit CancelOnlySink(const ProgressSink* outer) : outer_(outer) {}
+  bool cancelled() const override { return outer_ && outer_->cancelled(); }
+
+ private:
+  const ProgressSink* outer_;
+};
+
+}  // namespace
+
+std::vector<ParameterSet> withPreprocessing(const std::vector<ParameterSet>& candidates, const ParameterSet& preprocess) {
+  std::vector<ParameterSet> out;
+  for (const ParameterSet& c : candidates) {
+    ParameterSet s = c;
+    const Segmenter& alg = SegmenterRegistry::instance().get(c.algorithm());
+    for (const ParameterSpec& spec : preprocessSpecs()) s.set(alg.schema(), spec.key, preprocess.value(spec.key), "auto");
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& sets, ProgressSink* progress,
+                           bool features) {
+  CandidateRun run;
+  run.segmentations.resize(sets.size());
+  CandidateCache cache(currentPreprocessCache());
+  CancelOnlySink cancel(progress);
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  Stopwatch sw;
+  const int n = static_cast<int>(sets.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int c = 0; c < n; ++c) {
+    try {
+      ScopedPreprocessCache use(&cache);
+      run.segmentations[c] = SegmenterRegistry::instance().get(sets[c].algorithm()).segment(scan, sets[c], &cancel);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  run.candidates_ms = sw.lap();
+  if (!features) return run;
+  std::vector<const std::vector<std::uint32_t>*> labels;
+  for (const auto& s : run.segmentations) labels.push_back(&s.labels);
+  run.features = candidateFeatures(labels, scan.validCount());
+  run.features_ms = sw.lap();
+  return run;
+}
+
+AutoSegmenter::AutoSegmenter(std::shared_ptr<const AutoChooser> chooser) : chooser_(std::move(chooser)) {
+  schema_ = ParameterSchema(preprocessSpecs());
+  schema_.append({choiceSpec(kChooserKey, "Chooser", AutoChooser::kinds(), "consensus",
+                             "How the candidate segmentations are compared without ground truth: consensus = "
+                             "learned agreement and plausibility score, scene = the scene-description "
+                             "classifier, single = the candidate best on average in training.")});
+}
+
+std::string AutoSegmenter::description() const {
+  return "Runs several complementary algorithms and parameter sets, scores each segmentation without ground truth "
+         "(agreement between candidates, segment plausibility, scene description; weights fitted on mOSD learn) "
+         "and returns the best";
+}
+
+const AutoChooser& AutoSegmenter::chooser() const { return chooser_ ? *chooser_ : AutoChooser::shipped(); }
+
+Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
+  const AutoChooser& ch = chooser();
+  const std::string kind = params.choice(kChooserKey);
+  checkCancel(progress);
+  Stopwatch sw;
+  const std::vector<ParameterSet> sets = withPreprocessing(ch.candidates(), params);
+  CandidateRun run = runCandidates(scan, sets, progress);
+  checkCancel(progress);
+  std::vector<double> scene;
+  if (kind == "scene") scene = describeScene(scan).values;
+  const int chosen = ch.choose(kind, run.features, scene);
+  const double choose_ms = sw.ms() - run.candidates_ms - run.features_ms;
+  Segmentation out = std::move(run.segmentations[chosen]);
+  // The candidates' own stage timings overlap in the parallel stage; auto reports its wall-clock
+  // stages, so totalMs() is the time of the whole call.
+  out.timings = {{"auto: candidates (" + std::to_string(sets.size()) + ", parallel)", run.candidates_ms},
+                 {"auto: consensus features", run.features_ms},
+                 {"auto: choice", choose_ms}};
+  out.diagnostics.notes.push_back("auto (" + kind + ") chose " + ch.labels()[chosen]);
+  return out;
+}
+
+std::unique_ptr<Segmenter> makeAutoSegmenter() { return std::make_unique<AutoSegmenter>(); }
+
+}  // namespace rasor

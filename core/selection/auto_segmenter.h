@@ -1,0 +1,51 @@
+#pragma once
+/// `auto`: runs the chooser's candidate segmentations of a scan (auto_chooser.h), in parallel and
+/// sharing one preprocessing, scores them without ground truth and returns the chosen one.
+///
+/// Why it lives in core/selection and not in core/segmentation: it depends on the chooser, the
+/// scene description and the candidate algorithms themselves, which sit above the single
+/// algorithms; the registry (core/segmentation/registry.cpp) only calls its factory
+/// makeAutoSegmenter() (declared in factories.h), so the GUI's algorithm box, `segment -a auto`
+/// and sweeps get it like any other algorithm.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/segmentation/segmenter.h"
+#include "core/selection/auto_chooser.h"
+
+namespace rasor {
+
+/// The candidate segmentations of one scan, in the chooser's candidate order.
+struct CandidateRun {
+  std::vector<Segmentation> segmentations;
+  std::vector<std::vector<double>> features;  ///< candidateFeatures of them
+  double candidates_ms = 0, features_ms = 0;  ///< wall-clock time of both stages
+};
+
+/// Candidate sets with the preprocessing keys of `preprocess` (a set whose schema has
+/// preprocessSpecs()) copied in, so that all candidates share one crop and voxel grid.
+std::vector<ParameterSet> withPreprocessing(const std::vector<ParameterSet>& candidates, const ParameterSet& preprocess);
+
+/// Segments `scan` with every set (OpenMP over candidates, deterministic: each result depends
+/// only on its set) through one shared preprocessing cache, and computes the features unless
+/// `features` is false.
+CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& sets, ProgressSink* progress = nullptr,
+                           bool features = true);
+
+class AutoSegmenter : public Segmenter {
+ public:
+  /// Uses `chooser`, or the shipped one (resources/auto/chooser.json, loaded on first use) when null.
+  explicit AutoSegmenter(std::shared_ptr<const AutoChooser> chooser = nullptr);
+  std::string name() const override { return "auto"; }
+  std::string description() const override;
+  const ParameterSchema& schema() const override { return schema_; }
+  Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress = nullptr) const override;
+
+ private:
+  const AutoChooser& chooser() const;
+  std::shared_ptr<const AutoChooser> chooser_;
+  ParameterSchema schema_;
+};
+
+}  // namespace rasor

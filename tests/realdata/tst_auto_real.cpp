@@ -1,0 +1,64 @@
+// `auto` on real mOSD learn scans: the shipped chooser reaches a minimum overlap F on one scan
+// of every category, and inside the protocol the fitted auto's real segmentation of a held-out
+// scan scores exactly what the protocol's cached figure says (the cache is no shortcut).
+#include <QtTest>
+
+#include "common/testdata.h"
+#include "core/experiments/crossval.h"
+#include "core/io/scan.h"
+#include "core/scoring/evaluate.h"
+#include "core/scoring/metrics.h"
+#include "core/segmentation/segmenter.h"
+
+using namespace rasor;
+
+namespace {
+
+double overlap(const Scan& scan, const Segmentation& s) {
+  std::vector<std::uint8_t> valid(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i) valid[i] = std::isfinite(scan.cloud->points[i].z) ? 1 : 0;
+  return evaluateSegmentation(scan.groundTruthObjects(), s.labels, scan.cloud->width, scan.cloud->height, valid).overlap_f;
+}
+
+}  // namespace
+
+class TestAutoReal : public QObject {
+  Q_OBJECT
+ private slots:
+  void shippedAutoSegmentsEveryCategory() {
+    const Segmenter& a = SegmenterRegistry::instance().get("auto");
+    double sum = 0;
+    for (const char* name : {"learn3", "learn20", "learn28", "learn40"}) {
+      RASOR_REQUIRE_DATA(QString("mosd/learn/") + name + ".pcd");
+      const Scan scan = loadScan(test::dataFile(QString("mosd/learn/") + name + ".pcd"));
+      const Segmentation s = a.segment(scan, a.defaults());
+      const double f = overlap(scan, s);
+      qInfo("%s: auto overlap F %.3f (%s, %.1f ms)", name, f, s.diagnostics.notes.back().c_str(), s.totalMs());
+      QVERIFY2(f >= 0.80, name);
+      sum += f;
+    }
+    QVERIFY2(sum / 4 >= 0.90, qPrintable(QString::number(sum / 4)));
+  }
+
+  void protocolFigureIsTheRealSegmentation() {
+    RASOR_REQUIRE_DATA("mosd/learn/learn44.pcd");
+    ProtocolData d;
+    for (const char* name : {"learn1", "learn18", "learn26", "learn34", "learn35"})
+      d.scans.push_back({name, mosdCategory(name), test::dataFile(QString("mosd/learn/") + name + ".pcd"), 0});
+    buildPool(d, {"euclidean"}, {"euclidean", "cbs"});
+    computeProtocolData(d, 2);
+    // Fold "cylindric" held out (learn34, learn35): fit on the other three.
+    const FoldTraining view(d, {0, 1, 2});
+    for (const char* method : {"auto", "euclidean"}) {
+      const auto fitted = makeProtocolMethod(method)->fit(view);
+      for (std::size_t i : {std::size_t(3), std::size_t(4)}) {
+        const Scan scan = loadScan(d.scans[i].path);
+        const double real = overlap(scan, fitted->predict(scan));
+        QVERIFY2(std::abs(real - fitted->score(d, i).f) < 1e-9, method);
+      }
+    }
+  }
+};
+
+QTEST_APPLESS_MAIN(TestAutoReal)
+#include "tst_auto_real.moc"
