@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -24,6 +25,7 @@
 #include "core/segmentation/segmenter.h"
 #include "core/selection/auto_chooser.h"
 #include "core/selection/auto_segmenter.h"
+#include "core/selection/grouping_available.h"
 #include "core/selection/scene_features.h"
 
 namespace rasor {
@@ -89,12 +91,45 @@ void buildPool(ProtocolData& data, const std::vector<std::string>& algorithms,
   }
 }
 
+unsigned categoryBit(const std::string& category) {
+  const auto& cats = mosdCategories();
+  for (std::size_t k = 0; k < cats.size(); ++k)
+    if (cats[k] == category) return 1u << k;
+  return 0;
+}
+
+unsigned ProtocolData::contextFor(unsigned training, std::size_t i) const {
+  if (!contextual()) return 0;
+  const unsigned bit = categoryBit(scans.at(i).category);
+  return (bit & training) ? (training & ~bit) : training;
+}
+
+const ScanScore& ProtocolData::score(std::size_t set, std::size_t i, unsigned context) const {
+  if (pool.at(set).algorithm() == "grouping") {
+    const auto& m = grouping_scores.at(i);
+    const auto it = m.find(context);
+    if (it == m.end()) throw Error(scans[i].name, "context", "no grouping result for this context");
+    return it->second;
+  }
+  return scores.at(set).at(i);
+}
+
 void computeProtocolData(ProtocolData& data, int jobs, ProgressSink* progress) {
   Stopwatch clock;
   const std::size_t n = data.scans.size();
   data.scores.assign(data.pool.size(), std::vector<ScanScore>(n));
   data.features.assign(n, {});
+  data.grouping_scores.assign(n, {});
   data.scene.assign(n, {});
+  if (data.scan_contexts.size() != n) data.scan_contexts.assign(n, {0u});
+  // The fixed sets run as one batch per scan; grouping sets run per context with its model.
+  std::vector<ParameterSet> fixed_sets;
+  std::vector<std::size_t> fixed_index(data.pool.size(), SIZE_MAX);
+  for (std::size_t s = 0; s < data.pool.size(); ++s)
+    if (data.pool[s].algorithm() != "grouping") {
+      fixed_index[s] = fixed_sets.size();
+      fixed_sets.push_back(data.pool[s]);
+    }
   if (jobs <= 0) jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex mutex;
@@ -116,19 +151,40 @@ void computeProtocolData(ProtocolData& data, int jobs, ProgressSink* progress) {
         const std::vector<std::uint32_t> gt = scan.groundTruthObjects();
         std::vector<std::uint8_t> valid(scan.size());
         for (std::size_t p = 0; p < scan.size(); ++p) valid[p] = isFinite(scan.cloud->points[p]) ? 1 : 0;
-        const CandidateRun run = runCandidates(scan, data.pool, progress, false);
-        std::vector<const std::vector<std::uint32_t>*> labels;
-        for (std::size_t c : data.auto_candidates) labels.push_back(&run.segmentations[c].labels);
-        auto features = candidateFeatures(labels, scan.validCount());
-        auto scene = describeScene(scan).values;
-        std::vector<ScanScore> scores;
-        for (const auto& seg : run.segmentations) {
+        auto evaluate = [&](const Segmentation& seg) {
           const SegmentationMetrics m = evaluateSegmentation(gt, seg.labels, scan.cloud->width, scan.cloud->height, valid);
-          scores.push_back({m.overlap_f, m.percent75});
+          return ScanScore{m.overlap_f, m.percent75};
+        };
+        const CandidateRun run = runCandidates(scan, fixed_sets, progress, false);
+        std::vector<ScanScore> scores;
+        for (const auto& seg : run.segmentations) scores.push_back(evaluate(seg));
+        std::map<unsigned, std::vector<std::vector<double>>> features;
+        std::map<unsigned, ScanScore> grouping_scores;
+        for (unsigned ctx : data.scan_contexts[i]) {
+          std::vector<const std::vector<std::uint32_t>*> labels;
+          std::vector<double> agreement;
+          Segmentation grouped;
+#if RASOR_HAVE_GROUPING
+          if (data.contextual()) {
+            const grouping::Model& model = *data.models.at(ctx);
+            const ParameterSet gp("grouping", grouping::groupingSchema());
+            grouped = grouping::segment(scan, gp, model);
+            grouping_scores[ctx] = evaluate(grouped);
+            const grouping::Evidence ev = grouping::evidence(scan, model);
+            for (std::size_t c : data.auto_candidates)
+              agreement.push_back(grouping::agreement(ev, fixed_index[c] == SIZE_MAX ? grouped : run.segmentations[fixed_index[c]]));
+          }
+#endif
+          for (std::size_t c : data.auto_candidates)
+            labels.push_back(fixed_index[c] == SIZE_MAX ? &grouped.labels : &run.segmentations[fixed_index[c]].labels);
+          if (!labels.empty()) features[ctx] = candidateFeatures(labels, scan.validCount(), agreement);
         }
+        auto scene = describeScene(scan).values;
         std::lock_guard<std::mutex> lock(mutex);
-        for (std::size_t c = 0; c < scores.size(); ++c) data.scores[c][i] = scores[c];
+        for (std::size_t s = 0; s < data.pool.size(); ++s)
+          if (fixed_index[s] != SIZE_MAX) data.scores[s][i] = scores[fixed_index[s]];
         data.features[i] = std::move(features);
+        data.grouping_scores[i] = std::move(grouping_scores);
         data.scene[i] = std::move(scene);
         const std::size_t d = ++done;
         if (progress) progress->report(double(d) / n, data.scans[i].name);
@@ -150,6 +206,7 @@ FoldTraining::FoldTraining(const ProtocolData& data, std::vector<std::size_t> tr
   for (std::size_t i : training_) {
     if (i >= data.scans.size()) throw Error("", "training", "training scan index out of range");
     allowed_[i] = 1;
+    mask_ |= categoryBit(data.scans[i].category);
   }
 }
 
@@ -163,11 +220,14 @@ const ProtocolScan& FoldTraining::scan(std::size_t i) const {
 }
 const ScanScore& FoldTraining::score(std::size_t set, std::size_t i) const {
   check(i);
-  return data_.scores.at(set).at(i);
+  return data_.score(set, i, data_.contextFor(mask_, i));
 }
 const std::vector<std::vector<double>>& FoldTraining::features(std::size_t i) const {
   check(i);
-  return data_.features[i];
+  const auto& m = data_.features[i];
+  const auto it = m.find(data_.contextFor(mask_, i));
+  if (it == m.end()) throw Error(data_.scans[i].name, "context", "no candidate features for this context");
+  return it->second;
 }
 const std::vector<double>& FoldTraining::scene(std::size_t i) const {
   check(i);
@@ -222,15 +282,19 @@ class FixedMethod : public ProtocolMethod {
 
 class FittedAuto : public FittedMethod {
  public:
-  FittedAuto(std::shared_ptr<const AutoChooser> chooser, std::string kind)
-      : chooser_(std::move(chooser)), kind_(std::move(kind)) {}
+  FittedAuto(std::shared_ptr<const AutoChooser> chooser, std::string kind, unsigned categories,
+             std::shared_ptr<const grouping::Model> model)
+      : chooser_(std::move(chooser)), kind_(std::move(kind)), categories_(categories), model_(std::move(model)) {}
   std::string choice() const override { return kind_ + " chooser"; }
   ScanScore score(const ProtocolData& data, std::size_t i) const override {
-    const int c = chooser_->choose(kind_, data.features.at(i), data.scene.at(i));
-    return data.scores.at(data.auto_candidates.at(c)).at(i);
+    const unsigned ctx = data.contextFor(categories_, i);
+    const auto it = data.features.at(i).find(ctx);
+    if (it == data.features[i].end()) throw Error(data.scans[i].name, "context", "no candidate features for this context");
+    const int c = chooser_->choose(kind_, it->second, data.scene.at(i));
+    return data.score(data.auto_candidates.at(c), i, ctx);
   }
   Segmentation predict(const Scan& scan) const override {
-    AutoSegmenter seg(chooser_);
+    AutoSegmenter seg(chooser_, model_);
     ParameterSet p = seg.defaults();
     p.set(seg.schema(), "chooser", kind_);
     return seg.segment(scan, p);
@@ -240,7 +304,15 @@ class FittedAuto : public FittedMethod {
  private:
   std::shared_ptr<const AutoChooser> chooser_;
   std::string kind_;
+  unsigned categories_;
+  std::shared_ptr<const grouping::Model> model_;
 };
+
+/// The grouping model trained on exactly the categories `mask` (null without grouping).
+std::shared_ptr<const grouping::Model> modelFor(const ProtocolData& d, unsigned mask) {
+  const auto it = d.models.find(mask);
+  return it == d.models.end() ? nullptr : it->second;
+}
 
 std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t) {
   const ProtocolData& d = t.poolOnly();
@@ -268,12 +340,46 @@ class AutoMethod : public ProtocolMethod {
   AutoMethod(std::string name, std::string kind) : name_(std::move(name)), kind_(std::move(kind)) {}
   std::string name() const override { return name_; }
   std::unique_ptr<FittedMethod> fit(const FoldTraining& t) const override {
-    return std::make_unique<FittedAuto>(fitChooser(t), kind_);
+    return std::make_unique<FittedAuto>(fitChooser(t), kind_, t.categories(), modelFor(t.poolOnly(), t.categories()));
   }
 
  private:
   std::string name_, kind_;
 };
+
+#if RASOR_HAVE_GROUPING
+class FittedGrouping : public FittedMethod {
+ public:
+  FittedGrouping(unsigned categories, std::shared_ptr<const grouping::Model> model)
+      : categories_(categories), model_(std::move(model)) {}
+  std::string choice() const override { return model_ ? model_->backend() + " model" : "no model"; }
+  ScanScore score(const ProtocolData& data, std::size_t i) const override {
+    const unsigned ctx = data.contextFor(categories_, i);
+    const auto it = data.grouping_scores.at(i).find(ctx);
+    if (it == data.grouping_scores[i].end()) throw Error(data.scans[i].name, "context", "no grouping result for this context");
+    return it->second;
+  }
+  Segmentation predict(const Scan& scan) const override {
+    return grouping::segment(scan, ParameterSet("grouping", grouping::groupingSchema()), *model_);
+  }
+
+ private:
+  unsigned categories_;
+  std::shared_ptr<const grouping::Model> model_;
+};
+
+/// The learned grouping with a model trained on the training categories only (the protocol
+/// trains one model per fold before anything is scored; see runCrossval).
+class GroupingMethod : public ProtocolMethod {
+ public:
+  std::string name() const override { return "grouping"; }
+  std::unique_ptr<FittedMethod> fit(const FoldTraining& t) const override {
+    auto model = modelFor(t.poolOnly(), t.categories());
+    if (!model) throw Error("", "grouping", "no grouping model for these training categories");
+    return std::make_unique<FittedGrouping>(t.categories(), model);
+  }
+};
+#endif
 
 std::string fixed(double v, int digits = 3) {
   char buf[32];
@@ -287,6 +393,9 @@ std::vector<std::string> protocolMethodNames() {
   std::vector<std::string> out;
   for (const auto& n : SegmenterRegistry::instance().names())
     if (fixedAlgorithm(n)) out.push_back(n);
+#if RASOR_HAVE_GROUPING
+  out.push_back("grouping");
+#endif
   for (const char* n : {"auto", "auto-scene", "auto-single"}) out.push_back(n);
   return out;
 }
@@ -295,6 +404,9 @@ std::unique_ptr<ProtocolMethod> makeProtocolMethod(const std::string& name) {
   if (name == "auto") return std::make_unique<AutoMethod>(name, "consensus");
   if (name == "auto-scene") return std::make_unique<AutoMethod>(name, "scene");
   if (name == "auto-single") return std::make_unique<AutoMethod>(name, "single");
+#if RASOR_HAVE_GROUPING
+  if (name == "grouping") return std::make_unique<GroupingMethod>();
+#endif
   if (fixedAlgorithm(name) && SegmenterRegistry::instance().find(name)) return std::make_unique<FixedMethod>(name);
   std::string known;
   for (const auto& n : protocolMethodNames()) known += (known.empty() ? "" : ", ") + n;
@@ -320,12 +432,14 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
 
   std::vector<std::string> method_names = options.methods.empty() ? protocolMethodNames() : options.methods;
   std::vector<std::unique_ptr<ProtocolMethod>> methods;
-  bool any_auto = false;
+  bool any_auto = false, any_grouping = false;
   std::vector<std::string> algorithms;
   for (const auto& m : method_names) {
     methods.push_back(makeProtocolMethod(m));
     if (m.rfind("auto", 0) == 0)
       any_auto = true;
+    else if (m == "grouping")
+      any_grouping = true;
     else if (std::find(algorithms.begin(), algorithms.end(), m) == algorithms.end())
       algorithms.push_back(m);
   }
@@ -355,6 +469,65 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
   buildPool(learn, algorithms, any_auto || !chooser_out.empty() ? candidates : std::vector<std::string>{});
   if (progress) progress->report(0, "segmenting " + std::to_string(learn.scans.size()) + " learn scans with " +
                                         std::to_string(learn.pool.size()) + " parameter sets");
+  const unsigned all_categories = (1u << mosdCategories().size()) - 1;
+  const bool want_auto = any_auto || !chooser_out.empty();
+#if RASOR_HAVE_GROUPING
+  // Grouping models, one per set of training categories the protocol needs (see ProtocolData):
+  // for every fold its three categories; for auto also every two (the chooser's training scans);
+  // for the scenes and the shipped chooser all four.
+  if (options.grouping && (any_grouping || want_auto)) {
+    std::set<unsigned> masks;
+    learn.scan_contexts.assign(learn.scans.size(), {});
+    for (std::size_t i = 0; i < learn.scans.size(); ++i) {
+      const unsigned bit = categoryBit(learn.scans[i].category);
+      auto& ctx = learn.scan_contexts[i];
+      ctx.push_back(all_categories & ~bit);
+      if (want_auto)
+        for (unsigned k = 0; k < mosdCategories().size(); ++k)
+          if ((1u << k) != bit) ctx.push_back(all_categories & ~bit & ~(1u << k));
+      masks.insert(ctx.begin(), ctx.end());
+    }
+    if (options.scenes) masks.insert(all_categories);
+    std::vector<unsigned> todo(masks.begin(), masks.end());
+    std::vector<std::shared_ptr<const grouping::Model>> trained(todo.size());
+    std::atomic<std::size_t> next{0};
+    std::mutex mutex;
+    std::exception_ptr failure;
+    std::size_t done = 0;
+    auto worker = [&] {
+      omp_set_num_threads(1);
+      for (std::size_t t; (t = next.fetch_add(1)) < todo.size();) {
+        try {
+          std::vector<Scan> scans;
+          for (const auto& s : learn.scans)
+            if (categoryBit(s.category) & todo[t]) scans.push_back(loadScan(s.path));
+          grouping::TrainOptions to;
+          if (!options.grouping_backend.empty()) to.backend = options.grouping_backend;
+          to.seed = 1;
+          trained[t] = std::make_shared<const grouping::Model>(grouping::train(scans, to));
+          std::lock_guard<std::mutex> lock(mutex);
+          ++done;
+          if (progress) progress->report(double(done) / todo.size(), "grouping model " + std::to_string(done) + "/" +
+                                         std::to_string(todo.size()) + " (" + std::to_string(scans.size()) + " scans)");
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!failure) failure = std::current_exception();
+        }
+      }
+    };
+    if (progress) progress->report(0, "training " + std::to_string(todo.size()) + " grouping models");
+    std::vector<std::thread> threads;
+    const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    for (int t = 0; t < std::min<int>(jobs, static_cast<int>(todo.size())); ++t) threads.emplace_back(worker);
+    for (auto& t : threads) t.join();
+    if (failure) std::rethrow_exception(failure);
+    for (std::size_t t = 0; t < todo.size(); ++t) learn.models[todo[t]] = trained[t];
+  }
+#else
+  if (any_grouping) throw ParameterError("--methods", "grouping", "this build has no learned grouping");
+#endif
+  (void)all_categories;
+  (void)want_auto;
   computeProtocolData(learn, options.jobs, progress);
 
   CrossvalReport report;
@@ -423,11 +596,13 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
     scenes.pool = learn.pool;
     scenes.pool_labels = learn.pool_labels;
     scenes.auto_candidates = learn.auto_candidates;
+    scenes.models = learn.models;
     for (const auto& f : scene_files) {
       const std::string name = f.parent_path().filename().string() + "/" + f.stem().string();
       for (int k = 0; k < options.scene_scans; ++k)
         scenes.scans.push_back({name + "#" + std::to_string(k), name, f.string(), static_cast<std::size_t>(k)});
     }
+    if (scenes.contextual()) scenes.scan_contexts.assign(scenes.scans.size(), {all_categories});
     if (progress) progress->report(0, "rendering and segmenting " + std::to_string(scenes.scans.size()) + " generated scans");
     computeProtocolData(scenes, options.jobs, progress);
     report.scene_count = scene_files.size();

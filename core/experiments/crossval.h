@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,18 +45,47 @@ struct ProtocolScan {
   std::size_t index = 0; ///< scan index within a scene description
 };
 
+namespace grouping {
+class Model;
+}
+
 /// Everything the folds share, computed once: per (pool set, scan) the ground-truth score; per
 /// scan the chooser's features of auto's candidates and the scene description.
+///
+/// Contexts: what depends on a learned grouping model (the `grouping` candidate's segmentation
+/// and every candidate's grouping agreement) is kept per model, and a model is named by the set
+/// of categories it was trained on (a bitmask over mosdCategories()). A method fitted on the
+/// categories T scores a held-out scan with the model trained on T, and uses, for a training
+/// scan of category j, the model trained on T without j, so that the chooser learns from
+/// agreement values on scans the model did not see, as it will meet them on new scans.
+/// Context 0 is the only one when the protocol runs without grouping.
 struct ProtocolData {
   std::vector<ProtocolScan> scans;
   std::vector<ParameterSet> pool;        ///< every set any method may pick
   std::vector<std::string> pool_labels;  ///< "cbs" (defaults) or the set file's stem
-  std::vector<std::vector<ScanScore>> scores;  ///< [pool set][scan]
+  std::vector<std::vector<ScanScore>> scores;  ///< [pool set][scan] (unused for grouping sets)
   std::vector<std::size_t> auto_candidates;    ///< pool indices of auto's candidates, in order
-  std::vector<std::vector<std::vector<double>>> features;  ///< [scan][auto candidate][feature]
-  std::vector<std::vector<double>> scene;                  ///< [scan] describeScene values
-  double seconds = 0;                                      ///< wall-clock time to compute it
+  /// [scan][context][auto candidate][feature]
+  std::vector<std::map<unsigned, std::vector<std::vector<double>>>> features;
+  /// [scan][context]: score of the grouping segmentation with that context's model
+  std::vector<std::map<unsigned, ScanScore>> grouping_scores;
+  std::vector<std::vector<double>> scene;  ///< [scan] describeScene values
+  /// Contexts to compute per scan (filled by the caller; {0} when empty).
+  std::vector<std::vector<unsigned>> scan_contexts;
+  /// Grouping models by context (empty without grouping).
+  std::map<unsigned, std::shared_ptr<const grouping::Model>> models;
+  double seconds = 0;  ///< wall-clock time to compute it
+
+  /// True when grouping models take part.
+  bool contextual() const { return !models.empty(); }
+  /// The context of scan `i` for a method fitted on the categories `training` (see above).
+  unsigned contextFor(unsigned training, std::size_t i) const;
+  /// Score of pool set `set` on scan `i` in context `context`.
+  const ScanScore& score(std::size_t set, std::size_t i, unsigned context) const;
 };
+
+/// Bit of a category in context masks (1 << index in mosdCategories()), 0 for others.
+unsigned categoryBit(const std::string& category);
 
 /// The pool: for every algorithm except auto its defaults and shipped sets, then any of
 /// `auto_candidates` (labels as candidateSet) not yet in it.
@@ -70,7 +100,9 @@ class FoldTraining {
  public:
   FoldTraining(const ProtocolData& data, std::vector<std::size_t> training);
   const std::vector<std::size_t>& scans() const { return training_; }
-  const ProtocolData& poolOnly() const { return data_; }  ///< use only pool / labels / candidates
+  const ProtocolData& poolOnly() const { return data_; }  ///< use only pool / labels / candidates / models
+  /// Categories of the training scans (context bitmask).
+  unsigned categories() const { return mask_; }
   const ProtocolScan& scan(std::size_t i) const;
   const ScanScore& score(std::size_t set, std::size_t i) const;
   const std::vector<std::vector<double>>& features(std::size_t i) const;
@@ -82,6 +114,7 @@ class FoldTraining {
   const ProtocolData& data_;
   std::vector<std::size_t> training_;
   std::vector<char> allowed_;
+  unsigned mask_ = 0;
 };
 
 /// A fitted predictor.
@@ -103,7 +136,8 @@ class ProtocolMethod {
   virtual std::unique_ptr<FittedMethod> fit(const FoldTraining& training) const = 0;
 };
 
-/// Known method names: the registered algorithms except auto, then auto, auto-scene, auto-single.
+/// Known method names: the registered algorithms except auto and grouping, then grouping (a
+/// model trained per fold) when built in, auto, auto-scene, auto-single.
 std::vector<std::string> protocolMethodNames();
 /// ParameterError listing the known names for an unknown one.
 std::unique_ptr<ProtocolMethod> makeProtocolMethod(const std::string& name);
@@ -122,6 +156,8 @@ struct CrossvalOptions {
   std::string scenes_dir;              ///< folder of scene descriptions (scenes/<group>/*.json)
   int scene_scans = 2;                 ///< virtual-Kinect scans per scene
   int jobs = 0;                        ///< scans segmented in parallel (0 = all cores)
+  bool grouping = true;                ///< train grouping models per fold (when built in)
+  std::string grouping_backend;        ///< classifier backend of those models ("" = its default)
 };
 
 struct FoldResult {

@@ -92,13 +92,16 @@ const std::vector<std::string>& candidateFeatureNames() {
       "coverage",            // object points / valid points
       "fragment_share",      // objects below kFragmentPoints / objects
       "largest_share",       // largest object's points / object points
+      "grouping_agreement",  // grouping::agreement with the learned pair model (0.5 = none)
   };
   return names;
 }
 
 std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::vector<std::uint32_t>*>& labels,
-                                                   std::size_t valid) {
+                                                   std::size_t valid, const std::vector<double>& agreement) {
   const std::size_t n = labels.size();
+  if (!agreement.empty() && agreement.size() != n)
+    throw Error("", "agreement", "candidateFeatures: one agreement per candidate needed");
   std::vector<std::vector<double>> pair(n, std::vector<double>(n, 1.0));
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) pair[i][j] = pair[j][i] = overlapF(*labels[i], *labels[j]);
@@ -138,7 +141,8 @@ std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::
               std::log1p(objects[c]),
               valid ? double(covered) / double(valid) : 0.0,
               sizes[c].empty() ? 0.0 : double(fragments) / double(sizes[c].size()),
-              covered ? double(largest) / double(covered) : 0.0};
+              covered ? double(largest) / double(covered) : 0.0,
+              agreement.empty() ? 0.5 : agreement[c]};
   }
   return out;
 }
@@ -183,15 +187,21 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   const std::size_t p = nc + nf;
   Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(p, p);
   Eigen::VectorXd atb = Eigen::VectorXd::Zero(p);
-  for (const auto& s : samples)
+  // The target is each candidate's F relative to the scan's mean over candidates: only the
+  // order within a scan matters for the choice, and hard scans (every candidate low) would
+  // otherwise dominate the fit.
+  for (const auto& s : samples) {
+    double scan_mean = 0;
+    for (std::size_t c = 0; c < nc; ++c) scan_mean += (std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0) / nc;
     for (std::size_t c = 0; c < nc; ++c) {
       Eigen::VectorXd x = Eigen::VectorXd::Zero(p);
       x(c) = 1;
       for (std::size_t j = 0; j < nf; ++j) x(nc + j) = (s.features[c][j] - out.mean_[j]) / out.scale_[j];
-      const double y = std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0;
+      const double y = (std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0) - scan_mean;
       ata += x * x.transpose();
       atb += y * x;
     }
+  }
   for (std::size_t j = 0; j < nf; ++j) ata(nc + j, nc + j) += ridge;
   for (std::size_t c = 0; c < nc; ++c) ata(c, c) += 1e-9;
   const Eigen::VectorXd beta = ata.ldlt().solve(atb);

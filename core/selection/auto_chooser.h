@@ -9,6 +9,8 @@
 ///    candidate that the others agree with is rarely the broken one;
 ///  - plausibility of its segments: object count relative to the candidates' median, coverage of
 ///    the valid points, share of tiny fragments, share of the largest object (under-segmentation);
+///  - the learned grouping model's agreement with the candidate's objects and boundaries
+///    (grouping::agreement: P(same object) of the patch pairs it joins, 1 - P of those it cuts);
 ///  - the scene description of core/selection (scene_features.h) for the "scene" chooser.
 ///
 /// The chooser's weights are fitted on labelled scans (the leave-one-category-out protocol fits
@@ -55,9 +57,10 @@ const std::vector<std::string>& candidateFeatureNames();
 
 /// Per candidate, its feature row (candidateFeatureNames) from the object-label images of every
 /// candidate segmentation of one scan (`labels[c]`, all of the scan's size). `valid` = number of
-/// finite points of the scan.
+/// finite points of the scan; `agreement` (empty, or one per candidate) the grouping model's
+/// agreement with each candidate (grouping::agreement), 0.5 (no evidence) when empty.
 std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::vector<std::uint32_t>*>& labels,
-                                                   std::size_t valid);
+                                                   std::size_t valid, const std::vector<double>& agreement = {});
 
 /// One labelled training scan for the chooser.
 struct ChooserSample {
@@ -80,7 +83,7 @@ class AutoChooser {
   /// unknown kind or features of the wrong shape.
   int choose(const std::string& kind, const std::vector<std::vector<double>>& features,
              const std::vector<double>& scene) const;
-  /// The consensus chooser's predicted F of each candidate.
+  /// The consensus chooser's predicted F of each candidate relative to the scan's mean over candidates.
   std::vector<double> predictedF(const std::vector<std::vector<double>>& features) const;
 
   const std::vector<ParameterSet>& candidates() const { return candidates_; }

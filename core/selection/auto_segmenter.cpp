@@ -9,6 +9,7 @@
 #include "core/common/timer.h"
 #include "core/preprocess/preprocess.h"
 #include "core/segmentation/factories.h"
+#include "core/selection/grouping_available.h"
 #include "core/selection/scene_features.h"
 
 namespace rasor {
@@ -63,7 +64,7 @@ std::vector<ParameterSet> withPreprocessing(const std::vector<ParameterSet>& can
 }
 
 CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& sets, ProgressSink* progress,
-                           bool features) {
+                           bool features, const grouping::Model* model) {
   CandidateRun run;
   run.segmentations.resize(sets.size());
   CandidateCache cache(currentPreprocessCache());
@@ -76,6 +77,12 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
   for (int c = 0; c < n; ++c) {
     try {
       ScopedPreprocessCache use(&cache);
+#if RASOR_HAVE_GROUPING
+      if (model && sets[c].algorithm() == "grouping") {
+        run.segmentations[c] = grouping::segment(scan, sets[c], *model, &cancel);
+        continue;
+      }
+#endif
       run.segmentations[c] = SegmenterRegistry::instance().get(sets[c].algorithm()).segment(scan, sets[c], &cancel);
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
@@ -87,12 +94,20 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
   if (!features) return run;
   std::vector<const std::vector<std::uint32_t>*> labels;
   for (const auto& s : run.segmentations) labels.push_back(&s.labels);
-  run.features = candidateFeatures(labels, scan.validCount());
+  std::vector<double> agreement;
+#if RASOR_HAVE_GROUPING
+  if (model) {
+    const grouping::Evidence ev = grouping::evidence(scan, *model);
+    for (const auto& s : run.segmentations) agreement.push_back(grouping::agreement(ev, s));
+  }
+#endif
+  run.features = candidateFeatures(labels, scan.validCount(), agreement);
   run.features_ms = sw.lap();
   return run;
 }
 
-AutoSegmenter::AutoSegmenter(std::shared_ptr<const AutoChooser> chooser) : chooser_(std::move(chooser)) {
+AutoSegmenter::AutoSegmenter(std::shared_ptr<const AutoChooser> chooser, std::shared_ptr<const grouping::Model> model)
+    : chooser_(std::move(chooser)), model_(std::move(model)) {
   schema_ = ParameterSchema(preprocessSpecs());
   schema_.append({choiceSpec(kChooserKey, "Chooser", AutoChooser::kinds(), "consensus",
                              "How the candidate segmentations are compared without ground truth: consensus = "
@@ -114,7 +129,11 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
   checkCancel(progress);
   Stopwatch sw;
   const std::vector<ParameterSet> sets = withPreprocessing(ch.candidates(), params);
-  CandidateRun run = runCandidates(scan, sets, progress);
+  const grouping::Model* model = model_.get();
+#if RASOR_HAVE_GROUPING
+  if (!model) model = &grouping::defaultModel();
+#endif
+  CandidateRun run = runCandidates(scan, sets, progress, true, model);
   checkCancel(progress);
   std::vector<double> scene;
   if (kind == "scene") scene = describeScene(scan).values;

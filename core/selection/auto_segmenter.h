@@ -16,6 +16,10 @@
 
 namespace rasor {
 
+namespace grouping {
+class Model;
+}
+
 /// The candidate segmentations of one scan, in the chooser's candidate order.
 struct CandidateRun {
   std::vector<Segmentation> segmentations;
@@ -29,14 +33,17 @@ std::vector<ParameterSet> withPreprocessing(const std::vector<ParameterSet>& can
 
 /// Segments `scan` with every set (OpenMP over candidates, deterministic: each result depends
 /// only on its set) through one shared preprocessing cache, and computes the features unless
-/// `features` is false.
+/// `features` is false. With a grouping `model`, `grouping` sets segment with it (instead of the
+/// shipped default model) and the features include every candidate's agreement with it.
 CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& sets, ProgressSink* progress = nullptr,
-                           bool features = true);
+                           bool features = true, const grouping::Model* model = nullptr);
 
 class AutoSegmenter : public Segmenter {
  public:
-  /// Uses `chooser`, or the shipped one (resources/auto/chooser.json, loaded on first use) when null.
-  explicit AutoSegmenter(std::shared_ptr<const AutoChooser> chooser = nullptr);
+  /// Uses `chooser`, or the shipped one (resources/auto/chooser.json, loaded on first use) when
+  /// null; `model` for the grouping candidate and agreement, or the shipped grouping model.
+  explicit AutoSegmenter(std::shared_ptr<const AutoChooser> chooser = nullptr,
+                         std::shared_ptr<const grouping::Model> model = nullptr);
   std::string name() const override { return "auto"; }
   std::string description() const override;
   const ParameterSchema& schema() const override { return schema_; }
@@ -45,6 +52,7 @@ class AutoSegmenter : public Segmenter {
  private:
   const AutoChooser& chooser() const;
   std::shared_ptr<const AutoChooser> chooser_;
+  std::shared_ptr<const grouping::Model> model_;
   ParameterSchema schema_;
 };
 
