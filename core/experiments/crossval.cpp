@@ -574,6 +574,15 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
     }
   }
 
+  for (std::size_t i = 0; i < learn.scans.size(); ++i) {
+    const unsigned ctx = learn.contextFor(all_categories & ~categoryBit(learn.scans[i].category), i);
+    nlohmann::json f = nlohmann::json::array(), rows = nlohmann::json::array();
+    for (std::size_t c : learn.auto_candidates) f.push_back(learn.score(c, i, ctx).f);
+    const auto it = learn.features[i].find(ctx);
+    if (it != learn.features[i].end()) rows = it->second;
+    report.scans.push_back({{"name", learn.scans[i].name}, {"category", learn.scans[i].category}, {"candidate_f", f},
+                            {"features", rows}, {"scene", learn.scene[i]}});
+  }
   std::vector<std::size_t> all(learn.scans.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   const FoldTraining all_learn(learn, all);
@@ -643,7 +652,8 @@ nlohmann::json CrossvalReport::toJson() const {
           {"scene_scans", scene_scans},
           {"oracle_auto_candidates_f", oracle_f},
           {"seconds", seconds},
-          {"methods", ms}};
+          {"methods", ms},
+          {"scans", scans}};
 }
 
 std::string CrossvalReport::table() const {

@@ -44,8 +44,8 @@ ProtocolData handMadeData() {
   }
   d.auto_candidates = {0, 1};
   for (std::size_t i = 0; i < d.scans.size(); ++i) {
-    d.features.push_back({std::vector<double>(candidateFeatureNames().size(), 0.5),
-                          std::vector<double>(candidateFeatureNames().size(), 0.5)});
+    const std::vector<double> row(candidateFeatureNames().size(), 0.5);
+    d.features.push_back({{0u, {row, row}}});
     d.scene.push_back(std::vector<double>(3, double(i)));
   }
   return d;
