@@ -32,5 +32,6 @@ void addScoreCommand(CLI::App& app);
 void addBenchRecognitionCommand(CLI::App& app);
 void addSelectCommands(CLI::App& app);  // train-selector, select
 void addCrossvalCommand(CLI::App& app);
+void addExportAslibCommand(CLI::App& app);
 
 }  // namespace rasor::cli

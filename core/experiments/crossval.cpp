@@ -59,7 +59,7 @@ void buildPool(ProtocolData& data, const std::vector<std::string>& algorithms,
   data.pool_labels.clear();
   data.auto_candidates.clear();
   std::vector<fs::path> files;
-  const fs::path dir = fs::path(sourceDir()) / "resources" / "parameter-sets";
+  const fs::path dir = fs::path(resourceRoot()) / "resources" / "parameter-sets";
   if (fs::is_directory(dir))
     for (const auto& e : fs::directory_iterator(dir))
       if (e.path().extension() == ".json") files.push_back(e.path());
@@ -594,7 +594,7 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
   }
 
   if (options.scenes) {
-    const std::string dir = options.scenes_dir.empty() ? sourceDir() + "/scenes" : options.scenes_dir;
+    const std::string dir = options.scenes_dir.empty() ? resourceRoot() + "/scenes" : options.scenes_dir;
     if (!fs::is_directory(dir)) throw IoError(dir, "--scenes-dir", "folder does not exist");
     std::vector<fs::path> scene_files;
     for (const auto& e : fs::recursive_directory_iterator(dir))

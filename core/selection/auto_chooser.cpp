@@ -34,7 +34,7 @@ ParameterSet candidateSet(const std::string& label) {
     d.setName(label);
     return d;
   }
-  ParameterSet set = loadParameterSetFile(sourceDir() + "/resources/parameter-sets/" + label + ".json");
+  ParameterSet set = loadParameterSetFile(resourceRoot() + "/resources/parameter-sets/" + label + ".json");
   set.setName(label);
   return set;
 }
@@ -312,7 +312,7 @@ AutoChooser AutoChooser::load(const std::string& path) {
   return out;
 }
 
-std::string AutoChooser::shippedPath() { return sourceDir() + "/resources/auto/chooser.json"; }
+std::string AutoChooser::shippedPath() { return resourceRoot() + "/resources/auto/chooser.json"; }
 
 const AutoChooser& AutoChooser::shipped() {
   static std::once_flag once;

@@ -94,7 +94,7 @@ class AutoChooser {
   void save(const std::string& path) const;
   /// IoError for a missing file, FormatError naming the file and the field for anything else.
   static AutoChooser load(const std::string& path);
-  /// The shipped chooser, resources/auto/chooser.json of the source tree (loaded once; throws
+  /// The shipped chooser, resources/auto/chooser.json under resourceRoot() (loaded once; throws
   /// as load() when the file is missing or broken).
   static const AutoChooser& shipped();
   static std::string shippedPath();
