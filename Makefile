@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model package package-check clean fuzz sanitize robustness
+.PHONY: all deps configure build run test bench screenshots model auto-chooser crossval package package-check clean fuzz sanitize robustness
 
 # The default recognition model ships in resources/models (generated, committed): `make run`
 # opens the window without training. `make model` retrains it from its recipe
@@ -45,6 +45,16 @@ screenshots: build
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+
+# auto's shipped chooser (resources/auto/chooser.json), fitted on all 45 mOSD learn scans; the
+# same run prints the leave-one-category-out protocol of auto (a few minutes on 2 cores).
+auto-chooser: build
+	$(BUILD_DIR)/app/rasor-cli crossval --input $(RASOR_DATA)/mosd/learn --methods auto \
+	  --candidates lccp,cbs,sci-generic-1 --write-chooser resources/auto/chooser.json
+
+# The protocol table of the README: every method, per fold, plus the generated scenes.
+crossval: build
+	$(BUILD_DIR)/app/rasor-cli crossval --input $(RASOR_DATA)/mosd/learn --scenes --out $(BUILD_DIR)/crossval.json
 
 # The Debian package (CPack; dependencies from dpkg-shlibdeps): $(BUILD_DIR)/rasor_VERSION_ARCH.deb.
 package: build

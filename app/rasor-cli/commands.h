@@ -31,6 +31,7 @@ void addRecognizeCommand(CLI::App& app);
 void addScoreCommand(CLI::App& app);
 void addBenchRecognitionCommand(CLI::App& app);
 void addSelectCommands(CLI::App& app);  // train-selector, select
+void addCrossvalCommand(CLI::App& app);
 void addExportAslibCommand(CLI::App& app);
 
 }  // namespace rasor::cli

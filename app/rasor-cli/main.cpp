@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   rasor::cli::addScoreCommand(app);
   rasor::cli::addBenchRecognitionCommand(app);
   rasor::cli::addSelectCommands(app);
+  rasor::cli::addCrossvalCommand(app);
   rasor::cli::addExportAslibCommand(app);
   try {
     app.parse(argc, argv);
