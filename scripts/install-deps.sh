@@ -10,6 +10,10 @@ PKGS=(
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   help2man dpkg-dev file libopenmpi-dev openmpi-bin
 )
+# `install-deps.sh fuzz` (make fuzz) adds clang with libFuzzer and clang's OpenMP runtime.
+if [ "${1:-}" = "fuzz" ]; then
+  PKGS+=(clang libfuzzer-14-dev libomp-14-dev)
+fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "core/common/atomic_file.h"
+#include "core/io/scan_check.h"
 #include "core/common/error.h"
+#include "core/segmentation/lookup.h"
 #include "core/common/timer.h"
 #include "core/experiments/scores.h"
 #include "core/experiments/store.h"
@@ -70,7 +72,7 @@ void writeFileOnce(const std::string& path, const std::string& text) {
 
 SweepJob prepareSweep(const ExperimentDefinition& def) {
   SweepJob job;
-  job.segmenter = &SegmenterRegistry::instance().get(def.algorithm);
+  job.segmenter = &segmenterNamedIn(def.algorithm, def.source);
   job.sets = expandGrid(def);
   job.scenes = resolveScenes(def);
   for (const auto& spec : def.scores) {
@@ -87,6 +89,18 @@ SweepJob prepareSweep(const ExperimentDefinition& def) {
       slot->scene = &s;
       slot->index = k;
       job.slots.push_back(std::move(slot));
+    }
+  }
+  // Every scan file is checked before any runner creates the results folder: a sweep that
+  // cannot run leaves nothing behind (scene descriptions were validated when parsed).
+  for (const auto& st : job.stored_scans) {
+    if (job.scenes[st.scene].scene.description) continue;
+    try {
+      checkScanFile(st.source);
+    } catch (const IoError& e) {
+      throw IoError(def.source, "scenes", e.what());
+    } catch (const Error& e) {
+      throw FormatError(def.source, "scenes", e.what());
     }
   }
   return job;

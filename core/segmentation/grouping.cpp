@@ -1,7 +1,6 @@
 #include "core/segmentation/grouping.h"
 
 #include "core/grouping/grouping.h"
-#include "core/segmentation/factories.h"
 
 namespace rasor {
 

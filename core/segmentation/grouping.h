@@ -22,4 +22,7 @@ class GroupingSegmenter : public Segmenter {
   Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
 };
 
+/// Factory for the registry (declared here rather than in factories.h, which every algorithm includes).
+std::unique_ptr<Segmenter> makeGroupingSegmenter();
+
 }  // namespace rasor
