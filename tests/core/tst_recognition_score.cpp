@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/common/build_info.h"
 #include "common/testdata.h"
 #include "core/io/scene.h"
 #include "core/recognition/recognizer.h"
@@ -93,4 +94,3 @@ class TestRecognitionScore : public QObject {
 
 QTEST_APPLESS_MAIN(TestRecognitionScore)
 #include "tst_recognition_score.moc"
-#include "core/common/build_info.h"

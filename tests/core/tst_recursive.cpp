@@ -3,6 +3,7 @@
 // a refinement that cannot split changes nothing, and depth 0 is the first stage alone.
 #include <QtTest>
 
+#include "core/common/build_info.h"
 #include "common/default_scene_model.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
@@ -78,4 +79,3 @@ class TestRecursive : public QObject {
 
 QTEST_APPLESS_MAIN(TestRecursive)
 #include "tst_recursive.moc"
-#include "core/common/build_info.h"

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/common/build_info.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
 #include "core/synth/scene_description.h"
@@ -221,4 +222,3 @@ class TestSceneLibrary : public QObject {
 
 QTEST_APPLESS_MAIN(TestSceneLibrary)
 #include "tst_scene_library.moc"
-#include "core/common/build_info.h"

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "core/common/build_info.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
@@ -203,4 +204,3 @@ class TestSelection : public QObject {
 
 QTEST_APPLESS_MAIN(TestSelection)
 #include "tst_selection.moc"
-#include "core/common/build_info.h"

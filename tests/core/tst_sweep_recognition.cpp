@@ -7,6 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "core/common/build_info.h"
 #include "common/default_scene_model.h"
 #include "core/common/error.h"
 #include "core/experiments/analysis.h"
@@ -92,4 +93,3 @@ class TestSweepRecognition : public QObject {
 
 QTEST_APPLESS_MAIN(TestSweepRecognition)
 #include "tst_sweep_recognition.moc"
-#include "core/common/build_info.h"

@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 
+#include "core/common/build_info.h"
 #include "core/common/error.h"
 #include "core/synth/kinect_model.h"
 #include "core/synth/virtual_kinect.h"
@@ -425,4 +426,3 @@ class TestVirtualKinect : public QObject {
 
 QTEST_APPLESS_MAIN(TestVirtualKinect)
 #include "tst_virtual_kinect.moc"
-#include "core/common/build_info.h"

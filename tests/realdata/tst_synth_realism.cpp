@@ -14,6 +14,7 @@
 #include <numeric>
 #include <vector>
 
+#include "core/common/build_info.h"
 #include "common/testdata.h"
 #include "core/geometry/plane.h"
 #include "core/io/scan.h"
@@ -283,4 +284,3 @@ class TestSynthRealism : public QObject {
 
 QTEST_APPLESS_MAIN(TestSynthRealism)
 #include "tst_synth_realism.moc"
-#include "core/common/build_info.h"

@@ -14,6 +14,7 @@
 
 #include <vtkRenderer.h>
 
+#include "core/common/build_info.h"
 #include "widgets/annotation_panel.h"
 
 #include "common/synthetic_tabletop.h"
@@ -431,4 +432,3 @@ int main(int argc, char** argv) {
 }
 
 #include "tst_render.moc"
-#include "core/common/build_info.h"

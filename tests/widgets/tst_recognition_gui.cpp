@@ -6,6 +6,7 @@
 #include <QTemporaryDir>
 #include <fstream>
 
+#include "core/common/build_info.h"
 #include "common/default_scene_model.h"
 #include "core/recognition/model.h"
 #include "core/synth/turntable.h"
@@ -77,4 +78,3 @@ class TstRecognitionGui : public QObject {
 
 QTEST_MAIN(TstRecognitionGui)
 #include "tst_recognition_gui.moc"
-#include "core/common/build_info.h"

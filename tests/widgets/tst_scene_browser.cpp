@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "core/common/build_info.h"
 #include "widgets/main_window.h"
 
 using namespace rasor;
@@ -63,4 +64,3 @@ class TstSceneBrowser : public QObject {
 
 QTEST_MAIN(TstSceneBrowser)
 #include "tst_scene_browser.moc"
-#include "core/common/build_info.h"
