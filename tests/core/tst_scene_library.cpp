@@ -94,7 +94,14 @@ class TestSceneLibrary : public QObject {
     // Errors name the field.
     json c = base;
     c["objects"] = json::array({{{"model", "NO-SUCH-OBJECT"}}});
-    QVERIFY_THROWS_EXCEPTION(IoError, synth::parseSceneDescription(c, "c.json"));
+    // A missing object model is reported under the referring description and key.
+    try {
+      synth::parseSceneDescription(c, "c.json");
+      QFAIL("a missing object model was accepted");
+    } catch (const Error& e) {
+      const QString m = e.what();
+      QVERIFY2(m.contains("c.json") && m.contains("objects[0].model") && m.contains("does not exist"), e.what());
+    }
     c["objects"] = json::array({{{"model", "PFANNER"}, {"size", 3}}});
     QVERIFY_THROWS_EXCEPTION(FormatError, synth::parseSceneDescription(c, "c.json"));
   }
