@@ -51,9 +51,11 @@ nlohmann::json turntableScene(const std::string& object, const TurntableView& v,
       {{"name", "floor"}, {"type", "plane"}, {"point", {0, 0, -0.74}}, {"normal", {0, 0, 1}},
        {"material", {{"texture", "checker"}, {"colors", {{150, 148, 142}, {128, 126, 120}}}, {"period", 0.3}}}},
   });
-  // Paths become absolute: the parser would resolve them against the (virtual) scene's folder.
+  // The virtual scene's source is the object file itself (renderTurntableView), so a path becomes
+  // its file name, resolved against its own folder: the parser confines model paths to the
+  // description's folder and refuses absolute ones.
   const bool is_path = object.find('/') != std::string::npos || object.find('.') != std::string::npos;
-  json obj = {{"model", is_path ? std::filesystem::absolute(object).string() : object}, {"position", {0, 0, 0}}, {"yaw_deg", v.phi_deg}};
+  json obj = {{"model", is_path ? std::filesystem::path(object).filename().string() : object}, {"position", {0, 0, 0}}, {"yaw_deg", v.phi_deg}};
   j["objects"] = json::array({obj});
   return j;
 }

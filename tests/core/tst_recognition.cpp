@@ -251,8 +251,9 @@ class TestRecognition : public QObject {
         scaled.extent *= scale;
         const Recognition r = recognizeDescriptor(model_, scaled, RecognitionParams{});
         QVERIFY2(!r.known, h.object.c_str());
-        // Either every candidate failed the size check, or the ones of a similar size match badly.
-        QVERIFY2(r.reason == "size mismatch" || r.reason == "Q < 1", r.reason.c_str());
+        // Either every candidate failed the size check, or the ones of a similar size match badly
+        // (by shape, Q < 1, or by colour: the held-out views' colours are compared since model 3).
+        QVERIFY2(r.reason == "size mismatch" || r.reason == "Q < 1" || r.reason == "colour mismatch", r.reason.c_str());
         if (r.reason == "size mismatch") QCOMPARE(QString::fromStdString(r.best_name), QString::fromStdString(same.best_name));
         mismatches += r.reason == "size mismatch";
         RecognitionParams off;
