@@ -2,7 +2,8 @@
 #   PREFIX/bin/rasor, rasor-cli
 #   PREFIX/share/rasor/{resources,scenes}        found at run time by rasor::resourceRoot()
 #   PREFIX/share/applications/rasor.desktop, share/icons/hicolor/scalable/apps/rasor.svg
-#   PREFIX/share/man/man1/rasor-cli.1.gz           generated from `rasor-cli --help` by help2man
+#   PREFIX/share/man/man1/rasor{,-cli}.1.gz       generated from each program's --help by help2man
+#   PREFIX/share/doc/rasor/{copyright,changelog.gz}
 include(GNUInstallDirs)
 
 install(TARGETS rasor rasor-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -14,25 +15,43 @@ install(FILES ${PROJECT_SOURCE_DIR}/packaging/rasor.desktop DESTINATION ${CMAKE_
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/rasor.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/copyright DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
+# Debian policy wants a man page per program and a changelog in the doc folder.
 find_program(HELP2MAN help2man)
 if(HELP2MAN)
-  set(RASOR_MAN ${CMAKE_BINARY_DIR}/man/rasor-cli.1)
-  add_custom_command(OUTPUT ${RASOR_MAN}.gz
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
-    COMMAND ${HELP2MAN} --no-info --no-discard-stderr --section=1
-            --name="segment and recognise objects in RGB-D point clouds" --output=${RASOR_MAN} $<TARGET_FILE:rasor-cli>
-    COMMAND gzip -n -9 -f ${RASOR_MAN}
-    DEPENDS rasor-cli VERBATIM)
-  add_custom_target(rasor_man ALL DEPENDS ${RASOR_MAN}.gz)
-  install(FILES ${RASOR_MAN}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  set(RASOR_MAN_DIR ${CMAKE_BINARY_DIR}/man)
+  set(RASOR_MAN_rasor-cli_NAME "segment and recognise objects in RGB-D point clouds")
+  set(RASOR_MAN_rasor_NAME "GUI for adaptive segmentation and object recognition in RGB-D point clouds")
+  set(RASOR_MAN_PAGES)
+  foreach(program rasor-cli rasor)
+    set(page ${RASOR_MAN_DIR}/${program}.1)
+    # rasor answers --help and --version before it needs a display; offscreen is a safety net.
+    add_custom_command(OUTPUT ${page}.gz
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${RASOR_MAN_DIR}
+      COMMAND ${CMAKE_COMMAND} -E env QT_QPA_PLATFORM=offscreen
+              ${HELP2MAN} --no-info --no-discard-stderr --section=1
+              --name=${RASOR_MAN_${program}_NAME} --output=${page} $<TARGET_FILE:${program}>
+      COMMAND gzip -n -9 -f ${page}
+      DEPENDS ${program} VERBATIM)
+    list(APPEND RASOR_MAN_PAGES ${page}.gz)
+  endforeach()
+  add_custom_target(rasor_man ALL DEPENDS ${RASOR_MAN_PAGES})
+  install(FILES ${RASOR_MAN_PAGES} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 else()
-  message(STATUS "help2man not found: no man page for rasor-cli")
+  message(STATUS "help2man not found: no man pages")
 endif()
+
+set(RASOR_CHANGELOG ${CMAKE_BINARY_DIR}/packaging/changelog.gz)
+add_custom_command(OUTPUT ${RASOR_CHANGELOG}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/packaging
+  COMMAND sh -c "gzip -n -9 -c '${PROJECT_SOURCE_DIR}/packaging/changelog' > '${RASOR_CHANGELOG}'"
+  DEPENDS ${PROJECT_SOURCE_DIR}/packaging/changelog VERBATIM)
+add_custom_target(rasor_changelog ALL DEPENDS ${RASOR_CHANGELOG})
+install(FILES ${RASOR_CHANGELOG} DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME rasor)
 set(CPACK_PACKAGE_VENDOR "The RASOR developers")
-set(CPACK_PACKAGE_CONTACT "The RASOR developers <rasor@localhost>")
+set(CPACK_PACKAGE_CONTACT "The RASOR developers <rasor-dev@example.org>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "adaptive segmentation and object recognition for RGB-D point clouds")
 # CPack puts the summary first and indents these lines itself.
 set(CPACK_PACKAGE_DESCRIPTION "RASOR segments Kinect-style RGB-D point clouds with several heterogeneous

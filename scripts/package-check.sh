@@ -38,5 +38,7 @@ trap 'umount "$root/proc" 2>/dev/null || true' EXIT
 chroot "$root" /bin/bash -c "export DEBIAN_FRONTEND=noninteractive; apt-get update -qq && apt-get install -y -qq /tmp/$(basename "$deb") >/dev/null"
 t3=$(date +%s)
 echo "apt install ./$(basename "$deb") in the chroot: $(( t3 - t2 )) s"
-chroot "$root" /bin/bash -c "cd /tmp && rasor-cli --version && rasor-cli info /usr/share/rasor/scenes/tabletop/default.json >/dev/null && rasor-cli segment -a cbs -i /usr/share/rasor/scenes/tabletop/default.json -o /tmp/seg.pcd && test -s /tmp/seg.pcd && man -w rasor-cli >/dev/null 2>&1 || test -f /usr/share/man/man1/rasor-cli.1.gz"
+chroot "$root" /bin/bash -ec "cd /tmp; rasor-cli --version; rasor-cli info /usr/share/rasor/scenes/tabletop/default.json >/dev/null
+  rasor-cli segment -a cbs -i /usr/share/rasor/scenes/tabletop/default.json -o /tmp/seg.pcd; test -s /tmp/seg.pcd
+  rasor --version; test -f /usr/share/man/man1/rasor-cli.1.gz; test -f /usr/share/man/man1/rasor.1.gz"
 echo "package-check: the package installs and segments in a fresh Debian 12 chroot ($(( $(date +%s) - t0 )) s in all)"

@@ -56,8 +56,9 @@ if(PACKAGE)
   endforeach()
   run(dpkg-deb --contents ${debs})
   foreach(f ./usr/bin/rasor ./usr/bin/rasor-cli ./usr/share/applications/rasor.desktop
-            ./usr/share/man/man1/rasor-cli.1.gz ./usr/share/rasor/scenes/tabletop/default.json
-            ./usr/share/doc/rasor/copyright)
+            ./usr/share/man/man1/rasor-cli.1.gz ./usr/share/man/man1/rasor.1.gz
+            ./usr/share/rasor/scenes/tabletop/default.json
+            ./usr/share/doc/rasor/copyright ./usr/share/doc/rasor/changelog.gz)
     string(REPLACE "." "\\." re "${f}")
     if(NOT out MATCHES " ${re}\n")
       message(FATAL_ERROR "package lacks ${f}")
