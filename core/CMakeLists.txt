@@ -15,7 +15,8 @@ target_link_libraries(rasor_core PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen nlohmann_
   OpenMP::OpenMP_CXX SQLite::SQLite3 PNG::PNG ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${XGBOOST_LIBRARY})
 # OpenCV's headers only where they are used: a flag on every unit would change every unit's
 # command line (and miss every ccache entry).
-set_source_files_properties(grouping/classifier.cpp PROPERTIES INCLUDE_DIRECTORIES "${OPENCV_INCLUDE_DIR}")
+set_source_files_properties(grouping/classifier.cpp selection/classifier.cpp ml/opencv_ml.cpp
+  PROPERTIES INCLUDE_DIRECTORIES "${OPENCV_INCLUDE_DIR}")
 target_compile_options(rasor_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 # MPI is optional: without it `sweep --mpi` reports that this build has none. Its flags go to the

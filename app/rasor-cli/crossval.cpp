@@ -34,7 +34,8 @@ void addCrossvalCommand(CLI::App& app) {
   static std::string methods, candidates, out, chooser_out;
   static bool as_json = false;
   cmd->add_option("--input", opt.learn_dir, "Folder of the mOSD learn scans (learn0.pcd ... learn44.pcd)")->required();
-  cmd->add_option("--methods", methods, "Comma-separated methods (default: every algorithm, auto, auto-scene, auto-single)");
+  cmd->add_option("--methods", methods, "Comma-separated methods (default: every algorithm, auto, auto-scene, auto-single; "
+                  "auto-scene:CLASSIFIER runs the scene chooser with another scene classifier, e.g. auto-scene:svm)");
   cmd->add_option("--candidates", candidates,
                   "auto's candidates: algorithm names (defaults) or set names of resources/parameter-sets");
   cmd->add_option("--per-category", opt.per_category, "Only the first N scans of each category (quick runs; 0 = all)")
@@ -46,7 +47,11 @@ void addCrossvalCommand(CLI::App& app) {
   cmd->add_option("--out", out, "Also write the JSON report to this file");
   cmd->add_option("--write-chooser", chooser_out, "Write auto's chooser fitted on all learn scans to this file");
   cmd->add_flag("--json", as_json, "Print JSON instead of the table");
+  static bool no_grouping = false;
+  cmd->add_flag("--no-grouping", no_grouping,
+                "Train no grouping models (no grouping method, no agreement feature; the scene and single choosers do not use them)");
   cmd->callback([] {
+    opt.grouping = !no_grouping;
     opt.methods = splitNames(methods);
     opt.candidates = splitNames(candidates);
     StderrProgress progress;

@@ -30,13 +30,16 @@ void addSelectCommands(CLI::App& app) {
     static std::vector<std::string> folders;
     static std::string out, classifier = "auto";
     static int k = 3;
+    static std::uint64_t seed = 1;
     static AnalysisOptions options;
     cmd->add_option("results", folders, "Results folders written by rasor-cli sweep over the same scenes")->required()->check(CLI::ExistingDirectory);
     cmd->add_option("-o,--out", out, "Selector file to write (JSON)")->required();
     cmd->add_option("--classifier", classifier,
-                    "Classifier kind: knn, centroid, single, or auto (the kind and k with the best leave-one-out mean; single wins ties)")
+                    "Classifier kind: knn, centroid, single, opencv-knn, svm, rtrees, boost, xgboost, or auto (the hand-written "
+                    "kind and k with the best leave-one-out mean; single wins ties)")
         ->capture_default_str();
-    cmd->add_option("-k", k, "Neighbours of the knn classifier (auto tries 1, 3, 5 and 8)")->check(CLI::Range(1, 100))->capture_default_str();
+    cmd->add_option("--seed", seed, "Seed of the library classifiers (same data and seed, same selector file)")->capture_default_str();
+    cmd->add_option("-k", k, "Neighbours of the knn and opencv-knn classifiers (auto tries knn with 1, 3, 5 and 8)")->check(CLI::Range(1, 100))->capture_default_str();
     cmd->add_option("--score", options.score, "Score the labels come from (default: the first recorded)");
     cmd->add_option("--max-sets", options.generic.max_sets, "Generic sets (candidates) per algorithm")->check(CLI::Range(1, 100))->capture_default_str();
     cmd->callback([] {
@@ -55,7 +58,7 @@ void addSelectCommands(CLI::App& app) {
         for (int kk : {1, 3, 5, 8}) tries.emplace_back("knn", kk);
         tries.emplace_back("centroid", 1);
       } else {
-        makeClassifier(classifier, k);  // unknown kinds fail before any work
+        makeClassifier(classifier, k, seed);  // unknown kinds fail before any work
         tries = {{classifier, k}};
         if (classifier != "single") tries.insert(tries.begin(), {"single", 1});
       }
@@ -63,18 +66,18 @@ void addSelectCommands(CLI::App& app) {
       std::pair<std::string, int> pick = tries.back();
       double pick_mean = -INFINITY;
       for (const auto& [kind, kk] : tries) {
-        const SelectorEvaluation e = leaveOneOut(data, kind, kk);
-        const std::string label = kind == "knn" ? "knn k=" + std::to_string(kk) : kind;
+        const SelectorEvaluation e = leaveOneOut(data, kind, kk, seed);
+        const std::string label = kind == "knn" || kind == "opencv-knn" ? kind + " k=" + std::to_string(kk) : kind;
         std::printf("leave-one-out %-9s: mean %s %.4f (best single set %s %.4f, oracle %.4f); %.0f %% of scenes within 99 %% of their best\n",
                     label.c_str(), data.score.c_str(), e.mean_chosen, e.best_single.c_str(), e.mean_best_single, e.mean_oracle, 100 * e.hit_rate);
         evals[label] = e.toJson(data);
         if (classifier == "auto" ? e.mean_chosen > pick_mean + 1e-9 : kind == classifier) pick = {kind, kk}, pick_mean = e.mean_chosen;
       }
-      AlgorithmSelector sel = AlgorithmSelector::train(data, pick.first, pick.second);
-      sel.evaluation = {{"leave_one_out", evals}, {"results", folders}, {"classifier", pick.first}, {"k", pick.second}};
+      AlgorithmSelector sel = AlgorithmSelector::train(data, pick.first, pick.second, seed);
+      sel.evaluation = {{"leave_one_out", evals}, {"results", folders}, {"classifier", pick.first}, {"k", pick.second}, {"seed", seed}};
       sel.save(out);
       std::printf("wrote %s (%s classifier%s)\n", out.c_str(), pick.first.c_str(),
-                  pick.first == "knn" ? (", k = " + std::to_string(pick.second)).c_str() : "");
+                  pick.first == "knn" || pick.first == "opencv-knn" ? (", k = " + std::to_string(pick.second)).c_str() : "");
     });
   }
   {

@@ -314,7 +314,9 @@ std::shared_ptr<const grouping::Model> modelFor(const ProtocolData& d, unsigned 
   return it == d.models.end() ? nullptr : it->second;
 }
 
-std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t) {
+/// Auto's chooser fitted on the training scans; the scene chooser with the scene classifier
+/// `scene_kind` (seed 1, as the protocol's grouping models).
+std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t, const std::string& scene_kind = "knn") {
   const ProtocolData& d = t.poolOnly();
   std::vector<ParameterSet> sets;
   std::vector<std::string> labels;
@@ -330,21 +332,22 @@ std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t) {
     for (std::size_t c : d.auto_candidates) s.truth_f.push_back(t.score(c, i).f);
     samples.push_back(std::move(s));
   }
-  auto chooser = std::make_shared<AutoChooser>(AutoChooser::fit(sets, labels, samples));
+  auto chooser = std::make_shared<AutoChooser>(AutoChooser::fit(sets, labels, samples, 1.0, 5, scene_kind, 1));
   chooser->trained_on = std::to_string(samples.size()) + " labelled scans";
   return chooser;
 }
 
 class AutoMethod : public ProtocolMethod {
  public:
-  AutoMethod(std::string name, std::string kind) : name_(std::move(name)), kind_(std::move(kind)) {}
+  AutoMethod(std::string name, std::string kind, std::string scene_kind = "knn")
+      : name_(std::move(name)), kind_(std::move(kind)), scene_kind_(std::move(scene_kind)) {}
   std::string name() const override { return name_; }
   std::unique_ptr<FittedMethod> fit(const FoldTraining& t) const override {
-    return std::make_unique<FittedAuto>(fitChooser(t), kind_, t.categories(), modelFor(t.poolOnly(), t.categories()));
+    return std::make_unique<FittedAuto>(fitChooser(t, scene_kind_), kind_, t.categories(), modelFor(t.poolOnly(), t.categories()));
   }
 
  private:
-  std::string name_, kind_;
+  std::string name_, kind_, scene_kind_;
 };
 
 #if RASOR_HAVE_GROUPING
@@ -404,13 +407,22 @@ std::unique_ptr<ProtocolMethod> makeProtocolMethod(const std::string& name) {
   if (name == "auto") return std::make_unique<AutoMethod>(name, "consensus");
   if (name == "auto-scene") return std::make_unique<AutoMethod>(name, "scene");
   if (name == "auto-single") return std::make_unique<AutoMethod>(name, "single");
+  // auto-scene:KIND: the scene chooser with another scene classifier (classifierKinds()).
+  if (name.rfind("auto-scene:", 0) == 0) {
+    const std::string kind = name.substr(11);
+    const auto kinds = classifierKinds();
+    if (std::find(kinds.begin(), kinds.end(), kind) != kinds.end()) return std::make_unique<AutoMethod>(name, "scene", kind);
+    std::string known;
+    for (const auto& k : kinds) known += (known.empty() ? "" : ", ") + k;
+    throw ParameterError("--methods", name, "unknown scene classifier; known: " + known);
+  }
 #if RASOR_HAVE_GROUPING
   if (name == "grouping") return std::make_unique<GroupingMethod>();
 #endif
   if (fixedAlgorithm(name) && SegmenterRegistry::instance().find(name)) return std::make_unique<FixedMethod>(name);
   std::string known;
   for (const auto& n : protocolMethodNames()) known += (known.empty() ? "" : ", ") + n;
-  throw ParameterError("--methods", name, "unknown protocol method; known: " + known);
+  throw ParameterError("--methods", name, "unknown protocol method; known: " + known + ", auto-scene:CLASSIFIER");
 }
 
 std::vector<std::vector<std::size_t>> foldsByCategory(const std::vector<ProtocolScan>& scans,

@@ -1,16 +1,12 @@
 #include "core/grouping/classifier.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/ml.hpp>
-#include <xgboost/c_api.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <numeric>
-#include <random>
 
 #include "core/common/error.h"
+#include "core/ml/opencv_ml.h"
+#include "core/ml/xgboost.h"
 
 namespace rasor::grouping {
 namespace {
@@ -54,24 +50,6 @@ struct Platt {
   double operator()(double raw) const { return 1 / (1 + std::exp(-(a * raw + b))); }
 };
 
-cv::Mat toMat(const FeatureMatrix& x) {
-  return cv::Mat(x.rows, x.cols, CV_32F, const_cast<float*>(x.data.data()));
-}
-
-/// Training rows in a seeded order: OpenCV's learners draw from a fixed internal generator,
-/// so the order is how the seed reaches them.
-std::vector<int> seededOrder(int n, std::uint64_t seed, int keep) {
-  // OpenCV's trees and boosting draw from the calling thread's cv::theRNG(): reset it, so a
-  // second training in the same process gives the same model.
-  cv::theRNG().state = seed ? seed : 1;
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(seed);
-  for (int i = n - 1; i > 0; --i) std::swap(order[i], order[std::uniform_int_distribution<int>(0, i)(rng)]);
-  if (keep > 0 && keep < n) order.resize(keep);
-  return order;
-}
-
 /// Common part of the OpenCV ml backends: text serialisation through cv::FileStorage (in
 /// memory, no timestamps, so the same model gives the same bytes) plus the Platt parameters.
 template <typename Model>
@@ -79,11 +57,7 @@ class OpenCvClassifier : public PairClassifier {
  public:
   std::string serialize() const override {
     if (!model_) throw AlgorithmError("", name(), "classifier is not trained");
-    cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-    fs << "model" << "{";
-    model_->write(fs);
-    fs << "}";
-    std::string text = fs.releaseAndGetString();
+    const std::string text = ml::writeModel(*model_);
     std::string out(16, '\0');
     std::memcpy(&out[0], &platt_.a, 8);
     std::memcpy(&out[8], &platt_.b, 8);
@@ -93,15 +67,7 @@ class OpenCvClassifier : public PairClassifier {
     if (bytes.size() < 17) throw FormatError(source, "classifier", "the " + name() + " classifier bytes are truncated");
     std::memcpy(&platt_.a, bytes.data(), 8);
     std::memcpy(&platt_.b, bytes.data() + 8, 8);
-    try {
-      cv::FileStorage fs(bytes.substr(16), cv::FileStorage::READ | cv::FileStorage::MEMORY);
-      auto m = Model::create();
-      m->read(fs["model"]);
-      if (!m->isTrained()) throw FormatError(source, "classifier", "the " + name() + " classifier is not trained");
-      model_ = m;
-    } catch (const cv::Exception& e) {
-      throw FormatError(source, "classifier", "invalid " + name() + " classifier: " + e.msg);
-    }
+    model_ = ml::readModel<Model>(bytes.substr(16), source, "classifier", name() + " classifier");
   }
 
  protected:
@@ -111,7 +77,7 @@ class OpenCvClassifier : public PairClassifier {
     std::vector<double> out(x.rows);
     if (x.rows == 0) return out;
     cv::Mat res;
-    model_->predict(toMat(x), res, cv::ml::StatModel::RAW_OUTPUT);
+    model_->predict(ml::asMat(x), res, cv::ml::StatModel::RAW_OUTPUT);
     res.convertTo(res, CV_64F);
     for (int r = 0; r < x.rows; ++r) out[r] = res.at<double>(r, 0);
     return out;
@@ -124,16 +90,7 @@ class OpenCvClassifier : public PairClassifier {
   }
   static cv::Ptr<cv::ml::TrainData> data(const FeatureMatrix& x, const std::vector<int>& y, const std::vector<int>& order,
                                          bool regression) {
-    cv::Mat samples(static_cast<int>(order.size()), x.cols, CV_32F);
-    cv::Mat responses(static_cast<int>(order.size()), 1, regression ? CV_32F : CV_32S);
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      std::memcpy(samples.ptr<float>(static_cast<int>(k)), x.row(order[k]), sizeof(float) * x.cols);
-      if (regression)
-        responses.at<float>(static_cast<int>(k), 0) = static_cast<float>(y[order[k]]);
-      else
-        responses.at<int>(static_cast<int>(k), 0) = y[order[k]];
-    }
-    return cv::ml::TrainData::create(samples, cv::ml::ROW_SAMPLE, responses);
+    return ml::trainData(x, y, order, regression);
   }
   cv::Ptr<Model> model_;
   Platt platt_;
@@ -153,7 +110,7 @@ class RTreesClassifier : public OpenCvClassifier<cv::ml::RTrees> {
     m->setActiveVarCount(0);  // sqrt(features)
     m->setCalculateVarImportance(false);
     m->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, 80, 0));
-    m->train(data(x, y, seededOrder(x.rows, seed, 0), true));
+    m->train(data(x, y, ml::seededOrder(x.rows, seed, 0), true));
     model_ = m;
     platt_ = Platt{};
   }
@@ -162,7 +119,7 @@ class RTreesClassifier : public OpenCvClassifier<cv::ml::RTrees> {
     std::vector<double> out(x.rows);
     if (x.rows == 0) return out;
     cv::Mat res;
-    model_->predict(toMat(x), res);
+    model_->predict(ml::asMat(x), res);
     for (int r = 0; r < x.rows; ++r) out[r] = std::clamp(double(res.at<float>(r, 0)), 0.0, 1.0);
     return out;
   }
@@ -180,7 +137,7 @@ class BoostClassifier : public OpenCvClassifier<cv::ml::Boost> {
     m->setMaxDepth(3);
     m->setWeightTrimRate(0);
     m->setUseSurrogates(false);
-    m->train(data(x, y, seededOrder(x.rows, seed, 0), false));
+    m->train(data(x, y, ml::seededOrder(x.rows, seed, 0), false));
     model_ = m;
     calibrate(x, y);
   }
@@ -200,7 +157,7 @@ class SvmClassifier : public OpenCvClassifier<cv::ml::SVM> {
     m->setC(2);
     m->setGamma(1.0 / std::max(1, x.cols));
     m->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER | cv::TermCriteria::EPS, 20000, 1e-4));
-    m->train(data(x, y, seededOrder(x.rows, seed, 6000), false));
+    m->train(data(x, y, ml::seededOrder(x.rows, seed, 6000), false));
     model_ = m;
     calibrate(x, y);
   }
@@ -219,7 +176,7 @@ class LogRegClassifier : public OpenCvClassifier<cv::ml::LogisticRegression> {
     m->setIterations(2000);
     m->setRegularization(cv::ml::LogisticRegression::REG_L2);
     m->setTrainMethod(cv::ml::LogisticRegression::BATCH);
-    const auto order = seededOrder(x.rows, seed, 0);
+    const auto order = ml::seededOrder(x.rows, seed, 0);
     auto d = data(x, y, order, true);  // LogisticRegression wants float labels
     m->train(d);
     model_ = m;
@@ -232,66 +189,32 @@ class LogRegClassifier : public OpenCvClassifier<cv::ml::LogisticRegression> {
 /// the same trees).
 class XgbClassifier : public PairClassifier {
  public:
-  ~XgbClassifier() override {
-    if (booster_) XGBoosterFree(booster_);
-  }
   std::string name() const override { return "xgboost"; }
   void train(const FeatureMatrix& x, const std::vector<int>& y, std::uint64_t seed) override {
     requireTwoClasses(y, name());
-    DMatrixHandle d = nullptr;
-    check(XGDMatrixCreateFromMat(x.data.data(), x.rows, x.cols, NAN, &d), "");
-    std::vector<float> labels(y.begin(), y.end());
-    check(XGDMatrixSetFloatInfo(d, "label", labels.data(), labels.size()), "");
-    if (booster_) XGBoosterFree(booster_);
-    booster_ = nullptr;
-    check(XGBoosterCreate(&d, 1, &booster_), "");
-    const std::string s = std::to_string(seed % 2147483647ull);
-    const char* params[][2] = {{"objective", "binary:logistic"}, {"tree_method", "hist"}, {"nthread", "1"},
-                               {"max_depth", "6"}, {"eta", "0.1"}, {"subsample", "0.8"},
-                               {"colsample_bytree", "0.8"}, {"min_child_weight", "2"}, {"verbosity", "0"}};
-    for (auto& p : params) check(XGBoosterSetParam(booster_, p[0], p[1]), "");
-    check(XGBoosterSetParam(booster_, "seed", s.c_str()), "");
-    for (int it = 0; it < 200; ++it) check(XGBoosterUpdateOneIter(booster_, it, d), "");
-    XGDMatrixFree(d);
+    booster_.train(x, std::vector<float>(y.begin(), y.end()),
+                   {{"objective", "binary:logistic"}, {"tree_method", "hist"}, {"nthread", "1"}, {"max_depth", "6"},
+                    {"eta", "0.1"}, {"subsample", "0.8"}, {"colsample_bytree", "0.8"}, {"min_child_weight", "2"},
+                    {"verbosity", "0"}, {"seed", std::to_string(seed % 2147483647ull)}},
+                   200);
   }
   std::vector<double> probabilities(const FeatureMatrix& x) const override {
-    if (!booster_) throw AlgorithmError("", name(), "classifier is not trained");
+    if (!booster_.trained()) throw AlgorithmError("", name(), "classifier is not trained");
     std::vector<double> out(x.rows);
-    if (x.rows == 0) return out;
-    DMatrixHandle d = nullptr;
-    check(XGDMatrixCreateFromMat(x.data.data(), x.rows, x.cols, NAN, &d), "");
-    bst_ulong len = 0;
-    const float* res = nullptr;
-    check(XGBoosterPredict(booster_, d, 0, 0, 0, &len, &res), "");
-    for (int r = 0; r < x.rows && r < static_cast<int>(len); ++r) out[r] = res[r];
-    XGDMatrixFree(d);
+    const std::vector<float> res = booster_.predict(x);
+    for (int r = 0; r < x.rows && r < static_cast<int>(res.size()); ++r) out[r] = res[r];
     return out;
   }
   std::string serialize() const override {
-    if (!booster_) throw AlgorithmError("", name(), "classifier is not trained");
-    bst_ulong len = 0;
-    const char* buf = nullptr;
-    check(XGBoosterSaveModelToBuffer(booster_, "{\"format\": \"ubj\"}", &len, &buf), "");
-    return std::string(buf, len);
+    if (!booster_.trained()) throw AlgorithmError("", name(), "classifier is not trained");
+    return booster_.save();
   }
   void deserialize(const std::string& bytes, const std::string& source) override {
-    BoosterHandle b = nullptr;
-    check(XGBoosterCreate(nullptr, 0, &b), source);
-    if (XGBoosterLoadModelFromBuffer(b, bytes.data(), bytes.size()) != 0) {
-      const std::string why = XGBGetLastError();
-      XGBoosterFree(b);
-      throw FormatError(source, "classifier", "invalid xgboost classifier: " + why.substr(0, 200));
-    }
-    XGBoosterSetParam(b, "nthread", "1");
-    if (booster_) XGBoosterFree(booster_);
-    booster_ = b;
+    booster_.load(bytes, source, "classifier", "xgboost classifier");
   }
 
  private:
-  static void check(int rc, const std::string& source) {
-    if (rc != 0) throw AlgorithmError(source, "xgboost", std::string(XGBGetLastError()).substr(0, 300));
-  }
-  BoosterHandle booster_ = nullptr;
+  ml::Booster booster_;
 };
 
 }  // namespace

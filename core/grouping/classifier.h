@@ -7,14 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "core/ml/matrix.h"
+
 namespace rasor::grouping {
 
-/// Row-major feature matrix: rows samples, cols features (already standardised).
-struct FeatureMatrix {
-  int rows = 0, cols = 0;
-  std::vector<float> data;
-  const float* row(int r) const { return data.data() + static_cast<std::size_t>(r) * cols; }
-};
+/// Row-major feature matrix (core/ml), already standardised.
+using FeatureMatrix = ml::FeatureMatrix;
 
 class PairClassifier {
  public:

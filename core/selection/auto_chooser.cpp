@@ -153,7 +153,8 @@ const std::vector<std::string>& AutoChooser::kinds() {
 }
 
 AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
-                             const std::vector<ChooserSample>& samples, double ridge, int k) {
+                             const std::vector<ChooserSample>& samples, double ridge, int k,
+                             const std::string& scene_kind, std::uint64_t seed) {
   const std::size_t nc = candidates.size(), nf = candidateFeatureNames().size();
   if (nc == 0) throw ParameterError("", "candidates", "auto chooser: no candidate");
   if (labels.size() != nc) throw ParameterError("", "labels", "auto chooser: one label per candidate needed");
@@ -220,7 +221,7 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
     x.push_back(s.scene);
     y.push_back(s.truth_f);
   }
-  out.scene_ = makeClassifier("knn", k);
+  out.scene_ = makeClassifier(scene_kind, k, seed);
   out.scene_->train(x, y);
   return out;
 }

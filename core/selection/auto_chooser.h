@@ -75,9 +75,11 @@ class AutoChooser {
   static const std::vector<std::string>& kinds();
 
   /// Fits every kind on `samples` for `candidates` (labels name them in reports). ParameterError
-  /// when there is no sample, no candidate or a sample of the wrong shape.
+  /// when there is no sample, no candidate or a sample of the wrong shape. The scene chooser uses
+  /// the scene classifier `scene_kind` (classifierKinds(), with `k` and `seed`).
   static AutoChooser fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
-                         const std::vector<ChooserSample>& samples, double ridge = 1.0, int k = 5);
+                         const std::vector<ChooserSample>& samples, double ridge = 1.0, int k = 5,
+                         const std::string& scene_kind = "knn", std::uint64_t seed = 1);
 
   /// Index of the chosen candidate for one scan, by chooser `kind`. ParameterError for an
   /// unknown kind or features of the wrong shape.

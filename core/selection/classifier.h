@@ -4,11 +4,12 @@
 /// kind plugs in with one line in makeClassifier(). Features are standardised (zero mean, unit
 /// variance over the training set) inside the classifier, so callers pass raw SceneFeatures.
 ///
-/// Why hand-written and not OpenCV's ml module: the training sets are a few dozen scenes with a
-/// dozen features, where k-nearest neighbours and nearest centroids are a few lines each and
-/// deterministic; OpenCV would add a large dependency for no measurable gain at this size.
+/// Two families behind the one interface: hand-written ones that learn from every candidate's
+/// score (knn, centroid, single), and established learners from OpenCV's ml module and XGBoost
+/// (core/ml, shared with the grouping model) that learn each scene's best candidate as a class.
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,7 +19,7 @@ namespace rasor {
 class SceneClassifier {
  public:
   virtual ~SceneClassifier() = default;
-  /// Name used in files and on the command line ("knn", "centroid", "single").
+  /// Name used in files and on the command line (classifierKinds()).
   virtual std::string kind() const = 0;
   /// Learns from feature rows `x` (equal length) and, per row, the score of every candidate
   /// (`scores[i][c]`, equal length; NaN and negative values count as 0). Absolute scores, not
@@ -44,6 +45,16 @@ std::vector<std::string> classifierKinds();
 ///  - "centroid": the nearest centroid of the scenes each candidate won.
 ///  - "single": ignores the scene, always the candidate with the best mean score (the
 ///    baseline every selector must beat: one fixed algorithm and set).
-std::unique_ptr<SceneClassifier> makeClassifier(const std::string& kind, int k = 3);
+/// Library classifiers, trained on each scene's best candidate as its class (scenes no candidate
+/// wins are left out; with fewer than two classes they always answer the one class):
+///  - "opencv-knn": cv::ml::KNearest, majority vote of the k nearest scenes (k = `k`);
+///  - "svm": cv::ml::SVM, C-SVC with an RBF kernel (C = 10, gamma = 1 / features), one-vs-one;
+///  - "rtrees": cv::ml::RTrees, 100 trees of depth <= 8, sqrt(features) per split;
+///  - "boost": cv::ml::Boost (binary only in OpenCV), one gentle-AdaBoost model of 100 depth-2
+///    trees per class against the rest; the class with the largest vote wins;
+///  - "xgboost": XGBoost multi:softprob, 50 rounds of depth-3 trees, one thread.
+/// `seed` reaches every random choice of the libraries (row order, OpenCV's generator, XGBoost's
+/// seed): the same data and seed give the same model bytes.
+std::unique_ptr<SceneClassifier> makeClassifier(const std::string& kind, int k = 3, std::uint64_t seed = 1);
 
 }  // namespace rasor

@@ -89,7 +89,7 @@ double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
 
 }  // namespace
 
-SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& classifier, int k) {
+SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& classifier, int k, std::uint64_t seed) {
   SelectorEvaluation e;
   e.classifier = classifier;
   const std::size_t n = data.scenes.size(), c = data.candidates.size();
@@ -111,7 +111,7 @@ SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& clas
       }
     int pick = static_cast<int>(single);  // a single scene: nothing to learn from
     if (!x.empty()) {
-      auto cl = makeClassifier(classifier, k);
+      auto cl = makeClassifier(classifier, k, seed);
       cl->train(x, y);
       pick = cl->predict(data.scenes[i].features.values);
     }
@@ -131,7 +131,7 @@ SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& clas
   return e;
 }
 
-AlgorithmSelector AlgorithmSelector::train(const SelectorData& data, const std::string& classifier, int k) {
+AlgorithmSelector AlgorithmSelector::train(const SelectorData& data, const std::string& classifier, int k, std::uint64_t seed) {
   std::vector<std::vector<double>> x, y;
   bool any = false;
   for (const auto& s : data.scenes) {
@@ -143,7 +143,7 @@ AlgorithmSelector AlgorithmSelector::train(const SelectorData& data, const std::
   AlgorithmSelector sel;
   sel.score_ = data.score;
   sel.candidates_ = data.candidates;
-  sel.classifier_ = makeClassifier(classifier, k);
+  sel.classifier_ = makeClassifier(classifier, k, seed);
   sel.classifier_->train(x, y);
   return sel;
 }

@@ -13,6 +13,7 @@
 /// "classifier": {"kind": ..., ...}, "evaluation": {...}}.
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,14 +62,15 @@ struct SelectorEvaluation {
   nlohmann::json toJson(const SelectorData& data) const;
 };
 
-/// Predicts every scene with a classifier trained on the other scenes.
-SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& classifier, int k = 3);
+/// Predicts every scene with a classifier (classifierKinds(), with `k` and `seed`) trained on the
+/// other scenes.
+SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& classifier, int k = 3, std::uint64_t seed = 1);
 
 class AlgorithmSelector {
  public:
   AlgorithmSelector() = default;
   /// Trains on every scene of `data`. ParameterError when no candidate scores above 0 anywhere.
-  static AlgorithmSelector train(const SelectorData& data, const std::string& classifier, int k = 3);
+  static AlgorithmSelector train(const SelectorData& data, const std::string& classifier, int k = 3, std::uint64_t seed = 1);
 
   /// The candidate for a scan (its algorithm and parameter set).
   const ParameterSet& choose(const Scan& scan) const;

@@ -86,7 +86,7 @@ class TestSelection : public QObject {
     single->train(x, y);
     QCOMPARE(single->predict({0.0, 0.0, 0.0}), 1);
     QCOMPARE(single->candidates(), 2);
-    QVERIFY_THROWS_EXCEPTION(ParameterError, makeClassifier("svm"));
+    QVERIFY_THROWS_EXCEPTION(ParameterError, makeClassifier("perceptron"));
     auto c = makeClassifier("knn");
     QVERIFY_THROWS_EXCEPTION(ParameterError, c->train({}, {}));
     QVERIFY_THROWS_EXCEPTION(ParameterError, c->train({{1.0, 2.0}, {1.0}}, {{0.5}, {0.5}}));
@@ -196,7 +196,7 @@ class TestSelection : public QObject {
     j["candidates"].erase(1);
     expect(j, "classifier");
     j = good;
-    j["classifier"]["kind"] = "svm";
+    j["classifier"]["kind"] = "perceptron";
     expect(j, "classifier");
     QVERIFY_THROWS_EXCEPTION(IoError, AlgorithmSelector::load(test::outputPath("no_such_selector.json")));
   }

@@ -533,7 +533,7 @@ def selector_cases(out, names):
     selcase("single-candidates-mismatch", {**good, "classifier": {"kind": "single", "candidates": 5, "features": nf, "choice": 0}})
     selcase("centroid-label-out", {**good, "classifier": {**cen, "labels": [9]}})
     selcase("centroid-short", {**good, "classifier": {**cen, "centroids": [[0.0] * 2]}})
-    selcase("kind-unknown", {**good, "classifier": {"kind": "svm"}})
+    selcase("kind-unknown", {**good, "classifier": {"kind": "perceptron"}})
     selcase("kind-number", {**good, "classifier": {"kind": 3}})
     selcase("candidates-empty", {**good, "candidates": []})
     selcase("candidate-unknown-alg", {**good, "candidates": [{"algorithm": "nope", "params": {}}, cands[1]]})
