@@ -674,18 +674,20 @@ std::string CrossvalReport::table() const {
     if (s.size() < w) s += std::string(w - s.size(), ' ');
     return s;
   };
-  o << pad("method", 13);
+  std::size_t mw = 13;  // method names such as auto-scene:opencv-knn are longer
+  for (const auto& m : methods) mw = std::max(mw, m.method.size() + 1);
+  o << pad("method", mw);
   if (!methods.empty())
     for (const auto& f : methods[0].folds) o << pad(f.category + " (" + std::to_string(f.scans) + ")", 15);
   o << pad("mean (" + std::to_string(learn_scans) + ")", 15);
   if (scene_count) o << "scenes (" << scene_count << ")";
-  o << "\n" << pad("", 13);
+  o << "\n" << pad("", mw);
   if (!methods.empty())
     for (std::size_t k = 0; k <= methods[0].folds.size(); ++k) o << pad("F     %75", 15);
   if (scene_count) o << "F";
   o << "\n";
   for (const auto& m : methods) {
-    o << pad(m.method, 13);
+    o << pad(m.method, mw);
     for (const auto& f : m.folds) o << pad(fixed(f.mean.f) + " " + fixed(f.mean.p75), 15);
     o << pad(fixed(m.mean.f) + " " + fixed(m.mean.p75), 15);
     if (m.has_scenes) o << fixed(m.scenes_f);
@@ -694,7 +696,7 @@ std::string CrossvalReport::table() const {
   if (oracle_f > 0) o << "oracle of auto's candidates (per scan best, not a method): F " << fixed(oracle_f) << "\n";
   o << "\nchosen inside each fold:\n";
   for (const auto& m : methods) {
-    o << "  " << pad(m.method, 13);
+    o << "  " << pad(m.method, mw);
     for (std::size_t k = 0; k < m.folds.size(); ++k) o << (k ? ", " : "") << m.folds[k].choice;
     if (m.has_scenes) o << "; all learn (scenes): " << m.scenes_choice;
     o << "\n";
