@@ -227,6 +227,24 @@ class TestCliSweep : public QObject {
     QVERIFY(seg["objects"].get<int>() >= 1);
     QVERIFY(fs::exists(out));
 
+    // A library classifier through the CLI: the same seed gives the same classifier, `select`
+    // reads the embedded model back; an unknown kind lists the kinds.
+    const std::string svm = dir_ + "/selector-svm.json", svm2 = dir_ + "/selector-svm-2.json";
+    for (const auto& path : {svm, svm2}) {
+      r = cli({"train-selector", q(dir_ + "/full"), q(dir_ + "/sci"), "--out", q(path), "--max-sets", "2", "--classifier", "svm", "--seed", "3"});
+      QVERIFY2(r.code == 0, (r.out + r.err).c_str());
+      QVERIFY2(q(r.out).contains("leave-one-out svm"), r.out.c_str());
+    }
+    const json js = json::parse(readAll(svm));
+    QCOMPARE(js["classifier"]["kind"].get<std::string>(), std::string("svm"));
+    QCOMPARE(js["classifier"], json::parse(readAll(svm2))["classifier"]);
+    r = cli({"select", "--selector", q(svm), "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "--json"});
+    QVERIFY2(r.code == 0, r.err.c_str());
+    QVERIFY(json::parse(r.out).contains("choice"));
+    r = cli({"train-selector", q(dir_ + "/full"), q(dir_ + "/sci"), "--out", q(dir_ + "/none.json"), "--classifier", "perceptron"});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(q(r.err).contains("perceptron") && q(r.err).contains("xgboost"), r.err.c_str());
+
     // Errors name the problem: both -a and --selector, a broken selector file.
     r = cli({"segment", "--selector", q(sel), "-a", "cbs", "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "-o", q(out)});
     QCOMPARE(r.code, 1);
