@@ -314,7 +314,9 @@ std::shared_ptr<const grouping::Model> modelFor(const ProtocolData& d, unsigned 
   return it == d.models.end() ? nullptr : it->second;
 }
 
-std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t) {
+/// Auto's chooser fitted on the training scans; the scene chooser with the scene classifier
+/// `scene_kind` (seed 1, as the protocol's grouping models).
+std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t, const std::string& scene_kind = "knn") {
   const ProtocolData& d = t.poolOnly();
   std::vector<ParameterSet> sets;
   std::vector<std::string> labels;
@@ -330,21 +332,22 @@ std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t) {
     for (std::size_t c : d.auto_candidates) s.truth_f.push_back(t.score(c, i).f);
     samples.push_back(std::move(s));
   }
-  auto chooser = std::make_shared<AutoChooser>(AutoChooser::fit(sets, labels, samples));
+  auto chooser = std::make_shared<AutoChooser>(AutoChooser::fit(sets, labels, samples, 1.0, 5, scene_kind, 1));
   chooser->trained_on = std::to_string(samples.size()) + " labelled scans";
   return chooser;
 }
 
 class AutoMethod : public ProtocolMethod {
  public:
-  AutoMethod(std::string name, std::string kind) : name_(std::move(name)), kind_(std::move(kind)) {}
+  AutoMethod(std::string name, std::string kind, std::string scene_kind = "knn")
+      : name_(std::move(name)), kind_(std::move(kind)), scene_kind_(std::move(scene_kind)) {}
   std::string name() const override { return name_; }
   std::unique_ptr<FittedMethod> fit(const FoldTraining& t) const override {
-    return std::make_unique<FittedAuto>(fitChooser(t), kind_, t.categories(), modelFor(t.poolOnly(), t.categories()));
+    return std::make_unique<FittedAuto>(fitChooser(t, scene_kind_), kind_, t.categories(), modelFor(t.poolOnly(), t.categories()));
   }
 
  private:
-  std::string name_, kind_;
+  std::string name_, kind_, scene_kind_;
 };
 
 #if RASOR_HAVE_GROUPING
@@ -404,13 +407,22 @@ std::unique_ptr<ProtocolMethod> makeProtocolMethod(const std::string& name) {
   if (name == "auto") return std::make_unique<AutoMethod>(name, "consensus");
   if (name == "auto-scene") return std::make_unique<AutoMethod>(name, "scene");
   if (name == "auto-single") return std::make_unique<AutoMethod>(name, "single");
+  // auto-scene:KIND: the scene chooser with another scene classifier (classifierKinds()).
+  if (name.rfind("auto-scene:", 0) == 0) {
+    const std::string kind = name.substr(11);
+    const auto kinds = classifierKinds();
+    if (std::find(kinds.begin(), kinds.end(), kind) != kinds.end()) return std::make_unique<AutoMethod>(name, "scene", kind);
+    std::string known;
+    for (const auto& k : kinds) known += (known.empty() ? "" : ", ") + k;
+    throw ParameterError("--methods", name, "unknown scene classifier; known: " + known);
+  }
 #if RASOR_HAVE_GROUPING
   if (name == "grouping") return std::make_unique<GroupingMethod>();
 #endif
   if (fixedAlgorithm(name) && SegmenterRegistry::instance().find(name)) return std::make_unique<FixedMethod>(name);
   std::string known;
   for (const auto& n : protocolMethodNames()) known += (known.empty() ? "" : ", ") + n;
-  throw ParameterError("--methods", name, "unknown protocol method; known: " + known);
+  throw ParameterError("--methods", name, "unknown protocol method; known: " + known + ", auto-scene:CLASSIFIER");
 }
 
 std::vector<std::vector<std::size_t>> foldsByCategory(const std::vector<ProtocolScan>& scans,
@@ -662,18 +674,20 @@ std::string CrossvalReport::table() const {
     if (s.size() < w) s += std::string(w - s.size(), ' ');
     return s;
   };
-  o << pad("method", 13);
+  std::size_t mw = 13;  // method names such as auto-scene:opencv-knn are longer
+  for (const auto& m : methods) mw = std::max(mw, m.method.size() + 1);
+  o << pad("method", mw);
   if (!methods.empty())
     for (const auto& f : methods[0].folds) o << pad(f.category + " (" + std::to_string(f.scans) + ")", 15);
   o << pad("mean (" + std::to_string(learn_scans) + ")", 15);
   if (scene_count) o << "scenes (" << scene_count << ")";
-  o << "\n" << pad("", 13);
+  o << "\n" << pad("", mw);
   if (!methods.empty())
     for (std::size_t k = 0; k <= methods[0].folds.size(); ++k) o << pad("F     %75", 15);
   if (scene_count) o << "F";
   o << "\n";
   for (const auto& m : methods) {
-    o << pad(m.method, 13);
+    o << pad(m.method, mw);
     for (const auto& f : m.folds) o << pad(fixed(f.mean.f) + " " + fixed(f.mean.p75), 15);
     o << pad(fixed(m.mean.f) + " " + fixed(m.mean.p75), 15);
     if (m.has_scenes) o << fixed(m.scenes_f);
@@ -682,7 +696,7 @@ std::string CrossvalReport::table() const {
   if (oracle_f > 0) o << "oracle of auto's candidates (per scan best, not a method): F " << fixed(oracle_f) << "\n";
   o << "\nchosen inside each fold:\n";
   for (const auto& m : methods) {
-    o << "  " << pad(m.method, 13);
+    o << "  " << pad(m.method, mw);
     for (std::size_t k = 0; k < m.folds.size(); ++k) o << (k ? ", " : "") << m.folds[k].choice;
     if (m.has_scenes) o << "; all learn (scenes): " << m.scenes_choice;
     o << "\n";
