@@ -50,9 +50,13 @@ class ParameterPanel : public QWidget {
   double sliderValue(const QString& key, int position) const;
   /// Slider position for a value (numeric keys).
   int sliderPosition(const QString& key, double value) const;
+  /// The broken cross-field rule of the values shown ("" when they are consistent); while a rule
+  /// is broken, edits are shown but not sent (object name "param_rule_problem").
+  QString ruleProblem() const;
 
  signals:
-  /// A user-visible value changed; `params` is complete and valid for the schema.
+  /// A user-visible value changed; `params` is complete and valid for the schema, its
+  /// cross-field rules included.
   void parametersChanged(const rasor::ParameterSet& params);
 
  private:
@@ -72,6 +76,8 @@ class ParameterPanel : public QWidget {
   void showValue(const Row& row);
   void numberEdited(const QString& key, double value, bool from_slider);
   void commit(const QString& key, const ParamValue& value);
+  /// Checks the schema's rules on params_ and shows the problem; true when they hold.
+  bool rulesHold();
 
   QString algorithm_;
   ParameterSchema schema_;
@@ -79,6 +85,7 @@ class ParameterPanel : public QWidget {
   QMap<QString, Row> rows_;
   QStringList order_;
   QWidget* content_ = nullptr;
+  class QLabel* rule_label_ = nullptr;
   QVBoxLayout* layout_ = nullptr;
   bool updating_ = false;
 };

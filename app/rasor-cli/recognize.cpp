@@ -7,17 +7,13 @@
 #include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/io/scene.h"
+#include "app/rasor-cli/bound_options.h"
 #include "core/recognition/recognizer.h"
 #include "core/scoring/evaluate.h"
 
 namespace rasor::cli {
 
-void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) {
-  cmd->add_option("-k", params.k, "Nearest descriptors considered")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--size-tolerance", params.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-}
+void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) { addBoundOptions(cmd, recognitionBinding(), params); }
 
 void addRecognizeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("recognize", "Recognise the object candidates of a segmented scan with a VFH model");

@@ -46,7 +46,9 @@ void addSegmentCommand(CLI::App& app) {
     } else {
       params = AlgorithmSelector::load(selector).choose(scan);
       algorithm = params.algorithm();
-      for (const auto& a : sets) params.assign(SegmenterRegistry::instance().get(algorithm).schema(), a);
+      const ParameterSchema& schema = SegmenterRegistry::instance().get(algorithm).schema();
+      for (const auto& a : sets) params.assign(schema, a);
+      if (!sets.empty()) params.checkRules(schema, "--set");
     }
     Segmentation result;
     nlohmann::json recursive;

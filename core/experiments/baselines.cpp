@@ -90,14 +90,13 @@ std::vector<int> inputToVoxel(const Scan& scan, const Front& f) {
 
 /// Voxel segments -> input-point segments and labels.
 void finish(const Scan& scan, const Front& f, const std::vector<pcl::Indices>& voxel_sets,
-            const std::vector<std::string>& kinds, Segmentation& out) {
+            const std::vector<SegmentKind>& kinds, Segmentation& out) {
   std::vector<int> owner(f.voxels->size(), -1);
   for (std::size_t s = 0; s < voxel_sets.size(); ++s)
     for (const auto v : voxel_sets[s]) owner[static_cast<std::size_t>(v)] = static_cast<int>(s);
   out.segments.resize(voxel_sets.size());
   for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
     out.segments[s].kind = kinds[s];
-    out.segments[s].object = kinds[s] == "object";
   }
   const auto map = inputToVoxel(scan, f);
   for (std::size_t i = 0; i < map.size(); ++i)
@@ -185,10 +184,10 @@ Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
   out.addTiming("clustering", sw.lap());
 
   std::vector<pcl::Indices> sets;
-  std::vector<std::string> kinds;
+  std::vector<SegmentKind> kinds;
   if (!inliers->indices.empty()) {
     sets.push_back(inliers->indices);
-    kinds.push_back("plane");
+    kinds.push_back(SegmentKind::Support);
     PlaneDiagnostic d;
     if (coefficients->values.size() == 4)
       d.coefficients = Eigen::Vector4f(coefficients->values[0], coefficients->values[1], coefficients->values[2],
@@ -198,7 +197,7 @@ Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
   }
   for (auto& c : clusters) {
     sets.push_back(std::move(c.indices));
-    kinds.push_back("object");
+    kinds.push_back(SegmentKind::Object);
   }
   finish(scan, f, sets, kinds, out);
   out.addTiming("labels", sw.lap());
@@ -230,10 +229,10 @@ Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
       if (!on_plane[i]) rest->push_back(static_cast<pcl::index_t>(i));
   }
   std::vector<pcl::Indices> sets;
-  std::vector<std::string> kinds;
+  std::vector<SegmentKind> kinds;
   if (!inliers.indices.empty()) {
     sets.push_back(inliers.indices);
-    kinds.push_back("plane");
+    kinds.push_back(SegmentKind::Support);
     PlaneDiagnostic d;
     if (coefficients.values.size() == 4)
       d.coefficients = Eigen::Vector4f(coefficients.values[0], coefficients.values[1], coefficients.values[2],
@@ -259,7 +258,7 @@ Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
   }
   for (auto& r : regions) {
     sets.push_back(std::move(r.indices));
-    kinds.push_back("object");
+    kinds.push_back(SegmentKind::Object);
   }
   out.addTiming("region growing", sw.lap());
   finish(scan, f, sets, kinds, out);

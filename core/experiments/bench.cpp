@@ -1,5 +1,6 @@
 #include "core/experiments/bench.h"
 
+#include "core/common/strings.h"
 #include "core/common/memory.h"
 
 #include <algorithm>
@@ -32,11 +33,6 @@ double median(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
 }
 
-
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 std::string scanName(const Scan& s, std::size_t index) {
   if (s.source.empty()) return "scan" + std::to_string(index);

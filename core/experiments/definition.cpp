@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/common/json.h"
 #include "core/common/error.h"
 #include "core/experiments/bench.h"
 #include "core/experiments/scores.h"
@@ -135,6 +136,19 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
     }
   }
   if (d.gridSize() > 1000000) throw ParameterError(source, "grid", "expands to more than a million parameter sets");
+  // Cross-field rules on every combination, before anything runs (not one failure per experiment).
+  if (!schema.rules().empty()) {
+    const std::vector<ParameterSet> sets = expandGrid(d);
+    for (const auto& set : sets) {
+      try {
+        set.checkRules(schema, source + ": grid");
+      } catch (const ParameterError& e) {
+        std::string values;
+        for (const auto& a : d.grid) values += (values.empty() ? "" : ", ") + a.key + "=" + formatValue(set.value(a.key));
+        throw ParameterError(e.source(), e.field(), e.problem() + " (grid combination " + values + ")");
+      }
+    }
+  }
 
   if (!j.contains("scenes")) throw FormatError(source, "scenes", "missing: list the scene folders, globs or scan files");
   const json& sc = j["scenes"];
@@ -168,14 +182,7 @@ ExperimentDefinition parseExperimentDefinition(const json& j, const std::string&
 }
 
 ExperimentDefinition loadExperimentDefinition(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const json j = readJsonFile(path);
   return parseExperimentDefinition(j, path, fs::absolute(path).parent_path().string());
 }
 

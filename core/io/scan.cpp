@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/common/atomic_file.h"
+#include "core/common/strings.h"
 #include "core/common/error.h"
 
 namespace fs = std::filesystem;
@@ -193,11 +195,6 @@ void validatePly(const std::string& path) {
   }
 }
 
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 }  // namespace
 
 Scan loadScan(const std::string& path) {
@@ -292,16 +289,10 @@ void saveLabelledPcd(const std::string& path, const Cloud& cloud, const std::vec
   const fs::path target(path);
   if (target.has_parent_path() && !fs::exists(target.parent_path()))
     throw IoError(path, "", "folder " + target.parent_path().string() + " does not exist");
-  const std::string tmp = path + ".part";
-  pcl::PCDWriter writer;
-  if (writer.writeBinaryCompressed(tmp, blob) < 0) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw IoError(path, "", "cannot write file");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw IoError(path, "", "cannot move finished file into place: " + ec.message());
+  writeAtomically(path, [&](const std::string& tmp) {
+    pcl::PCDWriter writer;
+    return writer.writeBinaryCompressed(tmp, blob) >= 0;
+  });
 }
 
 }  // namespace rasor

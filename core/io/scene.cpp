@@ -6,6 +6,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/strings.h"
+#include "core/common/json.h"
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/synth/virtual_kinect.h"
 
@@ -15,16 +18,6 @@ using nlohmann::json;
 namespace rasor {
 
 namespace {
-
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
-}
 
 Eigen::Vector3f readUp(const json& j, const std::string& path) {
   if (!j.is_array() || j.size() != 3) throw FormatError(path, "up", "must be an array of three numbers");
@@ -78,11 +71,6 @@ Scene sceneFromJson(const json& j, const std::string& file) {
   return s;
 }
 
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 }  // namespace
 
 std::string Scene::scanPath(std::size_t i) const {
@@ -106,7 +94,7 @@ Scene openScene(const std::string& path, int synthetic_scans) {
   if (!fs::exists(path)) throw IoError(path, "", "does not exist");
   if (fs::is_directory(path)) {
     const fs::path sj = fs::path(path) / "scene.json";
-    if (fs::exists(sj)) return sceneFromJson(readJson(sj.string()), sj.string());
+    if (fs::exists(sj)) return sceneFromJson(readJsonFile(sj.string()), sj.string());
     Scene s;
     s.path = path;
     s.name = fs::path(path).filename().string();
@@ -120,7 +108,7 @@ Scene openScene(const std::string& path, int synthetic_scans) {
   }
   const std::string ext = lower(fs::path(path).extension().string());
   if (ext == ".json") {
-    const json j = readJson(path);
+    const json j = readJsonFile(path);
     if (synth::isSceneDescription(j)) {
       Scene s;
       s.path = path;
@@ -155,17 +143,7 @@ void saveSceneJson(const Scene& s, const std::string& folder) {
   j["object_names"] = names;
   j["scans"] = s.scan_files;
   const fs::path target = fs::path(folder) / "scene.json";
-  const std::string tmp = target.string() + ".part";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw IoError(target.string(), "", "cannot write file");
-    out << j.dump(2) << "\n";
-    out.flush();
-    if (!out) throw IoError(target.string(), "", "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) throw IoError(target.string(), "", "cannot move finished file into place: " + ec.message());
+  writeFileAtomic(target.string(), j.dump(2) + "\n");
 }
 
 Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(std::size_t, std::size_t)) {

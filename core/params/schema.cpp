@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/common/atomic_file.h"
+#include "core/common/json.h"
 #include "core/common/error.h"
 
 namespace rasor {
@@ -38,6 +40,18 @@ ParameterSchema::ParameterSchema(std::vector<ParameterSpec> specs) : specs_(std:
 ParameterSchema& ParameterSchema::append(const std::vector<ParameterSpec>& more) {
   for (const auto& s : more) specs_.push_back(s);
   return *this;
+}
+
+ParameterSchema& ParameterSchema::addRule(ParameterRule rule) {
+  rules_.push_back(std::move(rule));
+  return *this;
+}
+
+void ParameterSchema::checkRules(const ParameterSet& set, const std::string& source) const {
+  for (const auto& r : rules_) {
+    const std::string problem = r.check(set);
+    if (!problem.empty()) throw ParameterError(source, r.key, problem);
+  }
 }
 
 const ParameterSpec* ParameterSchema::find(const std::string& key) const {
@@ -108,7 +122,14 @@ ParameterSet::ParameterSet(std::string algorithm, const ParameterSchema& schema)
   for (const auto& s : schema.specs()) {
     if (s.type == ParamType::Choice) values_[s.key] = s.default_choice;
     else values_[s.key] = s.default_number;
+    types_[s.key] = s.type;
   }
+}
+
+ParamType ParameterSet::type(const std::string& key) const {
+  auto it = types_.find(key);
+  if (it == types_.end()) throw ParameterError(algorithm_, key, "parameter is not part of this set");
+  return it->second;
 }
 
 const ParamValue& ParameterSet::value(const std::string& key) const {
@@ -132,6 +153,7 @@ const std::string& ParameterSet::choice(const std::string& key) const {
 void ParameterSet::set(const ParameterSchema& schema, const std::string& key, const ParamValue& v, const std::string& source) {
   const auto& spec = schema.at(key, source);
   values_[key] = schema.validate(spec, v, source);
+  types_[key] = spec.type;
 }
 
 ParamValue parseValue(const ParameterSpec& spec, const std::string& text, const std::string& source) {
@@ -179,7 +201,11 @@ ParameterSpec choiceSpec(const char* key, const char* label, std::vector<std::st
 json ParameterSet::toJson() const {
   json params = json::object();
   for (const auto& [k, v] : values_) {
+    const auto t = types_.find(k);
+    const ParamType type = t == types_.end() ? ParamType::Double : t->second;
     if (const auto* s = std::get_if<std::string>(&v)) params[k] = *s;
+    else if (type == ParamType::Bool) params[k] = std::get<double>(v) != 0.0;
+    else if (type == ParamType::Int) params[k] = static_cast<long long>(std::get<double>(v));
     else params[k] = std::get<double>(v);
   }
   return {{"algorithm", algorithm_}, {"name", name_}, {"params", params}};
@@ -201,7 +227,10 @@ ParameterSet ParameterSet::fromJson(const json& j, const std::string& algorithm,
     if (!j["name"].is_string()) throw FormatError(source, "name", "must be a string");
     set.name_ = j["name"].get<std::string>();
   }
-  if (!j.contains("params")) return set;
+  if (!j.contains("params")) {
+    schema.checkRules(set, source);
+    return set;
+  }
   const auto& p = j["params"];
   if (!p.is_object()) throw FormatError(source, "params", "must be an object of key: value");
   for (auto it = p.begin(); it != p.end(); ++it) {
@@ -214,34 +243,17 @@ ParameterSet ParameterSet::fromJson(const json& j, const std::string& algorithm,
     else throw ParameterError(source, it.key(), std::string("expects a ") + toString(spec.type) + ", got " + v.type_name());
     set.values_[spec.key] = schema.validate(spec, pv, source);
   }
+  schema.checkRules(set, source);
   return set;
 }
 
 ParameterSet ParameterSet::load(const std::string& path, const std::string& algorithm, const ParameterSchema& schema) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const json j = readJsonFile(path);
   auto set = fromJson(j, algorithm, schema, path);
   if (!j.contains("name")) set.name_ = std::filesystem::path(path).stem().string();
   return set;
 }
 
-void ParameterSet::save(const std::string& path) const {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw IoError(path, "", "cannot write file");
-    out << toJson().dump(2) << "\n";
-    if (!out) throw IoError(path, "", "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw IoError(path, "", "cannot move finished file into place: " + ec.message());
-}
+void ParameterSet::save(const std::string& path) const { writeFileAtomic(path, toJson().dump(2) + "\n"); }
 
 }  // namespace rasor

@@ -4,6 +4,7 @@
 /// and sweep grids are all built from that one declaration.
 #include <nlohmann/json_fwd.hpp>
 
+#include <functional>
 #include <map>
 #include <string>
 #include <variant>
@@ -40,6 +41,16 @@ ParameterSpec choiceSpec(const char* key, const char* label, std::vector<std::st
 /// A parameter value: numbers (Int, Double, Bool as 0/1) or a choice string.
 using ParamValue = std::variant<double, std::string>;
 
+class ParameterSet;
+
+/// A rule between several parameters of one schema (e.g. h_min below h_max). Checked wherever a
+/// complete set is validated: JSON files, `--set` after all assignments, the GUI, sweep grids.
+struct ParameterRule {
+  std::string key;  ///< the key an error names (one of the keys the rule reads)
+  /// "" when the set satisfies the rule, else the problem, phrased for a user.
+  std::function<std::string(const ParameterSet&)> check;
+};
+
 /// The declared parameters of one algorithm, in display order.
 class ParameterSchema {
  public:
@@ -55,6 +66,11 @@ class ParameterSchema {
   std::string keyList() const;
   /// Appends specs (e.g. the shared preprocessing parameters).
   ParameterSchema& append(const std::vector<ParameterSpec>& more);
+  /// Adds a cross-field rule.
+  ParameterSchema& addRule(ParameterRule rule);
+  const std::vector<ParameterRule>& rules() const { return rules_; }
+  /// Throws ParameterError naming `source` and the rule's key for the first rule `set` breaks.
+  void checkRules(const ParameterSet& set, const std::string& source = "") const;
 
   /// Checks type and range; throws ParameterError naming key, value and allowed range.
   ParamValue validate(const ParameterSpec& spec, const ParamValue& value, const std::string& source = "") const;
@@ -63,6 +79,7 @@ class ParameterSchema {
 
  private:
   std::vector<ParameterSpec> specs_;
+  std::vector<ParameterRule> rules_;
 };
 
 /// A complete, validated assignment of values for one algorithm's schema.
@@ -89,10 +106,16 @@ class ParameterSet {
   /// Parses "key=value" (as on the command line) and sets it.
   void assign(const ParameterSchema& schema, const std::string& assignment, const std::string& source = "--set");
 
-  /// `{"algorithm":..., "name":..., "params":{...}}`.
+  /// Type of a key's value (as declared by the schema the set was made from).
+  ParamType type(const std::string& key) const;
+  /// Checks the schema's cross-field rules (see ParameterSchema::checkRules).
+  void checkRules(const ParameterSchema& schema, const std::string& source = "") const { schema.checkRules(*this, source); }
+
+  /// `{"algorithm":..., "name":..., "params":{...}}`; ints are written as JSON integers, bools as
+  /// true/false, doubles as numbers, choices as strings.
   nlohmann::json toJson() const;
-  /// Parses and validates; missing keys take defaults; unknown keys, wrong types and out-of-range
-  /// values throw ParameterError naming `source` and the key.
+  /// Parses and validates; missing keys take defaults; unknown keys, wrong types, out-of-range
+  /// values and broken cross-field rules throw ParameterError naming `source` and the key.
   static ParameterSet fromJson(const nlohmann::json& j, const std::string& algorithm, const ParameterSchema& schema,
                                const std::string& source);
   /// Reads a parameter-set file; IoError / FormatError / ParameterError naming the file.
@@ -107,6 +130,7 @@ class ParameterSet {
   std::string algorithm_;
   std::string name_ = "default";
   std::map<std::string, ParamValue> values_;
+  std::map<std::string, ParamType> types_;
 };
 
 /// Parses a value string for a spec (numbers, true/false, choice names).

@@ -5,39 +5,35 @@
 
 namespace rasor {
 
-std::vector<ParameterSpec> preprocessSpecs() {
-  auto spec = [](const char* key, const char* label, double min, double max, double step, double def, const char* help) {
-    ParameterSpec s = numberSpec(key, label, "m", ParamType::Double, min, max, step, def, help);
-    s.group = "preprocess";
-    return s;
-  };
-  ParameterSpec crop;
-  crop.key = "crop";
-  crop.label = "Crop to field of view";
-  crop.type = ParamType::Bool;
-  crop.default_number = 1;
-  crop.help = "Keep only points inside the axis-aligned field-of-view box (sensor frame).";
-  crop.group = "preprocess";
-  return {
-      crop,
-      spec("crop_x_min", "Crop x min", -5, 5, 0.05, -0.5, "Left edge of the field-of-view box (sensor x, right is positive)."),
-      spec("crop_x_max", "Crop x max", -5, 5, 0.05, 0.5, "Right edge of the field-of-view box."),
-      spec("crop_y_min", "Crop y min", -5, 5, 0.05, -0.5, "Top edge of the box (sensor y points down)."),
-      spec("crop_y_max", "Crop y max", -5, 5, 0.05, 0.5, "Bottom edge of the box."),
-      spec("crop_z_min", "Crop z min", 0, 10, 0.05, 0.4, "Nearest depth kept; the Kinect is unreliable below 0.4 m."),
-      spec("crop_z_max", "Crop z max", 0, 10, 0.05, 1.5, "Farthest depth kept."),
-      spec("leaf_size", "Voxel size", 0, 0.1, 0.001, 0.01, "Edge of the voxel grid that averages position and colour; 0 disables it."),
-  };
+const ParameterBinding<PreprocessParams>& preprocessBinding() {
+  using P = PreprocessParams;
+  static const auto binding = [] {
+    ParameterBinding<P> b;
+    b.group("preprocess")
+        .flag(&P::crop, "crop", "Crop to field of view", true,
+              "Keep only points inside the axis-aligned field-of-view box (sensor frame).")
+        .number([](P& p) -> float& { return p.box_min.x(); }, "crop_x_min", "Crop x min", "m", -5, 5, 0.05, -0.5,
+                "Left edge of the field-of-view box (sensor x, right is positive).")
+        .number([](P& p) -> float& { return p.box_max.x(); }, "crop_x_max", "Crop x max", "m", -5, 5, 0.05, 0.5,
+                "Right edge of the field-of-view box.")
+        .number([](P& p) -> float& { return p.box_min.y(); }, "crop_y_min", "Crop y min", "m", -5, 5, 0.05, -0.5,
+                "Top edge of the box (sensor y points down).")
+        .number([](P& p) -> float& { return p.box_max.y(); }, "crop_y_max", "Crop y max", "m", -5, 5, 0.05, 0.5,
+                "Bottom edge of the box.")
+        .number([](P& p) -> float& { return p.box_min.z(); }, "crop_z_min", "Crop z min", "m", 0, 10, 0.05, 0.4,
+                "Nearest depth kept; the Kinect is unreliable below 0.4 m.")
+        .number([](P& p) -> float& { return p.box_max.z(); }, "crop_z_max", "Crop z max", "m", 0, 10, 0.05, 1.5,
+                "Farthest depth kept.")
+        .number(&P::leaf, "leaf_size", "Voxel size", "m", 0, 0.1, 0.001, 0.01,
+                "Edge of the voxel grid that averages position and colour; 0 disables it.");
+    return b;
+  }();
+  return binding;
 }
 
-PreprocessParams preprocessParams(const ParameterSet& s) {
-  PreprocessParams p;
-  p.crop = s.flag("crop");
-  p.box_min = {static_cast<float>(s.number("crop_x_min")), static_cast<float>(s.number("crop_y_min")), static_cast<float>(s.number("crop_z_min"))};
-  p.box_max = {static_cast<float>(s.number("crop_x_max")), static_cast<float>(s.number("crop_y_max")), static_cast<float>(s.number("crop_z_max"))};
-  p.leaf = static_cast<float>(s.number("leaf_size"));
-  return p;
-}
+std::vector<ParameterSpec> preprocessSpecs() { return preprocessBinding().specs(); }
+
+PreprocessParams preprocessParams(const ParameterSet& s) { return preprocessBinding().read(s); }
 
 std::vector<std::uint32_t> Preprocessed::backProject(const std::vector<std::uint32_t>& voxel_labels) const {
   std::vector<std::uint32_t> out(point_to_voxel.size(), 0);

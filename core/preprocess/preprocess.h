@@ -11,11 +11,13 @@
 #include <vector>
 
 #include "core/io/scan.h"
-#include "core/params/schema.h"
+#include "core/params/binding.h"
 
 namespace rasor {
 
-/// Crop box and voxel size. Box in the sensor frame (metres).
+/// Crop box and voxel size. Box in the sensor frame (metres). The initializers are the values of
+/// a default-constructed struct for code that preprocesses without a parameter set; the schema's
+/// defaults come from preprocessBinding() (tst_params checks that the two agree).
 struct PreprocessParams {
   bool crop = true;
   Eigen::Vector3f box_min{-0.5f, -0.5f, 0.4f};
@@ -24,6 +26,8 @@ struct PreprocessParams {
 };
 
 /// The preprocessing parameters every algorithm's schema starts with (declared once here).
+const ParameterBinding<PreprocessParams>& preprocessBinding();
+/// The specs of preprocessBinding().
 std::vector<ParameterSpec> preprocessSpecs();
 /// Reads the preprocessing parameters from a set whose schema includes preprocessSpecs().
 PreprocessParams preprocessParams(const ParameterSet& set);

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <set>
 
+#include "core/common/atomic_file.h"
+#include "core/common/json.h"
 #include "core/common/error.h"
 #include "core/common/hash.h"
 #include "core/preprocess/preprocess.h"
@@ -84,16 +86,7 @@ void VfhModel::save(const std::string& path) const {
     buf.append(reinterpret_cast<const char*>(histogram(i)), sizeof(float) * kVfhBins);
   }
   put<std::uint64_t>(buf, fnv1a(buf.data(), buf.size()));
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path, "", "cannot write model file");
-    out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-    if (!out) throw IoError(path, "", "cannot write model file");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw IoError(path, "", "cannot write model file: " + ec.message());
+  writeFileAtomic(path, buf);
 }
 
 VfhModel VfhModel::load(const std::string& path) {
@@ -192,7 +185,7 @@ std::vector<int> trainingCluster(const Scan& scan, std::uint32_t* gt_object) {
   const Segmentation s = seg.segment(scan, seg.defaults());
   const Segment* best = nullptr;
   for (const auto& sg : s.segments)
-    if (sg.object && (!best || sg.indices.size() > best->indices.size())) best = &sg;
+    if (sg.isObject() && (!best || sg.indices.size() > best->indices.size())) best = &sg;
   return best ? best->indices : std::vector<int>{};
 }
 
@@ -219,8 +212,7 @@ std::vector<TrainingView> loadTrainingFolder(const std::string& folder, const De
   if (fs::exists(index)) {
     nlohmann::json j;
     try {
-      std::ifstream in(index);
-      j = nlohmann::json::parse(in);
+      j = readJsonFile(index.string());
       if (name.empty()) name = fs::path(j.at("object").get<std::string>()).stem().string();
       for (const auto& v : j.at("views"))
         items.push_back({(fs::path(folder) / v.at("file").get<std::string>()).string(), v.at("phi_deg").get<float>(),

@@ -9,6 +9,19 @@
 
 namespace rasor {
 
+const ParameterBinding<RecognitionParams>& recognitionBinding() {
+  static const auto binding = [] {
+    ParameterBinding<RecognitionParams> b;
+    b.group("recognition")
+        .number(&RecognitionParams::k, "k", "Nearest descriptors", "descriptors", 1, 1000, 1, 20,
+                "Nearest descriptors considered")
+        .number(&RecognitionParams::size_tolerance, "size_tolerance", "Size tolerance", "", 0, 100, 0.01, 0.2,
+                "Relative size difference at which a model view stops matching (0 = off)");
+    return b;
+  }();
+  return binding;
+}
+
 std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistogram& hist, int k) {
   std::vector<Neighbour> best;  // sorted ascending, at most k
   if (k <= 0) return best;

@@ -37,18 +37,25 @@
 
 #include "core/common/progress.h"
 #include "core/io/scan.h"
+#include "core/params/binding.h"
 #include "core/recognition/model.h"
 #include "core/scoring/annotation_score.h"
 #include "core/segmentation/segmentation.h"
 
 namespace rasor {
 
+/// Recognition options, declared with their specs in recognitionBinding() (the initializers are
+/// the defaults of a default-constructed struct; tst_params checks that they agree).
 struct RecognitionParams {
   int k = 20;  ///< nearest descriptors considered
   /// Relative size difference at which a candidate stops matching (see the file comment);
   /// 0 switches the size check off.
   float size_tolerance = 0.2f;
 };
+
+/// The recognition options as typed parameters (group "recognition"): the CLI's `-k` and
+/// `--size-tolerance` are generated from it.
+const ParameterBinding<RecognitionParams>& recognitionBinding();
 
 /// Result for one object candidate.
 struct Recognition {

@@ -12,6 +12,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/common/strings.h"
 #include "core/common/error.h"
 #include "core/io/scan.h"
 
@@ -60,11 +61,6 @@ bool naturalLess(const std::string& a, const std::string& b) {
     }
   }
   return a.size() - i < b.size() - j;
-}
-
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 /// Scan files of a folder by stem. Throws when two files share a stem.

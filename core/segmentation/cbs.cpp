@@ -10,16 +10,29 @@
 #include <numeric>
 
 #include "core/common/hash.h"
-#include "core/common/timer.h"
+#include "core/common/math.h"
 #include "core/geometry/clustering.h"
 #include "core/geometry/plane.h"
-#include "core/preprocess/preprocess.h"
 #include "core/segmentation/factories.h"
 
 namespace rasor {
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
+/// RANSAC hypotheses per support candidate: the table is most of its group, so the chance that
+/// no sample is all inliers stays below 1e-4.
+constexpr int kSupportIterations = 50;
+/// A support whose normal is within 60 deg of up (|cos| above this) is horizontal.
+constexpr float kHorizontalCos = 0.5f;
+/// Growth of a support's footprint (m) for fragments torn off its edge.
+constexpr float kFootprintGrowth = 0.05f;
+/// Contact voxels each side of an edge needs before its convexity is judged.
+constexpr std::size_t kMinEdgeContacts = 3;
+/// With the colour guard, a convex edge between two colour regions must have at least this many
+/// contact voxels on both sides together (about 8 cm of edge), not just a corner where two
+/// boxes' faces meet.
+constexpr int kGuardEdgeContacts = 16;
+/// Standard deviations in the length of a uniform bar: sqrt(12).
+const float kBarLengthPerSigma = std::sqrt(12.f);
 
 inline float dist2(const PointT& a, const PointT& b) {
   const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
@@ -357,108 +370,29 @@ std::vector<Eigen::Vector3f> voxelNormals(const Cloud& cloud, const NeighbourGra
   return normal;
 }
 
-}  // namespace
-
-CbsSegmenter::CbsSegmenter() {
-  schema_ = ParameterSchema(preprocessSpecs());
-  schema_.append({
-      numberSpec("distance", "Point distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.012,
-           "Region growing joins voxels at most this far apart (thesis: 1-5 cm); keep it above the voxel size "
-           "(1.2 cm on 1 cm voxels links face neighbours only)."),
-      numberSpec("point_color_threshold", "Point colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 22,
-           "Neighbouring voxels join a region when their RGB colours (0-255) differ by less than this (thesis: 10-30)."),
-      numberSpec("region_color_threshold", "Region colour threshold", "RGB", ParamType::Double, 0, 442, 0.5, 6,
-           "Touching regions merge when their mean colours differ by less than this (thesis: 4-7)."),
-      numberSpec("region_distance", "Region distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.02,
-           "Two regions touch when a voxel of one lies within this distance of a voxel of the other."),
-      numberSpec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 40,
-           "Regions smaller than this after merging are pooled and re-clustered regardless of colour."),
-      numberSpec("small_cluster_tolerance", "Small-region cluster tolerance", "m", ParamType::Double, 0.002, 0.1, 0.001,
-           0.02, "Euclidean cluster tolerance for the pool of small regions."),
-      numberSpec("min_pooled_size", "Minimum pooled cluster size", "voxels", ParamType::Int, 1, 100000, 1, 40,
-           "Segments made of pooled voxels only with fewer voxels are dropped as noise."),
-      numberSpec("facet_angle", "Pool facet angle", "deg", ParamType::Double, 0, 90, 1, 13,
-           "The pool is split into smooth facets (neighbour normals within this angle) that the convex "
-           "refinement joins again; 0 = plain Euclidean clustering of the pool."),
-      numberSpec("split_regions", "Split regions into facets", "", ParamType::Bool, 0, 1, 1, 1,
-           "Also cut grown colour regions into smooth facets, so a region that leaked across a concave "
-           "crease is cut there."),
-      numberSpec("normal_hops", "Normal neighbourhood", "steps", ParamType::Int, 1, 10, 1, 2,
-           "Voxel normals (for facets) are fitted to the voxels reachable in this many point-distance steps."),
-      numberSpec("min_facet_size", "Minimum facet size", "voxels", ParamType::Int, 1, 1000, 1, 8,
-           "Smaller pieces have no reliable normal; they join the neighbour they touch most."),
-      numberSpec("convex_merge", "Convex refinement", "", ParamType::Bool, 0, 1, 1, 1,
-           "Join object segments that meet in a convex or flat edge; concave edges separate objects."),
-      numberSpec("concavity_tolerance", "Concavity tolerance", "deg", ParamType::Double, 0, 90, 1, 20,
-           "Edges whose two sides' normals differ by less than this count as flat and join."),
-      numberSpec("colour_guard", "Colour guard", "", ParamType::Bool, 0, 1, 1, 0,
-           "Flat edges never join two different colour regions, not even through pool pieces; only "
-           "convex edges do. Keeps flush objects of different colour apart, but splits printed faces."),
-      numberSpec("edge_patch_hops", "Edge patch depth", "steps", ParamType::Int, 1, 20, 1, 3,
-           "Depth of the surface patches on both sides of an edge whose normals decide convexity."),
-      numberSpec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 10000000, 10, 1000,
-           "Segments with at least this many voxels on one plane can be support."),
-      numberSpec("support_inlier_ratio", "Support inlier ratio", "", ParamType::Double, 0, 1, 0.05, 0.6,
-           "A large segment is support when at least this fraction of it lies on one plane (RANSAC)."),
-      numberSpec("support_min_extent", "Support minimum extent", "m", ParamType::Double, 0, 2, 0.005, 0.08,
-           "Smallest in-plane spread (standard deviation along the second principal axis) of support."),
-      numberSpec("support_margin", "Support margin", "m", ParamType::Double, 0.001, 0.1, 0.001, 0.015,
-           "RANSAC inlier distance of support planes; voxels this close to one lie on it."),
-      numberSpec("support_fraction", "Support fragment fraction", "", ParamType::Double, 0, 1, 0.05, 0.7,
-           "Segments with at least this fraction of voxels on a support plane are support fragments."),
-      numberSpec("max_object_size", "Maximum object size", "voxels", ParamType::Int, 10, 10000000, 100, 20000,
-           "Larger segments that are not support are background, not object candidates."),
-      numberSpec("max_object_length", "Maximum object length", "m", ParamType::Double, 0.05, 10, 0.05, 0.6,
-           "Segments longer than this (along their main axis) are background: table edges, boards, walls."),
-      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC plane sampler."),
-  });
-}
-
-Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
-  Segmentation result;
-  result.width = scan.cloud->width;
-  result.height = scan.cloud->height;
-  Stopwatch sw;
-  const Preprocessed pre = preprocess(*scan.cloud, preprocessParams(params));
-  result.addTiming("preprocess", sw.lap());
-  checkCancel(progress);
-  const Cloud& cloud = *pre.cloud;
-  const int n = static_cast<int>(cloud.size());
-  if (n == 0) {
-    result.finalizeLabels(scan.cloud->size());
-    return result;
+/// Segments between the stages, in output order.
+struct Pieces {
+  std::vector<std::vector<int>> segs;  ///< voxel indices per segment
+  std::vector<SegmentKind> kind;
+  std::vector<char> pooled;    ///< made of pool voxels only
+  std::vector<int> colour_of;  ///< colour region (group) a segment was cut from; -1 pool
+  std::size_t size() const { return segs.size(); }
+  void add(std::vector<int> voxels, SegmentKind k, char from_pool, int colour) {
+    segs.push_back(std::move(voxels));
+    kind.push_back(k);
+    pooled.push_back(from_pool);
+    colour_of.push_back(colour);
   }
+};
 
-  const float distance = static_cast<float>(params.number("distance"));
-  const float region_distance = static_cast<float>(params.number("region_distance"));
-  const float pool_tolerance = static_cast<float>(params.number("small_cluster_tolerance"));
-  const int min_segment = params.integer("min_segment_size");
-  const int min_pooled = params.integer("min_pooled_size");
-  const int max_object = params.integer("max_object_size");
-  const float max_length = static_cast<float>(params.number("max_object_length"));
-
-  // Shared between the parameter sets of a sweep that agree on the radius (see DerivedCache).
-  const float radius = std::max({distance, region_distance, pool_tolerance});
-  const auto graph_ptr = pre.derived->get<NeighbourGraph>("cbs.graph " + DerivedCache::key(radius),
-                                                          [&] { return NeighbourGraph(cloud, radius); });
-  const NeighbourGraph& graph = *graph_ptr;
-  result.addTiming("neighbours", sw.lap());
-  checkCancel(progress);
-
-  std::vector<int> region;
-  const int regions = growRegions(cloud, graph, distance, params.number("point_color_threshold"), region);
-  result.addTiming("growing", sw.lap());
-  checkCancel(progress);
-
-  UnionFind uf = mergeRegions(cloud, graph, region, regions, region_distance, params.number("region_color_threshold"));
-  result.addTiming("merging", sw.lap());
-  checkCancel(progress);
-
-  // Groups of merged regions; those below the minimum size go to the pool.
+/// After stage 2: the voxels of each merged group in voxel order; groups below `min_segment`
+/// voxels go to `pool` instead.
+std::vector<std::vector<int>> mergedGroups(const std::vector<int>& region, UnionFind& uf, int regions, int min_segment,
+                                           std::vector<int>& pool) {
+  const int n = static_cast<int>(region.size());
   std::vector<int> group_index(regions, -1), group_total(regions, 0);
   for (int i = 0; i < n; ++i) ++group_total[uf.find(region[i])];
   std::vector<std::vector<int>> groups;
-  std::vector<int> pool;
   for (int i = 0; i < n; ++i) {
     const int g = uf.find(region[i]);
     if (group_total[g] < min_segment) {
@@ -472,360 +406,456 @@ Segmentation CbsSegmenter::segment(const Scan& scan, const ParameterSet& params,
     }
     groups[group_index[g]].push_back(i);
   }
+  return groups;
+}
 
-  // 3. Support: a large group that mostly lies on one wide plane is support (its plane inliers);
-  // the rest of it (an object whose colour matched the table's) goes to the pool.
-  const int support_min_size = params.integer("support_min_size");
-  const float support_min_extent = static_cast<float>(params.number("support_min_extent"));
-  const double support_inliers = params.number("support_inlier_ratio");
-  const float margin = static_cast<float>(params.number("support_margin"));
-  std::vector<std::vector<int>> segs;  // voxel indices per segment
-  std::vector<std::string> kind;       // "object", "support", "background"
-  std::vector<char> pooled;            // made of pool voxels only
-  std::vector<int> colour_of;          // colour region (group) a segment was cut from; -1 pool
+/// Stage 3: a large group that mostly lies on one wide plane is support (its plane inliers); the
+/// rest of it (an object whose colour matched the table's) goes to the pool. Every group becomes
+/// a piece; returns the support planes (also drawn as diagnostics).
+std::vector<SupportPlane> findSupports(const Cloud& cloud, std::vector<std::vector<int>>& groups, const Eigen::Vector3f& up,
+                                       const CbsConfig& c, std::vector<int>& pool, Pieces& pieces, Diagnostics& diag) {
   std::vector<SupportPlane> supports;
-  const Eigen::Vector3f up = scan.up.normalized();
-  std::vector<char> flag(n, 0);
+  std::vector<char> flag(cloud.size(), 0);
   for (auto& idx : groups) {
-    if (static_cast<int>(idx.size()) >= support_min_size) {
+    if (static_cast<int>(idx.size()) >= c.support_min_size) {
       RansacOptions o;
-      o.distance = margin;
-      o.iterations = 50;  // the table is most of its group: P(no all-inlier sample) < 1e-4
-      o.seed = static_cast<std::uint32_t>(params.integer("seed"));
+      o.distance = c.support_margin;
+      o.iterations = kSupportIterations;
+      o.seed = c.seed;
       PlaneFit fit = ransacPlane(cloud, idx, o);
       const int inl = static_cast<int>(fit.inliers.size());
-      if (inl >= support_min_size && inl >= support_inliers * double(idx.size())) {
+      if (inl >= c.support_min_size && inl >= c.support_inlier_ratio * double(idx.size())) {
         SupportPlane sp;
         sp.shape = shapeOf(cloud, fit.inliers);
-        if (sp.shape.spread[1] >= support_min_extent) {
+        if (sp.shape.spread[1] >= c.support_min_extent) {
           for (int i : fit.inliers) {
             const Eigen::Vector3f d = cloud.points[i].getVector3fMap() - sp.shape.centroid;
             const float u = d.dot(sp.shape.axes[1]), v = d.dot(sp.shape.axes[2]);
-            sp.lo1 = std::min(sp.lo1, u); sp.hi1 = std::max(sp.hi1, u);
-            sp.lo2 = std::min(sp.lo2, v); sp.hi2 = std::max(sp.hi2, v);
+            sp.lo1 = std::min(sp.lo1, u);
+            sp.hi1 = std::max(sp.hi1, u);
+            sp.lo2 = std::min(sp.lo2, v);
+            sp.hi2 = std::max(sp.hi2, v);
           }
           PlaneDiagnostic d;
           Eigen::Vector3f normal = sp.shape.axes[0];
-          const bool horizontal = std::abs(normal.dot(up)) > 0.5f;
+          const bool horizontal = std::abs(normal.dot(up)) > kHorizontalCos;
           if (horizontal ? normal.dot(up) < 0 : normal.dot(sp.shape.centroid) > 0) normal = -normal;
           d.coefficients << normal, -normal.dot(sp.shape.centroid);
           d.inliers = inl;
           d.height = up.dot(sp.shape.centroid);
-          result.diagnostics.planes.push_back(d);
+          diag.planes.push_back(d);
           supports.push_back(sp);
           for (int i : fit.inliers) flag[i] = 1;
           for (int i : idx)
             if (!flag[i]) pool.push_back(i);
           for (int i : fit.inliers) flag[i] = 0;
-          segs.push_back(std::move(fit.inliers));
-          kind.push_back("support");
-          pooled.push_back(0);
-          colour_of.push_back(-1);
+          pieces.add(std::move(fit.inliers), SegmentKind::Support, 0, -1);
           continue;
         }
       }
     }
-    segs.push_back(std::move(idx));
-    kind.push_back("object");
-    pooled.push_back(0);
-    colour_of.push_back(static_cast<int>(segs.size()) - 1);
+    pieces.add(std::move(idx), SegmentKind::Object, 0, static_cast<int>(pieces.size()));
   }
-  result.addTiming("support", sw.lap());
-  checkCancel(progress);
+  return supports;
+}
 
-  // 4. The pool (small regions and off-plane rests of support groups), clustered regardless of
-  // colour: the thesis' extension, so objects that colour shattered come back whole. With a facet
-  // angle the pool is cut into smooth facets instead, which the convex refinement joins across
-  // convex edges only: a textured box standing on another then stays apart from it.
-  const std::size_t grown_segments = segs.size();
-  const std::size_t pool_size = pool.size();
-  const float facet_angle = static_cast<float>(params.number("facet_angle"));
-  const bool facets = facet_angle > 0.f && params.flag("convex_merge");
-  const bool split_regions = facets && params.flag("split_regions");
-  if (!pool.empty() || split_regions) {
-    std::sort(pool.begin(), pool.end());
-    // label: 0 pool, s + 1 object segment s (when split), -1 otherwise
-    std::vector<int> label(n, -1);
-    for (int i : pool) label[i] = 0;
-    if (split_regions)
-      for (std::size_t s = 0; s < segs.size(); ++s)
-        if (kind[s] == "object")
-          for (int i : segs[s]) label[i] = static_cast<int>(s) + 1;
-    std::vector<std::vector<int>> pieces;
-    if (facets) {
-      std::vector<char> mask(n, 0);
-      std::vector<int> members;  // the pool, or with split regions every object voxel too
-      for (int i = 0; i < n; ++i)
-        if ((mask[i] = label[i] >= 0)) members.push_back(i);
-      // The normals depend only on the mask, the distance and the hops; over a sweep the mask
-      // (every voxel off the supports) is mostly the same, so they are shared (DerivedCache).
-      const int hops = params.integer("normal_hops");
-      const std::string key = "cbs.normals " + DerivedCache::key(radius) + " " + DerivedCache::key(distance) + " " + std::to_string(hops) + " " +
-                              std::to_string(fnv1a(mask.data(), mask.size()));
-      const auto normals_ptr = pre.derived->get<std::vector<Eigen::Vector3f>>(
-          key, [&] { return voxelNormals(cloud, graph, members, mask, distance, hops); });
-      const auto& normals = *normals_ptr;
-      const float cos_facet = std::cos(facet_angle * kPi / 180.f);
-      pieces = clusterPieces(graph, pool, label, 0, pool_tolerance, &normals, cos_facet);
-      if (split_regions) {
-        const std::size_t grown = segs.size();
-        for (std::size_t s = 0; s < grown; ++s) {
-          if (kind[s] != "object") continue;
-          auto parts = clusterPieces(graph, segs[s], label, static_cast<int>(s) + 1, pool_tolerance, &normals, cos_facet);
-          segs[s] = std::move(parts[0]);
-          pooled[s] = 1;
-          for (std::size_t k = 1; k < parts.size(); ++k) {
-            segs.push_back(std::move(parts[k]));
-            kind.push_back("object");
-            pooled.push_back(1);
-            colour_of.push_back(colour_of[s]);
-          }
-        }
+/// Stage 4: the pool (small regions and off-plane rests of support groups), clustered regardless
+/// of colour: the thesis' extension, so objects that colour shattered come back whole. With a
+/// facet angle the pool is cut into smooth facets instead, which the convex refinement joins
+/// across convex edges only: a textured box standing on another then stays apart from it.
+void poolPieces(const Cloud& cloud, const NeighbourGraph& graph, DerivedCache& derived, float radius, const CbsConfig& c,
+                std::vector<int>& pool, Pieces& p) {
+  const int n = static_cast<int>(cloud.size());
+  const bool facets = c.facet_angle > 0.f && c.convex_merge;
+  const bool split_regions = facets && c.split_regions;
+  if (pool.empty() && !split_regions) return;
+  std::sort(pool.begin(), pool.end());
+  // label: 0 pool, s + 1 object segment s (when split), -1 otherwise
+  std::vector<int> label(n, -1);
+  for (int i : pool) label[i] = 0;
+  if (split_regions)
+    for (std::size_t s = 0; s < p.size(); ++s)
+      if (p.kind[s] == SegmentKind::Object)
+        for (int i : p.segs[s]) label[i] = static_cast<int>(s) + 1;
+  std::vector<std::vector<int>> pieces;
+  if (facets) {
+    std::vector<char> mask(n, 0);
+    std::vector<int> members;  // the pool, or with split regions every object voxel too
+    for (int i = 0; i < n; ++i)
+      if ((mask[i] = label[i] >= 0)) members.push_back(i);
+    // The normals depend only on the mask, the distance and the hops; over a sweep the mask
+    // (every voxel off the supports) is mostly the same, so they are shared (DerivedCache).
+    const std::string key = "cbs.normals " + DerivedCache::key(radius) + " " + DerivedCache::key(c.distance) + " " +
+                            std::to_string(c.normal_hops) + " " + std::to_string(fnv1a(mask.data(), mask.size()));
+    const auto normals_ptr = derived.get<std::vector<Eigen::Vector3f>>(
+        key, [&] { return voxelNormals(cloud, graph, members, mask, c.distance, c.normal_hops); });
+    const auto& normals = *normals_ptr;
+    const float cos_facet = std::cos(c.facet_angle * kPiF / 180.f);
+    pieces = clusterPieces(graph, pool, label, 0, c.pool_tolerance, &normals, cos_facet);
+    if (split_regions) {
+      const std::size_t grown = p.size();
+      for (std::size_t s = 0; s < grown; ++s) {
+        if (p.kind[s] != SegmentKind::Object) continue;
+        auto parts = clusterPieces(graph, p.segs[s], label, static_cast<int>(s) + 1, c.pool_tolerance, &normals, cos_facet);
+        p.segs[s] = std::move(parts[0]);
+        p.pooled[s] = 1;
+        for (std::size_t k = 1; k < parts.size(); ++k) p.add(std::move(parts[k]), SegmentKind::Object, 1, p.colour_of[s]);
       }
-    } else {
-      pieces = clusterPieces(graph, pool, label, 0, pool_tolerance, nullptr, -2.f);
     }
-    for (auto& c : pieces) {
-      if (!facets && static_cast<int>(c.size()) < min_pooled) continue;
-      segs.push_back(std::move(c));
-      kind.push_back("object");
-      pooled.push_back(1);
-      colour_of.push_back(-1);
-    }
+  } else {
+    pieces = clusterPieces(graph, pool, label, 0, c.pool_tolerance, nullptr, -2.f);
   }
-  result.addTiming("pooling", sw.lap());
-  checkCancel(progress);
+  for (auto& piece : pieces) {
+    if (!facets && static_cast<int>(piece.size()) < c.min_pooled) continue;
+    p.add(std::move(piece), SegmentKind::Object, 1, -1);
+  }
+}
 
-  // 5. Support fragments: segments lying mostly on a support plane, inside its footprint (grown by
-  // a few centimetres for pieces torn off its edge).
-  const double fraction = params.number("support_fraction");
-  const float grow = 0.05f;
-  for (std::size_t s = 0; s < segs.size(); ++s) {
-    if (kind[s] != "object") continue;
+/// Stage 5: segments lying mostly on a support plane, inside its footprint (grown by a few
+/// centimetres for pieces torn off its edge), are support too.
+void markSupportFragments(const Cloud& cloud, const std::vector<SupportPlane>& supports, const CbsConfig& c, Pieces& p) {
+  const float grow = kFootprintGrowth;
+  for (std::size_t s = 0; s < p.size(); ++s) {
+    if (p.kind[s] != SegmentKind::Object) continue;
     for (const SupportPlane& sp : supports) {
       int on = 0;
-      for (int i : segs[s]) {
+      for (int i : p.segs[s]) {
         const Eigen::Vector3f d = cloud.points[i].getVector3fMap() - sp.shape.centroid;
         const float u = d.dot(sp.shape.axes[1]), v = d.dot(sp.shape.axes[2]);
-        if (std::abs(d.dot(sp.shape.axes[0])) <= margin && u >= sp.lo1 - grow && u <= sp.hi1 + grow &&
+        if (std::abs(d.dot(sp.shape.axes[0])) <= c.support_margin && u >= sp.lo1 - grow && u <= sp.hi1 + grow &&
             v >= sp.lo2 - grow && v <= sp.hi2 + grow)
           ++on;
       }
-      if (on >= fraction * double(segs[s].size())) {
-        kind[s] = "support";
+      if (on >= c.support_fraction * double(p.segs[s].size())) {
+        p.kind[s] = SegmentKind::Support;
         break;
       }
     }
   }
-  result.addTiming("fragments", sw.lap());
+}
 
-  // 6. Convex refinement: object segments meeting in a convex or flat edge are one object (faces of
-  // a box split by shading or print, facets of a cylinder); a concave edge (a box standing on
-  // another, a pot on a tin) separates. Convexity is judged on patches a few voxels deep on both
-  // sides of the contact, as in LCCP: convex when (n_a - n_b) . (c_a - c_b) > 0.
-  std::size_t joins = 0;
-  if (params.flag("convex_merge")) {
-    const std::size_t m = segs.size();
-    const float rd2 = region_distance * region_distance;
-    const float d2 = distance * distance;
-    const float cos_flat = std::cos(static_cast<float>(params.number("concavity_tolerance")) * kPi / 180.f);
-    const int hops = params.integer("edge_patch_hops");
-    const int min_facet = params.integer("min_facet_size");
-    std::vector<int> seg_of(n, -1);
-    for (std::size_t s = 0; s < m; ++s)
-      if (kind[s] == "object")
-        for (int i : segs[s]) seg_of[i] = static_cast<int>(s);
-    // (a << 32 | b, voxel of a touching b), sorted: each key's run is a's side of the a-b edge.
-    std::vector<std::pair<std::uint64_t, int>> contacts;
-    auto collect_contacts = [&]() {
-      contacts.clear();
-      for (int i = 0; i < n; ++i) {
-        const int a = seg_of[i];
-        if (a < 0) continue;
-        for (const Neighbour* nb = graph.begin(i); nb != graph.end(i); ++nb) {
-          const int b = seg_of[nb->j];
-          if (b < 0 || b == a || nb->d2 > rd2) continue;
-          contacts.emplace_back(static_cast<std::uint64_t>(a) << 32 | static_cast<std::uint64_t>(b), i);
-        }
-      }
-      std::sort(contacts.begin(), contacts.end());
-      contacts.erase(std::unique(contacts.begin(), contacts.end()), contacts.end());
-    };
-    auto run_end = [&](std::size_t c) {
-      const std::uint64_t key = contacts[c].first;
-      while (c < contacts.size() && contacts[c].first == key) ++c;
-      return c;
-    };
-    UnionFind seg_uf(static_cast<int>(m));
-    std::vector<int> piece_size(m, 0);
-    // Per root: the colour regions its pieces were cut from (empty: pool pieces only).
-    std::vector<std::vector<int>> piece_colours(m);
-    for (std::size_t s = 0; s < m; ++s) piece_size[s] = static_cast<int>(segs[s].size());
+/// Stage 6: object pieces meeting in a convex or flat edge are one object (faces of a box split
+/// by shading or print, facets of a cylinder); a concave edge (a box standing on another, a pot
+/// on a tin) separates. Convexity is judged on patches a few voxels deep on both sides of the
+/// contact, as in LCCP: convex when (n_a - n_b) . (c_a - c_b) > 0.
+class ConvexRefinement {
+ public:
+  ConvexRefinement(const Cloud& cloud, const NeighbourGraph& graph, const CbsConfig& c, Pieces& p)
+      : cloud_(cloud), graph_(graph), c_(c), p_(p), n_(static_cast<int>(cloud.size())), m_(p.size()),
+        rd2_(c.region_distance * c.region_distance), d2_(c.distance * c.distance),
+        cos_flat_(std::cos(c.concavity_tolerance * kPiF / 180.f)), seg_of_(n_, -1), uf_(static_cast<int>(m_)),
+        piece_size_(m_, 0), piece_colours_(m_), mark_(n_, -1) {}
 
-    // Pass 1: pieces too small for a trustworthy normal join the larger neighbour they touch most.
-    // They join one side only, so a band of them cannot bridge a concave edge.
-    collect_contacts();
-    {
-      std::vector<int> best_neighbour(m, -1), best_contacts(m, 0);
-      for (std::size_t c = 0; c < contacts.size();) {
-        const std::size_t e = run_end(c);
-        const int a = static_cast<int>(contacts[c].first >> 32), b = static_cast<int>(contacts[c].first & 0xFFFFFFFFu);
-        if (piece_size[a] < min_facet && piece_size[b] >= min_facet && static_cast<int>(e - c) > best_contacts[a]) {
-          best_contacts[a] = static_cast<int>(e - c);
-          best_neighbour[a] = b;
-        }
-        c = e;
+  /// Joins the pieces and compacts the list; returns the number of joins.
+  std::size_t run() {
+    for (std::size_t s = 0; s < m_; ++s)
+      if (p_.kind[s] == SegmentKind::Object)
+        for (int i : p_.segs[s]) seg_of_[i] = static_cast<int>(s);
+    for (std::size_t s = 0; s < m_; ++s) piece_size_[s] = static_cast<int>(p_.segs[s].size());
+    absorbSmallPieces();
+    joinConvexEdges();
+    return compact();
+  }
+
+ private:
+  struct Join {
+    int a, b, contacts;
+    bool convex;
+  };
+
+  /// (a << 32 | b, voxel of a touching b), sorted: each key's run is a's side of the a-b edge.
+  void collectContacts() {
+    contacts_.clear();
+    for (int i = 0; i < n_; ++i) {
+      const int a = seg_of_[i];
+      if (a < 0) continue;
+      for (const Neighbour* nb = graph_.begin(i); nb != graph_.end(i); ++nb) {
+        const int b = seg_of_[nb->j];
+        if (b < 0 || b == a || nb->d2 > rd2_) continue;
+        contacts_.emplace_back(static_cast<std::uint64_t>(a) << 32 | static_cast<std::uint64_t>(b), i);
       }
-      for (std::size_t s = 0; s < m; ++s)
-        if (best_neighbour[s] >= 0) seg_uf.unite(static_cast<int>(s), best_neighbour[s]);
-      for (int i = 0; i < n; ++i)
-        if (seg_of[i] >= 0) seg_of[i] = seg_uf.find(seg_of[i]);
-      std::fill(piece_size.begin(), piece_size.end(), 0);
-      std::vector<int> largest(m, -1);
-      for (std::size_t s = 0; s < m; ++s) {
-        const int r = seg_uf.find(static_cast<int>(s));
-        piece_size[r] += static_cast<int>(segs[s].size());
-        if (largest[r] < 0 || segs[s].size() > segs[largest[r]].size()) largest[r] = static_cast<int>(s);
-      }
-      for (std::size_t s = 0; s < m; ++s)
-        if (largest[s] >= 0 && colour_of[largest[s]] >= 0) piece_colours[s] = {colour_of[largest[s]]};
     }
+    std::sort(contacts_.begin(), contacts_.end());
+    contacts_.erase(std::unique(contacts_.begin(), contacts_.end()), contacts_.end());
+  }
+  std::size_t runEnd(std::size_t c) const {
+    const std::uint64_t key = contacts_[c].first;
+    while (c < contacts_.size() && contacts_[c].first == key) ++c;
+    return c;
+  }
+  static int first(std::uint64_t key) { return static_cast<int>(key >> 32); }
+  static int second(std::uint64_t key) { return static_cast<int>(key & 0xFFFFFFFFu); }
 
-    // Pass 2: convexity between the pieces (decided on this pass's pieces, joined afterwards).
-    collect_contacts();
-    std::vector<int> mark(n, -1), queue;
-    int stamp = 0;
-    auto patch = [&](std::size_t first, std::size_t last, int a) {
-      ++stamp;
-      queue.clear();
-      for (std::size_t c = first; c < last; ++c) {
-        mark[contacts[c].second] = stamp;
-        queue.push_back(contacts[c].second);
+  /// Pass 1: pieces too small for a trustworthy normal join the larger neighbour they touch
+  /// most. They join one side only, so a band of them cannot bridge a concave edge.
+  void absorbSmallPieces() {
+    const int min_facet = c_.min_facet_size;
+    collectContacts();
+    std::vector<int> best_neighbour(m_, -1), best_contacts(m_, 0);
+    for (std::size_t c = 0; c < contacts_.size();) {
+      const std::size_t e = runEnd(c);
+      const int a = first(contacts_[c].first), b = second(contacts_[c].first);
+      if (piece_size_[a] < min_facet && piece_size_[b] >= min_facet && static_cast<int>(e - c) > best_contacts[a]) {
+        best_contacts[a] = static_cast<int>(e - c);
+        best_neighbour[a] = b;
       }
-      std::size_t head = 0;
-      for (int h = 0; h < hops; ++h) {
-        const std::size_t level_end = queue.size();
-        for (; head < level_end; ++head) {
-          const int q = queue[head];
-          for (const Neighbour* nb = graph.begin(q); nb != graph.end(q); ++nb) {
-            if (seg_of[nb->j] != a || mark[nb->j] == stamp || nb->d2 > d2) continue;
-            mark[nb->j] = stamp;
-            queue.push_back(nb->j);
-          }
+      c = e;
+    }
+    for (std::size_t s = 0; s < m_; ++s)
+      if (best_neighbour[s] >= 0) uf_.unite(static_cast<int>(s), best_neighbour[s]);
+    for (int i = 0; i < n_; ++i)
+      if (seg_of_[i] >= 0) seg_of_[i] = uf_.find(seg_of_[i]);
+    std::fill(piece_size_.begin(), piece_size_.end(), 0);
+    std::vector<int> largest(m_, -1);
+    for (std::size_t s = 0; s < m_; ++s) {
+      const int r = uf_.find(static_cast<int>(s));
+      piece_size_[r] += static_cast<int>(p_.segs[s].size());
+      if (largest[r] < 0 || p_.segs[s].size() > p_.segs[largest[r]].size()) largest[r] = static_cast<int>(s);
+    }
+    for (std::size_t s = 0; s < m_; ++s)
+      if (largest[s] >= 0 && p_.colour_of[largest[s]] >= 0) piece_colours_[s] = {p_.colour_of[largest[s]]};
+  }
+
+  /// Shape of piece a's voxels within `edge_patch_hops` steps of its contacts [first, last).
+  Shape patch(std::size_t first_contact, std::size_t last_contact, int a) {
+    ++stamp_;
+    queue_.clear();
+    for (std::size_t c = first_contact; c < last_contact; ++c) {
+      mark_[contacts_[c].second] = stamp_;
+      queue_.push_back(contacts_[c].second);
+    }
+    std::size_t head = 0;
+    for (int h = 0; h < c_.edge_patch_hops; ++h) {
+      const std::size_t level_end = queue_.size();
+      for (; head < level_end; ++head) {
+        const int q = queue_[head];
+        for (const Neighbour* nb = graph_.begin(q); nb != graph_.end(q); ++nb) {
+          if (seg_of_[nb->j] != a || mark_[nb->j] == stamp_ || nb->d2 > d2_) continue;
+          mark_[nb->j] = stamp_;
+          queue_.push_back(nb->j);
         }
       }
-      return shapeOf(cloud, queue);
-    };
-    struct Join {
-      int a, b, contacts;
-      bool convex;
-    };
-    std::vector<Join> joins_found;
-    for (std::size_t c = 0; c < contacts.size();) {
-      const std::size_t e = run_end(c);
-      const int a = static_cast<int>(contacts[c].first >> 32), b = static_cast<int>(contacts[c].first & 0xFFFFFFFFu);
-      if (a < b && piece_size[a] >= min_facet && piece_size[b] >= min_facet && e - c >= 3) {
+    }
+    return shapeOf(cloud_, queue_);
+  }
+
+  /// Pass 2: convexity between the pieces (decided on this pass's pieces, joined afterwards):
+  /// convex edges first, then flat ones by contact length. With the colour guard, a join may not
+  /// connect two different colour regions (not even through colourless pool pieces) across a
+  /// flat edge: there colour is the only cue that two objects are two.
+  void joinConvexEdges() {
+    const int min_facet = c_.min_facet_size;
+    collectContacts();
+    std::vector<Join> joins;
+    for (std::size_t c = 0; c < contacts_.size();) {
+      const std::size_t e = runEnd(c);
+      const int a = first(contacts_[c].first), b = second(contacts_[c].first);
+      if (a < b && piece_size_[a] >= min_facet && piece_size_[b] >= min_facet && e - c >= kMinEdgeContacts) {
         const std::uint64_t rkey = static_cast<std::uint64_t>(b) << 32 | static_cast<std::uint64_t>(a);
         const std::size_t rb = static_cast<std::size_t>(
-            std::lower_bound(contacts.begin(), contacts.end(), std::make_pair(rkey, INT_MIN)) - contacts.begin());
-        const std::size_t re = rb < contacts.size() && contacts[rb].first == rkey ? run_end(rb) : rb;
-        if (re - rb >= 3) {
+            std::lower_bound(contacts_.begin(), contacts_.end(), std::make_pair(rkey, INT_MIN)) - contacts_.begin());
+        const std::size_t re = rb < contacts_.size() && contacts_[rb].first == rkey ? runEnd(rb) : rb;
+        if (re - rb >= kMinEdgeContacts) {
           const Shape pa = patch(c, e, a);
           const Shape pb = patch(rb, re, b);
           const Eigen::Vector3f na = normalTowardsSensor(pa), nb = normalTowardsSensor(pb);
           // Flat: normals within the tolerance, whatever the sign (noise decides it there).
-          const bool flat = na.dot(nb) >= cos_flat;
+          const bool flat = na.dot(nb) >= cos_flat_;
           const bool convex = !flat && (na - nb).dot(pa.centroid - pb.centroid) > 0;
-          if (convex || flat) {
-            joins_found.push_back({a, b, static_cast<int>(e - c + re - rb), convex});
-          }
+          if (convex || flat) joins.push_back({a, b, static_cast<int>(e - c + re - rb), convex});
         }
       }
       c = e;
     }
-    // Convex edges first, then flat ones by contact length. With the colour guard, a join may not
-    // connect two different colour regions (not even through colourless pool pieces) across a
-    // flat edge: there colour is the only cue that two objects are two.
-    const bool guard = params.flag("colour_guard");
-    std::stable_sort(joins_found.begin(), joins_found.end(), [](const Join& x, const Join& y) {
+    std::stable_sort(joins.begin(), joins.end(), [](const Join& x, const Join& y) {
       return x.convex != y.convex ? x.convex : x.contacts > y.contacts;
     });
-    for (const Join& j : joins_found) {
-      const int ra = seg_uf.find(j.a), rb = seg_uf.find(j.b);
+    for (const Join& j : joins) {
+      const int ra = uf_.find(j.a), rb = uf_.find(j.b);
       if (ra == rb) continue;
-      auto& ca = piece_colours[ra];
-      auto& cb = piece_colours[rb];
+      auto& ca = piece_colours_[ra];
+      auto& cb = piece_colours_[rb];
       // Pieces of one colour region always belong together; otherwise, between two colour
-      // regions even a convex edge must be a real shared edge, not a corner where two boxes'
-      // faces meet (16 contact voxels on both sides: about 8 cm of edge).
+      // regions even a convex edge must be a real shared edge, not a corner.
       const bool shared = std::find_first_of(ca.begin(), ca.end(), cb.begin(), cb.end()) != ca.end();
-      if (guard && !ca.empty() && !cb.empty() && !shared && (!j.convex || j.contacts < 16)) continue;
-      seg_uf.unite(ra, rb);
+      if (c_.colour_guard && !ca.empty() && !cb.empty() && !shared && (!j.convex || j.contacts < kGuardEdgeContacts))
+        continue;
+      uf_.unite(ra, rb);
       std::vector<int> both = ca;
       both.insert(both.end(), cb.begin(), cb.end());
       std::sort(both.begin(), both.end());
       both.erase(std::unique(both.begin(), both.end()), both.end());
       ca.clear();
       cb.clear();
-      piece_colours[seg_uf.find(ra)] = std::move(both);
+      piece_colours_[uf_.find(ra)] = std::move(both);
     }
-    std::vector<int> target(m, -1);
+  }
+
+  /// Moves every joined object piece into the first piece of its group, keeping the order.
+  std::size_t compact() {
+    std::size_t joins = 0;
+    std::vector<int> target(m_, -1);
     std::size_t k = 0;
-    for (std::size_t s = 0; s < m; ++s) {
-      const int r = kind[s] == "object" ? seg_uf.find(static_cast<int>(s)) : -1;
+    for (std::size_t s = 0; s < m_; ++s) {
+      const int r = p_.kind[s] == SegmentKind::Object ? uf_.find(static_cast<int>(s)) : -1;
       if (r >= 0 && target[r] >= 0) {
-        auto& dst = segs[target[r]];
-        dst.insert(dst.end(), segs[s].begin(), segs[s].end());
-        pooled[target[r]] &= pooled[s];
+        auto& dst = p_.segs[target[r]];
+        dst.insert(dst.end(), p_.segs[s].begin(), p_.segs[s].end());
+        p_.pooled[target[r]] &= p_.pooled[s];
         ++joins;
         continue;
       }
       if (r >= 0) target[r] = static_cast<int>(k);
       if (k != s) {
-        segs[k] = std::move(segs[s]);
-        kind[k] = kind[s];
-        pooled[k] = pooled[s];
+        p_.segs[k] = std::move(p_.segs[s]);
+        p_.kind[k] = p_.kind[s];
+        p_.pooled[k] = p_.pooled[s];
       }
       ++k;
     }
-    segs.resize(k);
-    kind.resize(k);
-    pooled.resize(k);
+    p_.segs.resize(k);
+    p_.kind.resize(k);
+    p_.pooled.resize(k);
+    return joins;
   }
-  result.addTiming("convex", sw.lap());
 
-  // Final sizes: pooled leftovers below the minimum are noise; huge non-support segments are
-  // background.
-  std::vector<std::vector<int>> voxel_segments;
-  std::vector<std::string> final_kind;
-  for (std::size_t s = 0; s < segs.size(); ++s) {
-    const int sz = static_cast<int>(segs[s].size());
-    if (pooled[s] && sz < min_pooled) continue;
-    if (kind[s] == "object") std::sort(segs[s].begin(), segs[s].end());
-    std::string k = kind[s];
-    // Longer than any tabletop object (the length of a uniform bar is sqrt(12) standard
-    // deviations): a table edge, a shelf board, a wall strip.
-    if (k == "object" && (sz > max_object || std::sqrt(12.f) * shapeOf(cloud, segs[s]).spread[2] > max_length))
-      k = "background";
-    final_kind.push_back(k);
-    voxel_segments.push_back(std::move(segs[s]));
+  const Cloud& cloud_;
+  const NeighbourGraph& graph_;
+  const CbsConfig& c_;
+  Pieces& p_;
+  const int n_;
+  const std::size_t m_;
+  const float rd2_, d2_, cos_flat_;
+  std::vector<int> seg_of_;
+  std::vector<std::pair<std::uint64_t, int>> contacts_;
+  UnionFind uf_;
+  std::vector<int> piece_size_;
+  /// Per root: the colour regions its pieces were cut from (empty: pool pieces only).
+  std::vector<std::vector<int>> piece_colours_;
+  std::vector<int> mark_, queue_;
+  int stamp_ = 0;
+};
+
+/// Stage 7: pooled leftovers below the minimum are noise; huge non-support segments, and those
+/// longer than any tabletop object (a table edge, a shelf board, a wall strip), are background.
+VoxelSegments finalSegments(const Cloud& cloud, const CbsConfig& c, Pieces& p) {
+  VoxelSegments out;
+  for (std::size_t s = 0; s < p.size(); ++s) {
+    const int sz = static_cast<int>(p.segs[s].size());
+    if (p.pooled[s] && sz < c.min_pooled) continue;
+    if (p.kind[s] == SegmentKind::Object) std::sort(p.segs[s].begin(), p.segs[s].end());
+    SegmentKind k = p.kind[s];
+    if (k == SegmentKind::Object &&
+        (sz > c.max_object || kBarLengthPerSigma * shapeOf(cloud, p.segs[s]).spread[2] > c.max_length))
+      k = SegmentKind::Background;
+    out.push_back({std::move(p.segs[s]), k});
   }
-  result.diagnostics.notes.push_back(
+  return out;
+}
+
+ParameterBinding<CbsConfig> cbsBinding() {
+  using C = CbsConfig;
+  ParameterBinding<C> b;
+  b.number(&C::distance, "distance", "Point distance", "m", 0.002, 0.1, 0.001, 0.012,
+              "Region growing joins voxels at most this far apart (thesis: 1-5 cm); keep it above the voxel size "
+           "(1.2 cm on 1 cm voxels links face neighbours only).")
+      .number(&C::point_color_threshold, "point_color_threshold", "Point colour threshold", "RGB", 0, 442, 0.5, 22,
+              "Neighbouring voxels join a region when their RGB colours (0-255) differ by less than this (thesis: 10-30).")
+      .number(&C::region_color_threshold, "region_color_threshold", "Region colour threshold", "RGB", 0, 442, 0.5, 6,
+              "Touching regions merge when their mean colours differ by less than this (thesis: 4-7).")
+      .number(&C::region_distance, "region_distance", "Region distance", "m", 0.002, 0.1, 0.001, 0.02,
+              "Two regions touch when a voxel of one lies within this distance of a voxel of the other.")
+      .number(&C::min_segment, "min_segment_size", "Minimum segment size", "voxels", 1, 100000, 1, 40,
+              "Regions smaller than this after merging are pooled and re-clustered regardless of colour.")
+      .number(&C::pool_tolerance, "small_cluster_tolerance", "Small-region cluster tolerance", "m", 0.002, 0.1, 0.001, 0.02,
+              "Euclidean cluster tolerance for the pool of small regions.")
+      .number(&C::min_pooled, "min_pooled_size", "Minimum pooled cluster size", "voxels", 1, 100000, 1, 40,
+              "Segments made of pooled voxels only with fewer voxels are dropped as noise.")
+      .number(&C::facet_angle, "facet_angle", "Pool facet angle", "deg", 0, 90, 1, 13,
+              "The pool is split into smooth facets (neighbour normals within this angle) that the convex "
+           "refinement joins again; 0 = plain Euclidean clustering of the pool.")
+      .flag(&C::split_regions, "split_regions", "Split regions into facets", true,
+            "Also cut grown colour regions into smooth facets, so a region that leaked across a concave "
+           "crease is cut there.")
+      .number(&C::normal_hops, "normal_hops", "Normal neighbourhood", "steps", 1, 10, 1, 2,
+              "Voxel normals (for facets) are fitted to the voxels reachable in this many point-distance steps.")
+      .number(&C::min_facet_size, "min_facet_size", "Minimum facet size", "voxels", 1, 1000, 1, 8,
+              "Smaller pieces have no reliable normal; they join the neighbour they touch most.")
+      .flag(&C::convex_merge, "convex_merge", "Convex refinement", true,
+            "Join object segments that meet in a convex or flat edge; concave edges separate objects.")
+      .number(&C::concavity_tolerance, "concavity_tolerance", "Concavity tolerance", "deg", 0, 90, 1, 20,
+              "Edges whose two sides' normals differ by less than this count as flat and join.")
+      .flag(&C::colour_guard, "colour_guard", "Colour guard", false,
+            "Flat edges never join two different colour regions, not even through pool pieces; only "
+           "convex edges do. Keeps flush objects of different colour apart, but splits printed faces.")
+      .number(&C::edge_patch_hops, "edge_patch_hops", "Edge patch depth", "steps", 1, 20, 1, 3,
+              "Depth of the surface patches on both sides of an edge whose normals decide convexity.")
+      .number(&C::support_min_size, "support_min_size", "Support minimum size", "voxels", 10, 10000000, 10, 1000,
+              "Segments with at least this many voxels on one plane can be support.")
+      .number(&C::support_inlier_ratio, "support_inlier_ratio", "Support inlier ratio", "", 0, 1, 0.05, 0.6,
+              "A large segment is support when at least this fraction of it lies on one plane (RANSAC).")
+      .number(&C::support_min_extent, "support_min_extent", "Support minimum extent", "m", 0, 2, 0.005, 0.08,
+              "Smallest in-plane spread (standard deviation along the second principal axis) of support.")
+      .number(&C::support_margin, "support_margin", "Support margin", "m", 0.001, 0.1, 0.001, 0.015,
+              "RANSAC inlier distance of support planes; voxels this close to one lie on it.")
+      .number(&C::support_fraction, "support_fraction", "Support fragment fraction", "", 0, 1, 0.05, 0.7,
+              "Segments with at least this fraction of voxels on a support plane are support fragments.")
+      .number(&C::max_object, "max_object_size", "Maximum object size", "voxels", 10, 10000000, 100, 20000,
+              "Larger segments that are not support are background, not object candidates.")
+      .number(&C::max_length, "max_object_length", "Maximum object length", "m", 0.05, 10, 0.05, 0.6,
+              "Segments longer than this (along their main axis) are background: table edges, boards, walls.")
+      .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
+              "Seed of the RANSAC plane sampler.");
+  return b;
+}
+
+}  // namespace
+
+CbsSegmenter::CbsSegmenter() : AlgorithmSegmenter(cbsBinding()) {}
+
+VoxelSegments CbsSegmenter::segmentVoxels(VoxelFrame& frame, const CbsConfig& c) const {
+  const Cloud& cloud = frame.cloud();
+  if (cloud.empty()) return {};
+
+  // 0. One neighbour graph for every stage, shared between the parameter sets of a sweep that
+  // agree on the radius (see DerivedCache).
+  const float radius = std::max({c.distance, c.region_distance, c.pool_tolerance});
+  const auto graph_ptr = frame.pre.derived->get<NeighbourGraph>("cbs.graph " + DerivedCache::key(radius),
+                                                                [&] { return NeighbourGraph(cloud, radius); });
+  const NeighbourGraph& graph = *graph_ptr;
+  frame.stage("neighbours", 0.2);
+
+  std::vector<int> region;
+  const int regions = growRegions(cloud, graph, c.distance, c.point_color_threshold, region);
+  frame.stage("growing", 0.3);
+
+  UnionFind uf = mergeRegions(cloud, graph, region, regions, c.region_distance, c.region_color_threshold);
+  frame.stage("merging", 0.4);
+
+  std::vector<int> pool;
+  std::vector<std::vector<int>> groups = mergedGroups(region, uf, regions, c.min_segment, pool);
+  Pieces pieces;
+  const std::vector<SupportPlane> supports =
+      findSupports(cloud, groups, frame.scan.up.normalized(), c, pool, pieces, frame.diagnostics);
+  frame.stage("support", 0.5);
+
+  const std::size_t grown_segments = pieces.size();
+  const std::size_t pool_size = pool.size();
+  poolPieces(cloud, graph, *frame.pre.derived, radius, c, pool, pieces);
+  frame.stage("pooling", 0.6);
+
+  markSupportFragments(cloud, supports, c, pieces);
+  frame.stage("fragments", 0.65);
+
+  const std::size_t joins = c.convex_merge ? ConvexRefinement(cloud, graph, c, pieces).run() : 0;
+  frame.stage("convex", 0.9);
+
+  VoxelSegments out = finalSegments(cloud, c, pieces);
+  frame.diagnostics.notes.push_back(
       std::to_string(regions) + " regions grown, " + std::to_string(grown_segments) + " segments after merging, " +
       std::to_string(pool_size) + " voxels pooled, " + std::to_string(supports.size()) + " support planes, " +
       std::to_string(joins) + " convex joins");
-
-  auto expanded = pre.expand(voxel_segments);
-  for (std::size_t s = 0; s < voxel_segments.size(); ++s) {
-    Segment seg;
-    seg.indices = std::move(expanded[s]);
-    seg.object = final_kind[s] == "object";
-    seg.kind = final_kind[s];
-    result.segments.push_back(std::move(seg));
-  }
-  result.finalizeLabels(scan.cloud->size());
-  result.addTiming("labels", sw.lap());
-  return result;
+  return out;
 }
 
 std::unique_ptr<Segmenter> makeCbsSegmenter() { return std::make_unique<CbsSegmenter>(); }

@@ -39,22 +39,47 @@
 ///
 /// Deterministic: seeds in voxel order, order-independent merge decisions, RANSAC seeded by
 /// `seed`; single-threaded.
+#include <cstdint>
+
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
 
-class CbsSegmenter : public Segmenter {
+/// The parameters of `cbs` (declared with their specs in cbs.cpp); lengths in m, colours on the
+/// 0-255 RGB scale, angles in deg, sizes in voxels.
+struct CbsConfig {
+  float distance;                                        ///< stage 1
+  double point_color_threshold, region_color_threshold;  ///< stages 1, 2
+  float region_distance;                                 ///< stage 2
+  int min_segment;                                       ///< stage 4: smaller merged regions are pooled
+  float pool_tolerance;
+  int min_pooled;
+  float facet_angle;
+  bool split_regions;
+  int normal_hops, min_facet_size;
+  bool convex_merge;  ///< stage 6
+  float concavity_tolerance;
+  bool colour_guard;
+  int edge_patch_hops;
+  int support_min_size;  ///< stage 3
+  double support_inlier_ratio;
+  float support_min_extent, support_margin;
+  double support_fraction;  ///< stage 5
+  int max_object;           ///< stage 7
+  float max_length;
+  std::uint32_t seed;
+};
+
+class CbsSegmenter : public AlgorithmSegmenter<CbsConfig> {
  public:
   CbsSegmenter();
   std::string name() const override { return "cbs"; }
   std::string description() const override {
     return "Colour region growing, merging, small-region pooling, convex refinement; large planes are support";
   }
-  const ParameterSchema& schema() const override { return schema_; }
-  Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
 
- private:
-  ParameterSchema schema_;
+ protected:
+  VoxelSegments segmentVoxels(VoxelFrame& frame, const CbsConfig& c) const override;
 };
 
 }  // namespace rasor

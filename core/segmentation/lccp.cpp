@@ -9,9 +9,7 @@
 #include <limits>
 #include <map>
 
-#include "core/common/timer.h"
 #include "core/geometry/clustering.h"
-#include "core/preprocess/preprocess.h"
 #include "core/segmentation/factories.h"
 
 namespace rasor {
@@ -71,14 +69,6 @@ SegmentShape shapeOf(const Cloud& cloud, const std::vector<int>& idx) {
 }
 
 
-/// Thresholds of the support / object decision (see lccp.h).
-struct SupportRules {
-  float max_rms = 0.005f, min_extent = 0.3f, margin = 0.015f;
-  int min_object = 50;
-  bool merge_fragments = true;
-  float fragment_tolerance = 0.02f;
-};
-
 /// True when nearly all of `idx` lies within `margin` of `plane` and nothing rises above 2 x margin.
 bool liesOnPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::Vector4f& plane, float margin) {
   std::size_t near = 0;
@@ -101,24 +91,24 @@ bool liesOnPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::V
 /// mosaic of one-supervoxel segments. Segments below `min_object` voxels are pooled, clustered, and
 /// each cluster joins the object it touches most (or becomes an object of its own when it is big
 /// enough, else background). Rewrites `sets`; returns the support planes with their voxel counts.
-std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud, const SupportRules& r,
+std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud, const LccpConfig& r,
                                                               std::vector<std::vector<int>>& sets,
-                                                              std::vector<std::string>& kind) {
+                                                              std::vector<SegmentKind>& kind) {
   std::vector<std::pair<Eigen::Vector4f, int>> planes;
-  kind.assign(sets.size(), "object");
+  kind.assign(sets.size(), SegmentKind::Object);
   for (std::size_t s = 0; s < sets.size(); ++s) {
     if (sets[s].size() < 3) continue;
     const SegmentShape shape = shapeOf(cloud, sets[s]);
-    if (shape.rms <= r.max_rms && shape.minor >= r.min_extent) {
-      kind[s] = "support";
+    if (shape.rms <= r.support_max_rms && shape.minor >= r.support_min_extent) {
+      kind[s] = SegmentKind::Support;
       planes.emplace_back(shape.plane, static_cast<int>(sets[s].size()));
     }
   }
   for (std::size_t s = 0; s < sets.size(); ++s) {
-    if (kind[s] != "object") continue;
+    if (kind[s] != SegmentKind::Object) continue;
     for (const auto& pl : planes)
-      if (liesOnPlane(cloud, sets[s], pl.first, r.margin)) {
-        kind[s] = "support";
+      if (liesOnPlane(cloud, sets[s], pl.first, r.support_margin)) {
+        kind[s] = SegmentKind::Support;
         break;
       }
   }
@@ -126,9 +116,9 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
   std::vector<int> pool, object_voxels;
   std::vector<int> owner(cloud.size(), -1);
   for (std::size_t s = 0; s < sets.size(); ++s) {
-    if (kind[s] != "object") continue;
-    if (static_cast<int>(sets[s].size()) < r.min_object) {
-      kind[s] = "background";
+    if (kind[s] != SegmentKind::Object) continue;
+    if (static_cast<int>(sets[s].size()) < r.min_object_size) {
+      kind[s] = SegmentKind::Background;
       if (r.merge_fragments) {
         pool.insert(pool.end(), sets[s].begin(), sets[s].end());
         sets[s].clear();
@@ -155,13 +145,13 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
       joins.emplace_back(best->first, &g);
     } else {
       sets.push_back(g);
-      kind.push_back(static_cast<int>(g.size()) >= r.min_object ? "object" : "background");
+      kind.push_back(static_cast<int>(g.size()) >= r.min_object_size ? SegmentKind::Object : SegmentKind::Background);
     }
   }
   for (const auto& [target, g] : joins) sets[target].insert(sets[target].end(), g->begin(), g->end());
   // Drop the emptied fragment slots so segment numbering stays dense.
   std::vector<std::vector<int>> kept;
-  std::vector<std::string> kept_kind;
+  std::vector<SegmentKind> kept_kind;
   for (std::size_t s = 0; s < sets.size(); ++s)
     if (!sets[s].empty()) {
       kept.push_back(std::move(sets[s]));
@@ -172,104 +162,88 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
   return planes;
 }
 
-}  // namespace
-
-LccpSegmenter::LccpSegmenter() {
-  schema_ = ParameterSchema(preprocessSpecs());
-  schema_.append({
-      numberSpec("voxel_resolution", "Supervoxel voxel size", "m", ParamType::Double, 0.003, 0.05, 0.001, 0.01,
-           "Edge of the adjacency octree the supervoxels are built on; below the preprocessing voxel size "
-           "it adds nothing."),
-      numberSpec("seed_resolution", "Supervoxel seed spacing", "m", ParamType::Double, 0.01, 0.2, 0.005, 0.035,
-           "Distance between supervoxel seeds, i.e. the typical supervoxel diameter."),
-      numberSpec("colour_importance", "Colour importance", "", ParamType::Double, 0, 10, 0.1, 0,
-           "Weight of colour in the supervoxel distance; 0 keeps LCCP purely geometric."),
-      numberSpec("spatial_importance", "Spatial importance", "", ParamType::Double, 0, 10, 0.1, 1,
-           "Weight of distance to the seed in the supervoxel distance (compactness)."),
-      numberSpec("normal_importance", "Normal importance", "", ParamType::Double, 0, 10, 0.1, 4,
-           "Weight of normal difference in the supervoxel distance."),
-      numberSpec("refine_iterations", "Supervoxel refinement", "iterations", ParamType::Int, 0, 5, 1, 0,
-           "Extra reseed-and-grow rounds that make supervoxels follow surfaces more closely."),
-      numberSpec("concavity_tolerance", "Concavity tolerance", "deg", ParamType::Double, 0, 90, 0.5, 10,
-           "Concave edges flatter than this angle still connect patches (absorbs sensor noise)."),
-      numberSpec("smoothness_check", "Smoothness check", "", ParamType::Bool, 0, 1, 1, 0,
-           "Cut connections between patches that form a step rather than a crease."),
-      numberSpec("smoothness_threshold", "Smoothness threshold", "", ParamType::Double, 0, 2, 0.05, 0.1,
-           "Allowed plane-to-plane step, as a fraction of the voxel size, before the smoothness check cuts."),
-      numberSpec("sanity_check", "Sanity criterion", "", ParamType::Bool, 0, 1, 1, 1,
-           "Invalidate convex connections whose patches meet only at a singular point."),
-      numberSpec("extended_convexity", "Extended convexity", "", ParamType::Bool, 0, 1, 1, 0,
-           "A connection is convex only if k common neighbours are convexly connected to both patches."),
-      numberSpec("k_factor", "Extended convexity k", "neighbours", ParamType::Int, 1, 4, 1, 1,
-           "Common neighbours required by extended convexity (ignored when it is off)."),
-      numberSpec("min_segment_size", "Minimum segment size", "supervoxels", ParamType::Int, 0, 1000, 1, 0,
-           "Segments of fewer supervoxels are merged into their largest neighbour."),
-      numberSpec("support_max_rms", "Support flatness", "m", ParamType::Double, 0.0005, 0.05, 0.0005, 0.005,
-           "A segment whose RMS distance to its best plane is at most this (and wide enough) is support."),
-      numberSpec("support_min_extent", "Support minimum width", "m", ParamType::Double, 0.05, 5, 0.01, 0.3,
-           "Smaller in-plane extent a flat segment needs to count as support (tables, shelves, walls)."),
-      numberSpec("support_margin", "Support margin", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
-           "Segments lying within this distance of a support plane are fragments of that support."),
-      numberSpec("min_object_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 100,
-           "Smaller segments are fragments: merged into the object they touch, or background noise."),
-      numberSpec("merge_fragments", "Merge fragments", "", ParamType::Bool, 0, 1, 1, 1,
-           "Join fragments (e.g. the concave inside of a bowl, which LCCP cuts into single supervoxels) to "
-           "the object they touch instead of dropping them."),
-      numberSpec("fragment_tolerance", "Fragment tolerance", "m", ParamType::Double, 0.005, 0.1, 0.001, 0.04,
-           "Fragments closer than this to each other or to an object are connected."),
-  });
+ParameterBinding<LccpConfig> lccpBinding() {
+  using C = LccpConfig;
+  ParameterBinding<C> b;
+  b.number(&C::voxel_resolution, "voxel_resolution", "Supervoxel voxel size", "m", 0.003, 0.05, 0.001, 0.01,
+              "Edge of the adjacency octree the supervoxels are built on; below the preprocessing voxel size "
+           "it adds nothing.")
+      .number(&C::seed_resolution, "seed_resolution", "Supervoxel seed spacing", "m", 0.01, 0.2, 0.005, 0.035,
+              "Distance between supervoxel seeds, i.e. the typical supervoxel diameter.")
+      .number(&C::colour_importance, "colour_importance", "Colour importance", "", 0, 10, 0.1, 0,
+              "Weight of colour in the supervoxel distance; 0 keeps LCCP purely geometric.")
+      .number(&C::spatial_importance, "spatial_importance", "Spatial importance", "", 0, 10, 0.1, 1,
+              "Weight of distance to the seed in the supervoxel distance (compactness).")
+      .number(&C::normal_importance, "normal_importance", "Normal importance", "", 0, 10, 0.1, 4,
+              "Weight of normal difference in the supervoxel distance.")
+      .number(&C::refine_iterations, "refine_iterations", "Supervoxel refinement", "iterations", 0, 5, 1, 0,
+              "Extra reseed-and-grow rounds that make supervoxels follow surfaces more closely.")
+      .number(&C::concavity_tolerance, "concavity_tolerance", "Concavity tolerance", "deg", 0, 90, 0.5, 10,
+              "Concave edges flatter than this angle still connect patches (absorbs sensor noise).")
+      .flag(&C::smoothness_check, "smoothness_check", "Smoothness check", false,
+            "Cut connections between patches that form a step rather than a crease.")
+      .number(&C::smoothness_threshold, "smoothness_threshold", "Smoothness threshold", "", 0, 2, 0.05, 0.1,
+              "Allowed plane-to-plane step, as a fraction of the voxel size, before the smoothness check cuts.")
+      .flag(&C::sanity_check, "sanity_check", "Sanity criterion", true,
+            "Invalidate convex connections whose patches meet only at a singular point.")
+      .flag(&C::extended_convexity, "extended_convexity", "Extended convexity", false,
+            "A connection is convex only if k common neighbours are convexly connected to both patches.")
+      .number(&C::k_factor, "k_factor", "Extended convexity k", "neighbours", 1, 4, 1, 1,
+              "Common neighbours required by extended convexity (ignored when it is off).")
+      .number(&C::min_segment_size, "min_segment_size", "Minimum segment size", "supervoxels", 0, 1000, 1, 0,
+              "Segments of fewer supervoxels are merged into their largest neighbour.")
+      .number(&C::support_max_rms, "support_max_rms", "Support flatness", "m", 0.0005, 0.05, 0.0005, 0.005,
+              "A segment whose RMS distance to its best plane is at most this (and wide enough) is support.")
+      .number(&C::support_min_extent, "support_min_extent", "Support minimum width", "m", 0.05, 5, 0.01, 0.3,
+              "Smaller in-plane extent a flat segment needs to count as support (tables, shelves, walls).")
+      .number(&C::support_margin, "support_margin", "Support margin", "m", 0.002, 0.1, 0.001, 0.015,
+              "Segments lying within this distance of a support plane are fragments of that support.")
+      .number(&C::min_object_size, "min_object_size", "Minimum object size", "voxels", 1, 100000, 1, 100,
+              "Smaller segments are fragments: merged into the object they touch, or background noise.")
+      .flag(&C::merge_fragments, "merge_fragments", "Merge fragments", true,
+            "Join fragments (e.g. the concave inside of a bowl, which LCCP cuts into single supervoxels) to "
+           "the object they touch instead of dropping them.")
+      .number(&C::fragment_tolerance, "fragment_tolerance", "Fragment tolerance", "m", 0.005, 0.1, 0.001, 0.04,
+              "Fragments closer than this to each other or to an object are connected.");
+  return b;
 }
 
-Segmentation LccpSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
-  Segmentation result;
-  result.width = scan.cloud->width;
-  result.height = scan.cloud->height;
-  Stopwatch sw;
-  const Preprocessed pre = preprocess(*scan.cloud, preprocessParams(params));
-  result.addTiming("preprocess", sw.lap());
-  checkCancel(progress);
-  const std::size_t nvox = pre.cloud->size();
-  // Fewer voxels than a supervoxel needs to estimate a normal: nothing to segment.
-  if (nvox < 4) {
-    result.finalizeLabels(scan.cloud->size());
-    return result;
-  }
+}  // namespace
 
-  const float voxel_res = static_cast<float>(params.number("voxel_resolution"));
-  const float seed_res = static_cast<float>(params.number("seed_resolution"));
-  pcl::SupervoxelClustering<PointT> supervoxels(voxel_res, seed_res);
+LccpSegmenter::LccpSegmenter() : AlgorithmSegmenter(lccpBinding()) {}
+
+VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& c) const {
+  const Cloud::Ptr& cloud = frame.pre.cloud;
+  const std::size_t nvox = cloud->size();
+  // Fewer voxels than a supervoxel needs to estimate a normal: nothing to segment.
+  if (nvox < 4) return {};
+
+  pcl::SupervoxelClustering<PointT> supervoxels(c.voxel_resolution, c.seed_resolution);
   // The voxel cloud is unorganized; the single-camera depth compression is for raw organized frames.
   supervoxels.setUseSingleCameraTransform(false);
-  supervoxels.setInputCloud(pre.cloud);
-  supervoxels.setColorImportance(static_cast<float>(params.number("colour_importance")));
-  supervoxels.setSpatialImportance(static_cast<float>(params.number("spatial_importance")));
-  supervoxels.setNormalImportance(static_cast<float>(params.number("normal_importance")));
+  supervoxels.setInputCloud(cloud);
+  supervoxels.setColorImportance(c.colour_importance);
+  supervoxels.setSpatialImportance(c.spatial_importance);
+  supervoxels.setNormalImportance(c.normal_importance);
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> clusters;
   supervoxels.extract(clusters);
-  if (params.integer("refine_iterations") > 0 && !clusters.empty())
-    supervoxels.refineSupervoxels(params.integer("refine_iterations"), clusters);
+  if (c.refine_iterations > 0 && !clusters.empty()) supervoxels.refineSupervoxels(c.refine_iterations, clusters);
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
   supervoxels.getSupervoxelAdjacency(adjacency);
-  result.addTiming("supervoxels", sw.lap());
-  checkCancel(progress);
-  if (clusters.empty()) {
-    result.finalizeLabels(scan.cloud->size());
-    return result;
-  }
+  frame.stage("supervoxels", 0.4);
+  if (clusters.empty()) return {};
 
   pcl::LCCPSegmentation<PointT> lccp;
-  lccp.setConcavityToleranceThreshold(static_cast<float>(params.number("concavity_tolerance")));
-  lccp.setSanityCheck(params.flag("sanity_check"));
-  lccp.setSmoothnessCheck(params.flag("smoothness_check"), voxel_res, seed_res,
-                          static_cast<float>(params.number("smoothness_threshold")));
-  lccp.setKFactor(params.flag("extended_convexity") ? static_cast<std::uint32_t>(params.integer("k_factor")) : 0u);
-  lccp.setMinSegmentSize(static_cast<std::uint32_t>(params.integer("min_segment_size")));
+  lccp.setConcavityToleranceThreshold(c.concavity_tolerance);
+  lccp.setSanityCheck(c.sanity_check);
+  lccp.setSmoothnessCheck(c.smoothness_check, c.voxel_resolution, c.seed_resolution, c.smoothness_threshold);
+  lccp.setKFactor(c.extended_convexity ? static_cast<std::uint32_t>(c.k_factor) : 0u);
+  lccp.setMinSegmentSize(static_cast<std::uint32_t>(c.min_segment_size));
   lccp.setInputSupervoxels(clusters, adjacency);
   lccp.segment();
   std::map<std::uint32_t, std::uint32_t> sv_to_segment;
   lccp.getSupervoxelToSegmentMap(sv_to_segment);
-  result.addTiming("lccp", sw.lap());
-  checkCancel(progress);
+  frame.stage("lccp", 0.7);
 
   // Supervoxel label of every voxel: getLabeledCloud walks our voxel cloud in order, one entry per
   // point, so index i is voxel i. Voxels no supervoxel reached (isolated specks) take the segment of
@@ -287,14 +261,14 @@ Segmentation LccpSegmenter::segment(const Scan& scan, const ParameterSet& params
     }
   }
   if (!missing.empty() && !have.empty()) {
-    const RadiusGrid grid(*pre.cloud, have, 2.f * std::max(voxel_res, 1e-3f));
+    const RadiusGrid grid(*cloud, have, 2.f * std::max(c.voxel_resolution, 1e-3f));
     std::vector<std::uint32_t> filled(missing.size(), 0);
     for (std::size_t k = 0; k < missing.size(); ++k) {
       const int v = missing[k];
-      const auto& p = pre.cloud->points[v];
+      const auto& p = cloud->points[v];
       float best = INFINITY;
       grid.forNeighbours(v, [&](int j) {
-        const auto& q = pre.cloud->points[j];
+        const auto& q = cloud->points[j];
         const float d = (p.getVector3fMap() - q.getVector3fMap()).squaredNorm();
         if (voxel_segment[j] != 0 && d < best) {
           best = d;
@@ -314,43 +288,31 @@ Segmentation LccpSegmenter::segment(const Scan& scan, const ParameterSet& params
     if (inserted) voxel_sets.emplace_back();
     voxel_sets[it->second].push_back(static_cast<int>(v));
   }
-  result.addTiming("labels", sw.lap());
+  frame.stage("voxel labels", 0.8);
 
-  SupportRules rules;
-  rules.max_rms = static_cast<float>(params.number("support_max_rms"));
-  rules.min_extent = static_cast<float>(params.number("support_min_extent"));
-  rules.margin = static_cast<float>(params.number("support_margin"));
-  rules.min_object = params.integer("min_object_size");
-  rules.merge_fragments = params.flag("merge_fragments");
-  rules.fragment_tolerance = static_cast<float>(params.number("fragment_tolerance"));
   const std::size_t lccp_segments = voxel_sets.size();
-  std::vector<std::string> kind;
-  const auto support_planes = classifySegments(*pre.cloud, rules, voxel_sets, kind);
+  std::vector<SegmentKind> kind;
+  const auto support_planes = classifySegments(*cloud, c, voxel_sets, kind);
   for (const auto& [plane, count] : support_planes) {
     PlaneDiagnostic d;
     d.coefficients = plane;
     d.inliers = count;
     d.height = -plane[3];  // the normal faces the sensor, so the plane lies at -d along it
-    result.diagnostics.planes.push_back(d);
+    frame.diagnostics.planes.push_back(d);
   }
 
-  auto expanded = pre.expand(voxel_sets);
+  VoxelSegments out;
   int objects = 0;
-  for (std::size_t s = 0; s < expanded.size(); ++s) {
-    Segment seg;
-    seg.indices = std::move(expanded[s]);
-    seg.object = kind[s] == "object";
-    seg.kind = kind[s];
-    objects += seg.object ? 1 : 0;
-    result.segments.push_back(std::move(seg));
+  for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
+    objects += kind[s] == SegmentKind::Object ? 1 : 0;
+    out.push_back({std::move(voxel_sets[s]), kind[s]});
   }
-  result.diagnostics.notes.push_back(std::to_string(clusters.size()) + " supervoxels, " +
-                                     std::to_string(lccp_segments) + " LCCP segments, " +
-                                     std::to_string(support_planes.size()) + " support planes, " +
-                                     std::to_string(objects) + " object candidates");
-  result.finalizeLabels(scan.cloud->size());
-  result.addTiming("support", sw.lap());
-  return result;
+  frame.diagnostics.notes.push_back(std::to_string(clusters.size()) + " supervoxels, " +
+                                    std::to_string(lccp_segments) + " LCCP segments, " +
+                                    std::to_string(support_planes.size()) + " support planes, " +
+                                    std::to_string(objects) + " object candidates");
+  frame.stage("support", 0.9);
+  return out;
 }
 
 std::unique_ptr<Segmenter> makeLccpSegmenter() { return std::make_unique<LccpSegmenter>(); }

@@ -25,18 +25,35 @@
 
 namespace rasor {
 
-class LccpSegmenter : public Segmenter {
+/// The parameters of `lccp` (declared with their specs in lccp.cpp).
+struct LccpConfig {
+  // Supervoxels (PCL).
+  float voxel_resolution, seed_resolution;  ///< m
+  float colour_importance, spatial_importance, normal_importance;
+  int refine_iterations;
+  // LCCP (PCL).
+  float concavity_tolerance;  ///< deg
+  bool smoothness_check;
+  float smoothness_threshold;
+  bool sanity_check, extended_convexity;
+  int k_factor, min_segment_size;
+  // Support / object decision (rules above).
+  float support_max_rms, support_min_extent, support_margin;  ///< m
+  int min_object_size;                                         ///< voxels
+  bool merge_fragments;
+  float fragment_tolerance;  ///< m
+};
+
+class LccpSegmenter : public AlgorithmSegmenter<LccpConfig> {
  public:
   LccpSegmenter();
   std::string name() const override { return "lccp"; }
   std::string description() const override {
     return "Supervoxels + Locally Convex Connected Patches (PCL); large planes are support";
   }
-  const ParameterSchema& schema() const override { return schema_; }
-  Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
 
- private:
-  ParameterSchema schema_;
+ protected:
+  VoxelSegments segmentVoxels(VoxelFrame& frame, const LccpConfig& c) const override;
 };
 
 }  // namespace rasor

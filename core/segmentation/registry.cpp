@@ -41,6 +41,8 @@ const Segmenter& SegmenterRegistry::get(const std::string& name) const {
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/json.h"
+
 namespace rasor {
 
 bool isParameterSetFile(const std::string& path) {
@@ -51,14 +53,7 @@ bool isParameterSetFile(const std::string& path) {
 }
 
 ParameterSet loadParameterSetFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json j = readJsonFile(path);
   if (!j.is_object() || !j.contains("algorithm") || !j["algorithm"].is_string())
     throw FormatError(path, "algorithm", "a parameter set needs an \"algorithm\" name");
   const Segmenter* s = SegmenterRegistry::instance().find(j["algorithm"].get<std::string>());
@@ -71,6 +66,8 @@ ParameterSet buildParameterSet(const std::string& algorithm, const std::string& 
   const Segmenter& s = SegmenterRegistry::instance().get(algorithm);
   ParameterSet set = params_file.empty() ? s.defaults() : ParameterSet::load(params_file, algorithm, s.schema());
   for (const auto& a : assignments) set.assign(s.schema(), a);
+  // After all assignments: one --set may repair what another breaks (h_min then h_max).
+  if (!assignments.empty()) set.checkRules(s.schema(), "--set");
   return set;
 }
 

@@ -7,19 +7,17 @@
 #include <numeric>
 
 #include "core/common/error.h"
-#include "core/common/timer.h"
+#include "core/common/math.h"
 #include "core/geometry/cell_index.h"
 #include "core/geometry/hull.h"
 #include "core/geometry/normals.h"
 #include "core/geometry/plane.h"
-#include "core/preprocess/preprocess.h"
 #include "core/segmentation/factories.h"
 
 namespace rasor {
 
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
 /// Width (m) of the ring outside an elevated surface's hull, and of the height band on either
 /// side of the surface level, in which the top of an object is told from a cavity floor.
 constexpr float kRingMin = 0.02f, kRingBand = 0.03f;
@@ -35,50 +33,7 @@ constexpr double kSupportEdgeShare = 0.9;
 /// noisy edge are not a contact).
 constexpr int kMinContactVoxels = 5;
 
-/// The parameters of one run, read once.
-struct Config {
-  float eps, gamma, plane_leaf, plane_tolerance, plane_step, h_min, h_max, top_area, contact, thickness;
-  float object_tolerance;
-  int normal_k, plane_min_size, iterations, object_min, object_max;
-  std::uint32_t seed;
-  bool join_occluded;
-  HullOptions hull;
-  float ring;  ///< width of the top/cavity test ring (m)
-
-  explicit Config(const ParameterSet& p) {
-    auto f = [&](const char* key) { return static_cast<float>(p.number(key)); };
-    eps = f("plane_epsilon");
-    gamma = static_cast<float>(p.number("normal_angle") * kDegToRad);
-    plane_leaf = f("plane_leaf");
-    plane_tolerance = f("plane_cluster_tolerance");
-    plane_step = f("plane_height_tolerance");
-    h_min = f("h_min");
-    h_max = f("h_max");
-    top_area = f("object_top_max_area");
-    contact = f("stack_contact_height");
-    thickness = f("support_thickness");
-    object_tolerance = f("object_tolerance");
-    normal_k = p.integer("normal_k");
-    plane_min_size = p.integer("plane_min_size");
-    iterations = p.integer("ransac_iterations");
-    object_min = p.integer("object_min_size");
-    object_max = p.integer("object_max_size");
-    seed = static_cast<std::uint32_t>(p.integer("seed"));
-    join_occluded = p.flag("join_occluded");
-    hull.resolution = f("hull_resolution");
-    hull.alpha = f("hull_alpha");
-    hull.fill_holes = p.flag("hull_fill_holes");
-    hull.extension = f("hull_extension");
-    hull.margin = f("hull_margin");
-    ring = std::max(hull.margin, kRingMin);
-    hull.max_distance = ring;
-    if (h_min >= h_max)
-      throw ParameterError("", "h_min", "h_min (" + std::to_string(h_min) + " m) must be below h_max (" +
-                                            std::to_string(h_max) + " m)");
-    if (object_min > object_max)
-      throw ParameterError("", "object_min_size", "object_min_size must not exceed object_max_size");
-  }
-};
+using Config = SciConfig;
 
 /// One supporting-surface candidate.
 struct Surface {
@@ -109,15 +64,13 @@ class Groups {
 };
 
 /// Up vector as `up_source` says; the note says where it came from.
-Eigen::Vector3f findUp(const Scan& scan, const Cloud& cloud, const ParameterSet& p, const Config& c,
-                       std::vector<std::string>& notes) {
-  const std::string& source = p.choice("up_source");
-  const Eigen::Vector3f prior = upFromOrientation(p.number("sensor_pitch"), p.number("sensor_roll"));
-  if (source == "scan" || (source == "auto" && scan.up_known)) {
+Eigen::Vector3f findUp(const Scan& scan, const Cloud& cloud, const Config& c, std::vector<std::string>& notes) {
+  const Eigen::Vector3f prior = upFromOrientation(c.sensor_pitch, c.sensor_roll);
+  if (c.up_source == Config::Up::Scan || (c.up_source == Config::Up::Auto && scan.up_known)) {
     notes.push_back("up from the scan");
     return scan.up.normalized();
   }
-  if (source == "orientation") {
+  if (c.up_source == Config::Up::Orientation) {
     notes.push_back("up from sensor pitch/roll");
     return prior;
   }
@@ -126,7 +79,7 @@ Eigen::Vector3f findUp(const Scan& scan, const Cloud& cloud, const ParameterSet&
   o.iterations = c.iterations;
   o.seed = c.seed;
   o.axis = prior;
-  o.max_angle = static_cast<float>(p.number("up_search_angle") * kDegToRad);
+  o.max_angle = static_cast<float>(c.up_search_angle * kDegToRad);
   const PlaneFit dominant = ransacPlane(cloud, {}, o);
   if (!dominant.valid()) {
     notes.push_back("no dominant plane found; up from sensor pitch/roll");
@@ -263,7 +216,7 @@ bool isCavityFloor(const Surface& s, const Cloud& cloud, const Config& c) {
     const float d = s.hull.distance(uv);
     if (!(d > 0.f && d <= c.ring)) continue;
     const double angle = std::atan2(uv.y() - centre.y(), uv.x() - centre.x());
-    const int sector = std::clamp(static_cast<int>((angle + M_PI) / (2 * M_PI) * kRingSectors), 0, kRingSectors - 1);
+    const int sector = std::clamp(static_cast<int>((angle + kPi) / (2 * kPi) * kRingSectors), 0, kRingSectors - 1);
     ++(h > c.h_min ? rising : falling)[sector];
   }
   int rising_sectors = 0, seen = 0;
@@ -443,99 +396,99 @@ Eigen::Vector3f upFromOrientation(double pitch_deg, double roll_deg) {
   return Eigen::Vector3d(std::cos(t) * std::sin(r), -std::cos(t) * std::cos(r), -std::sin(t)).cast<float>().normalized();
 }
 
-SciSegmenter::SciSegmenter() {
-  const ParameterSpec up_source = choiceSpec("up_source", "Up vector", {"auto", "scan", "orientation", "dominant_plane"}, "auto",
-      "Where the up vector comes from: the scan when it knows it, else the dominant plane (auto); the scan's "
-      "stored up (scan); the sensor pitch and roll (orientation); or always the dominant plane.");
-  schema_ = ParameterSchema(preprocessSpecs());
-  schema_.append({
-      up_source,
-      numberSpec("sensor_pitch", "Sensor pitch", "deg", ParamType::Double, -90, 90, 1, 0,
-           "Downward tilt of the sensor; gives up for 'orientation' and the search axis for the dominant plane."),
-      numberSpec("sensor_roll", "Sensor roll", "deg", ParamType::Double, -90, 90, 1, 0,
-           "Roll of the sensor about its viewing axis; positive tilts up towards the sensor's +x."),
-      numberSpec("up_search_angle", "Dominant plane search cone", "deg", ParamType::Double, 1, 90, 1, 60,
-           "The dominant plane's normal must lie within this angle of the pitch/roll up vector."),
-      numberSpec("normal_k", "Normal neighbours", "points", ParamType::Int, 3, 26, 1, 8,
-           "Normals are fitted to this many nearest voxels (the voxel itself included)."),
-      numberSpec("normal_angle", "Normal angle (gamma)", "deg", ParamType::Double, 1, 90, 1, 30,
-           "Voxels whose normal deviates less than this from up are planar-surface candidates."),
-      numberSpec("plane_leaf", "Plane voxel size", "m", ParamType::Double, 0.005, 0.1, 0.005, 0.02,
-           "Edge of the second voxel grid over the planar candidates (thesis: 2-4 cm)."),
-      numberSpec("plane_cluster_tolerance", "Plane cluster tolerance", "m", ParamType::Double, 0.01, 0.5, 0.005, 0.05,
-           "Planar candidates closer than this form one surface (thesis: 5-15 cm)."),
-      numberSpec("plane_height_tolerance", "Plane step height", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
-           "Neighbouring planar candidates further apart than this along up belong to different surfaces."),
-      numberSpec("plane_min_size", "Minimum plane size", "cells", ParamType::Int, 3, 100000, 1, 30,
-           "Surfaces with fewer cells of the plane voxel grid are dropped."),
-      numberSpec("plane_epsilon", "Plane margin (epsilon)", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
-           "RANSAC inlier distance and the margin around each plane that counts as its surface."),
-      numberSpec("ransac_iterations", "RANSAC iterations", "", ParamType::Int, 10, 5000, 10, 100,
-           "Plane hypotheses tried per surface."),
-      numberSpec("hull_resolution", "Hull resolution", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.01,
-           "Cell edge of the grid on which each surface's concave hull is computed."),
-      numberSpec("hull_alpha", "Hull concavity radius", "m", ParamType::Double, 0, 1, 0.005, 0.05,
-           "Gaps and concavities narrower than about twice this are closed; wider notches stay out of the hull."),
-      numberSpec("hull_fill_holes", "Fill hull holes", "", ParamType::Bool, 0, 1, 1, 1,
-           "Treat enclosed holes of a surface (object footprints and the table they hide) as surface."),
-      numberSpec("h_min", "Prism bottom (h_min)", "m", ParamType::Double, 0, 0.2, 0.001, 0.01,
-           "Points less than this above a surface belong to the surface, not to objects."),
-      numberSpec("h_max", "Prism top (h_max)", "m", ParamType::Double, 0.01, 3, 0.01, 0.5,
-           "Points more than this above a surface are not its objects."),
-      numberSpec("hull_extension", "Hull occlusion extension", "m", ParamType::Double, 0, 1, 0.01, 0.2,
-           "Extend each hull up to this far under objects standing on it where nothing is seen below the surface "
-           "(the surface hidden under a stacked box); 0 = off."),
-      numberSpec("hull_margin", "Hull margin", "m", ParamType::Double, 0, 0.2, 0.001, 0.05,
-           "Each hull is widened by this much, so faces flush with a surface's edge count as standing on it."),
-      numberSpec("object_top_max_area", "Largest object top", "m^2", ParamType::Double, 0, 10, 0.005, 0.1,
-           "A surface smaller than this standing inside a lower surface's prism is the top of an object: it "
-           "still claims the space above it (splitting stacked objects) but stays part of the object."),
-      numberSpec("support_thickness", "Support thickness", "m", ParamType::Double, 0, 0.2, 0.005, 0.05,
-           "A cluster lying within this distance below a higher support, at its hull, is that support's edge "
-           "(the front face of a shelf board), not an object; 0 turns the test off."),
-      numberSpec("stack_contact_height", "Stack contact height", "m", ParamType::Double, 0, 0.5, 0.005, 0.04,
-           "A cluster above an object top that touches the object below higher than this above the top is "
-           "merged with it (pots and bowls), else it is a separate, stacked object."),
-      numberSpec("join_occluded", "Join occluded parts", "", ParamType::Bool, 0, 1, 1, 1,
-           "Join two clusters whose tops are one plane when the gap between them is hidden behind a nearer object."),
-      numberSpec("object_tolerance", "Object cluster tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
-           "Points above a surface closer than this are one object."),
-      numberSpec("object_min_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 50,
-           "Smaller object clusters are dropped as noise."),
-      numberSpec("object_max_size", "Maximum object size", "voxels", ParamType::Int, 1, 10000000, 100, 1000000,
-           "Larger object clusters are dropped."),
-      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC samplers."),
-  });
+namespace {
+
+ParameterBinding<SciConfig> sciBinding() {
+  using C = SciConfig;
+  ParameterBinding<C> b;
+  b.choice(&C::up_source, "up_source", "Up vector", {{"auto", C::Up::Auto}, {"scan", C::Up::Scan}, {"orientation", C::Up::Orientation}, {"dominant_plane", C::Up::DominantPlane}}, "auto",
+              "Where the up vector comes from: the scan when it knows it, else the dominant plane (auto); the scan's "
+      "stored up (scan); the sensor pitch and roll (orientation); or always the dominant plane.")
+      .number(&C::sensor_pitch, "sensor_pitch", "Sensor pitch", "deg", -90, 90, 1, 0,
+              "Downward tilt of the sensor; gives up for 'orientation' and the search axis for the dominant plane.")
+      .number(&C::sensor_roll, "sensor_roll", "Sensor roll", "deg", -90, 90, 1, 0,
+              "Roll of the sensor about its viewing axis; positive tilts up towards the sensor's +x.")
+      .number(&C::up_search_angle, "up_search_angle", "Dominant plane search cone", "deg", 1, 90, 1, 60,
+              "The dominant plane's normal must lie within this angle of the pitch/roll up vector.")
+      .number(&C::normal_k, "normal_k", "Normal neighbours", "points", 3, 26, 1, 8,
+              "Normals are fitted to this many nearest voxels (the voxel itself included).")
+      .number(&C::normal_angle, "normal_angle", "Normal angle (gamma)", "deg", 1, 90, 1, 30,
+              "Voxels whose normal deviates less than this from up are planar-surface candidates.")
+      .number(&C::plane_leaf, "plane_leaf", "Plane voxel size", "m", 0.005, 0.1, 0.005, 0.02,
+              "Edge of the second voxel grid over the planar candidates (thesis: 2-4 cm).")
+      .number(&C::plane_tolerance, "plane_cluster_tolerance", "Plane cluster tolerance", "m", 0.01, 0.5, 0.005, 0.05,
+              "Planar candidates closer than this form one surface (thesis: 5-15 cm).")
+      .number(&C::plane_step, "plane_height_tolerance", "Plane step height", "m", 0.002, 0.5, 0.001, 0.02,
+              "Neighbouring planar candidates further apart than this along up belong to different surfaces.")
+      .number(&C::plane_min_size, "plane_min_size", "Minimum plane size", "cells", 3, 100000, 1, 30,
+              "Surfaces with fewer cells of the plane voxel grid are dropped.")
+      .number(&C::eps, "plane_epsilon", "Plane margin (epsilon)", "m", 0.002, 0.1, 0.001, 0.015,
+              "RANSAC inlier distance and the margin around each plane that counts as its surface.")
+      .number(&C::iterations, "ransac_iterations", "RANSAC iterations", "", 10, 5000, 10, 100,
+              "Plane hypotheses tried per surface.")
+      .number([](C& c) -> float& { return c.hull.resolution; }, "hull_resolution", "Hull resolution", "m", 0.002, 0.1, 0.001, 0.01,
+              "Cell edge of the grid on which each surface's concave hull is computed.")
+      .number([](C& c) -> float& { return c.hull.alpha; }, "hull_alpha", "Hull concavity radius", "m", 0, 1, 0.005, 0.05,
+              "Gaps and concavities narrower than about twice this are closed; wider notches stay out of the hull.")
+      .flag([](C& c) -> bool& { return c.hull.fill_holes; }, "hull_fill_holes", "Fill hull holes", true,
+            "Treat enclosed holes of a surface (object footprints and the table they hide) as surface.")
+      .number(&C::h_min, "h_min", "Prism bottom (h_min)", "m", 0, 0.2, 0.001, 0.01,
+              "Points less than this above a surface belong to the surface, not to objects.")
+      .number(&C::h_max, "h_max", "Prism top (h_max)", "m", 0.01, 3, 0.01, 0.5,
+              "Points more than this above a surface are not its objects.")
+      .number([](C& c) -> float& { return c.hull.extension; }, "hull_extension", "Hull occlusion extension", "m", 0, 1, 0.01, 0.2,
+              "Extend each hull up to this far under objects standing on it where nothing is seen below the surface "
+           "(the surface hidden under a stacked box); 0 = off.")
+      .number([](C& c) -> float& { return c.hull.margin; }, "hull_margin", "Hull margin", "m", 0, 0.2, 0.001, 0.05,
+              "Each hull is widened by this much, so faces flush with a surface's edge count as standing on it.")
+      .number(&C::top_area, "object_top_max_area", "Largest object top", "m^2", 0, 10, 0.005, 0.1,
+              "A surface smaller than this standing inside a lower surface's prism is the top of an object: it "
+           "still claims the space above it (splitting stacked objects) but stays part of the object.")
+      .number(&C::thickness, "support_thickness", "Support thickness", "m", 0, 0.2, 0.005, 0.05,
+              "A cluster lying within this distance below a higher support, at its hull, is that support's edge "
+           "(the front face of a shelf board), not an object; 0 turns the test off.")
+      .number(&C::contact, "stack_contact_height", "Stack contact height", "m", 0, 0.5, 0.005, 0.04,
+              "A cluster above an object top that touches the object below higher than this above the top is "
+           "merged with it (pots and bowls), else it is a separate, stacked object.")
+      .flag(&C::join_occluded, "join_occluded", "Join occluded parts", true,
+            "Join two clusters whose tops are one plane when the gap between them is hidden behind a nearer object.")
+      .number(&C::object_tolerance, "object_tolerance", "Object cluster tolerance", "m", 0.005, 0.2, 0.001, 0.02,
+              "Points above a surface closer than this are one object.")
+      .number(&C::object_min, "object_min_size", "Minimum object size", "voxels", 1, 100000, 1, 50,
+              "Smaller object clusters are dropped as noise.")
+      .number(&C::object_max, "object_max_size", "Maximum object size", "voxels", 1, 10000000, 100, 1000000,
+              "Larger object clusters are dropped.")
+      .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
+              "Seed of the RANSAC samplers.")
+      .derive([](C& c) {
+        c.gamma = static_cast<float>(c.normal_angle * kDegToRad);
+        c.ring = std::max(c.hull.margin, kRingMin);
+        c.hull.max_distance = c.ring;
+      })
+      .rule("h_min", [](const C& c) -> std::string {
+        if (c.h_min < c.h_max) return "";
+        return "h_min (" + std::to_string(c.h_min) + " m) must be below h_max (" + std::to_string(c.h_max) + " m)";
+      })
+      .rule("object_min_size", [](const C& c) -> std::string {
+        return c.object_min > c.object_max ? "object_min_size must not exceed object_max_size" : "";
+      });
+  return b;
 }
 
-Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
-  const Config c(params);
-  Segmentation result;
-  result.width = scan.cloud->width;
-  result.height = scan.cloud->height;
-  auto stage = [&](const char* name, double fraction, Stopwatch& sw) {
-    result.addTiming(name, sw.lap());
-    if (progress) {
-      progress->report(fraction, name);
-      progress->check();
-    }
-  };
-  Stopwatch sw;
-  const PreprocessParams pp = preprocessParams(params);
-  const Preprocessed pre = preprocess(*scan.cloud, pp);
-  stage("preprocess", 0.15, sw);
-  const Cloud& cloud = *pre.cloud;
-  if (cloud.size() < 3) {
-    result.finalizeLabels(scan.cloud->size());
-    return result;
-  }
+}  // namespace
+
+SciSegmenter::SciSegmenter() : AlgorithmSegmenter(sciBinding()) {}
+
+VoxelSegments SciSegmenter::segmentVoxels(VoxelFrame& frame, const SciConfig& c) const {
+  const Cloud& cloud = frame.cloud();
+  if (cloud.size() < 3) return {};
 
   // Isolating planar points: normals of the k nearest voxels within gamma of up.
-  const Eigen::Vector3f up = findUp(scan, cloud, params, c, result.diagnostics.notes);
-  stage("up", 0.2, sw);
+  const Eigen::Vector3f up = findUp(frame.scan, cloud, c, frame.diagnostics.notes);
+  frame.stage("up", 0.2);
   // The same for every set of a sweep that keeps up, k and gamma (see DerivedCache).
-  const float cell = pp.leaf > 0.f ? pp.leaf : 0.01f;
-  const auto up_facing_ptr = pre.derived->get<std::vector<std::uint8_t>>(
+  const float cell = frame.preprocess.leaf > 0.f ? frame.preprocess.leaf : 0.01f;
+  const auto up_facing_ptr = frame.pre.derived->get<std::vector<std::uint8_t>>(
       "sci.facing_up " + DerivedCache::key(up.x()) + " " + DerivedCache::key(up.y()) + " " + DerivedCache::key(up.z()) + " " +
           std::to_string(c.normal_k) + " " + DerivedCache::key(cell) + " " + DerivedCache::key(c.gamma),
       [&] { return facingUp(cloud, up, c.normal_k, cell, c.gamma); });
@@ -543,19 +496,19 @@ Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params,
   std::vector<int> planar;
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (up_facing[i]) planar.push_back(static_cast<int>(i));
-  stage("normals", 0.4, sw);
+  frame.stage("normals", 0.4);
 
   // Plane models and shapes.
   const PlanarClusters pc = clusterPlanar(cloud, planar, up, c);
-  stage("plane clusters", 0.5, sw);
+  frame.stage("plane clusters", 0.5);
   std::vector<Surface> surfaces = fitSurfaces(cloud, pc, up, c);
   classifySurfaces(surfaces, cloud, c);
-  stage("plane models", 0.7, sw);
+  frame.stage("plane models", 0.7);
 
   // Cropping.
   std::vector<std::vector<int>> space, band;
   cropHierarchically(surfaces, cloud, c, space, band);
-  stage("crop", 0.75, sw);
+  frame.stage("crop", 0.75);
 
   // Objects: Euclidean clusters of each surface's space, then the merges across spaces.
   std::vector<std::vector<int>> objects;
@@ -577,35 +530,23 @@ Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params,
   if (c.join_occluded) joinOccludedParts(cloud, surfaces, objects, object_surface, c, groups);
 
   // Supports are background segments; each object group one candidate.
-  std::vector<std::vector<int>> voxel_segments;
-  std::vector<bool> is_object;
+  VoxelSegments out;
   for (std::size_t k = 0; k < surfaces.size(); ++k) {
     if (!surfaces[k].support || band[k].empty()) continue;
-    voxel_segments.push_back(std::move(band[k]));
-    is_object.push_back(false);
+    out.push_back({std::move(band[k]), SegmentKind::Support});
   }
   std::vector<int> slot(objects.size(), -1);
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const int g = groups.find(static_cast<int>(o));
     if (slot[g] < 0) {
-      slot[g] = static_cast<int>(voxel_segments.size());
-      voxel_segments.emplace_back();
-      is_object.push_back(true);
+      slot[g] = static_cast<int>(out.size());
+      out.push_back({{}, SegmentKind::Object});
     }
-    auto& dst = voxel_segments[slot[g]];
+    auto& dst = out[slot[g]].voxels;
     dst.insert(dst.end(), objects[o].begin(), objects[o].end());
   }
-  stage("objects", 0.9, sw);
+  frame.stage("objects", 0.9);
 
-  auto expanded = pre.expand(voxel_segments);
-  for (std::size_t s = 0; s < expanded.size(); ++s) {
-    Segment seg;
-    seg.indices = std::move(expanded[s]);
-    seg.object = is_object[s];
-    seg.kind = is_object[s] ? "object" : "plane";
-    result.segments.push_back(std::move(seg));
-  }
-  result.finalizeLabels(scan.cloud->size());
   for (const Surface& s : surfaces) {
     PlaneDiagnostic d;
     d.coefficients = s.coefficients;
@@ -617,14 +558,13 @@ Segmentation SciSegmenter::segment(const Scan& scan, const ParameterSet& params,
       for (const auto& uv : ring) r3.push_back(s.frame.lift(uv));
       d.hull_rings.push_back(std::move(r3));
     }
-    result.diagnostics.planes.push_back(std::move(d));
+    frame.diagnostics.planes.push_back(std::move(d));
     char note[160];
     std::snprintf(note, sizeof note, "plane at %.3f m: %s, %d inliers, %.3f m^2", s.height,
                   s.support ? "support" : "object top", static_cast<int>(s.inliers.size()), s.hull.coreArea());
-    result.diagnostics.notes.push_back(note);
+    frame.diagnostics.notes.push_back(note);
   }
-  stage("labels", 1.0, sw);
-  return result;
+  return out;
 }
 
 std::unique_ptr<Segmenter> makeSciSegmenter() { return std::make_unique<SciSegmenter>(); }

@@ -6,22 +6,38 @@
 /// and Euclidean-clustered into object candidates. Surfaces are background segments.
 #include <Eigen/Core>
 
+#include <cstdint>
+
+#include "core/geometry/hull.h"
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
 
-class SciSegmenter : public Segmenter {
+/// The parameters of `sci` (declared with their specs in sci.cpp); lengths in m, angles in rad
+/// unless the name says deg.
+struct SciConfig {
+  enum class Up { Auto, Scan, Orientation, DominantPlane } up_source;
+  double sensor_pitch, sensor_roll, up_search_angle;  ///< deg
+  float eps, gamma, plane_leaf, plane_tolerance, plane_step, h_min, h_max, top_area, contact, thickness;
+  float object_tolerance;
+  double normal_angle;  ///< deg (gamma in rad is derived from it)
+  int normal_k, plane_min_size, iterations, object_min, object_max;
+  std::uint32_t seed;
+  bool join_occluded;
+  HullOptions hull;
+  float ring;  ///< width of the top/cavity test ring (derived)
+};
+
+class SciSegmenter : public AlgorithmSegmenter<SciConfig> {
  public:
   SciSegmenter();
   std::string name() const override { return "sci"; }
   std::string description() const override {
     return "Scene Interpretation: upward planes, concave hulls, hierarchical prism cropping, Euclidean clusters";
   }
-  const ParameterSchema& schema() const override { return schema_; }
-  Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
 
- private:
-  ParameterSchema schema_;
+ protected:
+  VoxelSegments segmentVoxels(VoxelFrame& frame, const SciConfig& c) const override;
 };
 
 /// Up vector in the sensor frame (x right, y down, z forward) of a sensor pitched down by

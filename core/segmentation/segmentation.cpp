@@ -2,9 +2,18 @@
 
 namespace rasor {
 
+const char* toString(SegmentKind kind) {
+  switch (kind) {
+    case SegmentKind::Object: return "object";
+    case SegmentKind::Support: return "support";
+    case SegmentKind::Background: return "background";
+  }
+  return "?";
+}
+
 std::size_t Segmentation::objectCount() const {
   std::size_t n = 0;
-  for (const auto& s : segments) n += s.object ? 1 : 0;
+  for (const auto& s : segments) n += s.isObject() ? 1 : 0;
   return n;
 }
 
@@ -20,7 +29,7 @@ void Segmentation::finalizeLabels(std::size_t n) {
   std::uint32_t obj = 0, seg = 0;
   for (const auto& s : segments) {
     ++seg;
-    const std::uint32_t o = s.object ? ++obj : 0;
+    const std::uint32_t o = s.isObject() ? ++obj : 0;
     for (int i : s.indices) {
       if (i < 0 || static_cast<std::size_t>(i) >= n) continue;
       segment_labels[i] = seg;

@@ -7,13 +7,22 @@
 
 namespace rasor {
 
+/// What an algorithm thinks a segment is.
+enum class SegmentKind {
+  Object,     ///< an object candidate (labelled 1..N, recognised, scored)
+  Support,    ///< a supporting or bounding surface: table, shelf board, floor, wall
+  Background  ///< anything else that is no object: noise, fragments, what lies beneath the support
+};
+
+/// "object", "support", "background".
+const char* toString(SegmentKind kind);
+
 /// One segment. Indices refer to the *input* cloud of the segmenter.
 struct Segment {
   std::vector<int> indices;
-  /// True for object candidates; false for support or background (planes, table, walls).
-  bool object = true;
-  /// What the algorithm thinks it is ("object", "plane", "support", "background").
-  std::string kind = "object";
+  SegmentKind kind = SegmentKind::Object;
+  /// True for object candidates.
+  bool isObject() const { return kind == SegmentKind::Object; }
 };
 
 /// Named wall-clock duration of one stage.

@@ -7,11 +7,10 @@
 #include <memory>
 #include <numeric>
 
-#include "core/common/timer.h"
+#include "core/common/math.h"
 #include "core/geometry/cell_index.h"
 #include "core/geometry/normals.h"
 #include "core/geometry/plane.h"
-#include "core/preprocess/preprocess.h"
 #include "core/segmentation/factories.h"
 #include "core/spectral/affinity.h"
 #include "core/spectral/kmeans.h"
@@ -26,7 +25,6 @@ namespace {
 using spectral::Block;
 using spectral::Features;
 
-constexpr double kDegToRad = M_PI / 180.0;
 /// Eigenvectors beyond the trivial one computed per block for the fixed / eigengap choice of k.
 constexpr int kMaxExtrasPerBlock = 15;
 /// Depth limit of the recursive bipartition (2^12 leaves is far beyond any scene).
@@ -35,57 +33,7 @@ constexpr int kMaxDepth = 12;
 /// values between its extremes).
 constexpr int kSplitCandidates = 32;
 
-struct Config {
-  bool nystrom = true;
-  enum class K { Fixed, Eigengap, Recursive } kselect = K::Recursive;
-  int k = 2, k_max = 30;
-  double ncut_max = 0.1;
-  int samples = 1000;
-  spectral::Sampling sampling = spectral::Sampling::FarthestPoint;
-  int neighbours = 10;
-  spectral::KernelParams kernel;
-  int normal_k = 10;
-  enum class Support { DominantPlane, PlanarSegments, None } support = Support::DominantPlane;
-  float plane_distance = 0.015f;
-  int support_min_size = 1500;
-  float connect_tolerance = 0.02f;
-  int min_size = 50;
-  int restarts = 5;
-  std::uint64_t seed = 1;
-};
-
-Config readConfig(const ParameterSet& p) {
-  Config c;
-  c.nystrom = p.choice("mode") == "nystrom";
-  const std::string& ks = p.choice("k_selection");
-  c.kselect = ks == "fixed" ? Config::K::Fixed : ks == "eigengap" ? Config::K::Eigengap : Config::K::Recursive;
-  c.k = p.integer("clusters");
-  c.k_max = p.integer("max_clusters");
-  c.ncut_max = p.number("ncut_max");
-  c.samples = p.integer("samples");
-  const std::string& s = p.choice("sampling");
-  c.sampling = s == "farthest" ? spectral::Sampling::FarthestPoint
-               : s == "stratified" ? spectral::Sampling::Stratified
-                                   : spectral::Sampling::Uniform;
-  c.neighbours = p.integer("neighbours");
-  c.kernel.sigma_xyz = static_cast<float>(p.number("spatial_scale"));
-  c.kernel.sigma_rgb = static_cast<float>(p.number("colour_scale"));
-  c.kernel.sigma_normal = static_cast<float>(p.number("normal_scale") * kDegToRad);
-  c.kernel.cutoff = static_cast<float>(p.number("kernel_cutoff"));
-  c.kernel.crease_offset = static_cast<float>(p.number("crease_offset"));
-  c.normal_k = p.integer("normal_neighbours");
-  const std::string& sup = p.choice("support");
-  c.support = sup == "dominant_plane" ? Config::Support::DominantPlane
-              : sup == "planar_segments" ? Config::Support::PlanarSegments
-                                         : Config::Support::None;
-  c.plane_distance = static_cast<float>(p.number("plane_distance"));
-  c.support_min_size = p.integer("support_min_size");
-  c.connect_tolerance = static_cast<float>(p.number("connect_tolerance"));
-  c.min_size = p.integer("min_segment_size");
-  c.restarts = p.integer("kmeans_restarts");
-  c.seed = static_cast<std::uint64_t>(p.integer("seed"));
-  return c;
-}
+using Config = SpcConfig;
 
 /// The affinity graph of one feature set, in blocks, for either mode.
 struct Graph {
@@ -295,82 +243,68 @@ double planarFraction(const Cloud& cloud, const std::vector<int>& seg, float dis
   return static_cast<double>(in) / seg.size();
 }
 
-}  // namespace
-
-SpcSegmenter::SpcSegmenter() {
-  schema_ = ParameterSchema(preprocessSpecs());
-  schema_.append({
-      choiceSpec("mode", "Eigen solver", {"nystrom", "sparse"}, "nystrom",
-             "nystrom: Fowlkes' Nystrom approximation from sampled points (fast); sparse: exact kNN affinity graph "
-             "with a Lanczos solver (keeps small objects)."),
-      choiceSpec("k_selection", "Number of clusters", {"recursive", "eigengap", "fixed"}, "recursive",
-             "eigengap: at the largest gap of the eigenvalues (bounded by max_clusters); fixed: 'clusters'; recursive: "
-             "two-way normalised cuts until the Ncut exceeds ncut_max. Disconnected parts are always separate."),
-      numberSpec("clusters", "Clusters (fixed)", "", ParamType::Int, 1, 200, 1, 8,
-           "Number of k-means clusters for k_selection = fixed (at least the number of disconnected parts)."),
-      numberSpec("max_clusters", "Maximum clusters", "", ParamType::Int, 1, 200, 1, 30,
-           "Upper bound of k for the eigengap choice."),
-      numberSpec("ncut_max", "Maximum Ncut", "", ParamType::Double, 0, 2, 0.005, 0.03,
-           "Recursive mode: a part is split only while the best two-way normalised cut is below this."),
-      numberSpec("samples", "Nystrom samples (m)", "voxels", ParamType::Int, 2, 20000, 10, 1000,
-           "Number of sampled voxels that span the Nystrom approximation."),
-      choiceSpec("sampling", "Sampling", {"farthest", "stratified", "uniform"}, "farthest",
-             "How Nystrom samples are drawn: farthest-point order (covers the scene, samples stay apart), one per "
-             "grid cell, or uniformly at random."),
-      numberSpec("neighbours", "Graph neighbours (k)", "voxels", ParamType::Int, 2, 100, 1, 10,
-           "Sparse mode: every voxel is joined to this many nearest voxels within the kernel support."),
-      numberSpec("spatial_scale", "Spatial scale", "m", ParamType::Double, 0.002, 0.5, 0.001, 0.02,
-           "Sigma of the Gaussian on the distance between voxels."),
-      numberSpec("colour_scale", "Colour scale", "", ParamType::Double, 0, 2, 0.01, 0.5,
-           "Sigma of the Gaussian on the RGB difference (channels 0..1); 0 ignores colour."),
-      numberSpec("normal_scale", "Normal scale", "deg", ParamType::Double, 0, 90, 1, 0,
-           "Sigma of the Gaussian on the angle between surface normals; 0 ignores normals."),
-      numberSpec("crease_offset", "Crease offset", "m", ParamType::Double, 0, 0.1, 0.001, 0.03,
-           "Points are pushed this far into their surface before the spatial Gaussian: concave creases (objects "
-           "touching) weaken, convex edges (faces of one object) strengthen; 0 = plain distance."),
-      numberSpec("normal_neighbours", "Normal neighbours", "voxels", ParamType::Int, 3, 50, 1, 10,
-           "Voxels used to fit each normal (only when normal_scale > 0)."),
-      numberSpec("kernel_cutoff", "Kernel cutoff", "sigma", ParamType::Double, 1, 8, 0.1, 3,
-           "Affinities beyond this many spatial sigmas are exactly 0 (sparse blocks)."),
-      choiceSpec("support", "Support", {"dominant_plane", "planar_segments", "none"}, "dominant_plane",
-             "dominant_plane: remove the largest RANSAC plane and everything beneath it before clustering; "
-             "planar_segments: cluster everything and call large planar segments support; none: all segments are objects."),
-      numberSpec("plane_distance", "Plane distance", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
-           "Inlier distance of the support plane and of the planarity test."),
-      numberSpec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 10, 1000000, 10, 1500,
-           "A plane or planar segment needs this many voxels to count as support."),
-      numberSpec("connect_tolerance", "Connection tolerance", "m", ParamType::Double, 0.005, 0.2, 0.001, 0.02,
-           "Clusters are split into pieces whose voxels are at most this far apart."),
-      numberSpec("min_segment_size", "Minimum segment size", "voxels", ParamType::Int, 1, 100000, 1, 50,
-           "Smaller pieces are dropped as noise."),
-      numberSpec("kmeans_restarts", "k-means restarts", "", ParamType::Int, 1, 100, 1, 5,
-           "Independent k-means++ seedings; the lowest inertia wins."),
-      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1,
-           "Seed of the RANSAC, sampling and k-means generators: same input and seed, same labels."),
-  });
+ParameterBinding<SpcConfig> spcBinding() {
+  using C = SpcConfig;
+  ParameterBinding<C> b;
+  b.choice(&C::nystrom, "mode", "Eigen solver", {{"nystrom", true}, {"sparse", false}}, "nystrom",
+              "nystrom: Fowlkes' Nystrom approximation from sampled points (fast); sparse: exact kNN affinity graph "
+             "with a Lanczos solver (keeps small objects).")
+      .choice(&C::kselect, "k_selection", "Number of clusters", {{"recursive", C::K::Recursive}, {"eigengap", C::K::Eigengap}, {"fixed", C::K::Fixed}}, "recursive",
+              "eigengap: at the largest gap of the eigenvalues (bounded by max_clusters); fixed: 'clusters'; recursive: "
+             "two-way normalised cuts until the Ncut exceeds ncut_max. Disconnected parts are always separate.")
+      .number(&C::k, "clusters", "Clusters (fixed)", "", 1, 200, 1, 8,
+              "Number of k-means clusters for k_selection = fixed (at least the number of disconnected parts).")
+      .number(&C::k_max, "max_clusters", "Maximum clusters", "", 1, 200, 1, 30,
+              "Upper bound of k for the eigengap choice.")
+      .number(&C::ncut_max, "ncut_max", "Maximum Ncut", "", 0, 2, 0.005, 0.03,
+              "Recursive mode: a part is split only while the best two-way normalised cut is below this.")
+      .number(&C::samples, "samples", "Nystrom samples (m)", "voxels", 2, 20000, 10, 1000,
+              "Number of sampled voxels that span the Nystrom approximation.")
+      .choice(&C::sampling, "sampling", "Sampling", {{"farthest", spectral::Sampling::FarthestPoint}, {"stratified", spectral::Sampling::Stratified}, {"uniform", spectral::Sampling::Uniform}}, "farthest",
+              "How Nystrom samples are drawn: farthest-point order (covers the scene, samples stay apart), one per "
+             "grid cell, or uniformly at random.")
+      .number(&C::neighbours, "neighbours", "Graph neighbours (k)", "voxels", 2, 100, 1, 10,
+              "Sparse mode: every voxel is joined to this many nearest voxels within the kernel support.")
+      .number([](C& c) -> float& { return c.kernel.sigma_xyz; }, "spatial_scale", "Spatial scale", "m", 0.002, 0.5, 0.001, 0.02,
+              "Sigma of the Gaussian on the distance between voxels.")
+      .number([](C& c) -> float& { return c.kernel.sigma_rgb; }, "colour_scale", "Colour scale", "", 0, 2, 0.01, 0.5,
+              "Sigma of the Gaussian on the RGB difference (channels 0..1); 0 ignores colour.")
+      .number(&C::normal_scale, "normal_scale", "Normal scale", "deg", 0, 90, 1, 0,
+              "Sigma of the Gaussian on the angle between surface normals; 0 ignores normals.")
+      .number([](C& c) -> float& { return c.kernel.crease_offset; }, "crease_offset", "Crease offset", "m", 0, 0.1, 0.001, 0.03,
+              "Points are pushed this far into their surface before the spatial Gaussian: concave creases (objects "
+           "touching) weaken, convex edges (faces of one object) strengthen; 0 = plain distance.")
+      .number(&C::normal_k, "normal_neighbours", "Normal neighbours", "voxels", 3, 50, 1, 10,
+              "Voxels used to fit each normal (only when normal_scale > 0).")
+      .number([](C& c) -> float& { return c.kernel.cutoff; }, "kernel_cutoff", "Kernel cutoff", "sigma", 1, 8, 0.1, 3,
+              "Affinities beyond this many spatial sigmas are exactly 0 (sparse blocks).")
+      .choice(&C::support, "support", "Support", {{"dominant_plane", C::Support::DominantPlane}, {"planar_segments", C::Support::PlanarSegments}, {"none", C::Support::None}}, "dominant_plane",
+              "dominant_plane: remove the largest RANSAC plane and everything beneath it before clustering; "
+             "planar_segments: cluster everything and call large planar segments support; none: all segments are objects.")
+      .number(&C::plane_distance, "plane_distance", "Plane distance", "m", 0.002, 0.1, 0.001, 0.015,
+              "Inlier distance of the support plane and of the planarity test.")
+      .number(&C::support_min_size, "support_min_size", "Support minimum size", "voxels", 10, 1000000, 10, 1500,
+              "A plane or planar segment needs this many voxels to count as support.")
+      .number(&C::connect_tolerance, "connect_tolerance", "Connection tolerance", "m", 0.005, 0.2, 0.001, 0.02,
+              "Clusters are split into pieces whose voxels are at most this far apart.")
+      .number(&C::min_size, "min_segment_size", "Minimum segment size", "voxels", 1, 100000, 1, 50,
+              "Smaller pieces are dropped as noise.")
+      .number(&C::restarts, "kmeans_restarts", "k-means restarts", "", 1, 100, 1, 5,
+              "Independent k-means++ seedings; the lowest inertia wins.")
+      .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
+              "Seed of the RANSAC, sampling and k-means generators: same input and seed, same labels.")
+      .derive([](C& c) { c.kernel.sigma_normal = static_cast<float>(c.normal_scale * kDegToRad); });
+  return b;
 }
 
-Segmentation SpcSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
-  Segmentation result;
-  result.width = scan.cloud->width;
-  result.height = scan.cloud->height;
-  auto report = [&](double f, const char* stage) {
-    if (progress) {
-      progress->report(f, stage);
-      progress->check();
-    }
-  };
-  const Config c = readConfig(params);
-  Stopwatch sw;
-  const PreprocessParams pp = preprocessParams(params);
-  const Preprocessed pre = preprocess(*scan.cloud, pp);
-  const Cloud& cloud = *pre.cloud;
-  const std::size_t n = cloud.size();
-  result.addTiming("preprocess", sw.lap());
-  report(0.1, "preprocess");
+}  // namespace
 
-  std::vector<std::vector<int>> voxel_segments;
-  std::vector<std::string> kinds;
+SpcSegmenter::SpcSegmenter() : AlgorithmSegmenter(spcBinding()) {}
+
+VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c) const {
+  const Cloud& cloud = frame.cloud();
+  const std::size_t n = cloud.size();
+  VoxelSegments out;
   std::vector<int> candidates(n);
   std::iota(candidates.begin(), candidates.end(), 0);
 
@@ -392,32 +326,26 @@ Segmentation SpcSegmenter::segment(const Scan& scan, const ParameterSet& params,
         const auto& p = cloud.points[i];
         (pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3] < -c.plane_distance ? below : rest).push_back(static_cast<int>(i));
       }
-      voxel_segments.push_back(plane.inliers);
-      kinds.push_back("support");
-      if (!below.empty()) {
-        voxel_segments.push_back(below);
-        kinds.push_back("background");
-      }
+      out.push_back({plane.inliers, SegmentKind::Support});
+      if (!below.empty()) out.push_back({below, SegmentKind::Background});
       candidates.swap(rest);
       PlaneDiagnostic d;
       d.coefficients = pl;
       d.inliers = static_cast<int>(plane.inliers.size());
-      result.diagnostics.planes.push_back(d);
+      frame.diagnostics.planes.push_back(d);
     } else {
-      result.diagnostics.notes.push_back("no support plane found");
+      frame.diagnostics.notes.push_back("no support plane found");
     }
   }
-  result.addTiming("support", sw.lap());
-  report(0.2, "support");
+  frame.stage("support", 0.2);
 
   // --- Affinity features -------------------------------------------------------------------
   std::vector<Eigen::Vector3f> normals;
   const bool need_normals = c.kernel.sigma_normal > 0 || c.kernel.crease_offset > 0;
   if (need_normals && !candidates.empty())
-    normals = estimateNormalsKnn(cloud, c.normal_k, pp.leaf > 0 ? pp.leaf : 0.01f);
+    normals = estimateNormalsKnn(cloud, c.normal_k, frame.preprocess.leaf > 0 ? frame.preprocess.leaf : 0.01f);
   const Features features = spectral::makeFeatures(cloud, candidates, normals.empty() ? nullptr : &normals);
-  result.addTiming("features", sw.lap());
-  report(0.3, "features");
+  frame.stage("features", 0.3);
 
   // --- Spectral clustering -----------------------------------------------------------------
   std::vector<std::vector<int>> clusters;  // feature indices
@@ -425,23 +353,20 @@ Segmentation SpcSegmenter::segment(const Scan& scan, const ParameterSet& params,
     if (c.kselect == Config::K::Recursive) {
       RecursiveNcut rec(features, c);
       clusters = rec.run();
-      result.addTiming("spectral", sw.lap());
-      result.diagnostics.notes.push_back("recursive ncut: " + std::to_string(rec.calls()) + " solves, " +
+      frame.stage("spectral", 0.8);
+      frame.diagnostics.notes.push_back("recursive ncut: " + std::to_string(rec.calls()) + " solves, " +
                                          std::to_string(clusters.size()) + " parts");
-      for (const auto& l : rec.log()) result.diagnostics.notes.push_back(l);
+      for (const auto& l : rec.log()) frame.diagnostics.notes.push_back(l);
     } else {
       const Graph g = buildGraph(features, c, c.samples, spectral::deriveSeed(c.seed, 1));
-      result.addTiming("affinity", sw.lap());
-      report(0.45, "affinity");
-      clusters = clusterByEigenvectors(g, c, result.diagnostics.notes);
-      if (g.ridge > 0) result.diagnostics.notes.push_back("nystrom ridge " + std::to_string(g.ridge));
-      result.addTiming("eigen+kmeans", sw.lap());
+      frame.stage("affinity", 0.45);
+      clusters = clusterByEigenvectors(g, c, frame.diagnostics.notes);
+      if (g.ridge > 0) frame.diagnostics.notes.push_back("nystrom ridge " + std::to_string(g.ridge));
+      frame.stage("eigen+kmeans", 0.8);
     }
   }
-  report(0.8, "clustering");
 
   // --- Connected pieces, noise, planar support -----------------------------------------------
-  std::vector<int> pieces_in;
   for (auto& cl : clusters) {
     for (int& i : cl) i = candidates[i];
     std::sort(cl.begin(), cl.end());
@@ -450,24 +375,11 @@ Segmentation SpcSegmenter::segment(const Scan& scan, const ParameterSet& params,
       const bool planar_support = c.support != Config::Support::None &&
                                   static_cast<int>(p.size()) >= c.support_min_size &&
                                   planarFraction(cloud, p, c.plane_distance) >= 0.9;
-      voxel_segments.push_back(std::move(p));
-      kinds.push_back(planar_support ? "plane" : "object");
+      out.push_back({std::move(p), planar_support ? SegmentKind::Support : SegmentKind::Object});
     }
   }
-  result.addTiming("pieces", sw.lap());
-
-  auto expanded = pre.expand(voxel_segments);
-  for (std::size_t s = 0; s < expanded.size(); ++s) {
-    Segment seg;
-    seg.indices = std::move(expanded[s]);
-    seg.kind = kinds[s];
-    seg.object = kinds[s] == "object";
-    result.segments.push_back(std::move(seg));
-  }
-  result.finalizeLabels(scan.cloud->size());
-  result.addTiming("labels", sw.lap());
-  report(1.0, "done");
-  return result;
+  frame.stage("pieces", 0.95);
+  return out;
 }
 
 std::unique_ptr<Segmenter> makeSpcSegmenter() { return std::make_unique<SpcSegmenter>(); }

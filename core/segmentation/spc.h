@@ -11,22 +11,45 @@
 /// eigengap (bounded), or by recursive two-way normalised cuts; k-means (k-means++, restarts)
 /// on the row-normalised eigenvectors; finally every cluster is split into spatially connected
 /// pieces, tiny pieces are dropped, and large planar pieces are labelled as support.
+#include <cstdint>
+
 #include "core/segmentation/segmenter.h"
+#include "core/spectral/affinity.h"
+#include "core/spectral/nystrom.h"
 
 namespace rasor {
 
-class SpcSegmenter : public Segmenter {
+/// The parameters of `spc` (declared with their specs in spc.cpp).
+struct SpcConfig {
+  bool nystrom;  ///< Nystrom approximation, else the sparse kNN graph
+  enum class K { Fixed, Eigengap, Recursive } kselect;
+  int k, k_max;
+  double ncut_max;
+  int samples;
+  spectral::Sampling sampling;
+  int neighbours;
+  spectral::KernelParams kernel;  ///< sigma_normal derived from normal_scale
+  double normal_scale;            ///< deg
+  int normal_k;
+  enum class Support { DominantPlane, PlanarSegments, None } support;
+  float plane_distance;  ///< m
+  int support_min_size;
+  float connect_tolerance;  ///< m
+  int min_size;
+  int restarts;
+  std::uint64_t seed;
+};
+
+class SpcSegmenter : public AlgorithmSegmenter<SpcConfig> {
  public:
   SpcSegmenter();
   std::string name() const override { return "spc"; }
   std::string description() const override {
     return "Spectral clustering (normalised cut): Nystrom or sparse kNN + Lanczos, eigengap / recursive Ncut";
   }
-  const ParameterSchema& schema() const override { return schema_; }
-  Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
 
- private:
-  ParameterSchema schema_;
+ protected:
+  VoxelSegments segmentVoxels(VoxelFrame& frame, const SpcConfig& c) const override;
 };
 
 }  // namespace rasor

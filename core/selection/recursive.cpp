@@ -38,7 +38,7 @@ class Recursion {
     const Segmentation seg = SegmenterRegistry::instance().get(stage.algorithm()).segment(subScan(self.indices), stage, progress_);
     std::vector<std::vector<int>> children;
     for (const auto& s : seg.segments)
-      if (s.object && !s.indices.empty()) children.push_back(s.indices);
+      if (s.isObject() && !s.indices.empty()) children.push_back(s.indices);
     // No progress: the stage returns the candidate whole (or nothing of it).
     if (children.size() < 2) {
       out.push_back(std::move(self));
@@ -109,12 +109,12 @@ RecursiveSegmentation segmentRecursively(const Scan& scan, const std::vector<Par
   seg.timings = first.timings;
   seg.diagnostics = first.diagnostics;
   for (const auto& s : first.segments) {
-    if (s.object)
+    if (s.isObject())
       rec.refine(s.indices, 0, pieces);
     else
       seg.segments.push_back(s);
   }
-  for (auto& p : pieces) seg.segments.push_back({std::move(p.indices), true, "object"});
+  for (auto& p : pieces) seg.segments.push_back({std::move(p.indices), SegmentKind::Object});
   seg.finalizeLabels(scan.size());
   out.attempts = rec.result_attempts;
   out.splits = rec.result_splits;

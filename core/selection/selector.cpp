@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/common/atomic_file.h"
+#include "core/common/json.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
 #include "core/segmentation/segmenter.h"
@@ -171,14 +172,7 @@ void AlgorithmSelector::save(const std::string& path) const {
 }
 
 AlgorithmSelector AlgorithmSelector::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", "cannot open selector file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(path, "", std::string("is not valid JSON: ") + e.what());
-  }
+  nlohmann::json j = readJsonFile(path);
   if (!j.is_object() || j.value("format", "") != "rasor-selector") throw FormatError(path, "format", "is not a RASOR selector file");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kSelectorVersion)
     throw FormatError(path, "version", "selector version must be " + std::to_string(kSelectorVersion));

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/math.h"
+
 namespace rasor::synth {
 namespace {
-constexpr float kHalfPi = 1.57079632679f;
-constexpr float kMaxTheta = 84.f * 3.14159265359f / 180.f;
+constexpr float kHalfPi = kPiF / 2.f;
+constexpr float kMaxTheta = 84.f * kPiF / 180.f;
 }  // namespace
 
 float axialNoiseSigma(float z, float theta) {
@@ -43,7 +45,7 @@ float preQuantisationSigma(const SensorModel& s, float z, float theta) {
 }
 
 float grazingDropoutProbability(const SensorModel& s, float theta) {
-  const float deg = theta * 180.f / 3.14159265359f;
+  const float deg = theta * 180.f / kPiF;
   if (deg <= s.grazing_start_deg) return 0.f;
   if (deg >= s.grazing_full_deg) return 1.f;
   const float x = (deg - s.grazing_start_deg) / (s.grazing_full_deg - s.grazing_start_deg);

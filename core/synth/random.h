@@ -5,15 +5,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/common/math.h"
+#include "core/common/random.h"
+
 namespace rasor::synth {
 
-/// SplitMix64 finaliser: a bijective 64-bit mix with good avalanche; the basis of every hash here.
-inline std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
+/// SplitMix64 (core/common/random.h): the basis of every hash here.
+inline std::uint64_t mix64(std::uint64_t z) { return splitMix64(z); }
 
 /// Hashes a sequence of integers into one key (order matters).
 inline std::uint64_t hashKey(std::uint64_t a, std::uint64_t b = 0, std::uint64_t c = 0, std::uint64_t d = 0) {
@@ -50,7 +48,7 @@ class CounterRng {
     const float u1 = 1.0f - uniform();  // (0, 1]: log stays finite
     const float u2 = uniform();
     const float r = std::sqrt(-2.0f * std::log(u1));
-    const float a = 6.28318530718f * u2;
+    const float a = 2.f * kPiF * u2;
     spare_ = r * std::sin(a);
     has_spare_ = true;
     return r * std::cos(a);

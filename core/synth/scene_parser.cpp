@@ -70,6 +70,8 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/json.h"
+#include "core/common/math.h"
 #include "core/synth/scene_description.h"
 #include "core/synth/virtual_kinect.h"
 #include "core/common/build_info.h"
@@ -78,109 +80,23 @@ namespace rasor::synth {
 namespace {
 
 using nlohmann::json;
-constexpr float kDeg = 3.14159265358979f / 180.f;
+constexpr float kDeg = kDegToRadF;
 
-/// A JSON value with the path that leads to it, for error messages.
-struct Node {
-  const json& j;
-  std::string path;
-  const std::string& source;
+using Node = JsonNode;
 
-  [[noreturn]] void fail(const std::string& problem) const { throw FormatError(source, path, problem); }
-
-  bool has(const char* key) const { return j.contains(key); }
-  Node operator[](const char* key) const {
-    if (!j.contains(key)) Node{j, join(key), source}.fail("is missing");
-    return Node{j.at(key), join(key), source};
+/// A colour [r, g, b] with components 0..255.
+Rgb color(const Node& n) {
+  const char* msg = "must be a colour [r, g, b] with components 0..255";
+  if (!n.j.is_array() || n.j.size() != 3) n.fail(msg);
+  Rgb c;
+  for (int i = 0; i < 3; ++i) {
+    if (!n.j[i].is_number()) n.fail(msg);
+    const double v = n.j[i].get<double>();
+    if (!(v >= 0.0 && v <= 255.0)) n.fail(msg);
+    c[i] = static_cast<float>(v);
   }
-  Node at(std::size_t i) const { return Node{j.at(i), path + "[" + std::to_string(i) + "]", source}; }
-  std::string join(const std::string& key) const { return path.empty() ? key : path + "." + key; }
-
-  void requireObject() const {
-    if (!j.is_object()) fail("must be an object");
-  }
-  void requireArray() const {
-    if (!j.is_array()) fail("must be an array");
-  }
-  /// Rejects keys not in `keys` ("comment" is always allowed); `what` names the kind of object.
-  void allowKeys(const std::vector<const char*>& keys, const std::string& what = "") const {
-    requireObject();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if (it.key() == "comment") continue;
-      if (std::find_if(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }) != keys.end()) continue;
-      std::string allowed;
-      for (const char* k : keys) allowed += std::string(allowed.empty() ? "" : ", ") + k;
-      Node{it.value(), join(it.key()), source}.fail("unknown key" + (what.empty() ? "" : " for a " + what) + " (allowed: " + allowed + ")");
-    }
-  }
-  std::string string() const {
-    if (!j.is_string()) fail("must be a string");
-    return j.get<std::string>();
-  }
-  bool boolean() const {
-    if (!j.is_boolean()) fail("must be true or false");
-    return j.get<bool>();
-  }
-  float number() const {
-    if (!j.is_number()) fail("must be a number");
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail("must be a finite number");
-    return static_cast<float>(v);
-  }
-  float number(float lo, float hi) const {
-    const float v = number();
-    if (v < lo || v > hi) {
-      std::ostringstream os;
-      os << "must be between " << lo << " and " << hi << " (got " << v << ")";
-      fail(os.str());
-    }
-    return v;
-  }
-  float positive() const {
-    const float v = number();
-    if (!(v > 0.f)) fail("must be a positive number");
-    return v;
-  }
-  long long integer(long long lo, long long hi) const {
-    if (!j.is_number_integer() && !j.is_number_unsigned()) fail("must be an integer");
-    const long long v = j.is_number_unsigned() ? static_cast<long long>(j.get<unsigned long long>()) : j.get<long long>();
-    if (v < lo || v > hi) fail("must be an integer between " + std::to_string(lo) + " and " + std::to_string(hi));
-    return v;
-  }
-  std::vector<float> numbers(std::size_t n, bool positive_only, const char* what) const {
-    const std::string msg = "must be " + std::to_string(n) + (positive_only ? " positive numbers" : " numbers") + what;
-    if (!j.is_array() || j.size() != n) fail(msg);
-    std::vector<float> out;
-    for (const auto& e : j) {
-      if (!e.is_number() || !std::isfinite(e.get<double>())) fail(msg);
-      const float v = e.get<float>();
-      if (positive_only && !(v > 0.f)) fail(msg);
-      out.push_back(v);
-    }
-    return out;
-  }
-  Eigen::Vector3f vec3() const {
-    const auto v = numbers(3, false, "");
-    return {v[0], v[1], v[2]};
-  }
-  Eigen::Vector3f direction() const {
-    const Eigen::Vector3f v = vec3();
-    if (v.norm() < 1e-9f) fail("must be a non-zero vector");
-    return v.normalized();
-  }
-  Rgb color() const {
-    const char* msg = "must be a colour [r, g, b] with components 0..255";
-    if (!j.is_array() || j.size() != 3) fail(msg);
-    Rgb c;
-    for (int i = 0; i < 3; ++i) {
-      if (!j[i].is_number()) fail(msg);
-      const double v = j[i].get<double>();
-      if (!(v >= 0.0 && v <= 255.0)) fail(msg);
-      c[i] = static_cast<float>(v);
-    }
-    return c;
-  }
-};
+  return c;
+}
 
 Eigen::Matrix3f rotationXYZ(const Eigen::Vector3f& deg) {
   return (Eigen::AngleAxisf(deg.z() * kDeg, Eigen::Vector3f::UnitZ()) * Eigen::AngleAxisf(deg.y() * kDeg, Eigen::Vector3f::UnitY()) *
@@ -215,7 +131,7 @@ Texture::Kind textureKind(const Node& n) {
 Material parseMaterial(const Node& n) {
   Material m;
   if (n.j.is_array()) {
-    m.texture.colors = {n.color()};
+    m.texture.colors = {color(n)};
     return m;
   }
   if (!n.j.is_object()) n.fail("must be a colour [r, g, b] or a material object");
@@ -223,12 +139,12 @@ Material parseMaterial(const Node& n) {
   Texture& t = m.texture;
   if (n.has("texture")) t.kind = textureKind(n["texture"]);
   if (n.has("color") && n.has("colors")) n.fail("give either color or colors, not both");
-  if (n.has("color")) t.colors = {n["color"].color()};
+  if (n.has("color")) t.colors = {color(n["color"])};
   if (n.has("colors")) {
     const Node c = n["colors"];
     if (!c.j.is_array() || c.j.empty()) c.fail("must be a non-empty array of colours");
     t.colors.clear();
-    for (std::size_t i = 0; i < c.j.size(); ++i) t.colors.push_back(c.at(i).color());
+    for (std::size_t i = 0; i < c.j.size(); ++i) t.colors.push_back(color(c.at(i)));
   }
   if (!n.has("color") && !n.has("colors")) n.fail("needs color or colors");
   if ((t.kind == Texture::Kind::Checker || t.kind == Texture::Kind::Stripes || t.kind == Texture::Kind::Patches) &&
@@ -439,18 +355,6 @@ void parseSensor(const Node& n, SensorModel& s) {
   }
 }
 
-json readJsonFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "", "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  try {
-    return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
-}
-
 /// A bare name (letters, digits, '-', '_') is a model of the source tree's resources/objects;
 /// anything else is a file path, relative to the directory of the scene description.
 std::string resolveModelPath(const Node& n, const std::string& scene_source) {
@@ -498,7 +402,7 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
     if (l.has("ambient")) d->lighting.ambient = l["ambient"].number(0.f, 2.f);
     if (l.has("diffuse")) d->lighting.diffuse = l["diffuse"].number(0.f, 2.f);
   }
-  if (root.has("background")) d->background = root["background"].color();
+  if (root.has("background")) d->background = color(root["background"]);
 
   if (root.has("furniture")) {
     const Node f = root["furniture"];
@@ -590,16 +494,7 @@ std::shared_ptr<const SceneDescription> parseSceneDescription(const nlohmann::js
 }
 
 std::shared_ptr<const SceneDescription> loadSceneDescription(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "", "cannot open scene description");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const json j = readJsonFile(path);
   if (!isSceneDescription(j)) throw FormatError(path, "camera", "is missing: not a scene description");
   return parseSceneDescription(j, path);
 }

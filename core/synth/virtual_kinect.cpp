@@ -24,7 +24,7 @@ namespace rasor::synth {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr float kDeg = 3.14159265358979f / 180.f;
+constexpr float kDeg = kDegToRadF;
 
 // Random stream ids (the last hashKey argument), one per use, so streams never overlap.
 enum Stream : std::uint64_t { kJitter = 1, kCast = 2, kSensor = 3, kField = 4, kColour = 5 };

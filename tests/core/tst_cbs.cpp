@@ -154,7 +154,7 @@ class TestCbs : public QObject {
     QVERIFY(!r.diagnostics.planes.empty());
     // The table is still a segment (support), not dropped.
     bool support = false;
-    for (const auto& seg : r.segments) support |= !seg.object && seg.kind == "support";
+    for (const auto& seg : r.segments) support |= seg.kind == SegmentKind::Support;
     QVERIFY(support);
   }
 

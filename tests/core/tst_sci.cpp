@@ -103,7 +103,7 @@ class TestSci : public QObject {
       // Object segments are disjoint: no point claimed by two surfaces' prisms.
       std::set<int> seen;
       for (const auto& s : r.segments)
-        if (s.object)
+        if (s.isObject())
           for (int i : s.indices) QVERIFY2(seen.insert(i).second, "a point belongs to two object segments");
 
       // Both surfaces were found, at different heights, with concave hulls, and are background.
@@ -120,7 +120,7 @@ class TestSci : public QObject {
         for (float b : heights) shelf_above_table |= b - a > 0.27f && b - a < 0.33f;
       QVERIFY2(shelf_above_table, "no pair of surfaces 30 cm apart");
       int background = 0;
-      for (const auto& s : r.segments) background += s.object ? 0 : 1;
+      for (const auto& s : r.segments) background += s.isObject() ? 0 : 1;
       QVERIFY(background >= 2);
       // The table under the shelf is not an object.
       std::size_t support = 0, support_as_object = 0;

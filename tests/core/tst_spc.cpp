@@ -136,7 +136,7 @@ int boxOf(const PointT& p) { return p.y > 0.245f ? -1 : static_cast<int>(std::fl
 std::set<std::vector<int>> objectSets(const Segmentation& r) {
   std::set<std::vector<int>> out;
   for (const auto& s : r.segments)
-    if (s.object) out.insert(s.indices);
+    if (s.isObject()) out.insert(s.indices);
   return out;
 }
 
@@ -342,7 +342,7 @@ class TestSpc : public QObject {
       QCOMPARE(r.objectCount(), std::size_t(3));
       std::set<int> boxes;
       for (const auto& s : r.segments) {
-        if (!s.object) continue;
+        if (!s.isObject()) continue;
         std::map<int, int> votes;
         for (int i : s.indices) ++votes[boxOf(scan.cloud->points[i])];
         QCOMPARE(votes.size(), std::size_t(1));  // only points of one box
@@ -350,7 +350,7 @@ class TestSpc : public QObject {
         boxes.insert(votes.begin()->first);
       }
       QCOMPARE(boxes.size(), std::size_t(3));
-      QVERIFY(std::any_of(r.segments.begin(), r.segments.end(), [](const Segment& s) { return s.kind == "support"; }));
+      QVERIFY(std::any_of(r.segments.begin(), r.segments.end(), [](const Segment& s) { return s.kind == SegmentKind::Support; }));
     }
   }
 

@@ -56,8 +56,8 @@ class TestCbsReal : public QObject {
     // Every segment is either an object candidate or support/background, and labels agree.
     std::size_t objects = 0;
     for (const auto& seg : r.segments) {
-      QVERIFY(seg.object == (seg.kind == "object"));
-      objects += seg.object ? 1 : 0;
+      QVERIFY(seg.isObject() == (seg.kind == SegmentKind::Object));
+      objects += seg.isObject() ? 1 : 0;
     }
     QCOMPARE(objects, r.objectCount());
   }

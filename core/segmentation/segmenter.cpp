@@ -1,0 +1,34 @@
+#include "core/segmentation/segmenter.h"
+
+namespace rasor {
+
+Segmentation VoxelSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
+  // A set assembled in code (not loaded or parsed) is checked here too, before any work.
+  schema().checkRules(params, name());
+  Segmentation result;
+  result.width = scan.cloud->width;
+  result.height = scan.cloud->height;
+  const Stopwatch started;
+  const PreprocessParams pp = preprocessParams(params);
+  const Preprocessed pre = preprocess(*scan.cloud, pp);
+  VoxelFrame frame(scan, pre, pp, result, progress, started);
+  frame.stage("preprocess", 0.1);
+  VoxelSegments voxel_segments = voxelStep(frame, params);
+
+  std::vector<std::vector<int>> sets;
+  sets.reserve(voxel_segments.size());
+  for (auto& v : voxel_segments) sets.push_back(std::move(v.voxels));
+  auto expanded = pre.expand(sets);
+  result.segments.reserve(expanded.size());
+  for (std::size_t s = 0; s < expanded.size(); ++s) {
+    Segment seg;
+    seg.indices = std::move(expanded[s]);
+    seg.kind = voxel_segments[s].kind;
+    result.segments.push_back(std::move(seg));
+  }
+  result.finalizeLabels(scan.cloud->size());
+  frame.stage("labels", 1.0);
+  return result;
+}
+
+}  // namespace rasor
