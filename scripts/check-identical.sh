@@ -8,7 +8,7 @@
 #
 # Environment: BUILD_DIR (default build), RASOR_DATA (default ../shared/data),
 # ALGS (default: the algorithms the reference lists, else euclidean cbs lccp sci spc),
-# SCANS (default 0..44).
+# SCANS (default 0..44), JOBS (parallel runs, default 2).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 write=0
@@ -21,11 +21,12 @@ if [[ -z ${ALGS:-} && -f $ref/algorithms.txt && $write == 0 ]]; then ALGS=$(cat 
 algs=${ALGS:-euclidean cbs lccp sci spc}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
+run_one() { "$cli" segment -a "$1" -i "$data/mosd/learn/learn$2.pcd" -o "$out/$1-learn$2.pcd" >/dev/null; }
+export -f run_one
+export cli data out
 for a in $algs; do
-  for s in $scans; do
-    "$cli" segment -a "$a" -i "$data/mosd/learn/learn$s.pcd" -o "$out/$a-learn$s.pcd" >/dev/null
-  done
-done
+  for s in $scans; do echo "$a $s"; done
+done | xargs -P "${JOBS:-2}" -n 2 bash -c 'run_one "$@"' _
 (cd "$out" && md5sum -- *.pcd | sort -k2) >"$out/md5.txt"
 "$cli" algorithms >"$out/algorithms.json"
 if [[ $write == 1 ]]; then

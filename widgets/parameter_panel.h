@@ -13,6 +13,7 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QFormLayout;
+class QLabel;
 class QSlider;
 class QSpinBox;
 class QVBoxLayout;
@@ -85,7 +86,7 @@ class ParameterPanel : public QWidget {
   QMap<QString, Row> rows_;
   QStringList order_;
   QWidget* content_ = nullptr;
-  class QLabel* rule_label_ = nullptr;
+  QLabel* rule_label_ = nullptr;
   QVBoxLayout* layout_ = nullptr;
   bool updating_ = false;
 };
