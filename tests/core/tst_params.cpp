@@ -185,7 +185,7 @@ class TestParams : public QObject {
     const nlohmann::json def = {{"algorithm", "sci"}, {"grid", {{"h_min", {0.01, 0.2}}, {"h_max", {0.1, 0.5}}}},
                                 {"scenes", {"x"}}};
     const QString g = errorOf([&] { parseExperimentDefinition(def, "grid.json", "."); });
-    QVERIFY2(g.contains("grid.json") && g.contains("h_min") && g.contains("h_min=0.2, h_max=0.1"), qPrintable(g));
+    QVERIFY2(g.contains("grid.json") && g.contains("h_min") && g.contains("h_max=0.1, h_min=0.2"), qPrintable(g));
   }
 
   /// JSON keeps each value's type: ints as integers, bools as true/false.
