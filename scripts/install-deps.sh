@@ -6,9 +6,14 @@ PKGS=(
   libpcl-dev libvtk9-dev libeigen3-dev libopenni2-dev
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-charts-dev qt6-svg-dev
   nlohmann-json3-dev libcli11-dev libspectra-dev libsqlite3-dev libtbb-dev libpng-dev
+  libopencv-ml-dev libxgboost-dev
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   help2man dpkg-dev file libopenmpi-dev openmpi-bin
 )
+# `install-deps.sh fuzz` (make fuzz) adds clang with libFuzzer and clang's OpenMP runtime.
+if [ "${1:-}" = "fuzz" ]; then
+  PKGS+=(clang libfuzzer-14-dev libomp-14-dev)
+fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

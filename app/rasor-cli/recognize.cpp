@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/input_file.h"
 #include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/io/scene.h"
@@ -13,7 +14,13 @@
 
 namespace rasor::cli {
 
-void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) { addBoundOptions(cmd, recognitionBinding(), params); }
+void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) {
+  addBoundOptions(cmd, recognitionBinding(), params);
+  // A switch, not a bound value. CLI11 runs option callbacks in the order the options were
+  // added, so this one (added last) runs after the bound ones, which rebuild `params` from
+  // the bound fields and would otherwise reset `colour`.
+  cmd->add_flag_callback("--no-colour", [&params] { params.colour = false; }, "Ignore the model's colour evidence (shape and size only; with --size-tolerance 0 the thesis)");
+}
 
 void addRecognizeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("recognize", "Recognise the object candidates of a segmented scan with a VFH model");
@@ -28,6 +35,7 @@ void addRecognizeCommand(CLI::App& app) {
   addRecognitionOptions(cmd, params);
   cmd->add_flag("--json", as_json, "Print JSON");
   cmd->callback([] {
+    requireRegularFile(model_path);  // a FIFO would block the model reader
     const VfhModel model = VfhModel::load(model_path);
     const Scene scene = openScene(input);
     const Scan scan = scene.scan(scan_index);
@@ -47,9 +55,10 @@ void addRecognizeCommand(CLI::App& app) {
       return;
     }
     for (const auto& r : rec) {
-      std::printf("label %3u  %-16s Q %9.3g  p(O) %.3f  e %6.1f  centroid (%.3f, %.3f, %.3f) m  phi %5.0f theta %3.0f  %d voxels%s%s\n",
-                  r.label, r.known ? r.name.c_str() : "unknown", r.q, r.confidence, r.error, r.centroid.x(), r.centroid.y(),
-                  r.centroid.z(), r.phi_deg, r.theta_deg, r.voxels, r.reason.empty() ? "" : "  ", r.reason.c_str());
+      std::printf("label %3u  %-16s Q %9.3g  p(O) %.3f  e %6.1f  colour %5.3f  centroid (%.3f, %.3f, %.3f) m  phi %5.0f theta %3.0f  %d voxels%s%s%s%s\n",
+                  r.label, r.known ? r.name.c_str() : "unknown", r.q, r.confidence, r.error, r.colour_difference, r.centroid.x(),
+                  r.centroid.y(), r.centroid.z(), r.phi_deg, r.theta_deg, r.voxels, r.reason.empty() ? "" : "  ", r.reason.c_str(),
+                  r.known || r.best_name.empty() ? "" : " (best: ", r.known || r.best_name.empty() ? "" : (r.best_name + ")").c_str());
     }
     if (!scene.annotation.empty()) std::printf("score %.3f of %zu annotated objects\n", scoreRecognitions(scene.annotation, rec).score, scene.annotation.size());
     std::printf("%zu segments in %.1f ms\n", rec.size(), ms);

@@ -7,18 +7,15 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 
 namespace rasor {
 
 using nlohmann::json;
 
 json readJsonFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path, "", "cannot read file");
-  return parseJson(ss.str(), path);
+  // Regular files only and a size ceiling: a FIFO would block, a symlink loop fail obscurely.
+  return parseJson(readFileLimited(path), path);
 }
 
 json parseJson(const std::string& text, const std::string& source) {

@@ -9,6 +9,7 @@
 #include "core/common/atomic_file.h"
 #include "core/common/json.h"
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 
 namespace rasor {
 
