@@ -21,7 +21,7 @@ json readJsonFile(const std::string& path) {
 json parseJson(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
     throw FormatError(source, "", std::string("invalid JSON: ") + e.what());
   }
 }
