@@ -69,6 +69,14 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
 
+# The declared module graph of core/ (core/modules.txt): fails on any include in core/ that runs
+# against it (issue 15, item 4). Reads the sources only, so it needs no build.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check-layering.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(layering PROPERTIES LABELS "core")
+endif()
+
 # Installs into a temporary prefix, runs the installed CLI from outside the tree, and builds and
 # inspects the Debian package (CPack + dpkg-deb).
 add_test(NAME install_and_package COMMAND ${CMAKE_COMMAND}

@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Checks that every #include "core/<module>/..." in core/ follows the declared module graph
+(core/modules.txt). Prints each include against the direction and exits 1 if there is one.
+
+    scripts/check-layering.py [SOURCE_DIR]      # default: the repository of this script
+"""
+import os
+import re
+import sys
+
+root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), ".."))
+core = os.path.join(root, "core")
+table = os.path.join(core, "modules.txt")
+
+allowed, exceptions = {}, set()
+with open(table, encoding="utf-8") as f:
+    for n, line in enumerate(f, 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if line.startswith("!"):
+            m = re.fullmatch(r"!\s*(\S+)\s*->\s*(\w+)", line)
+            if not m:
+                sys.exit(f"{table}:{n}: an exception is '!module/file -> module'")
+            exceptions.add((m.group(1), m.group(2)))
+            continue
+        m = re.fullmatch(r"(\w+):\s*(.*)", line)
+        if not m:
+            sys.exit(f"{table}:{n}: expected 'module: modules it may include'")
+        allowed[m.group(1)] = set(m.group(2).split())
+for mod, deps in allowed.items():
+    for d in deps:
+        if d not in allowed:
+            sys.exit(f"{table}: module '{mod}' may include '{d}', which the table does not declare")
+
+# The declared graph itself must be acyclic (exceptions aside): a depth-first search.
+state = {}
+def visit(m, path):
+    if state.get(m) == 1:
+        sys.exit(f"{table}: the declared graph has a cycle: {' -> '.join(path + [m])}")
+    if state.get(m) == 2:
+        return
+    state[m] = 1
+    for d in sorted(allowed[m]):
+        visit(d, path + [m])
+    state[m] = 2
+for m in sorted(allowed):
+    visit(m, [])
+
+include = re.compile(r'^\s*#\s*include\s*"core/([A-Za-z0-9_]+)/')
+problems, used = [], set()
+folders = sorted(d for d in os.listdir(core) if os.path.isdir(os.path.join(core, d)))
+for mod in folders:
+    if mod not in allowed:
+        problems.append(f"core/{mod}/: module not declared in core/modules.txt")
+        continue
+    for dirpath, _, files in os.walk(os.path.join(core, mod)):
+        for name in sorted(files):
+            if not name.endswith((".h", ".hpp", ".cpp", ".cc", ".in")):
+                continue
+            path = os.path.join(dirpath, name)
+            rel = os.path.relpath(path, core)
+            with open(path, encoding="utf-8", errors="replace") as f:
+                for n, line in enumerate(f, 1):
+                    m = include.match(line)
+                    if not m:
+                        continue
+                    target = m.group(1)
+                    if target == mod or target in allowed[mod]:
+                        continue
+                    if (rel, target) in exceptions:
+                        used.add((rel, target))
+                        continue
+                    problems.append(f"core/{rel}:{n}: {mod} must not include {target} ({line.strip()})")
+for e in sorted(exceptions - used):
+    problems.append(f"core/modules.txt: exception '{e[0]} -> {e[1]}' is no longer needed; remove it")
+if problems:
+    print("\n".join(problems))
+    print(f"{len(problems)} include(s) against the declared layering (core/modules.txt)")
+    sys.exit(1)
+print(f"layering holds: {len(folders)} modules, {len(exceptions)} declared exceptions")
