@@ -87,24 +87,27 @@ float majorLength(const Cloud& cloud, const std::vector<int>& idx) {
 
 }  // namespace
 
-const ParameterSchema& groupingSchema() {
-  static const ParameterSchema schema = [] {
-    ParameterSchema s(preprocessSpecs());
-    s.append(patchSpecs());
-    s.append({
-        numberSpec("stop_probability", "Stopping probability", "", ParamType::Double, 0.01, 0.99, 0.01, 0.5,
-                   "Patches are joined while the contact-weighted evidence P(same) - this is positive between two groups."),
-        numberSpec("min_object_size", "Minimum object size", "voxels", ParamType::Int, 1, 100000, 1, 40,
-                   "Smaller groups join the neighbouring object with the most evidence, or are dropped."),
-        numberSpec("max_object_size", "Maximum object size", "voxels", ParamType::Int, 10, 10000000, 100, 20000,
-                   "Larger groups are background, not object candidates."),
-        numberSpec("max_object_length", "Maximum object length", "m", ParamType::Double, 0.05, 10, 0.05, 0.6,
-                   "Groups longer than this along their main axis are background (table edges, walls)."),
-        numberSpec("support_fraction", "Support fragment fraction", "", ParamType::Double, 0, 1, 0.05, 0.7,
-                   "Groups with at least this fraction of voxels within the margin of a support plane are support."),
-    });
-    return s;
+const ParameterBinding<GroupingParams>& groupingBinding() {
+  using G = GroupingParams;
+  static const auto binding = [] {
+    ParameterBinding<G> b;
+    b.number(&G::stop_probability, "stop_probability", "Stopping probability", "", 0.01, 0.99, 0.01, 0.5,
+             "Patches are joined while the contact-weighted evidence P(same) - this is positive between two groups.")
+        .number(&G::min_object_size, "min_object_size", "Minimum object size", "voxels", 1, 100000, 1, 40,
+                "Smaller groups join the neighbouring object with the most evidence, or are dropped.")
+        .number(&G::max_object_size, "max_object_size", "Maximum object size", "voxels", 10, 10000000, 100, 20000,
+                "Larger groups are background, not object candidates.")
+        .number(&G::max_object_length, "max_object_length", "Maximum object length", "m", 0.05, 10, 0.05, 0.6,
+                "Groups longer than this along their main axis are background (table edges, walls).")
+        .number(&G::support_fraction, "support_fraction", "Support fragment fraction", "", 0, 1, 0.05, 0.7,
+                "Groups with at least this fraction of voxels within the margin of a support plane are support.");
+    return b;
   }();
+  return binding;
+}
+
+const ParameterSchema& groupingSchema() {
+  static const ParameterSchema schema = groupingBinding().schema(patchBinding().schema(preprocessBinding().schema()));
   return schema;
 }
 
@@ -122,7 +125,9 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   result.height = scan.cloud->height;
   checkCancel(progress);
   Stopwatch total;
-  PatchGraph g = buildPatchGraph(scan, patchParams(params), &result);
+  const PatchParams pp = patchParams(params);
+  const GroupingParams gp = groupingBinding().read(params);
+  PatchGraph g = buildPatchGraph(scan, pp, &result);
   checkCancel(progress);
   Stopwatch sw;
   const Cloud& cloud = *g.pre.cloud;
@@ -130,7 +135,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   const std::vector<double> prob = model.probabilities(g.features);
   result.addTiming("classify", sw.lap());
 
-  const std::vector<int> root = contract(m, g.pairs, g.weights, prob, params.number("stop_probability"));
+  const std::vector<int> root = contract(m, g.pairs, g.weights, prob, gp.stop_probability);
   // Groups of patches, numbered by their root patch.
   std::vector<int> group_of(m, -1), group_size;
   int groups = 0;
@@ -143,7 +148,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     group_size[group_of[p]] += g.patches[p].size;
   }
   // Small groups join the neighbouring large group with the most evidence (sum of w P), else drop.
-  const int min_object = params.integer("min_object_size");
+  const int min_object = gp.min_object_size;
   std::vector<int> final_group(groups);
   std::iota(final_group.begin(), final_group.end(), 0);
   {
@@ -171,15 +176,15 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     const int t = final_group[group_of[p]];
     if (t >= 0) sets[t].insert(sets[t].end(), g.patch_voxels[p].begin(), g.patch_voxels[p].end());
   }
-  const int max_object = params.integer("max_object_size");
-  const float max_length = float(params.number("max_object_length"));
-  const double support_fraction = params.number("support_fraction");
-  const float margin = float(params.number("support_margin"));
+  const int max_object = gp.max_object_size;
+  const float max_length = gp.max_object_length;
+  const double support_fraction = gp.support_fraction;
+  const float margin = pp.support_margin;
   std::vector<std::vector<int>> voxel_sets;
-  std::vector<std::string> kinds;
+  std::vector<SegmentKind> kinds;
   for (std::size_t s = 0; s < g.support_voxels.size(); ++s) {
     voxel_sets.push_back(g.support_voxels[s]);
-    kinds.push_back("support");
+    kinds.push_back(SegmentKind::Support);
     PlaneDiagnostic d;
     d.coefficients = g.support_planes[s];
     d.inliers = static_cast<int>(g.support_voxels[s].size());
@@ -190,7 +195,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   for (auto& set : sets) {
     if (set.empty()) continue;
     std::sort(set.begin(), set.end());
-    std::string kind = "object";
+    SegmentKind kind = SegmentKind::Object;
     int on = 0;
     for (int i : set) {
       const auto& q = cloud.points[i];
@@ -201,12 +206,12 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
         }
     }
     if (!g.support_planes.empty() && on >= support_fraction * double(set.size()))
-      kind = "support";
+      kind = SegmentKind::Support;
     else if (static_cast<int>(set.size()) < min_object)
-      kind = "background";
+      kind = SegmentKind::Background;
     else if (static_cast<int>(set.size()) > max_object || majorLength(cloud, set) > max_length)
-      kind = "background";
-    objects += kind == "object";
+      kind = SegmentKind::Background;
+    objects += kind == SegmentKind::Object;
     voxel_sets.push_back(std::move(set));
     kinds.push_back(kind);
   }
@@ -215,7 +220,6 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
     Segment seg;
     seg.indices = std::move(expanded[s]);
-    seg.object = kinds[s] == "object";
     seg.kind = kinds[s];
     result.segments.push_back(std::move(seg));
   }

@@ -83,8 +83,18 @@ Model fitModel(const PairSetRef& pairs, const TrainOptions& options, ProgressSin
 
 
 
-/// Parameter schema of the grouping algorithm (preprocessing, patches, grouping); the
-/// `grouping` segmenter declares exactly this.
+/// The grouping step's own parameters (after the patches), declared once in groupingBinding().
+struct GroupingParams {
+  double stop_probability;  ///< joining stops when the weighted evidence P(same) - this is not positive
+  int min_object_size;      ///< smaller groups join a neighbour or are dropped (voxels)
+  int max_object_size;      ///< larger groups are background (voxels)
+  float max_object_length;  ///< groups longer than this along their main axis are background (m)
+  double support_fraction;  ///< fraction of voxels near a support plane that makes a group support
+};
+const ParameterBinding<GroupingParams>& groupingBinding();
+
+/// Parameter schema of the grouping algorithm (preprocessing, patchBinding(), groupingBinding());
+/// the `grouping` segmenter declares exactly this.
 const ParameterSchema& groupingSchema();
 
 /// Segments with an explicit model (cross-validation); `params` is a set of groupingSchema().

@@ -8,14 +8,13 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "core/common/math.h"
 #include "core/common/timer.h"
 #include "core/geometry/cell_index.h"
 #include "core/geometry/plane.h"
 
 namespace rasor::grouping {
 namespace {
-
-constexpr float kDeg = 3.14159265358979f / 180.f;
 
 /// Voxel neighbours within a radius, CSR layout, rows in voxel order (deterministic).
 struct Neighbours {
@@ -105,7 +104,7 @@ void findSupports(PatchGraph& g, const Neighbours& nb, const PatchParams& p) {
   const Cloud& cloud = *g.pre.cloud;
   const int n = static_cast<int>(cloud.size());
   std::vector<char> taken(n, 0);
-  const float cos_s = std::cos(p.support_angle * kDeg);
+  const float cos_s = std::cos(p.support_angle * kDegToRadF);
   for (int round = 0; round < p.max_supports; ++round) {
     std::vector<int> sample;
     int free = 0;
@@ -175,7 +174,7 @@ void findSupports(PatchGraph& g, const Neighbours& nb, const PatchParams& p) {
 void growPatches(PatchGraph& g, const Neighbours& nb, const PatchParams& p) {
   const Cloud& cloud = *g.pre.cloud;
   const int n = static_cast<int>(cloud.size());
-  const float cos_n = std::cos(p.normal_angle * kDeg), cos_seed = std::cos(p.seed_angle * kDeg);
+  const float cos_n = std::cos(p.normal_angle * kDegToRadF), cos_seed = std::cos(p.seed_angle * kDegToRadF);
   const float c2 = p.colour * p.colour;
   std::vector<int> queue;
   int patches = 0;
@@ -506,44 +505,40 @@ const std::vector<std::string>& featureNames() {
   return names;
 }
 
-std::vector<ParameterSpec> patchSpecs() {
-  return {
-      numberSpec("patch_normal_angle", "Patch normal angle", "deg", ParamType::Double, 1, 60, 0.5, 12,
-                 "Neighbouring voxels join one surface patch when their normals differ by less than this."),
-      numberSpec("patch_seed_angle", "Patch bending", "deg", ParamType::Double, 5, 90, 1, 40,
-                 "Every voxel of a patch has its normal within this angle of the patch's first voxel (limits how far a patch bends)."),
-      numberSpec("patch_colour", "Patch colour tolerance", "RGB", ParamType::Double, 5, 442, 1, 45,
-                 "A voxel joins a patch when its colour is closer than this to the patch's mean colour (0-255 RGB)."),
-      numberSpec("patch_max_size", "Maximum patch size", "voxels", ParamType::Int, 20, 100000, 10, 700,
-                 "Patches stop growing at this size, so a wrong patch can never hold much of two objects."),
-      numberSpec("patch_min_size", "Minimum patch size", "voxels", ParamType::Int, 1, 100, 1, 6,
-                 "Smaller patches join the neighbouring patch they touch most."),
-      numberSpec("support_margin", "Support margin", "m", ParamType::Double, 0.002, 0.1, 0.001, 0.015,
-                 "RANSAC inlier distance of support planes (table, shelf, floor)."),
-      numberSpec("support_min_size", "Support minimum size", "voxels", ParamType::Int, 100, 1000000, 50, 1500,
-                 "A connected plane surface with at least this many voxels is support, not an object."),
-      numberSpec("max_gap", "Occlusion gap", "pixels", ParamType::Int, 2, 400, 1, 80,
-                 "Two patches separated in the image by at most this many occluding or invalid pixels are related."),
-      numberSpec("occluder_depth", "Occluder depth", "m", ParamType::Double, 0.005, 0.5, 0.005, 0.03,
-                 "Gap pixels count as occluder when nearer than both patches by this much."),
-      numberSpec("seed", "Random seed", "", ParamType::Int, 0, 1000000, 1, 1, "Seed of the RANSAC support planes."),
-  };
+const ParameterBinding<PatchParams>& patchBinding() {
+  using P = PatchParams;
+  static const auto binding = [] {
+    ParameterBinding<P> b;
+    b.number(&P::normal_angle, "patch_normal_angle", "Patch normal angle", "deg", 1, 60, 0.5, 12,
+             "Neighbouring voxels join one surface patch when their normals differ by less than this.")
+        .number(&P::seed_angle, "patch_seed_angle", "Patch bending", "deg", 5, 90, 1, 40,
+                "Every voxel of a patch has its normal within this angle of the patch's first voxel (limits how far a patch bends).")
+        .number(&P::colour, "patch_colour", "Patch colour tolerance", "RGB", 5, 442, 1, 45,
+                "A voxel joins a patch when its colour is closer than this to the patch's mean colour (0-255 RGB).")
+        .number(&P::max_patch, "patch_max_size", "Maximum patch size", "voxels", 20, 100000, 10, 700,
+                "Patches stop growing at this size, so a wrong patch can never hold much of two objects.")
+        .number(&P::min_patch, "patch_min_size", "Minimum patch size", "voxels", 1, 100, 1, 6,
+                "Smaller patches join the neighbouring patch they touch most.")
+        .number(&P::support_margin, "support_margin", "Support margin", "m", 0.002, 0.1, 0.001, 0.015,
+                "RANSAC inlier distance of support planes (table, shelf, floor).")
+        .number(&P::support_min_size, "support_min_size", "Support minimum size", "voxels", 100, 1000000, 50, 1500,
+                "A connected plane surface with at least this many voxels is support, not an object.")
+        .number(&P::max_gap, "max_gap", "Occlusion gap", "pixels", 2, 400, 1, 80,
+                "Two patches separated in the image by at most this many occluding or invalid pixels are related.")
+        .number(&P::occluder_depth, "occluder_depth", "Occluder depth", "m", 0.005, 0.5, 0.005, 0.03,
+                "Gap pixels count as occluder when nearer than both patches by this much.")
+        .number(&P::seed, "seed", "Random seed", "", 0, 1000000, 1, 1, "Seed of the RANSAC support planes.");
+    return b;
+  }();
+  return binding;
 }
 
+std::vector<ParameterSpec> patchSpecs() { return patchBinding().specs(); }
+
 PatchParams patchParams(const ParameterSet& s) {
-  PatchParams p;
+  PatchParams p = patchBinding().read(s);
   p.pre = preprocessParams(s);
   p.adjacency = std::max(0.005f, 1.6f * p.pre.leaf);
-  p.normal_angle = float(s.number("patch_normal_angle"));
-  p.seed_angle = float(s.number("patch_seed_angle"));
-  p.colour = float(s.number("patch_colour"));
-  p.max_patch = s.integer("patch_max_size");
-  p.min_patch = s.integer("patch_min_size");
-  p.support_margin = float(s.number("support_margin"));
-  p.support_min_size = s.integer("support_min_size");
-  p.max_gap = s.integer("max_gap");
-  p.occluder_depth = float(s.number("occluder_depth"));
-  p.seed = static_cast<std::uint32_t>(s.integer("seed"));
   return p;
 }
 

@@ -10,6 +10,7 @@
 
 #include "core/grouping/classifier.h"
 #include "core/io/scan.h"
+#include "core/params/binding.h"
 #include "core/params/schema.h"
 #include "core/preprocess/preprocess.h"
 #include "core/segmentation/segmentation.h"
@@ -22,26 +23,31 @@ constexpr std::uint32_t kFeatureVersion = 1;
 /// Names of the pair features, in column order (documented in patches.cpp and README).
 const std::vector<std::string>& featureNames();
 
-/// Over-segmentation and relation parameters (declared once in patchSpecs()).
+/// Over-segmentation and relation parameters. The bound fields are declared once, with their
+/// specs and defaults, in patchBinding() (no initializers here, so no second default); the
+/// others are fixed tuning constants or derived from the voxel size.
 struct PatchParams {
   PreprocessParams pre;
-  float adjacency = 0.016f;       ///< voxels closer than this (m) are neighbours
-  float normal_angle = 12.f;      ///< neighbouring voxel normals within this (deg) join a patch
-  float seed_angle = 40.f;        ///< every voxel normal within this (deg) of the patch seed's
-  float colour = 45.f;            ///< RGB distance (0-255) of a voxel to its patch's mean colour
-  int max_patch = 700;            ///< patch size cap (voxels)
-  int min_patch = 6;              ///< smaller patches join the neighbour they touch most
-  float support_margin = 0.015f;  ///< support plane inlier distance (m)
-  int support_min_size = 1500;    ///< voxels a connected support surface needs
+  float adjacency = 0.016f;       ///< derived from the voxel size: voxels closer than this (m) are neighbours
+  float normal_angle;             ///< neighbouring voxel normals within this (deg) join a patch
+  float seed_angle;               ///< every voxel normal within this (deg) of the patch seed's
+  float colour;                   ///< RGB distance (0-255) of a voxel to its patch's mean colour
+  int max_patch;                  ///< patch size cap (voxels)
+  int min_patch;                  ///< smaller patches join the neighbour they touch most
+  float support_margin;           ///< support plane inlier distance (m)
+  int support_min_size;           ///< voxels a connected support surface needs
   float support_angle = 25.f;     ///< voxel normal within this (deg) of the support normal
   int max_supports = 3;
-  int max_gap = 80;               ///< longest occluded image gap (pixels) that relates two patches
-  float occluder_depth = 0.03f;   ///< a gap pixel occludes when nearer than both ends by this (m)
+  int max_gap;                    ///< longest occluded image gap (pixels) that relates two patches
+  float occluder_depth;           ///< a gap pixel occludes when nearer than both ends by this (m)
   float max_gap_distance = 0.3f;  ///< 3-D distance across an occluded gap (m)
-  std::uint32_t seed = 1;         ///< RANSAC seed
+  std::uint32_t seed;             ///< RANSAC seed
 };
 
-/// Parameters of the over-segmentation (group "algorithm"), without preprocessing.
+/// The over-segmentation parameters as typed parameters (group "algorithm"), without the
+/// preprocessing.
+const ParameterBinding<PatchParams>& patchBinding();
+/// The specs of patchBinding().
 std::vector<ParameterSpec> patchSpecs();
 /// Reads them (and the preprocessing) from a set whose schema includes both.
 PatchParams patchParams(const ParameterSet& set);

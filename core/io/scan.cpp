@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "core/common/atomic_file.h"
+#include "core/common/strings.h"
 #include "core/common/error.h"
 #include "core/common/input_file.h"
 #include "core/io/scan_check.h"
@@ -393,11 +394,6 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
   } else {
     throw FormatError(path, "format", "unknown PLY format '" + printable(format, 30) + "'");
   }
-}
-
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/strings.h"
+#include "core/common/json.h"
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/common/input_file.h"
@@ -22,17 +24,6 @@ namespace {
 /// to scene.json); openScene refuses a folder that holds it, so an interrupted synth is never
 /// taken for a scene of fewer scans.
 constexpr const char* kIncompleteMarker = ".rasor-incomplete";
-
-json readJson(const std::string& path) {
-  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
-}
 
 Eigen::Vector3f readUp(const json& j, const std::string& path) {
   if (!j.is_array() || j.size() != 3) throw FormatError(path, "up", "must be an array of three numbers");
@@ -87,11 +78,6 @@ Scene sceneFromJson(const json& j, const std::string& file) {
   return s;
 }
 
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 }  // namespace
 
 std::string Scene::scanPath(std::size_t i) const {
@@ -117,7 +103,7 @@ Scene openScene(const std::string& path, int synthetic_scans) {
     if (fs::exists(fs::path(path) / kIncompleteMarker))
       throw FormatError(path, kIncompleteMarker, "the folder was not completely written (an interrupted synth or recording); write it again");
     const fs::path sj = fs::path(path) / "scene.json";
-    if (fs::exists(sj)) return sceneFromJson(readJson(sj.string()), sj.string());
+    if (fs::exists(sj)) return sceneFromJson(readJsonFile(sj.string()), sj.string());
     Scene s;
     s.path = path;
     s.name = fs::path(path).filename().string();
@@ -131,7 +117,7 @@ Scene openScene(const std::string& path, int synthetic_scans) {
   }
   const std::string ext = lower(fs::path(path).extension().string());
   if (ext == ".json") {
-    const json j = readJson(path);
+    const json j = readJsonFile(path);
     if (synth::isSceneDescription(j)) {
       Scene s;
       s.path = path;

@@ -11,6 +11,7 @@
 #include "core/common/atomic_file.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/scoring/hungarian.h"
 #include "core/segmentation/segmenter.h"
 
@@ -264,14 +265,7 @@ nlohmann::json AutoChooser::toJson() const {
 void AutoChooser::save(const std::string& path) const { writeFileAtomic(path, toJson().dump(1) + "\n"); }
 
 AutoChooser AutoChooser::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json j = readJsonFile(path);
   auto need = [&](const char* field) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(field)) throw FormatError(path, field, "missing in an auto chooser file");
     return j[field];

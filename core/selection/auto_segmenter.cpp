@@ -37,7 +37,16 @@ class CandidateCache : public PreprocessCache {
   std::vector<std::pair<PreprocessParams, std::shared_ptr<const Preprocessed>>> done_;
 };
 
-const char* kChooserKey = "chooser";
+ParameterBinding<AutoConfig> autoBinding() {
+  std::vector<std::pair<std::string, std::string>> options;
+  for (const std::string& k : AutoChooser::kinds()) options.emplace_back(k, k);
+  ParameterBinding<AutoConfig> b;
+  b.choice(&AutoConfig::chooser, "chooser", "Chooser", options, "consensus",
+           "How the candidate segmentations are compared without ground truth: consensus = "
+           "learned agreement and plausibility score, scene = the scene-description "
+           "classifier, single = the candidate best on average in training.");
+  return b;
+}
 
 /// Forwards only cancellation: candidates run on several threads, and a caller's sink need not
 /// take reports from more than one.
@@ -107,13 +116,10 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
 }
 
 AutoSegmenter::AutoSegmenter(std::shared_ptr<const AutoChooser> chooser, std::shared_ptr<const grouping::Model> model)
-    : chooser_(std::move(chooser)), model_(std::move(model)) {
-  schema_ = ParameterSchema(preprocessSpecs());
-  schema_.append({choiceSpec(kChooserKey, "Chooser", AutoChooser::kinds(), "consensus",
-                             "How the candidate segmentations are compared without ground truth: consensus = "
-                             "learned agreement and plausibility score, scene = the scene-description "
-                             "classifier, single = the candidate best on average in training.")});
-}
+    : chooser_(std::move(chooser)),
+      model_(std::move(model)),
+      binding_(autoBinding()),
+      schema_(binding_.schema(preprocessBinding().schema())) {}
 
 std::string AutoSegmenter::description() const {
   return "Runs several complementary algorithms and parameter sets, scores each segmentation without ground truth "
@@ -125,7 +131,7 @@ const AutoChooser& AutoSegmenter::chooser() const { return chooser_ ? *chooser_ 
 
 Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
   const AutoChooser& ch = chooser();
-  const std::string kind = params.choice(kChooserKey);
+  const std::string kind = binding_.read(params).chooser;
   checkCancel(progress);
   Stopwatch sw;
   const std::vector<ParameterSet> sets = withPreprocessing(ch.candidates(), params);
