@@ -17,6 +17,7 @@
 #include <mutex>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/common/atomic_file.h"
@@ -143,6 +144,7 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
   std::string line;
   std::size_t pos = 0;
   int lines = 0;
+  std::set<std::string> seen_keys;
   while (nextLine(head, pos, line)) {
     if (++lines > 64) throw FormatError(path, "header", "no DATA line in the first 64 lines: not a PCD file");
     if (line.empty() || line[0] == '#') continue;
@@ -150,6 +152,9 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
     if (t.empty()) continue;
     const std::string key = t[0];
     t.erase(t.begin());
+    // PCL's reader keeps state from the first of two FIELDS / SIZE / ... lines and reads past the
+    // second's (found by fuzz_pcd): a key may appear once.
+    if (!seen_keys.insert(key).second) throw FormatError(path, key, "appears twice in the header");
     if (key == "VERSION" || key == "VIEWPOINT") continue;
     if (key == "FIELDS") fields = t;
     else if (key == "TYPE") types = t;
@@ -357,6 +362,9 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
         element_size += sz;
       }
     } else if (t[0] == "end_header") { ended = true; break; }
+    else if (t[0] != "comment" && t[0] != "obj_info")
+      // PCL's parser skips such a line and then asserts on the body (found by fuzz_ply).
+      throw FormatError(path, "header", "unexpected header line '" + printable(line, 60) + "'");
   }
   if (!ended) throw FormatError(path, "header", "no end_header: truncated or not a PLY file");
   close_element();
