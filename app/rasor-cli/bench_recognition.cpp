@@ -219,6 +219,7 @@ void addBenchRecognitionCommand(CLI::App& app) {
       timing.views.insert(timing.views.end(), full.views.begin(), full.views.begin() + n);
       timing.histograms.insert(timing.histograms.end(), full.histograms.begin(), full.histograms.begin() + n * kVfhBins);
     }
+    timing.buildScanIndex();
 
     // Held-out accuracy (model of the even steps) and timing (full model, whole pipeline).
     int correct = 0, rejected_known = 0;

@@ -58,6 +58,20 @@ class CellIndex {
   /// per query, which is what makes per-point neighbourhoods (normals) cheap.
   template <typename F>
   void sweep(int reach, F&& f) const {
+    sweepPositions(reach, [&](std::uint32_t pos, auto&& ranges) {
+      f(sorted_[pos], [&](auto&& g) {
+        ranges([&](std::uint32_t lo, std::uint32_t hi) {
+          for (std::uint32_t q = lo; q < hi; ++q) g(sorted_[q]);
+        });
+      });
+    });
+  }
+
+  /// The same sweep in positions of cellOrder(): f(pos, ranges), where ranges(g) calls g(lo, hi)
+  /// for each neighbouring row's contiguous run [lo, hi) of positions, so per-point data laid
+  /// out in cell order is read as a few contiguous runs.
+  template <typename F>
+  void sweepPositions(int reach, F&& f) const {
     const int span = 2 * reach + 1;
     std::vector<std::uint32_t> lo(span * span), hi(span * span), end(span * span);
     for (int z = 0; z < dims_[2]; ++z)
@@ -82,16 +96,15 @@ class CellIndex {
             if (hi[k] < lo[k]) hi[k] = lo[k];
             while (hi[k] < end[k] && xs_[hi[k]] <= x + reach) ++hi[k];
           }
-          auto visit = [&](auto&& g) {
+          auto ranges = [&](auto&& g) {
             for (int k = 0; k < rows; ++k)
-              for (std::uint32_t q = lo[k]; q < hi[k]; ++q) g(sorted_[q]);
+              if (lo[k] < hi[k]) g(lo[k], hi[k]);
           };
-          f(sorted_[pos], visit);
+          f(pos, ranges);
         }
       }
   }
 
-  /// Calls f(j) for every indexed point j with |p - q_j| <= radius (p itself included if indexed).
   template <typename F>
   void forRadius(const Eigen::Vector3f& p, float radius, F&& f) const {
     const int reach = static_cast<int>(std::ceil(radius / cell_));

@@ -15,39 +15,86 @@ std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float
   const CellIndex grid(cloud, {}, cell);
   if (grid.empty()) return normals;
   k = std::max(3, k);
-  std::vector<std::pair<float, int>> cand;
-  cand.reserve(64);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& pi = cloud.points[i];
-    if (!std::isfinite(pi.x) || !std::isfinite(pi.y) || !std::isfinite(pi.z)) continue;
-    const Eigen::Vector3f p = pi.getVector3fMap();
-    cand.clear();
-    grid.forCellsAround(p, 1, [&](int j) { cand.emplace_back((cloud.points[j].getVector3fMap() - p).squaredNorm(), j); });
-    if (cand.size() < 3) continue;
-    if (static_cast<int>(cand.size()) > k) {
-      std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
-      cand.resize(k);
+  // Coordinates in cell order, one array per axis: a neighbourhood is then a few contiguous
+  // runs (one per neighbouring row) whose distances vectorise.
+  const std::vector<int>& order = grid.cellOrder();
+  const std::size_t n = order.size();
+  std::vector<float> X(n), Y(n), Z(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    const auto& pt = cloud.points[order[q]];
+    X[q] = pt.x, Y[q] = pt.y, Z[q] = pt.z;
+  }
+  std::vector<float> cand_d2(n);
+  std::vector<std::uint32_t> cand_q(n);
+  std::vector<float> best(static_cast<std::size_t>(k));
+  grid.sweepPositions(1, [&](const std::uint32_t pos, auto&& ranges) {
+    const float px = X[pos], py = Y[pos], pz = Z[pos];
+    // The point's own row first: its nearest neighbours are there, so the top-k threshold
+    // below is tight from the start and the other rows' candidates mostly fail one comparison.
+    std::uint32_t runs[18];
+    int nr = 0;
+    ranges([&](std::uint32_t lo, std::uint32_t hi) {
+      runs[nr] = lo, runs[nr + 1] = hi;
+      if (lo <= pos && pos < hi) std::swap(runs[0], runs[nr]), std::swap(runs[1], runs[nr + 1]);
+      nr += 2;
+    });
+    int nc = 0;
+    for (int r = 0; r < nr; r += 2) {
+      const std::uint32_t lo = runs[r], hi = runs[r + 1];
+      float* d2 = cand_d2.data() + nc;
+      std::uint32_t* qs = cand_q.data() + nc;
+      const int len = static_cast<int>(hi - lo);
+#pragma omp simd
+      for (int t = 0; t < len; ++t) {
+        const float dx = X[lo + t] - px, dy = Y[lo + t] - py, dz = Z[lo + t] - pz;
+        d2[t] = dx * dx + dy * dy + dz * dz;
+        qs[t] = lo + static_cast<std::uint32_t>(t);
+      }
+      nc += len;
+    }
+    if (nc < 3) return;
+    // The k-th smallest distance (duplicates counted) from a sorted top-k list: after the first
+    // k candidates almost every comparison rejects, so the branch predicts well (a selection
+    // over all candidates mispredicts about every other comparison).
+    float cut = INFINITY;
+    if (nc > k) {
+      int nb = 0;
+      for (int c = 0; c < nc; ++c) {
+        const float d2 = cand_d2[c];
+        if (nb == k && !(d2 < best[k - 1])) continue;
+        int at = nb < k ? nb++ : k - 1;
+        while (at > 0 && best[at - 1] > d2) {
+          best[at] = best[at - 1];
+          --at;
+        }
+        best[at] = d2;
+      }
+      cut = best[k - 1];
     }
     // Covariance about the neighbourhood mean, in coordinates relative to p for precision.
     Eigen::Vector3f sum = Eigen::Vector3f::Zero();
     Eigen::Matrix3f sq = Eigen::Matrix3f::Zero();
-    for (const auto& c : cand) {
-      const Eigen::Vector3f d = cloud.points[c.second].getVector3fMap() - p;
+    int count = 0;
+    for (int c = 0; c < nc && count < k; ++c) {
+      if (!(cand_d2[c] <= cut)) continue;
+      const std::uint32_t q = cand_q[c];
+      const Eigen::Vector3f d(X[q] - px, Y[q] - py, Z[q] - pz);
       sum += d;
       sq.noalias() += d * d.transpose();
+      ++count;
     }
-    const float inv = 1.f / static_cast<float>(cand.size());
+    const float inv = 1.f / static_cast<float>(count);
     const Eigen::Vector3f mean = sum * inv;
     const Eigen::Matrix3f cov = sq * inv - mean * mean.transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
     es.computeDirect(cov);
-    Eigen::Vector3f n = es.eigenvectors().col(0);
-    const float len = n.norm();
-    if (!(len > 0.f)) continue;
-    n /= len;
-    if (n.dot(p) > 0.f) n = -n;
-    normals[i] = n;
-  }
+    Eigen::Vector3f nrm = es.eigenvectors().col(0);
+    const float len = nrm.norm();
+    if (!(len > 0.f)) return;
+    nrm /= len;
+    if (nrm.dot(Eigen::Vector3f(px, py, pz)) > 0.f) nrm = -nrm;
+    normals[static_cast<std::size_t>(order[pos])] = nrm;
+  });
   return normals;
 }
 

@@ -267,7 +267,42 @@ VfhModel VfhModel::load(const std::string& path) {
       if (!std::isfinite(hist[b]) || hist[b] < 0.f || hist[b] > 1000.f)
         check.finite(hist[b], field + " histogram[" + std::to_string(b) + "]", 0.f, 1000.f);
   }
+  m.buildScanIndex();
   return m;
+}
+
+void VfhModel::buildScanIndex() {
+  scan_index = VfhScanIndex{};
+  const std::size_t n = size();
+  if (histograms.size() != n * kVfhBins) return;
+  // Typical contribution of each bin to the distance between two unrelated descriptors: pairs
+  // half and a third of the model apart (the views are stored object by object). Deterministic
+  // and linear in the model size.
+  std::vector<double> weight(kVfhBins, 0.0);
+  std::vector<char> live(kVfhBins, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* a = histogram(i);
+    for (int b = 0; b < kVfhBins; ++b) live[b] |= a[b] != 0.f;
+    for (const std::size_t step : {n / 2, n / 3}) {
+      if (step == 0) continue;
+      const float* c = histogram((i + step) % n);
+      for (int b = 0; b < kVfhBins; ++b) {
+        const double t = double(a[b]) + c[b], d = double(a[b]) - c[b];
+        if (t > 0) weight[b] += d * d / t;
+      }
+    }
+  }
+  for (int b = 0; b < kVfhBins; ++b)
+    if (live[b]) scan_index.bins.push_back(b);
+  std::stable_sort(scan_index.bins.begin(), scan_index.bins.end(), [&](int x, int y) { return weight[x] > weight[y]; });
+  const std::size_t w = scan_index.bins.size();
+  scan_index.stride = static_cast<int>((w + 15) / 16 * 16);
+  const std::size_t stride = static_cast<std::size_t>(scan_index.stride);
+  scan_index.values.assign(n * stride, 0.f);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < w; ++j) scan_index.values[i * stride + j] = histogram(i)[scan_index.bins[j]];
+  scan_index.rows = n;
+  scan_index.source = histograms.data();
 }
 
 // --- training -------------------------------------------------------------------------------
@@ -572,6 +607,7 @@ VfhModel trainModel(const std::vector<TrainingView>& input, const TrainOptions& 
                 {"fallback_neighbours", options.fallback_neighbours},
                 {"min_relative_sigma", options.min_relative_sigma},
                 {"min_colour_sigma", options.min_colour_sigma}};
+  m.buildScanIndex();
   return m;
 }
 

@@ -66,6 +66,19 @@ struct ModelView {
   float colour_mu0 = 0.f, colour_sigma0 = 0.f;
 };
 
+/// Compact copy of a model's histograms for the k-NN scan (derived, never saved). Only the bins
+/// that are non-zero in some model descriptor are kept (about 130 of 308 for turntable models:
+/// the size component is off and a view covers a narrow viewpoint band), ordered by how much they
+/// usually separate two descriptors, so the bounded scan reads little and stops early. A bin that
+/// is zero in every model descriptor adds the query's own value to every chi-square distance.
+struct VfhScanIndex {
+  std::vector<int> bins;        ///< live bins in scan order
+  std::vector<float> values;    ///< rows x stride, row-major, zero beyond bins.size()
+  std::size_t rows = 0;
+  int stride = 0;               ///< bins.size() rounded up to the scan's block of 16
+  const float* source = nullptr;  ///< VfhModel::histograms.data() it was built from
+};
+
 struct VfhModel {
   std::vector<std::string> objects;
   std::vector<ModelView> views;
@@ -78,12 +91,22 @@ struct VfhModel {
   float colour_mu = 0.f, colour_sigma = 0.f;  ///< pooled colour background (has_colour)
   DescriptorParams descriptor;
   nlohmann::json training = nlohmann::json::object();  ///< free-form training record (sources, options)
+  /// Built by load() and trainModel(). After changing `histograms` call buildScanIndex() again;
+  /// a model whose index does not match its histograms (a copy, or rows added) is scanned in
+  /// full, which gives the same neighbours, only slower.
+  VfhScanIndex scan_index;
 
   std::size_t size() const { return views.size(); }
   const float* histogram(std::size_t i) const { return histograms.data() + i * kVfhBins; }
   const float* colour(std::size_t i) const { return colours.data() + i * kColourBins; }
   /// Number of descriptors of object o (n_d_omega of eq. 3.5).
   int countOf(int object) const;
+  /// (Re)builds scan_index from histograms.
+  void buildScanIndex();
+  /// True when scan_index describes the current histograms.
+  bool scanIndexValid() const {
+    return scan_index.rows == size() && scan_index.source == histograms.data() && histograms.size() == size() * kVfhBins;
+  }
 
   /// Writes the model file atomically (format 3; format 2 when the model has no colour, so an
   /// old model stays what it was). IoError when it cannot be written.

@@ -1,5 +1,6 @@
 #include "core/recognition/recognizer.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -22,19 +23,58 @@ const ParameterBinding<RecognitionParams>& recognitionBinding() {
   return binding;
 }
 
+namespace {
+
+/// Keeps `best` the k smallest by (error, index), ascending: a later index never displaces an
+/// equal error, so the result does not depend on the scan order.
+void offer(std::vector<Neighbour>& best, int k, int view, float e) {
+  Neighbour n{view, e};
+  const auto before = [](const Neighbour& a, const Neighbour& b) { return a.error < b.error || (a.error == b.error && a.view < b.view); };
+  if (static_cast<int>(best.size()) == k && !before(n, best.back())) return;
+  best.insert(std::upper_bound(best.begin(), best.end(), n, before), n);
+  if (static_cast<int>(best.size()) > k) best.pop_back();
+}
+
+/// Chi-square terms of a compact block.
+template <int N>
+float chiBlock(const float* a, const float* b) {
+  const Eigen::Map<const Eigen::Array<float, N, 1>> x(a), y(b);
+  return ((x - y).square() / (x + y + 1e-30f)).sum();
+}
+
+}  // namespace
+
 std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistogram& hist, int k) {
   std::vector<Neighbour> best;  // sorted ascending, at most k
   if (k <= 0) return best;
   best.reserve(static_cast<std::size_t>(k) + 1);
   const float* q = hist.data();
-  for (std::size_t i = 0; i < model.size(); ++i) {
-    const float bound = static_cast<int>(best.size()) < k ? INFINITY : best.back().error;
-    const float e = chiSquareBounded(q, model.histogram(i), bound);
-    if (static_cast<int>(best.size()) == k && !(e < bound)) continue;
-    Neighbour n{static_cast<int>(i), e};
-    auto it = std::upper_bound(best.begin(), best.end(), n, [](const Neighbour& a, const Neighbour& b) { return a.error < b.error; });
-    best.insert(it, n);
-    if (static_cast<int>(best.size()) > k) best.pop_back();
+  auto bound = [&] { return static_cast<int>(best.size()) < k ? INFINITY : best.back().error; };
+  if (!model.scanIndexValid()) {
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      const float b = bound();
+      const float e = chiSquareBounded(q, model.histogram(i), b);
+      if (e <= b) offer(best, k, static_cast<int>(i), e);
+    }
+    return best;
+  }
+  const VfhScanIndex& ix = model.scan_index;
+  // Bins that no model descriptor uses: (q - 0)^2 / (q + 0) = q, the same for every row.
+  float dead = 0.f;
+  std::vector<char> is_live(kVfhBins, 0);
+  for (int b : ix.bins) is_live[b] = 1;
+  for (int b = 0; b < kVfhBins; ++b)
+    if (!is_live[b]) dead += q[b];
+  constexpr int kBlock = 16;
+  std::vector<float> qc(static_cast<std::size_t>(ix.stride), 0.f);
+  for (std::size_t j = 0; j < ix.bins.size(); ++j) qc[j] = q[ix.bins[j]];
+  for (std::size_t i = 0; i < ix.rows; ++i) {
+    const float b = bound();
+    const float* v = ix.values.data() + i * static_cast<std::size_t>(ix.stride);
+    float e = dead;
+    // Bins in falling order of weight: most rows exceed the bound after a block or two.
+    for (int j = 0; j < ix.stride && !(e > b); j += kBlock) e += chiBlock<kBlock>(qc.data() + j, v + j);
+    if (!(e > b)) offer(best, k, static_cast<int>(i), e);
   }
   return best;
 }

@@ -100,40 +100,46 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   return out;
 }
 
-float chiSquare(const float* a, const float* b, int n) {
+namespace {
+
+/// Chi-square terms of bins [i0, i0 + N): fixed-size Eigen arrays so the sum runs in SIMD
+/// packets on any x86-64 (the scalar loop's sequential float sum cannot be vectorised).
+/// t == 0 implies d == 0: 0 / (t + tiny) avoids a branch.
+template <int N>
+float chiBlock(const float* a, const float* b) {
+  const Eigen::Map<const Eigen::Array<float, N, 1>> x(a), y(b);
+  return ((x - y).square() / (x + y + 1e-30f)).sum();
+}
+
+float chiTail(const float* a, const float* b, int n) {
   float s = 0.f;
   for (int i = 0; i < n; ++i) {
     const float t = a[i] + b[i];
-    if (t > 0.f) {
-      const float d = a[i] - b[i];
-      s += d * d / t;
-    }
+    const float d = a[i] - b[i];
+    s += d * d / (t + 1e-30f);
   }
   return s;
 }
+
+}  // namespace
+
+float chiSquare(const float* a, const float* b, int n) { return chiSquareBounded(a, b, INFINITY, n); }
 
 float chiSquareBounded(const float* a, const float* b, float bound, int n) {
   // Blocks of 32 bins with a bound check after each. The viewpoint component (bins 180-307)
   // differs most between unrelated views, so it goes first and most scans stop early.
   constexpr int kBlock = 32;
-  auto block = [&](int i0, int i1, float& s) {
-    for (int i = i0; i < i1; ++i) {
-      const float t = a[i] + b[i];
-      const float d = a[i] - b[i];
-      // t == 0 implies d == 0: 0 / (t + tiny) avoids a branch in the hot loop.
-      s += d * d / (t + 1e-30f);
+  auto range = [&](int i0, int i1, float& s) {
+    for (; i0 + kBlock <= i1; i0 += kBlock) {
+      s += chiBlock<kBlock>(a + i0, b + i0);
+      if (s > bound) return false;
     }
+    if (i0 < i1) s += chiTail(a + i0, b + i0, i1 - i0);
+    return !(s > bound);
   };
   float s = 0.f;
   const int split = n == kVfhBins ? 180 : n;
-  for (int i0 = split; i0 < n; i0 += kBlock) {
-    block(i0, std::min(n, i0 + kBlock), s);
-    if (s > bound) return s;
-  }
-  for (int i0 = 0; i0 < split; i0 += kBlock) {
-    block(i0, std::min(split, i0 + kBlock), s);
-    if (s > bound) return s;
-  }
+  if (range(split, n, s)) range(0, split, s);
   return s;
 }
 

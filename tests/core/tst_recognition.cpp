@@ -95,6 +95,45 @@ class TestRecognition : public QObject {
     for (int i = 0; i < 5; ++i) QVERIFY(std::fabs(nh[i].error - all[i]) < 1e-3f * (1 + all[i]));
   }
 
+  void scanIndexGivesTheFullScansNeighbours() {
+    // The compact scan index drops the bins no model descriptor uses (VFH's size component is
+    // off, so at least its 45 bins) and must still find exactly the full scan's neighbours.
+    QVERIFY(model_.scanIndexValid());
+    QVERIFY(model_.scan_index.bins.size() <= std::size_t(kVfhBins - 45));
+    VfhModel plain = model_;  // a copy's index points at the other histograms: full scan
+    QVERIFY(!plain.scanIndexValid());
+    for (const auto& h : held_) {
+      const auto a = nearestDescriptors(model_, h.desc.hist, 20), b = nearestDescriptors(plain, h.desc.hist, 20);
+      QCOMPARE(a.size(), b.size());
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        QCOMPARE(a[i].view, b[i].view);
+        QVERIFY(std::fabs(a[i].error - b[i].error) <= 1e-4f * (1.f + b[i].error));
+      }
+    }
+    plain.buildScanIndex();
+    QVERIFY(plain.scanIndexValid());
+
+    // Known answer: mass of the query in a bin that no model descriptor uses counts in full.
+    VfhModel tiny;
+    tiny.objects = {"A"};
+    tiny.views.resize(2);
+    tiny.histograms.assign(2 * kVfhBins, 0.f);
+    tiny.histograms[0] = 100.f;              // row 0: bin 0
+    tiny.histograms[kVfhBins + 1] = 100.f;   // row 1: bin 1
+    tiny.buildScanIndex();
+    QCOMPARE(tiny.scan_index.bins.size(), std::size_t(2));
+    VfhHistogram q{};
+    q[0] = 50.f;
+    q[200] = 50.f;
+    const auto nn = nearestDescriptors(tiny, q, 2);
+    QCOMPARE(nn.size(), std::size_t(2));
+    QCOMPARE(nn[0].view, 0);
+    // (50 - 100)^2 / 150 + 50^2 / 50 = 66.67; row 1: 50 + 100 + 50.
+    QVERIFY(std::fabs(nn[0].error - 66.6667f) < 1e-3f);
+    QVERIFY(std::fabs(nn[1].error - 200.f) < 1e-3f);
+    QVERIFY(std::fabs(nn[0].error - chiSquare(q.data(), tiny.histogram(0))) < 1e-3f);
+  }
+
   void heldOutViewsRecognised() {
     int correct = 0, pose_close = 0;
     for (const auto& h : held_) {
@@ -151,6 +190,7 @@ class TestRecognition : public QObject {
       QCOMPARE(m.views[i].extent, model_.views[i].extent);
     }
     QCOMPARE(m.descriptor.leaf, model_.descriptor.leaf);
+    QVERIFY(m.scanIndexValid());
     const auto a = recognizeDescriptor(m, held_[1].desc, {}), b = recognizeDescriptor(model_, held_[1].desc, {});
     QCOMPARE(a.name, b.name);
     QCOMPARE(a.q, b.q);
