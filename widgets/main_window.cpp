@@ -15,6 +15,8 @@
 #include <QFutureWatcher>
 #include <QtConcurrent/QtConcurrentRun>
 #include <QGroupBox>
+#include <QHBoxLayout>
+#include <QScreen>
 #include <QGuiApplication>
 #include <QInputDialog>
 #include <QLabel>
@@ -24,6 +26,7 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
 #include <QStandardItemModel>
 #include <QStatusBar>
@@ -44,12 +47,15 @@
 #include "widgets/parameter_panel.h"
 #include "widgets/parameter_set_picker.h"
 #include "widgets/source_panel.h"
+#include "widgets/wheel_guard.h"
 #include "core/common/build_info.h"
 
 namespace rasor {
 
 namespace {
 constexpr int kMaxRecent = 8;
+/// Version of the saved dock layout; layouts saved by older arrangements are not restored.
+constexpr int kLayoutVersion = 2;
 /// Window over which the processing rate is measured (ms).
 constexpr qint64 kRateWindowMs = 2000;
 
@@ -101,6 +107,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(set_picker_, &ParameterSetPicker::errorOccurred, this,
           [this](const QString& m) { reportError(tr("Parameter set"), m); });
   updateStatus();
+  updateResultTitle();
 }
 
 MainWindow::~MainWindow() {
@@ -152,6 +159,8 @@ void MainWindow::buildUi() {
   auto* controls = new QWidget(dock);
   controls->setObjectName("controlsWidget");
   auto* v = new QVBoxLayout(controls);
+  v->setContentsMargins(6, 4, 6, 4);
+  v->setSpacing(4);
   auto* top = new QFormLayout;
   algorithm_combo_ = new QComboBox(controls);
   algorithm_combo_->setObjectName("algorithmCombo");
@@ -170,14 +179,20 @@ void MainWindow::buildUi() {
   mode_combo_->addItems({tr("RGB"), tr("Segments"), tr("Ground truth"), tr("Diagnostics")});
   mode_combo_->setItemData(3, tr("All segments with the algorithm's planes and hulls"), Qt::ToolTipRole);
   mode_combo_->setCurrentIndex(static_cast<int>(mode_));
-  top->addRow(namedLabel(tr("Colour by"), "displayModeLabel", controls), mode_combo_);
   point_size_ = new QDoubleSpinBox(controls);
   point_size_->setObjectName("pointSizeSpin");
   point_size_->setRange(1, 20);
   point_size_->setDecimals(0);
   point_size_->setSuffix(" px");
+  point_size_->setToolTip(tr("Point size"));
   point_size_->setValue(view_->pointSize());
-  top->addRow(namedLabel(tr("Point size"), "pointSizeLabel", controls), point_size_);
+  // Colouring and point size share a row: every row saved here is one more slider row.
+  auto* mode_row = new QHBoxLayout;
+  mode_row->setContentsMargins(0, 0, 0, 0);
+  mode_row->addWidget(mode_combo_, 1);
+  mode_row->addWidget(namedLabel(tr("Point size"), "pointSizeLabel", controls));
+  mode_row->addWidget(point_size_);
+  top->addRow(namedLabel(tr("Colour by"), "displayModeLabel", controls), mode_row);
   v->addLayout(top);
 
   panel_ = new ParameterPanel;
@@ -194,6 +209,7 @@ void MainWindow::buildUi() {
   v->addWidget(reset_params);
 
   auto* result_box = new QGroupBox(tr("Result"), controls);
+  result_box_ = result_box;
   result_box->setObjectName("resultGroup");
   auto* rl = new QVBoxLayout(result_box);
   result_label_ = new QLabel(result_box);
@@ -205,6 +221,8 @@ void MainWindow::buildUi() {
   dock->setWidget(controls);
   dock->setMinimumWidth(400);
   addDockWidget(Qt::RightDockWidgetArea, dock);
+  scroll_ = scroll;
+  controls_dock_ = dock;
 
   // --- annotation dock ---
   auto* ann_dock = new QDockWidget(tr("Annotation"), this);
@@ -213,10 +231,16 @@ void MainWindow::buildUi() {
   annotation_->setObjectName("annotationPanel");
   ann_dock->setWidget(annotation_);
   addDockWidget(Qt::RightDockWidgetArea, ann_dock);
-  tabifyDockWidget(source_dock, ann_dock);
+  source_dock_ = source_dock;
+  annotation_dock_ = ann_dock;
+  // Source and Annotation share one tabbed place of the height they need, not growing with the
+  // window: the parameters get the rest (see arrangeDocks).
+  for (QDockWidget* d : {source_dock, ann_dock}) d->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Maximum);
+  arrangeDocks();
   source_dock->raise();
-  // The stream controls need a few rows; the parameters get the rest of the height.
-  resizeDocks({source_dock, dock}, {source_panel_->sizeHint().height(), 700}, Qt::Vertical);
+  WheelGuard::install(controls);
+  WheelGuard::install(source_panel_);
+  WheelGuard::install(annotation_);
   connect(annotation_, &AnnotationPanel::annotationChanged, this, &MainWindow::updateTextLabels);
   connect(annotation_, &AnnotationPanel::saveRequested, this, &MainWindow::saveAnnotation);
 
@@ -229,6 +253,7 @@ void MainWindow::buildUi() {
   connect(set_picker_, &ParameterSetPicker::setChosen, this, [this](const ParameterSet& set) {
     panel_->setParameters(set);
     set_picker_->compareWith(panel_->parameters());
+    updateResultTitle();
     resegment();
   });
   connect(set_picker_, &ParameterSetPicker::saveAsRequested, this, &MainWindow::saveParameterSetDialog);
@@ -288,6 +313,9 @@ void MainWindow::buildMenus() {
   QAction* open_folder = file->addAction(tr("Open &Folder…"), this, &MainWindow::openFolderDialog);
   open_folder->setObjectName("actionOpenFolder");
   open_folder->setStatusTip(tr("Open a scene folder (scene.json or a folder of PCD files)"));
+  QAction* open_set = file->addAction(tr("Open &Parameter Set…"), this, &MainWindow::openParameterSetDialog);
+  open_set->setObjectName("actionOpenParameterSet");
+  open_set->setStatusTip(tr("Load a parameter-set JSON file (any algorithm) and segment with it"));
   recent_menu_ = file->addMenu(tr("Open &Recent"));
   recent_menu_->setObjectName("menuRecent");
   recent_menu_->menuAction()->setObjectName("actionMenuRecent");
@@ -310,6 +338,9 @@ void MainWindow::buildMenus() {
   QAction* save_window = file->addAction(tr("Save &Window Screenshot…"), this, &MainWindow::saveWindowDialog);
   save_window->setObjectName("actionSaveWindow");
   file->addSeparator();
+  QAction* close_scene = file->addAction(tr("&Close Scene"), this, [this] { closeScene(); });
+  close_scene->setObjectName("actionCloseScene");
+  close_scene->setShortcut(QKeySequence::Close);
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   quit->setObjectName("actionQuit");
   quit->setShortcut(QKeySequence::Quit);
@@ -342,21 +373,57 @@ void MainWindow::buildMenus() {
 
 // --- settings ----------------------------------------------------------------------------------
 
+void MainWindow::arrangeDocks() {
+  if (dockWidgetArea(annotation_dock_) != dockWidgetArea(source_dock_) || annotation_dock_->isFloating() ||
+      !tabifiedDockWidgets(source_dock_).contains(annotation_dock_)) {
+    annotation_dock_->setFloating(false);
+    tabifyDockWidget(source_dock_, annotation_dock_);
+  }
+  // The stream controls need a few rows; the parameters get the rest of the height.
+  resizeDocks({source_dock_, controls_dock_}, {source_dock_->minimumSizeHint().height(), 10000}, Qt::Vertical);
+}
+
+void MainWindow::fitPanelWidth() {
+  // No horizontal scrolling: the panel's narrowest layout must fit, or spin boxes get clipped.
+  const int bar = scroll_->verticalScrollBar() ? scroll_->verticalScrollBar()->sizeHint().width() : 16;
+  scroll_->setMinimumWidth(panel_->minimumSizeHint().width() + bar + 2);
+}
+
+bool MainWindow::layoutFits(const QRect& window, const QRect& screen) {
+  return screen.isValid() && window.isValid() && screen.contains(window.topLeft()) &&
+         window.width() <= screen.width() && window.height() <= screen.height();
+}
+
 void MainWindow::restoreSettings() {
   settings_ = true;
   QSettings s;
+  const QRect fresh = geometry();
   if (s.contains("window/geometry")) restoreGeometry(s.value("window/geometry").toByteArray());
-  if (s.contains("window/state")) restoreState(s.value("window/state").toByteArray());
+  const QScreen* screen = this->screen() ? this->screen() : QGuiApplication::primaryScreen();
+  const QRect available = screen ? screen->availableGeometry() : QRect();
+  if (available.isValid() && !layoutFits(frameGeometry(), available)) {
+    // Saved on a larger screen (or a different monitor set-up): start from the fresh layout.
+    std::cerr << "rasor: the saved window layout does not fit the screen; using the default layout" << std::endl;
+    setGeometry(fresh.intersected(available).isValid() ? fresh.intersected(available) : available);
+  } else if (s.contains("window/state")) {
+    // Layouts of an older dock arrangement are refused by the version and start fresh.
+    restoreState(s.value("window/state").toByteArray(), kLayoutVersion);
+  }
+  arrangeDocks();
   last_dir_ = s.value("files/lastDir").toString();
   recent_ = s.value("files/recent").toStringList();
   rebuildRecentMenu();
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+  if (!confirmUnsavedAnnotation(tr("quit"))) {
+    e->ignore();
+    return;
+  }
   if (settings_) {
     QSettings s;
     s.setValue("window/geometry", saveGeometry());
-    s.setValue("window/state", saveState());
+    s.setValue("window/state", saveState(kLayoutVersion));
     s.setValue("files/lastDir", last_dir_);
     s.setValue("files/recent", recent_);
   }
@@ -440,12 +507,110 @@ void MainWindow::openResultsDialog() {
 
 void MainWindow::showExperiment(const QString& scan_path, const ParameterSet& set) {
   if (!openPath(scan_path)) return;
-  if (!setAlgorithm(QString::fromStdString(set.algorithm()))) {
+  const QString origin = results_ ? results_->windowTitle() : tr("sweep results");
+  if (!adoptParameterSet(set, origin))
     reportError(tr("Sweep results"), tr("%1: unknown algorithm %2").arg(scan_path, QString::fromStdString(set.algorithm())));
-    return;
+}
+
+bool MainWindow::adoptParameterSet(const ParameterSet& set, const QString& origin) {
+  const QString alg = QString::fromStdString(set.algorithm());
+  if (!SegmenterRegistry::instance().find(set.algorithm())) return false;
+  if (panel_->algorithm() != alg) {
+    // Switch without segmenting with the defaults first: the adopted set follows at once.
+    const Segmenter& s = SegmenterRegistry::instance().get(set.algorithm());
+    panel_->setSchema(alg, s.schema());
+    set_picker_->setAlgorithm(alg, s.schema());
+    fitPanelWidth();
+    const QSignalBlocker block(algorithm_combo_);
+    algorithm_combo_->setCurrentText(alg);
   }
-  panel_->setParameters(set);
-  resegment();
+  set_picker_->adopt(set, origin);  // emits setChosen: the panel shows it and re-segments
+  return true;
+}
+
+bool MainWindow::openParameterSet(const QString& path) {
+  ParameterSet set;
+  try {
+    set = loadParameterSetFile(path.toStdString());
+  } catch (const std::exception& e) {
+    reportError(tr("Open parameter set"), QString::fromUtf8(e.what()));
+    return false;
+  }
+  if (set.name().empty()) set.setName(QFileInfo(path).completeBaseName().toStdString());
+  if (!adoptParameterSet(set, QFileInfo(path).absoluteFilePath())) {
+    reportError(tr("Open parameter set"),
+                tr("%1: unknown algorithm \"%2\"").arg(path, QString::fromStdString(set.algorithm())));
+    return false;
+  }
+  statusBar()->showMessage(tr("Parameter set %1 from %2").arg(QString::fromStdString(set.name()), path), 5000);
+  return true;
+}
+
+void MainWindow::openParameterSetDialog() {
+  const QString path = QFileDialog::getOpenFileName(this, tr("Open parameter set"), last_dir_,
+                                                    tr("Parameter sets (*.json);;All files (*)"));
+  if (!path.isEmpty()) openParameterSet(path);
+}
+
+bool MainWindow::confirmUnsavedAnnotation(const QString& action) {
+  if (!annotation_->dirty()) return true;
+  UnsavedChoice choice = UnsavedChoice::Discard;
+  if (unsaved_question_) {
+    choice = unsaved_question_(action);
+  } else if (dialogs_) {
+    QMessageBox box(QMessageBox::Question, tr("Unsaved annotation"),
+                    tr("The annotation of %1 has unsaved edits. Save them before you %2?")
+                        .arg(scene_.name.empty() ? tr("this scene") : QString::fromStdString(scene_.name), action),
+                    QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, this);
+    box.setObjectName("unsavedAnnotationBox");
+    box.setDefaultButton(QMessageBox::Save);
+    const int r = box.exec();
+    choice = r == QMessageBox::Save ? UnsavedChoice::Save : r == QMessageBox::Discard ? UnsavedChoice::Discard
+                                                                                      : UnsavedChoice::Cancel;
+  }
+  switch (choice) {
+    case UnsavedChoice::Save:
+      return saveAnnotation();
+    case UnsavedChoice::Discard:
+      annotation_->markSaved();  // asked once: a later question for the same edits would be noise
+      return true;
+    case UnsavedChoice::Cancel:
+      break;
+  }
+  return false;
+}
+
+bool MainWindow::closeScene() {
+  if (!confirmUnsavedAnnotation(tr("close the scene"))) return false;
+  ++open_generation_;  // an open still reading is dropped as well
+  source_->clear();
+  worker_->cancelAll();
+  requests_.clear();
+  scene_ = Scene();
+  scene_folder_.clear();
+  scan_.reset();
+  seg_scan_.reset();
+  view_scan_.reset();
+  segmentation_.reset();
+  metrics_.reset();
+  display_labels_.clear();
+  gt_objects_.clear();
+  tracker_.reset();
+  recognitions_.clear();
+  recognition_score_.reset();
+  recognition_summary_.clear();
+  external_labels_.clear();
+  stream_index_ = -1;
+  stream_notice_.clear();
+  view_->clear();
+  annotation_->setScene({}, knownObjectNames(scene_));
+  source_panel_->sourceChanged();
+  updateGroundTruthAvailability();
+  setWindowTitle("RASOR");
+  applyDisplayMode();
+  updateStatus();
+  updateBusy();
+  return true;
 }
 
 void MainWindow::loadModelDialog() {
@@ -503,6 +668,7 @@ MainWindow::Opened MainWindow::readForOpening(const QString& path) {
 }
 
 bool MainWindow::openPath(const QString& path) {
+  if (!confirmUnsavedAnnotation(tr("open %1").arg(QFileInfo(path).fileName()))) return false;
   ++open_generation_;  // an asynchronous open still reading must not replace this one
   QApplication::setOverrideCursor(Qt::WaitCursor);
   Opened o = readForOpening(path);
@@ -511,6 +677,7 @@ bool MainWindow::openPath(const QString& path) {
 }
 
 void MainWindow::openPathAsync(const QString& path) {
+  if (!confirmUnsavedAnnotation(tr("open %1").arg(QFileInfo(path).fileName()))) return;
   const int generation = ++open_generation_;
   ++opening_;
   busy_label_->setText(tr("Opening %1…").arg(QFileInfo(path).fileName()));
@@ -637,13 +804,36 @@ void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
 }
 
 bool MainWindow::startLive(const QString& uri) {
+  // Checked first, so the common case (nothing plugged in) leaves the open stream untouched
+  // and says so in one sentence.
+  if (uri.isEmpty() && (live_device_check_ ? !live_device_check_() : OpenNI2Source::listDevices().empty())) {
+    reportError(tr("Live"), tr("No OpenNI2 device connected (Kinect v1, Xtion): check the USB cable, power and "
+                               "device permissions, then press ↻ in the Source panel"));
+    source_panel_->refreshDevices();
+    return false;
+  }
   stream_notice_.clear();
-  source_->setSource(std::make_unique<OpenNI2Source>(uri.toStdString()));
+  ReplaySource* replay = source_->replay();
+  const bool was_playing = replay && replay->running();
+  source_->setSource(live_factory_ ? live_factory_(uri) : std::make_unique<OpenNI2Source>(uri.toStdString()));
   source_panel_->sourceChanged();
   stream_dropped_ = 0;
   if (!source_->start()) {
+    // The device is there but would not start: go back to the scene's replay where it was.
     source_->clear();
+    if (scene_.scanCount() > 0) {
+      try {
+        auto back = std::make_unique<ReplaySource>(scene_);
+        back->cue(static_cast<std::size_t>(std::max(0, stream_index_ + 1)) % scene_.scanCount());
+        source_->setSource(std::move(back));
+        if (was_playing) source_->start();
+      } catch (const std::exception&) {
+        source_->clear();
+      }
+    }
     source_panel_->sourceChanged();
+    if (stream_index_ >= 0 && source_->replay())
+      source_panel_->showFrame(stream_index_, static_cast<int>(scene_.scanCount()));
     return false;
   }
   scene_folder_.clear();
@@ -696,7 +886,9 @@ bool MainWindow::setAlgorithm(const QString& name) {
   if (panel_->algorithm() != name) {
     panel_->setSchema(name, s->schema());
     set_picker_->setAlgorithm(name, s->schema());
+    fitPanelWidth();
   }
+  updateResultTitle();
   if (algorithm_combo_->currentText() != name) {
     const QSignalBlocker block(algorithm_combo_);
     algorithm_combo_->setCurrentText(name);
@@ -720,7 +912,15 @@ quint64 MainWindow::resegment() {
 
 void MainWindow::onParametersChanged(const ParameterSet&) {
   set_picker_->compareWith(panel_->parameters());
+  updateResultTitle();
   resegment();
+}
+
+void MainWindow::updateResultTitle() {
+  if (!result_box_) return;
+  QString set = QString::fromStdString(set_picker_->current().name());
+  if (set.isEmpty()) set = tr("default");
+  result_box_->setTitle(tr("Result: %1, set %2%3").arg(panel_->algorithm(), set, set_picker_->modified() ? tr(" (modified)") : QString()));
 }
 
 void MainWindow::updateBusy() {
@@ -993,14 +1193,14 @@ void MainWindow::updateStatus() {
                      .arg(segmentation_->objectCount())
                      .arg(segmentation_->segments.size())
                      .arg(last_ms_, 0, 'f', 0);
+  // Compact: a few lines, so the parameter rows above keep the height.
   if (!segmentation_->timings.empty()) {
-    html += "<table>";
+    QStringList stages;
     for (const StageTiming& t : segmentation_->timings)
-      html += QString("<tr><td>%1</td><td align=right>&nbsp;%2 ms</td></tr>")
-                  .arg(QString::fromStdString(t.stage).toHtmlEscaped())
-                  .arg(t.ms, 0, 'f', 1);
-    html += "</table>";
+      stages << QString("%1 %2").arg(QString::fromStdString(t.stage).toHtmlEscaped()).arg(t.ms, 0, 'f', 0);
+    html += "<br><small>" + tr("Stages (ms): %1").arg(stages.join(", ")) + "</small>";
   }
+  html += "<br>";
   if (metrics_)
     html += tr("Ground truth: overlap F <b>%1</b>, %75 <b>%2</b> (%3 of %4 objects)")
                 .arg(metrics_->overlap_f, 0, 'f', 3)

@@ -6,10 +6,12 @@
 #include <QList>
 #include <QMainWindow>
 #include <QPair>
+#include <QRect>
 #include <QString>
 #include <QVector3D>
 
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -25,6 +27,9 @@
 class QAction;
 class QComboBox;
 class QDoubleSpinBox;
+class QDockWidget;
+class QScrollArea;
+class QGroupBox;
 class QLabel;
 class QMenu;
 class QProgressBar;
@@ -108,6 +113,9 @@ class MainWindow : public QMainWindow {
   /// Cancels the running and pending segmentation (the Cancel button of the busy indicator).
   void cancelSegmentation();
 
+  /// Test seams for startLive: the "is a device connected" check and the live source made.
+  void setLiveDeviceCheck(std::function<bool()> check) { live_device_check_ = std::move(check); }
+  void setLiveSourceFactory(std::function<std::unique_ptr<FrameSource>(const QString&)> f) { live_factory_ = std::move(f); }
   /// Message boxes for errors (default on). Tests switch them off so nothing blocks.
   void setErrorDialogsEnabled(bool on) { dialogs_ = on; }
   /// Text of the last reported error ("" when none).
@@ -116,6 +124,12 @@ class MainWindow : public QMainWindow {
   /// Restores window geometry, dock layout, last folder and recent files from QSettings; from
   /// then on they are saved when the window closes. Off unless called (tests never touch them).
   void restoreSettings();
+  /// True when a window of frame geometry `window` lies fully on `screen` (available area);
+  /// a saved layout that does not is replaced by the default one.
+  static bool layoutFits(const QRect& window, const QRect& screen);
+  /// Puts Annotation into the Source dock's tabs and gives the parameters the dock height the
+  /// stream controls do not need (the default layout; restoreSettings applies it as well).
+  void arrangeDocks();
 
   /// Loads a VFH recognition model (`rasor-cli train`): from then on every result's object
   /// candidates are recognised in the worker, their names drawn at the centroids (unknown
@@ -139,6 +153,29 @@ class MainWindow : public QMainWindow {
   /// error and returns false for scenes that are not folders (a bare scan, a description).
   bool saveAnnotation();
 
+  /// The answer to "the annotation has unsaved edits".
+  enum class UnsavedChoice { Save, Discard, Cancel };
+  /// Asks what to do with unsaved annotation edits; `action` names what is about to happen
+  /// ("quit", "open another scene", ...). The default asks with a message box when dialogs are
+  /// enabled and discards otherwise; tests install their own answer.
+  using UnsavedQuestion = std::function<UnsavedChoice(const QString& action)>;
+  void setUnsavedQuestion(UnsavedQuestion question) { unsaved_question_ = std::move(question); }
+  /// With unsaved annotation edits: asks, saves when told to. True when the caller may go on
+  /// (nothing unsaved, saved, or discarded); false on Cancel or when saving failed.
+  bool confirmUnsavedAnnotation(const QString& action);
+  /// Closes the open scene (asking about unsaved annotation edits first): stops the stream,
+  /// clears the view, the result and the annotation. False when the user cancelled.
+  bool closeScene();
+
+  /// Adopts a parameter set from elsewhere (a sweep cell, a file) for its algorithm: selects the
+  /// algorithm, lists the set by its name in the parameter-set box (Revert returns to it) and
+  /// re-segments. `origin` is shown as its tool tip (file or sweep folder). False for an
+  /// unknown algorithm.
+  bool adoptParameterSet(const ParameterSet& set, const QString& origin);
+  /// Loads a parameter-set JSON file (`rasor-cli sweep`, Save as, hand-written) and adopts it.
+  /// Reports an error naming the file and returns false when it cannot be read.
+  bool openParameterSet(const QString& path);
+
   CloudView* cloudView() const { return view_; }
   ParameterPanel* parameterPanel() const { return panel_; }
   ParameterSetPicker* parameterSetPicker() const { return set_picker_; }
@@ -159,7 +196,9 @@ class MainWindow : public QMainWindow {
   /// A line about recognition (e.g. its score against the scene's annotation) shown in the
   /// result box under the segmentation figures; "" removes it.
   void setRecognitionSummary(const QString& text);
-  /// Starts the live OpenNI2 device `uri` ("" = first). Errors (no device) are reported.
+  /// Starts the live OpenNI2 device `uri` ("" = first). Errors (no device) are reported in one
+  /// sentence; the open scene's stream stays (or is put back where it was when the device fails
+  /// to start).
   bool startLive(const QString& uri = QString());
   void stopLive();
 
@@ -216,6 +255,17 @@ class MainWindow : public QMainWindow {
   void rebuildRecentMenu();
   void reportError(const QString& title, const QString& message);
 
+  UnsavedQuestion unsaved_question_;
+  std::function<bool()> live_device_check_;
+  std::function<std::unique_ptr<FrameSource>(const QString&)> live_factory_;
+  QDockWidget* source_dock_ = nullptr;
+  QDockWidget* annotation_dock_ = nullptr;
+  QDockWidget* controls_dock_ = nullptr;
+  QScrollArea* scroll_ = nullptr;
+  void fitPanelWidth();
+  QGroupBox* result_box_ = nullptr;
+  void updateResultTitle();
+  void openParameterSetDialog();
   CloudView* view_ = nullptr;
   /// Owns view_ when it is not part of the window (no OpenGL on this platform).
   std::unique_ptr<CloudView> detached_view_;

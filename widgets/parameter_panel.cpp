@@ -10,12 +10,14 @@
 #include <QSignalBlocker>
 #include <QSlider>
 #include <QSpinBox>
+#include <QToolButton>
 #include <QVBoxLayout>
 
 #include <algorithm>
 #include <cmath>
 
 #include "core/common/error.h"
+#include "widgets/wheel_guard.h"
 
 namespace rasor {
 
@@ -47,6 +49,13 @@ QString formatNumber(const ParameterSpec& s, double v) {
 }
 
 }  // namespace
+
+QString ParameterPanel::displayUnit(const std::string& unit) {
+  QString u = QString::fromStdString(unit);
+  u.replace("^2", QStringLiteral("\u00B2")).replace("^3", QStringLiteral("\u00B3"));
+  if (u == "deg") u = QStringLiteral("\u00B0");
+  return u;
+}
 
 ParameterPanel::ParameterPanel(QWidget* parent) : QWidget(parent) {
   layout_ = new QVBoxLayout(this);
@@ -87,20 +96,51 @@ void ParameterPanel::setSchema(const QString& algorithm, const ParameterSchema& 
   auto* content_layout = new QVBoxLayout(content_);
   content_layout->setContentsMargins(0, 0, 0, 0);
 
+  // The algorithm's own parameters first; the shared preprocessing (crop box, voxel grid) is
+  // rarely touched, so it comes last and starts collapsed.
   std::vector<std::string> groups;
   for (const auto& s : schema_.specs())
-    if (std::find(groups.begin(), groups.end(), s.group) == groups.end()) groups.push_back(s.group);
+    if (s.group != "preprocess" && std::find(groups.begin(), groups.end(), s.group) == groups.end())
+      groups.push_back(s.group);
+  for (const auto& s : schema_.specs())
+    if (s.group == "preprocess") {
+      groups.push_back(s.group);
+      break;
+    }
   for (const auto& g : groups) {
-    auto* box = new QGroupBox(groupTitle(g), content_);
-    box->setObjectName(QString::fromStdString("group_" + g));
+    const QString name = QString::fromStdString("group_" + g);
+    auto* box = new QGroupBox(content_);
+    box->setObjectName(name);
     auto* form = new QFormLayout(box);
     form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
+    form->setContentsMargins(6, 4, 6, 4);
     for (const auto& s : schema_.specs())
       if (s.group == g) buildRow(s, form);
+    if (g == "preprocess") {
+      auto* toggle = new QToolButton(content_);
+      toggle->setObjectName(name + "_toggle");
+      toggle->setCheckable(true);
+      toggle->setChecked(preprocess_open_);
+      toggle->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+      toggle->setArrowType(preprocess_open_ ? Qt::DownArrow : Qt::RightArrow);
+      toggle->setText(tr("%1 (crop box, voxel grid)").arg(groupTitle(g)));
+      toggle->setAutoRaise(true);
+      toggle->setToolTip(tr("Show or hide the shared preprocessing parameters"));
+      box->setVisible(preprocess_open_);
+      connect(toggle, &QToolButton::toggled, this, [this, box, toggle](bool on) {
+        preprocess_open_ = on;
+        toggle->setArrowType(on ? Qt::DownArrow : Qt::RightArrow);
+        box->setVisible(on);
+      });
+      content_layout->addWidget(toggle);
+    } else {
+      box->setTitle(groupTitle(g));
+    }
     content_layout->addWidget(box);
   }
   content_layout->addStretch(1);
   layout_->addWidget(content_);
+  WheelGuard::install(content_);
   for (const Row& r : rows_) showValue(r);
 }
 
@@ -112,7 +152,7 @@ void ParameterPanel::buildRow(const ParameterSpec& spec, QFormLayout* form) {
   if (spec.type == ParamType::Int || spec.type == ParamType::Double) {
     tip += QString("\nRange %1 to %2%3, step %4.")
                .arg(formatNumber(spec, spec.min), formatNumber(spec, spec.max),
-                    spec.unit.empty() ? QString() : " " + QString::fromStdString(spec.unit),
+                    spec.unit.empty() ? QString() : " " + displayUnit(spec.unit),
                     formatNumber(spec, spec.step));
   }
   tip += QString("\nKey: %1").arg(key);
@@ -165,7 +205,8 @@ void ParameterPanel::buildRow(const ParameterSpec& spec, QFormLayout* form) {
       row.slider->setRange(0, row.positions);
       row.slider->setPageStep(std::max(1, row.positions / 10));
       h->addWidget(row.slider, 3);
-      const QString suffix = spec.unit.empty() ? QString() : " " + QString::fromStdString(spec.unit);
+      const QString unit = displayUnit(spec.unit);
+      const QString suffix = unit.isEmpty() ? QString() : (unit == QStringLiteral("\u00B0") ? unit : " " + unit);
       if (spec.type == ParamType::Int) {
         row.int_spin = new QSpinBox(row.row);
         row.int_spin->setObjectName("param_" + key + "_spin");

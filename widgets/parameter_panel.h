@@ -46,6 +46,9 @@ class ParameterPanel : public QWidget {
   QSlider* slider(const QString& key) const;
   QWidget* spinBox(const QString& key) const;
 
+  /// A schema unit as shown: "m^2" as "m²", "deg" as "°".
+  static QString displayUnit(const std::string& unit);
+
   /// Value a slider position stands for (numeric keys; clamped to the range).
   double sliderValue(const QString& key, int position) const;
   /// Slider position for a value (numeric keys).
@@ -81,6 +84,8 @@ class ParameterPanel : public QWidget {
   QWidget* content_ = nullptr;
   QVBoxLayout* layout_ = nullptr;
   bool updating_ = false;
+  /// Whether the preprocessing section is expanded (kept across algorithm switches).
+  bool preprocess_open_ = false;
 };
 
 }  // namespace rasor

@@ -113,6 +113,26 @@ bool ParameterSetPicker::choose(const QString& name) {
   return false;
 }
 
+void ParameterSetPicker::adopt(const ParameterSet& set, const QString& origin) {
+  QString name = QString::fromStdString(set.name());
+  if (name.isEmpty()) name = tr("opened set");
+  std::size_t i = 0;
+  for (; i < entries_.size(); ++i)
+    if (entries_[i].name == name && entries_[i].params == set) break;
+  if (i == entries_.size()) {
+    // A different set under a listed name gets the origin's name as a suffix, so both stay apart.
+    for (const Entry& e : entries_)
+      if (e.name == name) name += QString(" (%1)").arg(QFileInfo(origin).fileName());
+    ParameterSet stored = set;
+    stored.setName(name.toStdString());
+    entries_.push_back({name, origin, false, stored});
+  }
+  current_ = static_cast<int>(i);
+  modified_ = false;
+  rebuildCombo();
+  emit setChosen(entries_[i].params);
+}
+
 const ParameterSet& ParameterSetPicker::current() const {
   static const ParameterSet empty;
   return entries_.empty() ? empty : entries_[static_cast<std::size_t>(current_)].params;

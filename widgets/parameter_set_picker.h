@@ -34,6 +34,10 @@ class ParameterSetPicker : public QWidget {
   QStringList setNames() const;
   /// Selects a listed set by name and emits setChosen; false for unknown names.
   bool choose(const QString& name);
+  /// Lists `set` (same algorithm) under its own name, or picks the listed set with that name
+  /// and these values, selects it and emits setChosen; Revert returns to it from then on.
+  /// `origin` (a file or a sweep folder) becomes its tool tip. Kept until setAlgorithm.
+  void adopt(const ParameterSet& set, const QString& origin);
   /// The chosen set (as stored, not as edited).
   const ParameterSet& current() const;
   /// Where the chosen set lives ("" for the defaults).

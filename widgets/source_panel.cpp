@@ -23,7 +23,8 @@ namespace rasor {
 
 SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidget(parent), controller_(controller) {
   auto* v = new QVBoxLayout(this);
-  v->setContentsMargins(0, 0, 0, 0);
+  v->setContentsMargins(6, 4, 6, 4);
+  v->setSpacing(4);
 
   auto* open_row = new QHBoxLayout;
   open_ = new QPushButton(tr("Open scan or scene…"), this);
@@ -39,7 +40,7 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
   device_combo_->setObjectName("deviceCombo");
   device_combo_->setToolTip(tr("OpenNI2 devices (Kinect v1, Xtion)"));
   device_combo_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
-  device_combo_->addItem(tr("First device"), QString());
+  device_combo_->addItem(tr("No OpenNI2 device found"), QString());
   refresh_ = new QToolButton(this);
   refresh_->setObjectName("refreshDevicesButton");
   refresh_->setText(tr("↻"));
@@ -73,23 +74,21 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
   rate_->setValue(30);
   rate_->setSuffix(" Hz");
   rate_->setToolTip(tr("Replay rate in frames per second"));
-  play_row->addWidget(play_);
-  play_row->addWidget(step_);
-  play_row->addWidget(loop_);
-  play_row->addStretch(1);
-  play_row->addWidget(rate_);
-  v->addLayout(play_row);
-
-  auto* slider_row = new QHBoxLayout;
+  // One row for the transport and the frame slider: the dock stays short, the parameters tall.
   slider_ = new QSlider(Qt::Horizontal, this);
   slider_->setObjectName("frameSlider");
   slider_->setRange(0, 0);
+  slider_->setMinimumWidth(60);
   frame_label_ = new QLabel(tr("–"), this);
   frame_label_->setObjectName("frameLabel");
-  frame_label_->setMinimumWidth(70);
-  slider_row->addWidget(slider_, 1);
-  slider_row->addWidget(frame_label_);
-  v->addLayout(slider_row);
+  frame_label_->setMinimumWidth(frame_label_->fontMetrics().horizontalAdvance("live #00000"));
+  play_row->addWidget(play_);
+  play_row->addWidget(step_);
+  play_row->addWidget(loop_);
+  play_row->addWidget(slider_, 1);
+  play_row->addWidget(frame_label_);
+  play_row->addWidget(rate_);
+  v->addLayout(play_row);
 
   rates_label_ = new QLabel(this);
   rates_label_->setObjectName("ratesLabel");
@@ -112,7 +111,12 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
       emit recordRequested(QString());
       return;
     }
-    const QString dir = QFileDialog::getExistingDirectory(this, tr("Record into a new scene folder"));
+    // A new folder is the normal case, so the dialog takes a name that does not exist yet.
+    const QString dir = record_folder_chooser_ ? record_folder_chooser_()
+                                               : QFileDialog::getSaveFileName(this, tr("Record into a new scene folder"),
+                                                                              QString(), QString(), nullptr,
+                                                                              QFileDialog::ShowDirsOnly |
+                                                                                  QFileDialog::DontConfirmOverwrite);
     if (dir.isEmpty()) {
       const QSignalBlocker b(record_);
       record_->setChecked(false);
@@ -151,12 +155,25 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
 void SourcePanel::refreshDevices() {
   const QString current = device_combo_->currentData().toString();
   device_combo_->clear();
-  const auto devices = OpenNI2Source::listDevices();
+  const auto devices = device_lister_ ? device_lister_() : OpenNI2Source::listDevices();
   if (devices.empty()) device_combo_->addItem(tr("No OpenNI2 device found"), QString());
   for (const auto& d : devices)
     device_combo_->addItem(QString::fromStdString(d.vendor + " " + d.name), QString::fromStdString(d.uri));
   const int i = device_combo_->findData(current);
   if (i >= 0) device_combo_->setCurrentIndex(i);
+  updateButtons();
+}
+
+bool SourcePanel::hasDevice() const {
+  for (int i = 0; i < device_combo_->count(); ++i)
+    if (!device_combo_->itemData(i).toString().isEmpty()) return true;
+  return false;
+}
+
+void SourcePanel::showEvent(QShowEvent* e) {
+  QWidget::showEvent(e);
+  // The dock opened (or its tab was raised): a device plugged in meanwhile shows up.
+  refreshDevices();
 }
 
 void SourcePanel::sourceChanged() {
@@ -207,6 +224,9 @@ void SourcePanel::updateButtons() {
   play_->setChecked(playing);
   play_->setText(playing ? tr("Pause") : tr("Play"));
   live_->setText(live_running ? tr("Stop live") : tr("Start live"));
+  live_->setEnabled(live_running || hasDevice());
+  live_->setToolTip(live_->isEnabled() ? tr("Stream from the chosen OpenNI2 device")
+                                       : tr("No OpenNI2 device connected: plug one in, then press ↻"));
   record_->setChecked(controller_->recording());
   record_->setText(controller_->recording() ? tr("Stop recording") : tr("Record…"));
   updating_ = false;

@@ -2,7 +2,13 @@
 /// Stream controls: open a scene / scan / folder for replay, pick and start a live OpenNI2
 /// device, record, play / pause / step / loop, a frame slider, the replay rate, and the achieved
 /// receive / processing rates. Drives a SourceController; shows no frames itself.
+#include <QString>
 #include <QWidget>
+
+#include <functional>
+#include <vector>
+
+#include "core/sensors/openni2_source.h"
 
 class QCheckBox;
 class QComboBox;
@@ -31,6 +37,13 @@ class SourcePanel : public QWidget {
   /// Refills the device list from OpenNI2 (blocks briefly while the runtime enumerates USB).
   void refreshDevices();
 
+  /// True when the list holds at least one device (Start live is enabled only then).
+  bool hasDevice() const;
+  /// Replaces the OpenNI2 enumeration (tests; nullptr restores it).
+  void setDeviceLister(std::function<std::vector<SensorDeviceInfo>()> lister) { device_lister_ = std::move(lister); }
+  /// Replaces the folder dialog of Record (tests; returns "" to cancel; nullptr restores it).
+  void setRecordFolderChooser(std::function<QString()> chooser) { record_folder_chooser_ = std::move(chooser); }
+
   /// Device URIs in the list ("" entries mean no device).
   QComboBox* deviceCombo() const { return device_combo_; }
   QSlider* frameSlider() const { return slider_; }
@@ -44,8 +57,13 @@ class SourcePanel : public QWidget {
   /// The user toggled recording; `folder` is empty when stopping.
   void recordRequested(const QString& folder);
 
+ protected:
+  void showEvent(QShowEvent* e) override;
+
  private:
   void updateButtons();
+  std::function<std::vector<SensorDeviceInfo>()> device_lister_;
+  std::function<QString()> record_folder_chooser_;
 
   SourceController* controller_;
   QPushButton* open_ = nullptr;

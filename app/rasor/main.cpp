@@ -56,7 +56,12 @@ int main(int argc, char** argv) {
   rasor::MainWindow window;
   window.setErrorDialogsEnabled(!batch);
   const QStringList wh = parser.value(size).split('x');
-  if (wh.size() == 2 && wh[0].toInt() > 0 && wh[1].toInt() > 0) window.resize(wh[0].toInt(), wh[1].toInt());
+  const bool size_ok = wh.size() == 2 && wh[0].toInt() > 0 && wh[1].toInt() > 0;
+  if (parser.isSet(size) && !size_ok) {
+    std::cerr << "rasor: --size must be WIDTHxHEIGHT, e.g. 1280x720" << std::endl;
+    return 2;
+  }
+  if (size_ok) window.resize(wh[0].toInt(), wh[1].toInt());
   if (parser.isSet(algorithm) && !window.setAlgorithm(parser.value(algorithm))) {
     std::cerr << "rasor: unknown algorithm '" << parser.value(algorithm).toStdString() << "'" << std::endl;
     return 2;
@@ -75,6 +80,8 @@ int main(int argc, char** argv) {
   // The error is reported (stderr, and a message box when interactive); the window still opens.
   if (parser.isSet(model) && !window.loadRecognitionModel(parser.value(model)) && batch) return 2;
   if (!batch) window.restoreSettings();
+  // An explicit --size wins over the saved geometry.
+  if (!batch && parser.isSet(size)) window.resize(wh[0].toInt(), wh[1].toInt());
   window.show();
 
   if (!batch) {

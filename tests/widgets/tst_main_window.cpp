@@ -84,7 +84,7 @@ void TstMainWindow::panelHasOneEditorPerKey() {
         QVERIFY(spin);
         const QString suffix = s.type == ParamType::Int ? qobject_cast<QSpinBox*>(spin)->suffix()
                                                          : qobject_cast<QDoubleSpinBox*>(spin)->suffix();
-        QCOMPARE(suffix.trimmed(), QString::fromStdString(s.unit));
+        QCOMPARE(suffix.trimmed(), ParameterPanel::displayUnit(s.unit));
         break;
       }
       case ParamType::Bool:

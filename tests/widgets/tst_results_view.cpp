@@ -3,6 +3,9 @@
 // a clear error for a folder that is not a sweep.
 #include <QSignalSpy>
 #include <QTableView>
+#include <QComboBox>
+#include <QGroupBox>
+#include <QPushButton>
 #include <QtTest>
 
 #include <filesystem>
@@ -14,6 +17,7 @@
 #include "core/experiments/sweep.h"
 #include "widgets/main_window.h"
 #include "widgets/parameter_panel.h"
+#include "widgets/parameter_set_picker.h"
 #include "widgets/results_view.h"
 
 using namespace rasor;
@@ -97,6 +101,14 @@ class TestResultsView : public QObject {
                                  w.parameterPanel()->parameters().number("cluster_tolerance") == 0.1,
                              30000);
     QTRY_VERIFY_WITH_TIMEOUT(w.currentSegmentation() && w.segmentCount() == 1, 30000);
+    // The set is listed under its sweep name (not "default"), and Revert returns to it.
+    const QString name = QString::fromStdString(view->analysis()->sets[1].name());
+    QCOMPARE(w.parameterSetPicker()->combo()->currentText(), name);
+    QVERIFY(w.findChild<QGroupBox*>("resultGroup")->title().contains(name));
+    w.parameterPanel()->resetToDefaults();
+    QVERIFY(w.parameterSetPicker()->modified());
+    w.findChild<QPushButton*>("parameterSetRevertButton")->click();
+    QCOMPARE(w.parameterPanel()->parameters().number("cluster_tolerance"), 0.1);
   }
 
   void reportsBadFolder() {

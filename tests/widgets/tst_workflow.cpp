@@ -302,9 +302,11 @@ void TstWorkflow::missingDeviceStartShowsError() {
   w.setScan(test::syntheticTabletop(), "synthetic");
   const ScanPtr before = w.currentScan();
   QSignalSpy errors(&w, &MainWindow::errorReported);
-  w.findChild<QPushButton*>("liveButton")->click();
+  // Start live is disabled without a device; asked anyway, it says so in one sentence.
+  QVERIFY(!w.findChild<QPushButton*>("liveButton")->isEnabled());
+  QVERIFY(!w.startLive());
   QCOMPARE(errors.count(), 1);
-  QVERIFY2(w.lastError().contains("no OpenNI2 device"), qPrintable(w.lastError()));
+  QVERIFY2(w.lastError().contains("No OpenNI2 device"), qPrintable(w.lastError()));
   QVERIFY(w.lastError().contains("OpenNI2"));
   QCOMPARE(w.currentScan(), before);  // the view keeps what it showed
   QCOMPARE(w.findChild<QPushButton*>("liveButton")->text(), QString("Start live"));
