@@ -69,9 +69,41 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
 
+# The declared module graph of core/ (core/modules.txt): fails on any include in core/ that runs
+# against it (issue 15, item 4). Reads the sources only, so it needs no build.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check-layering.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(layering PROPERTIES LABELS "core")
+endif()
+
 # Installs into a temporary prefix, runs the installed CLI from outside the tree, and builds and
 # inspects the Debian package (CPack + dpkg-deb).
 add_test(NAME install_and_package COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DPACKAGE=ON
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
 set_tests_properties(install_and_package PROPERTIES LABELS "package" TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Fuzz harnesses (tests/fuzz/fuzz_<name>.cpp, one per loader). With RASOR_FUZZ=ON (`make fuzz`,
+# clang, own build folder) they link libFuzzer; in every other build each is linked with a small
+# replay main and ctest replays the inputs kept in tests/fuzz/corpus/<name>/ (found crashes and
+# a few seeds) in well under a second.
+option(RASOR_FUZZ "Build the libFuzzer harnesses (clang only; make fuzz)" OFF)
+file(GLOB rasor_fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+foreach(src ${rasor_fuzzers})
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "fuzz_" "" short ${name})
+  if(RASOR_FUZZ)
+    add_executable(${name} ${src})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(name fuzz_replay_${short})
+    add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+    add_test(NAME ${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${short})
+    set_tests_properties(${name} PROPERTIES LABELS "core;fuzz-replay" TIMEOUT 120
+      ENVIRONMENT "TMPDIR=${RASOR_TEST_OUTPUT_DIR}" WORKING_DIRECTORY ${RASOR_TEST_OUTPUT_DIR})
+  endif()
+  set_target_properties(${name} PROPERTIES AUTOMOC OFF)  # no Qt in the harnesses
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE rasor_core)
+endforeach()

@@ -8,6 +8,9 @@
 #include <sstream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/input_file.h"
+#include "core/segmentation/lookup.h"
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
 #include "core/recognition/recognizer.h"
@@ -48,12 +51,13 @@ void addScoreCommand(CLI::App& app) {
   cmd->callback([] {
     if (labels_path.empty() == algorithm.empty()) throw ParameterError("score", "--labels/--algorithm", "give exactly one of them");
     if (!labels_path.empty() && inputs.size() != 1) throw ParameterError("score", "--input", "--labels scores exactly one scan");
+    requireRegularFile(model_path);  // a FIFO would block the model reader
     const VfhModel model = VfhModel::load(model_path);
     ParameterSet pset;
     const Segmenter* seg = nullptr;
     if (!algorithm.empty()) {
       pset = buildParameterSet(algorithm, params_file, sets);
-      seg = &SegmenterRegistry::instance().get(algorithm);
+      seg = &segmenterNamedIn(algorithm, "--algorithm");
     }
     nlohmann::json report = nlohmann::json::array();
     for (const auto& in : inputs) {
@@ -97,9 +101,7 @@ void addScoreCommand(CLI::App& app) {
       if (!out_dir.empty()) {
         std::filesystem::create_directories(out_dir);
         score_file = (std::filesystem::path(out_dir) / (name + "." + (algorithm.empty() ? "labels" : algorithm) + ".score")).string();
-        std::ofstream f(score_file);
-        if (!f) throw IoError(score_file, "", "cannot write score file");
-        f << "# scan\tscore\tmatched\tannotated  (scene " << name << ", model " << model_path << ")\n" << lines;
+        writeFileAtomic(score_file, "# scan\tscore\tmatched\tannotated  (scene " + name + ", model " + model_path + ")\n" + lines);
       }
       report.push_back({{"scene", name}, {"input", in}, {"annotation", ann}, {"mean", mean}, {"scans", per_scan}, {"score_file", score_file}});
       if (!as_json) std::printf("%s: mean score %.3f over %zu scans (max %zu)%s%s\n", name.c_str(), mean, which.size(), ann.size(),

@@ -6,7 +6,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/strings.h"
+#include "core/common/json.h"
+#include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "core/common/input_file.h"
 #include "core/synth/virtual_kinect.h"
 
 namespace fs = std::filesystem;
@@ -16,15 +20,10 @@ namespace rasor {
 
 namespace {
 
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", fs::exists(path) ? "cannot read file" : "file does not exist");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
-}
+/// Marker file inside a scene folder while writeScene is still writing it (from the first scan
+/// to scene.json); openScene refuses a folder that holds it, so an interrupted synth is never
+/// taken for a scene of fewer scans.
+constexpr const char* kIncompleteMarker = ".rasor-incomplete";
 
 Eigen::Vector3f readUp(const json& j, const std::string& path) {
   if (!j.is_array() || j.size() != 3) throw FormatError(path, "up", "must be an array of three numbers");
@@ -63,11 +62,11 @@ Scene sceneFromJson(const json& j, const std::string& file) {
     if (!j["object_names"].is_object()) throw FormatError(file, "object_names", "must map object ids to names");
     for (auto it = j["object_names"].begin(); it != j["object_names"].end(); ++it) {
       if (!it.value().is_string()) throw FormatError(file, "object_names." + it.key(), "must be a string");
-      try {
-        s.object_names[static_cast<std::uint32_t>(std::stoul(it.key()))] = it.value().get<std::string>();
-      } catch (const std::exception&) {
-        throw FormatError(file, "object_names." + it.key(), "key must be an object id");
-      }
+      const std::string& key = it.key();
+      const bool digits = !key.empty() && key.size() <= 10 && std::all_of(key.begin(), key.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (!digits || std::stoull(key) > 0xFFFFFFFFull)
+        throw FormatError(file, "object_names." + key.substr(0, 30), "key must be an object id (an integer from 0 to 4294967295)");
+      s.object_names[static_cast<std::uint32_t>(std::stoull(key))] = it.value().get<std::string>();
     }
   }
   if (!j.contains("scans") || !j["scans"].is_array()) throw FormatError(file, "scans", "must be an array of scan file names");
@@ -75,11 +74,7 @@ Scene sceneFromJson(const json& j, const std::string& file) {
     if (!f.is_string()) throw FormatError(file, "scans", "entries must be file names");
     s.scan_files.push_back(f.get<std::string>());
   }
-  return s;
-}
-
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (s.scan_files.empty()) throw FormatError(file, "scans", "lists no scan");
   return s;
 }
 
@@ -105,8 +100,10 @@ Scan Scene::scan(std::size_t i) const {
 Scene openScene(const std::string& path, int synthetic_scans) {
   if (!fs::exists(path)) throw IoError(path, "", "does not exist");
   if (fs::is_directory(path)) {
+    if (fs::exists(fs::path(path) / kIncompleteMarker))
+      throw FormatError(path, kIncompleteMarker, "the folder was not completely written (an interrupted synth or recording); write it again");
     const fs::path sj = fs::path(path) / "scene.json";
-    if (fs::exists(sj)) return sceneFromJson(readJson(sj.string()), sj.string());
+    if (fs::exists(sj)) return sceneFromJson(readJsonFile(sj.string()), sj.string());
     Scene s;
     s.path = path;
     s.name = fs::path(path).filename().string();
@@ -120,7 +117,7 @@ Scene openScene(const std::string& path, int synthetic_scans) {
   }
   const std::string ext = lower(fs::path(path).extension().string());
   if (ext == ".json") {
-    const json j = readJson(path);
+    const json j = readJsonFile(path);
     if (synth::isSceneDescription(j)) {
       Scene s;
       s.path = path;
@@ -154,32 +151,28 @@ void saveSceneJson(const Scene& s, const std::string& folder) {
   for (const auto& [id, n] : s.object_names) names[std::to_string(id)] = n;
   j["object_names"] = names;
   j["scans"] = s.scan_files;
-  const fs::path target = fs::path(folder) / "scene.json";
-  const std::string tmp = target.string() + ".part";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw IoError(target.string(), "", "cannot write file");
-    out << j.dump(2) << "\n";
-    out.flush();
-    if (!out) throw IoError(target.string(), "", "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) throw IoError(target.string(), "", "cannot move finished file into place: " + ec.message());
+  writeFileAtomic((fs::path(folder) / "scene.json").string(), j.dump(2) + "\n");
 }
 
 Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(std::size_t, std::size_t)) {
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw IoError(folder, "", "cannot create folder: " + ec.message());
   Scene out = scene;
   out.description.reset();
   out.synthetic_scans = 0;
   out.path = folder;
   out.scan_files.clear();
   const std::size_t n = scene.scanCount();
+  const fs::path marker = fs::path(folder) / kIncompleteMarker;
   for (std::size_t i = 0; i < n; ++i) {
     const Scan s = scene.scan(i);
+    if (i == 0) {
+      // Created only once the first scan rendered or loaded: bad input leaves no folder. The
+      // marker stays until scene.json is written, so an interrupted write is never taken for
+      // a scene folder of fewer scans.
+      std::error_code ec;
+      fs::create_directories(folder, ec);
+      if (ec) throw IoError(folder, "", "cannot create folder: " + ec.message());
+      writeFileAtomic(marker.string(), "written by rasor; removed when scene.json is complete\n");
+    }
     char name[32];
     std::snprintf(name, sizeof name, "scan_%03zu.pcd", i);
     std::vector<LabelField> fields;
@@ -194,6 +187,8 @@ Scene writeScene(const Scene& scene, const std::string& folder, void (*on_scan)(
     if (on_scan) on_scan(i + 1, n);
   }
   saveSceneJson(out, folder);
+  std::error_code ec;
+  fs::remove(marker, ec);
   return out;
 }
 

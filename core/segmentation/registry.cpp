@@ -1,5 +1,7 @@
 #include "core/segmentation/factories.h"
+#include "core/segmentation/grouping.h"
 #include "core/segmentation/segmenter.h"
+#include "core/segmentation/lookup.h"
 
 namespace rasor {
 
@@ -9,6 +11,7 @@ SegmenterRegistry::SegmenterRegistry() {
   algorithms_.push_back(makeLccpSegmenter());
   algorithms_.push_back(makeSciSegmenter());
   algorithms_.push_back(makeSpcSegmenter());
+  algorithms_.push_back(makeGroupingSegmenter());
   algorithms_.push_back(makeAutoSegmenter());
 }
 
@@ -33,7 +36,7 @@ const Segmenter& SegmenterRegistry::get(const std::string& name) const {
   if (const auto* s = find(name)) return *s;
   std::string known;
   for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-  throw AlgorithmError("", name, "unknown algorithm; known: " + known);
+  throw AlgorithmError("", "algorithm", "unknown algorithm '" + name.substr(0, 60) + "'; known: " + known);
 }
 
 }  // namespace rasor
@@ -42,36 +45,44 @@ const Segmenter& SegmenterRegistry::get(const std::string& name) const {
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/common/json.h"
+#include "core/common/error.h"
+#include "core/common/input_file.h"
+
 namespace rasor {
 
+const Segmenter& segmenterNamedIn(const std::string& name, const std::string& source) {
+  try {
+    return SegmenterRegistry::instance().get(name);
+  } catch (const AlgorithmError& e) {
+    throw AlgorithmError(source, e.field(), e.problem());
+  }
+}
+
 bool isParameterSetFile(const std::string& path) {
-  if (std::filesystem::path(path).extension() != ".json" || !std::filesystem::is_regular_file(path)) return false;
+  std::error_code ec;
+  if (std::filesystem::path(path).extension() != ".json" || !std::filesystem::is_regular_file(path, ec)) return false;
   std::ifstream in(path);
   const auto j = nlohmann::json::parse(in, nullptr, false);
   return j.is_object() && j.contains("algorithm") && j.contains("params");
 }
 
 ParameterSet loadParameterSetFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json j = readJsonFile(path);
   if (!j.is_object() || !j.contains("algorithm") || !j["algorithm"].is_string())
     throw FormatError(path, "algorithm", "a parameter set needs an \"algorithm\" name");
   const Segmenter* s = SegmenterRegistry::instance().find(j["algorithm"].get<std::string>());
-  if (!s) SegmenterRegistry::instance().get(j["algorithm"].get<std::string>());  // throws with the known names
+  if (!s) segmenterNamedIn(j["algorithm"].get<std::string>(), path);  // throws with the known names
   return ParameterSet::load(path, s->name(), s->schema());
 }
 
 ParameterSet buildParameterSet(const std::string& algorithm, const std::string& params_file,
                                const std::vector<std::string>& assignments) {
-  const Segmenter& s = SegmenterRegistry::instance().get(algorithm);
+  const Segmenter& s = segmenterNamedIn(algorithm, "--algorithm");
   ParameterSet set = params_file.empty() ? s.defaults() : ParameterSet::load(params_file, algorithm, s.schema());
   for (const auto& a : assignments) set.assign(s.schema(), a);
+  // After all assignments: one --set may repair what another breaks (h_min then h_max).
+  if (!assignments.empty()) set.checkRules(s.schema(), "--set");
   return set;
 }
 

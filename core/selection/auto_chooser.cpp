@@ -11,6 +11,7 @@
 #include "core/common/atomic_file.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/scoring/hungarian.h"
 #include "core/segmentation/segmenter.h"
 
@@ -153,7 +154,8 @@ const std::vector<std::string>& AutoChooser::kinds() {
 }
 
 AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
-                             const std::vector<ChooserSample>& samples, double ridge, int k) {
+                             const std::vector<ChooserSample>& samples, double ridge, int k,
+                             const std::string& scene_kind, std::uint64_t seed) {
   const std::size_t nc = candidates.size(), nf = candidateFeatureNames().size();
   if (nc == 0) throw ParameterError("", "candidates", "auto chooser: no candidate");
   if (labels.size() != nc) throw ParameterError("", "labels", "auto chooser: one label per candidate needed");
@@ -220,7 +222,7 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
     x.push_back(s.scene);
     y.push_back(s.truth_f);
   }
-  out.scene_ = makeClassifier("knn", k);
+  out.scene_ = makeClassifier(scene_kind, k, seed);
   out.scene_->train(x, y);
   return out;
 }
@@ -263,14 +265,7 @@ nlohmann::json AutoChooser::toJson() const {
 void AutoChooser::save(const std::string& path) const { writeFileAtomic(path, toJson().dump(1) + "\n"); }
 
 AutoChooser AutoChooser::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", std::filesystem::exists(path) ? "cannot read file" : "file does not exist");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "", std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json j = readJsonFile(path);
   auto need = [&](const char* field) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(field)) throw FormatError(path, field, "missing in an auto chooser file");
     return j[field];

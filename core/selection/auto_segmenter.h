@@ -38,6 +38,13 @@ std::vector<ParameterSet> withPreprocessing(const std::vector<ParameterSet>& can
 CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& sets, ProgressSink* progress = nullptr,
                            bool features = true, const grouping::Model* model = nullptr);
 
+/// The parameters of `auto` beyond the shared preprocessing, declared once in its binding.
+struct AutoConfig {
+  std::string chooser;  ///< one of AutoChooser::kinds()
+};
+
+/// Delegates to other algorithms (the candidates run their own skeleton), so it implements
+/// segment() directly; its parameters are typed like every algorithm's.
 class AutoSegmenter : public Segmenter {
  public:
   /// Uses `chooser`, or the shipped one (resources/auto/chooser.json, loaded on first use) when
@@ -53,6 +60,7 @@ class AutoSegmenter : public Segmenter {
   const AutoChooser& chooser() const;
   std::shared_ptr<const AutoChooser> chooser_;
   std::shared_ptr<const grouping::Model> model_;
+  ParameterBinding<AutoConfig> binding_;
   ParameterSchema schema_;
 };
 
