@@ -301,20 +301,24 @@ void CloudView::setScan(const Scan& scan, bool reset_camera) {
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(coords);
 
-  // One vertex cell per point, built directly as offset/connectivity arrays.
-  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
-  offsets->SetNumberOfTuples(n + 1);
-  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
-  connectivity->SetNumberOfTuples(n);
-  vtkIdType* off = offsets->GetPointer(0);
-  vtkIdType* con = connectivity->GetPointer(0);
-  for (vtkIdType k = 0; k < n; ++k) {
-    off[k] = k;
-    con[k] = k;
+  // One vertex cell per point, built directly as offset/connectivity arrays; a stream frame
+  // with as many points reuses them, so only coordinates and colours are uploaded again.
+  if (!verts_ || verts_->GetNumberOfCells() != n) {
+    auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+    offsets->SetNumberOfTuples(n + 1);
+    auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
+    connectivity->SetNumberOfTuples(n);
+    vtkIdType* off = offsets->GetPointer(0);
+    vtkIdType* con = connectivity->GetPointer(0);
+    for (vtkIdType k = 0; k < n; ++k) {
+      off[k] = k;
+      con[k] = k;
+    }
+    off[n] = n;
+    verts_ = vtkSmartPointer<vtkCellArray>::New();
+    verts_->SetData(offsets, connectivity);
   }
-  off[n] = n;
-  auto verts = vtkSmartPointer<vtkCellArray>::New();
-  verts->SetData(offsets, connectivity);
+  vtkCellArray* verts = verts_;
 
   colors_->SetNumberOfTuples(n);
   poly_->Initialize();
@@ -625,19 +629,58 @@ void CloudView::mouseMoveEvent(QMouseEvent* e) {
 
 void CloudView::wheelEvent(QWheelEvent* e) {
   camera_at_reset_ = false;
-  setEventPosition(e->position(), e->modifiers());
-  // Touchpads deliver small deltas; one VTK wheel step per accumulated notch (120 units).
+  // Touchpads deliver small deltas; one zoom step per accumulated notch (120 units). Done here
+  // rather than by VTK's style, whose notch is 1.2x and which needs a rendered window.
   wheel_accum_ += e->angleDelta().y();
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  bool moved = false;
   while (wheel_accum_ >= 120) {
-    interactor_->InvokeEvent(vtkCommand::MouseWheelForwardEvent, e);
+    cam->Dolly(kWheelZoomPerNotch);
     wheel_accum_ -= 120;
+    moved = true;
   }
   while (wheel_accum_ <= -120) {
-    interactor_->InvokeEvent(vtkCommand::MouseWheelBackwardEvent, e);
+    cam->Dolly(1.0 / kWheelZoomPerNotch);
     wheel_accum_ += 120;
+    moved = true;
+  }
+  if (moved) {
+    renderer_->ResetCameraClippingRange();
+    update();
   }
   e->accept();
 }
+
+void CloudView::setPivot(const QVector3D& pivot) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  cam->SetFocalPoint(pivot.x(), pivot.y(), pivot.z());
+  cam->OrthogonalizeViewUp();
+  renderer_->ResetCameraClippingRange();
+  update();
+}
+
+void CloudView::frameBox(const QVector3D& lo, const QVector3D& hi) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  const QVector3D centre = (lo + hi) * 0.5f;
+  const double radius = std::max(0.05, 0.5 * static_cast<double>((hi - lo).length()));
+  double dir[3];
+  cam->GetDirectionOfProjection(dir);
+  const double half = 0.5 * cam->GetViewAngle() * 3.14159265358979323846 / 180.0;
+  const double dist = radius / std::sin(std::max(0.05, half)) * 1.1;
+  cam->SetFocalPoint(centre.x(), centre.y(), centre.z());
+  cam->SetPosition(centre.x() - dir[0] * dist, centre.y() - dir[1] * dist, centre.z() - dir[2] * dist);
+  camera_at_reset_ = false;
+  renderer_->ResetCameraClippingRange();
+  update();
+}
+
+QVector3D CloudView::focalPoint() const {
+  double f[3];
+  renderer_->GetActiveCamera()->GetFocalPoint(f);
+  return QVector3D(static_cast<float>(f[0]), static_cast<float>(f[1]), static_cast<float>(f[2]));
+}
+
+double CloudView::cameraDistance() const { return renderer_->GetActiveCamera()->GetDistance(); }
 
 void CloudView::keyPressEvent(QKeyEvent* e) {
   switch (e->key()) {

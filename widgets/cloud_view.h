@@ -24,6 +24,7 @@ class vtkActor;
 class vtkActor2D;
 class vtkTextActor;
 class vtkCallbackCommand;
+class vtkCellArray;
 class vtkGenericOpenGLRenderWindow;
 class vtkGenericRenderWindowInteractor;
 class vtkObject;
@@ -85,6 +86,18 @@ class CloudView : public QOpenGLWidget {
   /// moves the camera). Clouds that do not lie in front of the origin are
   /// framed from behind along the same direction instead.
   void resetCamera();
+
+  /// Camera zoom per wheel notch (1.1: ten notches are 2.6x, so a notch never jumps past objects).
+  static constexpr double kWheelZoomPerNotch = 1.1;
+  /// Points the camera at `pivot` (sensor frame, m) from where it is: rotation and zoom then
+  /// centre on it (the objects, a picked point) instead of the middle of the whole cloud.
+  void setPivot(const QVector3D& pivot);
+  /// Looks at the box [lo, hi] (sensor frame, m) from the current direction, near enough that
+  /// it fills most of the view.
+  void frameBox(const QVector3D& lo, const QVector3D& hi);
+  QVector3D focalPoint() const;
+  /// Distance from the camera to its focal point (m).
+  double cameraDistance() const;
 
   /// Background colour (0..1 per channel).
   void setBackground(double r, double g, double b);
@@ -170,6 +183,8 @@ class CloudView : public QOpenGLWidget {
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkPolyData> poly_;
+  /// Vertex cells of the last cloud (reused while the point count stays).
+  vtkSmartPointer<vtkCellArray> verts_;
   vtkSmartPointer<vtkUnsignedCharArray> colors_;
   vtkSmartPointer<vtkPolyDataMapper> mapper_;
   vtkSmartPointer<vtkActor> actor_;

@@ -50,6 +50,9 @@
 #include "widgets/wheel_guard.h"
 #include "core/common/build_info.h"
 
+#include <pcl/pcl_config.h>
+#include <vtkVersion.h>
+
 namespace rasor {
 
 namespace {
@@ -100,8 +103,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(source_, &SourceController::errorOccurred, this,
           [this](const QString& m) { reportError(tr("Stream"), m); });
 
-  const auto names = SegmenterRegistry::instance().names();
-  if (!names.empty()) setAlgorithm(QString::fromStdString(names.front()));
+  setAlgorithm(defaultAlgorithm());
   // After the first algorithm: a broken shipped set is reported when its algorithm is chosen,
   // not as a message box before the window exists.
   connect(set_picker_, &ParameterSetPicker::errorOccurred, this,
@@ -139,6 +141,13 @@ void MainWindow::buildUi() {
     setCentralWidget(placeholder);
   }
   connect(view_, &CloudView::pointPicked, this, &MainWindow::pickPoint);
+  // Rotation and zoom pivot about what was clicked.
+  connect(view_, &CloudView::pointPicked, this, [this](int i) {
+    if (view_scan_ && i >= 0 && static_cast<std::size_t>(i) < view_scan_->size()) {
+      const auto& p = (*view_scan_->cloud)[static_cast<std::size_t>(i)];
+      view_->setPivot(QVector3D(p.x, p.y, p.z));
+    }
+  });
 
   // --- source dock ---
   auto* source_dock = new QDockWidget(tr("Source"), this);
@@ -340,10 +349,10 @@ void MainWindow::buildMenus() {
   file->addSeparator();
   QAction* close_scene = file->addAction(tr("&Close Scene"), this, [this] { closeScene(); });
   close_scene->setObjectName("actionCloseScene");
-  close_scene->setShortcut(QKeySequence::Close);
+  close_scene->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_W));
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   quit->setObjectName("actionQuit");
-  quit->setShortcut(QKeySequence::Quit);
+  quit->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Q));  // QKeySequence::Quit is empty on some desktops
 
   QMenu* edit = menuBar()->addMenu(tr("&Edit"));
   edit->setObjectName("menuEdit");
@@ -363,12 +372,29 @@ void MainWindow::buildMenus() {
   QAction* reset_view = view->addAction(tr("&Reset View"), view_, &CloudView::resetCamera);
   reset_view->setObjectName("actionResetView");
   reset_view->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+  QAction* frame = view->addAction(tr("&Frame Objects"), this, &MainWindow::frameObjects);
+  frame->setObjectName("actionFrameObjects");
+  frame->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_F));
+  frame->setStatusTip(tr("Point the camera at the object segments (not the whole room)"));
   view->addSeparator();
   for (QDockWidget* d : findChildren<QDockWidget*>()) {
     QAction* toggle = d->toggleViewAction();
     toggle->setObjectName("actionShow_" + d->objectName());
     view->addAction(toggle);
   }
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  help->setObjectName("menuHelp");
+  help->menuAction()->setObjectName("actionMenuHelp");
+  QAction* keys = help->addAction(tr("&Keyboard Shortcuts"), this, [this] {
+    QMessageBox box(QMessageBox::Information, tr("Keyboard shortcuts"), shortcutList().join("\n"), QMessageBox::Close, this);
+    box.setObjectName("shortcutsBox");
+    box.exec();
+  });
+  keys->setObjectName("actionShortcuts");
+  keys->setShortcut(QKeySequence::HelpContents);
+  QAction* about = help->addAction(tr("&About RASOR"), this, [this] { QMessageBox::about(this, tr("About RASOR"), aboutText()); });
+  about->setObjectName("actionAbout");
 }
 
 // --- settings ----------------------------------------------------------------------------------
@@ -747,6 +773,7 @@ void MainWindow::setScan(Scan scan, const QString& title) {
   tracker_.reset();
   requests_.clear();
   last_ms_ = 0;
+  had_result_for_scan_ = false;
   setWindowTitle(title.isEmpty() ? QString("RASOR") : QString("RASOR – %1").arg(title));
   view_->setScan(*scan_, true);
   view_scan_ = scan_;
@@ -875,7 +902,9 @@ double MainWindow::processingRate() const {
 void MainWindow::updateRates() {
   const qint64 now = clock_.elapsed();
   while (!processed_at_.empty() && now - processed_at_.front() > kRateWindowMs) processed_at_.pop_front();
-  source_panel_->showRates(source_->receiveRate(), processingRate(), framesDropped());
+  // Measured over slightly different windows; a result can never outrun the frames it came from.
+  const double in = source_->receiveRate();
+  source_panel_->showRates(in, std::min(in, processingRate()), framesDropped());
 }
 
 // --- segmentation ------------------------------------------------------------------------------
@@ -914,6 +943,55 @@ void MainWindow::onParametersChanged(const ParameterSet&) {
   set_picker_->compareWith(panel_->parameters());
   updateResultTitle();
   resegment();
+}
+
+QString MainWindow::defaultAlgorithm() {
+  // cbs has the best single generic set on mOSD learn (README, sweeps); auto picks per scan.
+  for (const char* n : {"auto", "cbs", "lccp"})
+    if (SegmenterRegistry::instance().find(n)) return n;
+  const auto names = SegmenterRegistry::instance().names();
+  return names.empty() ? QString() : QString::fromStdString(names.front());
+}
+
+QString MainWindow::aboutText() const {
+  return tr("<b>RASOR %1</b><br>Recurring Adaptive Segmentation and Object Recognition: segmentation and "
+            "recognition of RGB-D point clouds.<br><br>Qt %2 (built with %3), VTK %4, PCL %5")
+      .arg(QCoreApplication::applicationVersion().isEmpty() ? QString(RASOR_VERSION) : QCoreApplication::applicationVersion(),
+           qVersion(), QT_VERSION_STR, vtkVersion::GetVTKVersion(), PCL_VERSION_PRETTY);
+}
+
+QStringList MainWindow::shortcutList() const {
+  QStringList out;
+  for (QAction* a : findChildren<QAction*>())
+    if (!a->shortcut().isEmpty())
+      out << QString("%1: %2").arg(a->shortcut().toString(QKeySequence::NativeText), QString(a->text()).remove('&').remove(QChar(0x2026)));
+  out.sort();
+  out << tr("Left drag: rotate about the objects") << tr("Shift + left drag or middle drag: pan")
+      << tr("Wheel: zoom (%1x per notch)").arg(CloudView::kWheelZoomPerNotch)
+      << tr("Click (annotation picking on): name the segment") << tr("Wheel over a slider: scrolls the panel; click it first to edit");
+  return out;
+}
+
+void MainWindow::frameObjects() {
+  if (!segmentation_ || !seg_scan_ || segmentation_->labels.size() != seg_scan_->size()) {
+    view_->resetCamera();
+    return;
+  }
+  const Cloud& cloud = *seg_scan_->cloud;
+  QVector3D lo(1e9f, 1e9f, 1e9f), hi(-1e9f, -1e9f, -1e9f);
+  int n = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (segmentation_->labels[i] == 0 || !std::isfinite(cloud[i].z)) continue;
+    const QVector3D p(cloud[i].x, cloud[i].y, cloud[i].z);
+    lo = QVector3D(std::min(lo.x(), p.x()), std::min(lo.y(), p.y()), std::min(lo.z(), p.z()));
+    hi = QVector3D(std::max(hi.x(), p.x()), std::max(hi.y(), p.y()), std::max(hi.z(), p.z()));
+    ++n;
+  }
+  if (n == 0) {
+    view_->resetCamera();
+    return;
+  }
+  view_->frameBox(lo, hi);
 }
 
 void MainWindow::updateResultTitle() {
@@ -976,8 +1054,11 @@ void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
     recognitions_ = std::move(*recognized);
     showRecognitions();
   }
-  processed_at_.push_back(clock_.elapsed());
+  if (req.stream) processed_at_.push_back(clock_.elapsed());  // the rate of stream results only
+  const bool first_result = !had_result_for_scan_;
+  had_result_for_scan_ = true;
   applyDisplayMode();
+  if (first_result && !req.stream) pivotOnObjects();
   updateStatus();
   emit segmentationShown(id);
 }
@@ -1025,12 +1106,16 @@ void MainWindow::applyDisplayMode() {
     return;
   }
   const bool segment_mode = mode_ == DisplayMode::Segments || mode_ == DisplayMode::Diagnostics;
-  const ScanPtr want = segment_mode && segmentation_ && seg_scan_ ? seg_scan_ : scan_;
+  // Frames of one sensor grid share their pixel indices, so the newest frame is shown at the
+  // sensor rate, coloured by the newest finished result; other clouds wait for their own result.
+  const bool fits = segmentation_ && seg_scan_ && seg_scan_->organized() && scan_->organized() &&
+                    seg_scan_->size() == scan_->size();
+  const ScanPtr want = segment_mode && segmentation_ && seg_scan_ && !fits ? seg_scan_ : scan_;
   if (want != view_scan_) {
     view_->setScan(*want, false);
     view_scan_ = want;
   }
-  const bool have_result = segmentation_ && seg_scan_ == view_scan_;
+  const bool have_result = segmentation_ && (seg_scan_ == view_scan_ || (fits && view_scan_ == scan_));
   std::vector<std::vector<QVector3D>> rings;
   QString overlay;
   switch (mode_) {
@@ -1045,10 +1130,12 @@ void MainWindow::applyDisplayMode() {
         view_->showRgb();
       break;
     case DisplayMode::GroundTruth:
-      if (!gt_objects_.empty())
+      if (!gt_objects_.empty()) {
         view_->showLabels(gt_objects_);
-      else
+      } else {
         view_->showRgb();
+        overlay = tr("This scan has no ground-truth labels: showing RGB");
+      }
       break;
     case DisplayMode::Diagnostics: {
       if (!have_result) {
@@ -1096,15 +1183,55 @@ void MainWindow::setTextLabels(const QList<QPair<QVector3D, QString>>& labels) {
 }
 
 void MainWindow::updateTextLabels() {
-  std::vector<TextLabel> all = external_labels_;
+  // A pick and the recognition of the same segment share one label ("1. MUG · seen BOWL"), so
+  // the two texts are never drawn over each other.
+  constexpr float kSameSegmentM = 0.08f;
+  std::vector<TextLabel> all;
+  std::vector<bool> used(external_labels_.size(), false);
   const auto& entries = annotation_->entries();
-  for (std::size_t i = 0; i < entries.size(); ++i)
-    if (entries[i].position) all.push_back({*entries[i].position, QString("%1. %2").arg(i + 1).arg(entries[i].name)});
+  std::vector<TextLabel> picks;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (!entries[i].position) continue;
+    QString text = QString("%1. %2").arg(i + 1).arg(entries[i].name);
+    int best = -1;
+    float best_d = kSameSegmentM;
+    for (std::size_t k = 0; k < external_labels_.size(); ++k) {
+      const float d = (external_labels_[k].position - *entries[i].position).length();
+      if (!used[k] && d < best_d) {
+        best_d = d;
+        best = static_cast<int>(k);
+      }
+    }
+    if (best >= 0) {
+      used[static_cast<std::size_t>(best)] = true;
+      if (external_labels_[static_cast<std::size_t>(best)].text != entries[i].name)
+        text += QString::fromUtf8(" \u00B7 ") + tr("seen %1").arg(external_labels_[static_cast<std::size_t>(best)].text);
+    }
+    picks.push_back({*entries[i].position, text});
+  }
+  for (std::size_t k = 0; k < external_labels_.size(); ++k)
+    if (!used[k]) all.push_back(external_labels_[k]);
+  all.insert(all.end(), picks.begin(), picks.end());
   view_->setTextLabels(all);
 }
 
+void MainWindow::pivotOnObjects() {
+  if (!segmentation_ || !seg_scan_ || segmentation_->labels.size() != seg_scan_->size()) return;
+  const Cloud& cloud = *seg_scan_->cloud;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (segmentation_->labels[i] != 0 && std::isfinite(cloud[i].z)) {
+      sum += Eigen::Vector3d(cloud[i].x, cloud[i].y, cloud[i].z);
+      ++n;
+    }
+  if (n == 0) return;
+  const Eigen::Vector3d c = sum / n;
+  view_->setPivot(QVector3D(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())));
+}
+
 bool MainWindow::pickPoint(int scan_index) {
-  if (!segmentation_ || !seg_scan_ || view_scan_ != seg_scan_) return false;
+  if (!segmentation_ || !seg_scan_ || !view_scan_ || view_scan_->size() != seg_scan_->size()) return false;
   if (scan_index < 0 || static_cast<std::size_t>(scan_index) >= segmentation_->labels.size()) return false;
   const std::uint32_t label = segmentation_->labels[static_cast<std::size_t>(scan_index)];
   if (label == 0) {

@@ -131,6 +131,16 @@ class MainWindow : public QMainWindow {
   /// stream controls do not need (the default layout; restoreSettings applies it as well).
   void arrangeDocks();
 
+  /// Points the camera at the object segments of the shown result (their bounding box fills the
+  /// view); the whole cloud without a result. View > Frame Objects.
+  void frameObjects();
+  /// The About box's text: version and the Qt, VTK and PCL versions.
+  QString aboutText() const;
+  /// The keyboard shortcuts (Help > Keyboard Shortcuts), one "keys: what" per line.
+  QStringList shortcutList() const;
+  /// The algorithm chosen at start: `auto` when registered, else the best shipped one.
+  static QString defaultAlgorithm();
+
   /// Loads a VFH recognition model (`rasor-cli train`): from then on every result's object
   /// candidates are recognised in the worker, their names drawn at the centroids (unknown
   /// segments stay unlabelled) and, for scenes with an annotation, the recognition score shown.
@@ -256,6 +266,8 @@ class MainWindow : public QMainWindow {
   void reportError(const QString& title, const QString& message);
 
   UnsavedQuestion unsaved_question_;
+  bool had_result_for_scan_ = false;
+  void pivotOnObjects();
   std::function<bool()> live_device_check_;
   std::function<std::unique_ptr<FrameSource>(const QString&)> live_factory_;
   QDockWidget* source_dock_ = nullptr;

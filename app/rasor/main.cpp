@@ -8,6 +8,7 @@
 
 #include "widgets/cloud_view.h"
 #include "widgets/main_window.h"
+#include "widgets/replay_bench.h"
 #include "core/common/build_info.h"
 
 int main(int argc, char** argv) {
@@ -28,6 +29,10 @@ int main(int argc, char** argv) {
   QCommandLineOption size("size", "Window size WxH (default 1280x800).", "WxH", "1280x800");
   QCommandLineOption model("model", "VFH recognition model (rasor-cli train): label recognised segments.", "FILE");
   parser.addOptions({screenshot, algorithm, mode, size, model});
+  QCommandLineOption bench_replay("bench-replay", "Replay FOLDER looped at 30 Hz in the real window, print frames/s "
+                                                  "received, segmented and shown and stage medians, quit.", "FOLDER");
+  QCommandLineOption bench_seconds("seconds", "Length of --bench-replay (default 20 s).", "N", "20");
+  parser.addOptions({bench_replay, bench_seconds});
 
   // --help and --version must work without a display, i.e. before the QApplication exists.
   for (int i = 1; i < argc; ++i) {
@@ -51,7 +56,7 @@ int main(int argc, char** argv) {
                            ? QString::fromStdString(rasor::resourceRoot() + "/scenes/tabletop/default.json")
                            : parser.positionalArguments().front();
   const QString shot = parser.value(screenshot);
-  const bool batch = !shot.isEmpty();
+  const bool batch = !shot.isEmpty() || parser.isSet(bench_replay);
 
   rasor::MainWindow window;
   window.setErrorDialogsEnabled(!batch);
@@ -84,6 +89,7 @@ int main(int argc, char** argv) {
   if (!batch && parser.isSet(size)) window.resize(wh[0].toInt(), wh[1].toInt());
   window.show();
 
+  if (parser.isSet(bench_replay)) return rasor::benchReplay(app, window, parser.value(bench_replay), parser.value(bench_seconds).toDouble());
   if (!batch) {
     // Read on a worker thread: the window is up and responsive while the scene loads.
     window.openPathAsync(path);

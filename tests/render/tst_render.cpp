@@ -99,6 +99,7 @@ class TstRender : public QObject {
 void TstRender::init() {
   window_ = std::make_unique<MainWindow>();
   window_->setErrorDialogsEnabled(false);
+  window_->setAlgorithm("euclidean");  // the known answers below are the baseline's
   window_->resize(1200, 760);
   window_->show();
   QVERIFY(QTest::qWaitForWindowExposed(window_.get()));

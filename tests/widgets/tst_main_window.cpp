@@ -297,6 +297,7 @@ void TstMainWindow::openWrittenPcdWithGroundTruth() {
 
   MainWindow w;
   w.setErrorDialogsEnabled(false);
+  QVERIFY(w.setAlgorithm("euclidean"));  // the known answer below is the baseline's
   QSignalSpy shown(&w, &MainWindow::segmentationShown);
   QSignalSpy scans(&w, &MainWindow::scanShown);
   QVERIFY(w.openPath(path));
@@ -387,6 +388,7 @@ void TstMainWindow::windowShowsWithoutOpenGl() {
   if (CloudView::openGlAvailable()) QSKIP("this platform has OpenGL; the render tests cover it");
   MainWindow w;
   w.setErrorDialogsEnabled(false);
+  QVERIFY(w.setAlgorithm("euclidean"));
   QVERIFY(w.findChild<QWidget*>("cloudViewPlaceholder"));
   QVERIFY(!w.findChild<CloudView*>());
   w.show();
