@@ -659,6 +659,19 @@ void CloudView::setPivot(const QVector3D& pivot) {
   update();
 }
 
+void CloudView::pivotAtDepthOf(const QVector3D& point) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  double pos[3], dir[3];
+  cam->GetPosition(pos);
+  cam->GetDirectionOfProjection(dir);
+  const double depth = (point.x() - pos[0]) * dir[0] + (point.y() - pos[1]) * dir[1] + (point.z() - pos[2]) * dir[2];
+  if (!(depth > 1e-3)) return;  // behind the camera: rotating about it would swing the view away
+  // Only the focal distance changes, so the picture stays exactly as it is.
+  cam->SetFocalPoint(pos[0] + dir[0] * depth, pos[1] + dir[1] * depth, pos[2] + dir[2] * depth);
+  renderer_->ResetCameraClippingRange();
+  update();
+}
+
 void CloudView::frameBox(const QVector3D& lo, const QVector3D& hi) {
   vtkCamera* cam = renderer_->GetActiveCamera();
   const QVector3D centre = (lo + hi) * 0.5f;

@@ -92,6 +92,10 @@ class CloudView : public QOpenGLWidget {
   /// Points the camera at `pivot` (sensor frame, m) from where it is: rotation and zoom then
   /// centre on it (the objects, a picked point) instead of the middle of the whole cloud.
   void setPivot(const QVector3D& pivot);
+  /// Moves the focal point along the view axis to the depth of `point` (sensor frame, m) without
+  /// changing the picture: rotation and wheel steps then scale with the distance to it (the
+  /// objects) instead of to the middle of the whole cloud. Ignored for points behind the camera.
+  void pivotAtDepthOf(const QVector3D& point);
   /// Looks at the box [lo, hi] (sensor frame, m) from the current direction, near enough that
   /// it fills most of the view.
   void frameBox(const QVector3D& lo, const QVector3D& hi);

@@ -44,14 +44,15 @@
 #include "core/segmentation/segmenter.h"
 #include "widgets/annotation_panel.h"
 #include "widgets/cloud_view.h"
+#include "widgets/help_menu.h"
+#include "widgets/label_layout.h"
+#include "widgets/object_framing.h"
 #include "widgets/parameter_panel.h"
 #include "widgets/parameter_set_picker.h"
 #include "widgets/source_panel.h"
 #include "widgets/wheel_guard.h"
 #include "core/common/build_info.h"
 
-#include <pcl/pcl_config.h>
-#include <vtkVersion.h>
 
 namespace rasor {
 
@@ -369,7 +370,10 @@ void MainWindow::buildMenus() {
   QMenu* view = menuBar()->addMenu(tr("&View"));
   view->setObjectName("menuView");
   view->menuAction()->setObjectName("actionMenuView");
-  QAction* reset_view = view->addAction(tr("&Reset View"), view_, &CloudView::resetCamera);
+  QAction* reset_view = view->addAction(tr("&Reset View"), this, [this] {
+    view_->resetCamera();
+    pivotOnObjects();  // the sensor's view, still rotating about the objects
+  });
   reset_view->setObjectName("actionResetView");
   reset_view->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
   QAction* frame = view->addAction(tr("&Frame Objects"), this, &MainWindow::frameObjects);
@@ -383,18 +387,7 @@ void MainWindow::buildMenus() {
     view->addAction(toggle);
   }
 
-  QMenu* help = menuBar()->addMenu(tr("&Help"));
-  help->setObjectName("menuHelp");
-  help->menuAction()->setObjectName("actionMenuHelp");
-  QAction* keys = help->addAction(tr("&Keyboard Shortcuts"), this, [this] {
-    QMessageBox box(QMessageBox::Information, tr("Keyboard shortcuts"), shortcutList().join("\n"), QMessageBox::Close, this);
-    box.setObjectName("shortcutsBox");
-    box.exec();
-  });
-  keys->setObjectName("actionShortcuts");
-  keys->setShortcut(QKeySequence::HelpContents);
-  QAction* about = help->addAction(tr("&About RASOR"), this, [this] { QMessageBox::about(this, tr("About RASOR"), aboutText()); });
-  about->setObjectName("actionAbout");
+  menuBar()->addMenu(new HelpMenu(this));
 }
 
 // --- settings ----------------------------------------------------------------------------------
@@ -953,45 +946,12 @@ QString MainWindow::defaultAlgorithm() {
   return names.empty() ? QString() : QString::fromStdString(names.front());
 }
 
-QString MainWindow::aboutText() const {
-  return tr("<b>RASOR %1</b><br>Recurring Adaptive Segmentation and Object Recognition: segmentation and "
-            "recognition of RGB-D point clouds.<br><br>Qt %2 (built with %3), VTK %4, PCL %5")
-      .arg(QCoreApplication::applicationVersion().isEmpty() ? QString(RASOR_VERSION) : QCoreApplication::applicationVersion(),
-           qVersion(), QT_VERSION_STR, vtkVersion::GetVTKVersion(), PCL_VERSION_PRETTY);
-}
-
-QStringList MainWindow::shortcutList() const {
-  QStringList out;
-  for (QAction* a : findChildren<QAction*>())
-    if (!a->shortcut().isEmpty())
-      out << QString("%1: %2").arg(a->shortcut().toString(QKeySequence::NativeText), QString(a->text()).remove('&').remove(QChar(0x2026)));
-  out.sort();
-  out << tr("Left drag: rotate about the objects") << tr("Shift + left drag or middle drag: pan")
-      << tr("Wheel: zoom (%1x per notch)").arg(CloudView::kWheelZoomPerNotch)
-      << tr("Click (annotation picking on): name the segment") << tr("Wheel over a slider: scrolls the panel; click it first to edit");
-  return out;
-}
-
 void MainWindow::frameObjects() {
-  if (!segmentation_ || !seg_scan_ || segmentation_->labels.size() != seg_scan_->size()) {
+  const auto box = segmentation_ && seg_scan_ ? objectBounds(*seg_scan_->cloud, segmentation_->labels) : std::nullopt;
+  if (box)
+    view_->frameBox(box->lo, box->hi);
+  else
     view_->resetCamera();
-    return;
-  }
-  const Cloud& cloud = *seg_scan_->cloud;
-  QVector3D lo(1e9f, 1e9f, 1e9f), hi(-1e9f, -1e9f, -1e9f);
-  int n = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (segmentation_->labels[i] == 0 || !std::isfinite(cloud[i].z)) continue;
-    const QVector3D p(cloud[i].x, cloud[i].y, cloud[i].z);
-    lo = QVector3D(std::min(lo.x(), p.x()), std::min(lo.y(), p.y()), std::min(lo.z(), p.z()));
-    hi = QVector3D(std::max(hi.x(), p.x()), std::max(hi.y(), p.y()), std::max(hi.z(), p.z()));
-    ++n;
-  }
-  if (n == 0) {
-    view_->resetCamera();
-    return;
-  }
-  view_->frameBox(lo, hi);
 }
 
 void MainWindow::updateResultTitle() {
@@ -1183,51 +1143,17 @@ void MainWindow::setTextLabels(const QList<QPair<QVector3D, QString>>& labels) {
 }
 
 void MainWindow::updateTextLabels() {
-  // A pick and the recognition of the same segment share one label ("1. MUG · seen BOWL"), so
-  // the two texts are never drawn over each other.
-  constexpr float kSameSegmentM = 0.08f;
-  std::vector<TextLabel> all;
-  std::vector<bool> used(external_labels_.size(), false);
+  std::vector<PickLabel> picks;
   const auto& entries = annotation_->entries();
-  std::vector<TextLabel> picks;
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    if (!entries[i].position) continue;
-    QString text = QString("%1. %2").arg(i + 1).arg(entries[i].name);
-    int best = -1;
-    float best_d = kSameSegmentM;
-    for (std::size_t k = 0; k < external_labels_.size(); ++k) {
-      const float d = (external_labels_[k].position - *entries[i].position).length();
-      if (!used[k] && d < best_d) {
-        best_d = d;
-        best = static_cast<int>(k);
-      }
-    }
-    if (best >= 0) {
-      used[static_cast<std::size_t>(best)] = true;
-      if (external_labels_[static_cast<std::size_t>(best)].text != entries[i].name)
-        text += QString::fromUtf8(" \u00B7 ") + tr("seen %1").arg(external_labels_[static_cast<std::size_t>(best)].text);
-    }
-    picks.push_back({*entries[i].position, text});
-  }
-  for (std::size_t k = 0; k < external_labels_.size(); ++k)
-    if (!used[k]) all.push_back(external_labels_[k]);
-  all.insert(all.end(), picks.begin(), picks.end());
-  view_->setTextLabels(all);
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (entries[i].position) picks.push_back({*entries[i].position, entries[i].name, static_cast<int>(i + 1)});
+  view_->setTextLabels(mergeLabels(picks, external_labels_));
 }
 
 void MainWindow::pivotOnObjects() {
-  if (!segmentation_ || !seg_scan_ || segmentation_->labels.size() != seg_scan_->size()) return;
-  const Cloud& cloud = *seg_scan_->cloud;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (segmentation_->labels[i] != 0 && std::isfinite(cloud[i].z)) {
-      sum += Eigen::Vector3d(cloud[i].x, cloud[i].y, cloud[i].z);
-      ++n;
-    }
-  if (n == 0) return;
-  const Eigen::Vector3d c = sum / n;
-  view_->setPivot(QVector3D(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())));
+  // At the objects' depth on the view axis, not at their centroid: the picture does not jump.
+  if (!segmentation_ || !seg_scan_) return;
+  if (const auto box = objectBounds(*seg_scan_->cloud, segmentation_->labels)) view_->pivotAtDepthOf(box->centroid);
 }
 
 bool MainWindow::pickPoint(int scan_index) {

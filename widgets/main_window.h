@@ -96,6 +96,9 @@ class MainWindow : public QMainWindow {
   double lastSegmentationMs() const { return last_ms_; }
   /// The newest scan (opened, set or streamed).
   ScanPtr currentScan() const { return scan_; }
+  /// The scan the 3-D view shows: in segment colourings the newest frame when the current result
+  /// fits its pixel grid (organized frames of one sensor), else the segmented scan.
+  ScanPtr shownScan() const { return view_scan_; }
   /// The open scene (empty name when the scan was set directly).
   const Scene& currentScene() const { return scene_; }
 
@@ -134,10 +137,6 @@ class MainWindow : public QMainWindow {
   /// Points the camera at the object segments of the shown result (their bounding box fills the
   /// view); the whole cloud without a result. View > Frame Objects.
   void frameObjects();
-  /// The About box's text: version and the Qt, VTK and PCL versions.
-  QString aboutText() const;
-  /// The keyboard shortcuts (Help > Keyboard Shortcuts), one "keys: what" per line.
-  QStringList shortcutList() const;
   /// The algorithm chosen at start: `auto` when registered, else the best shipped one.
   static QString defaultAlgorithm();
 

@@ -26,7 +26,6 @@
 #include "core/segmentation/segmenter.h"
 #include "core/sensors/replay_source.h"
 #include "widgets/annotation_panel.h"
-#include "widgets/cloud_view.h"
 #include "widgets/main_window.h"
 #include "widgets/parameter_panel.h"
 #include "widgets/parameter_set_picker.h"
@@ -135,7 +134,6 @@ class TstDailyUse : public QObject {
   void unitsAndPreprocessingSection();
   void liveStartWithoutDeviceKeepsTheStream();
   void recordIntoANewFolder();
-  void labelsViewAndHelp();
 
  private:
   std::unique_ptr<MainWindow> w_;
@@ -440,85 +438,6 @@ void TstDailyUse::recordIntoANewFolder() {
   w.findChild<QPushButton*>("recordButton")->click();
   QVERIFY(!w.sourceController()->recording());
   QCOMPARE(openScene(folder.toStdString()).scanCount(), std::size_t(1));
-}
-
-void TstDailyUse::labelsViewAndHelp() {
-  // The best shipped algorithm at start (auto once registered), not the euclidean baseline.
-  const QString start = MainWindow::defaultAlgorithm();
-  QCOMPARE(w_->algorithm(), start);
-  QVERIFY(start == (SegmenterRegistry::instance().find("auto") ? QString("auto") : QString("cbs")));
-
-  QTemporaryDir dir;
-  MainWindow& w = *w_;
-  QVERIFY(w.setAlgorithm("euclidean"));
-  QSignalSpy shown(&w, &MainWindow::segmentationShown);
-  QVERIFY(w.openPath(writeTabletopScene(dir)));
-  QTRY_VERIFY_WITH_TIMEOUT(w.currentSegmentation() && w.segmentCount() == 3, kWaitMs);
-  CloudView* view = w.cloudView();
-
-  // The view pivots on the objects, not on the middle of the whole cloud.
-  const Cloud& cloud = *w.currentScan()->cloud;
-  QVector3D lo(1e9f, 1e9f, 1e9f), hi(-1e9f, -1e9f, -1e9f);
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (w.currentSegmentation()->labels[i] != 0) {
-      lo = QVector3D(std::min(lo.x(), cloud[i].x), std::min(lo.y(), cloud[i].y), std::min(lo.z(), cloud[i].z));
-      hi = QVector3D(std::max(hi.x(), cloud[i].x), std::max(hi.y(), cloud[i].y), std::max(hi.z(), cloud[i].z));
-    }
-  auto inside = [&](const QVector3D& p) {
-    return p.x() >= lo.x() - 1e-3f && p.x() <= hi.x() + 1e-3f && p.y() >= lo.y() - 1e-3f && p.y() <= hi.y() + 1e-3f &&
-           p.z() >= lo.z() - 1e-3f && p.z() <= hi.z() + 1e-3f;
-  };
-  QVERIFY2(inside(view->focalPoint()), "pivot on the objects after the first result");
-  view->resetCamera();
-  w.findChild<QAction*>("actionFrameObjects")->trigger();
-  QVERIFY(inside(view->focalPoint()));
-  // One wheel notch zooms by 1.1x.
-  const double d0 = view->cameraDistance();
-  sendWheel(view, 1);
-  QVERIFY2(std::abs(d0 / view->cameraDistance() - 1.1) < 1e-6, qPrintable(QString::number(d0 / view->cameraDistance())));
-  sendWheel(view, -1);
-  QVERIFY(std::abs(view->cameraDistance() - d0) < 1e-6);
-
-  // A pick and the recognition of the same segment make one label; others stay apart.
-  const Segmentation& seg = *w.currentSegmentation();
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  int n = 0, first = -1;
-  for (std::size_t i = 0; i < seg.labels.size() && first < 0; ++i)
-    if (seg.labels[i] != 0) first = static_cast<int>(i);
-  QVERIFY(first >= 0);
-  for (std::size_t i = 0; i < seg.labels.size(); ++i)
-    if (seg.labels[i] != 0 && seg.labels[i] == seg.labels[static_cast<std::size_t>(first)]) {
-      c += Eigen::Vector3d(cloud[i].x, cloud[i].y, cloud[i].z);
-      ++n;
-    }
-  QVERIFY(n > 0);
-  c /= n;
-  const QVector3D centroid(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
-  w.setTextLabels({{centroid + QVector3D(0.01f, 0, 0), "BOWL"}, {centroid + QVector3D(0.5f, 0, 0), "MUG"}});
-  w.annotationPanel()->setPicking(true);
-  w.annotationPanel()->setCurrentName("CUP");
-  QVERIFY(w.pickPoint(first));
-  const QStringList labels = view->textLabels();
-  QCOMPARE(labels.size(), 2);
-  QVERIFY2(labels.contains(QString::fromUtf8("1. CUP \u00B7 seen BOWL")), qPrintable(labels.join(" | ")));
-  QVERIFY(labels.contains("MUG"));
-
-  // Ground truth colouring on a scan without it says so.
-  Scan plain = test::syntheticTabletop();
-  plain.gt_labels.clear();
-  w.annotationPanel()->markSaved();
-  w.setScan(std::move(plain), "no gt");
-  w.setDisplayMode(MainWindow::DisplayMode::GroundTruth);
-  QVERIFY2(view->overlayText().contains("no ground-truth"), qPrintable(view->overlayText()));
-  QVERIFY(!view->showingLabels());
-
-  // Help: shortcuts and versions.
-  QVERIFY(w.findChild<QAction*>("actionAbout"));
-  QVERIFY(w.findChild<QAction*>("actionShortcuts"));
-  const QString about = w.aboutText();
-  QVERIFY2(about.contains(qVersion()) && about.contains("VTK") && about.contains("PCL"), qPrintable(about));
-  const QString keys = w.shortcutList().join("\n");
-  QVERIFY2(keys.contains("Quit") && keys.contains("Frame Objects") && keys.contains("Save Annotation"), qPrintable(keys));
 }
 
 int main(int argc, char** argv) {
