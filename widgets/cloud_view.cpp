@@ -12,6 +12,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/common/math.h"
+
 #include <vtkActor.h>
 #include <vtkCoordinate.h>
 #include <vtkPointPicker.h>
@@ -48,7 +50,7 @@ constexpr double kKinectTanHalfH = 320.0 / 525.0;
 /// Vertical view angle (deg) that shows the Kinect's whole frustum in a view of this aspect.
 double kinectViewAngle(double aspect) {
   const double t = aspect > 0 ? std::max(kKinectTanHalfV, kKinectTanHalfH / aspect) : kKinectTanHalfV;
-  return 2.0 * std::atan(t) * 180.0 / 3.14159265358979323846;
+  return 2.0 * std::atan(t) * 180.0 / kPi;
 }
 
 std::uint8_t dimGrey(const std::uint8_t* rgb) {

@@ -99,6 +99,12 @@ void ParameterPanel::setSchema(const QString& algorithm, const ParameterSchema& 
       if (s.group == g) buildRow(s, form);
     content_layout->addWidget(box);
   }
+  rule_label_ = new QLabel(content_);
+  rule_label_->setObjectName("param_rule_problem");
+  rule_label_->setWordWrap(true);
+  rule_label_->setStyleSheet("color: #c0392b;");
+  rule_label_->hide();
+  content_layout->addWidget(rule_label_);
   content_layout->addStretch(1);
   layout_->addWidget(content_);
   for (const Row& r : rows_) showValue(r);
@@ -279,8 +285,24 @@ void ParameterPanel::commit(const QString& key, const ParamValue& value) {
     showValue(rows_[key]);
     return;
   }
-  emit parametersChanged(params_);
+  if (rulesHold()) emit parametersChanged(params_);
 }
+
+bool ParameterPanel::rulesHold() {
+  QString problem;
+  try {
+    params_.checkRules(schema_, "parameter panel");
+  } catch (const Error& e) {
+    problem = QString::fromStdString(e.what());
+  }
+  if (rule_label_) {
+    rule_label_->setText(problem);
+    rule_label_->setVisible(!problem.isEmpty());
+  }
+  return problem.isEmpty();
+}
+
+QString ParameterPanel::ruleProblem() const { return rule_label_ ? rule_label_->text() : QString(); }
 
 void ParameterPanel::setParameters(const ParameterSet& set) {
   for (const auto& [k, v] : set.values()) {
@@ -292,6 +314,7 @@ void ParameterPanel::setParameters(const ParameterSet& set) {
   }
   params_.setName(set.name());
   for (const Row& r : rows_) showValue(r);
+  rulesHold();
 }
 
 void ParameterPanel::resetToDefaults() {
@@ -299,6 +322,7 @@ void ParameterPanel::resetToDefaults() {
   const bool changed = defaults != params_;
   params_ = defaults;
   for (const Row& r : rows_) showValue(r);
+  rulesHold();
   if (changed) emit parametersChanged(params_);
 }
 

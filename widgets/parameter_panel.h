@@ -13,6 +13,7 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QFormLayout;
+class QLabel;
 class QSlider;
 class QSpinBox;
 class QVBoxLayout;
@@ -50,9 +51,13 @@ class ParameterPanel : public QWidget {
   double sliderValue(const QString& key, int position) const;
   /// Slider position for a value (numeric keys).
   int sliderPosition(const QString& key, double value) const;
+  /// The broken cross-field rule of the values shown ("" when they are consistent); while a rule
+  /// is broken, edits are shown but not sent (object name "param_rule_problem").
+  QString ruleProblem() const;
 
  signals:
-  /// A user-visible value changed; `params` is complete and valid for the schema.
+  /// A user-visible value changed; `params` is complete and valid for the schema, its
+  /// cross-field rules included.
   void parametersChanged(const rasor::ParameterSet& params);
 
  private:
@@ -72,6 +77,8 @@ class ParameterPanel : public QWidget {
   void showValue(const Row& row);
   void numberEdited(const QString& key, double value, bool from_slider);
   void commit(const QString& key, const ParamValue& value);
+  /// Checks the schema's rules on params_ and shows the problem; true when they hold.
+  bool rulesHold();
 
   QString algorithm_;
   ParameterSchema schema_;
@@ -79,6 +86,7 @@ class ParameterPanel : public QWidget {
   QMap<QString, Row> rows_;
   QStringList order_;
   QWidget* content_ = nullptr;
+  QLabel* rule_label_ = nullptr;
   QVBoxLayout* layout_ = nullptr;
   bool updating_ = false;
 };

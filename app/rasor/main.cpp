@@ -8,7 +8,11 @@
 
 #include "widgets/cloud_view.h"
 #include "widgets/main_window.h"
+#include "widgets/parameter_panel.h"
+#include "widgets/parameter_set_picker.h"
 #include "core/common/build_info.h"
+#include "core/common/error.h"
+#include "core/segmentation/segmenter.h"
 
 int main(int argc, char** argv) {
   QCoreApplication::setApplicationName("rasor");
@@ -27,7 +31,10 @@ int main(int argc, char** argv) {
   QCommandLineOption mode("mode", "Colour by rgb, segments, gt or diag (default: segments).", "MODE", "segments");
   QCommandLineOption size("size", "Window size WxH (default 1280x800).", "WxH", "1280x800");
   QCommandLineOption model("model", "VFH recognition model (rasor-cli train): label recognised segments.", "FILE");
-  parser.addOptions({screenshot, algorithm, mode, size, model});
+  QCommandLineOption params("params", "Parameter-set JSON file (as rasor-cli segment --params); selects its algorithm "
+                                      "unless --algorithm is given.", "FILE");
+  QCommandLineOption set("set", "Override one parameter: key=value (repeatable, as rasor-cli segment --set).", "KEY=VALUE");
+  parser.addOptions({screenshot, algorithm, mode, size, model, params, set});
 
   // --help and --version must work without a display, i.e. before the QApplication exists.
   for (int i = 1; i < argc; ++i) {
@@ -60,6 +67,22 @@ int main(int argc, char** argv) {
   if (parser.isSet(algorithm) && !window.setAlgorithm(parser.value(algorithm))) {
     std::cerr << "rasor: unknown algorithm '" << parser.value(algorithm).toStdString() << "'" << std::endl;
     return 2;
+  }
+  if (parser.isSet(params) || parser.isSet(set)) {
+    // The same validation as the CLI: unknown keys, ranges and cross-field rules fail here.
+    try {
+      const std::string file = parser.value(params).toStdString();
+      if (!file.empty() && !parser.isSet(algorithm) && rasor::isParameterSetFile(file))
+        window.setAlgorithm(QString::fromStdString(rasor::loadParameterSetFile(file).algorithm()));
+      std::vector<std::string> assignments;
+      for (const QString& a : parser.values(set)) assignments.push_back(a.toStdString());
+      const rasor::ParameterSet chosen = rasor::buildParameterSet(window.algorithm().toStdString(), file, assignments);
+      window.parameterPanel()->setParameters(chosen);
+      window.parameterSetPicker()->compareWith(window.parameterPanel()->parameters());
+    } catch (const rasor::Error& e) {
+      std::cerr << "rasor: " << e.what() << std::endl;
+      return 2;
+    }
   }
   const QString m = parser.value(mode).toLower();
   if (m == "diag" || m == "diagnostics")
