@@ -17,6 +17,7 @@ namespace rasor::test {
 const char* defaultDataDir() { return \"${RASOR_DEFAULT_DATA}\"; }
 const char* outputDir() { return \"${RASOR_TEST_OUTPUT_DIR}\"; }
 const char* cliPath() { return \"$<TARGET_FILE:rasor-cli>\"; }
+const char* guiPath() { return \"$<TARGET_FILE:rasor>\"; }
 }  // namespace rasor::test
 ")
 add_library(rasor_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.cpp)
@@ -37,6 +38,9 @@ function(rasor_add_tests kind labels)
     endif()
     if(kind STREQUAL "cli")
       add_dependencies(${target} rasor-cli)
+    endif()
+    if(kind STREQUAL "widgets")
+      add_dependencies(${target} rasor)  # tests of the command line run the GUI binary
     endif()
     if(kind STREQUAL "render")
       add_test(NAME ${target} COMMAND xvfb-run -a -s "-screen 0 1280x800x24" $<TARGET_FILE:${target}>)

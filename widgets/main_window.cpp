@@ -790,7 +790,7 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   // In segment modes the view keeps the newest *segmented* frame, so colours never sit on the
   // wrong points; RGB and ground truth show every frame at once.
   applyDisplayMode();
-  if (!panel_->algorithm().isEmpty()) {
+  if (!panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
     const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters(),
                                         SegmentationWorker::Preempt::KeepRunning);
     requests_[id] = {scan_, true};
@@ -924,7 +924,8 @@ QString MainWindow::algorithm() const { return panel_->algorithm(); }
 bool MainWindow::setParameterSet(const QString& name) { return set_picker_->choose(name); }
 
 quint64 MainWindow::resegment() {
-  if (!scan_ || panel_->algorithm().isEmpty()) return 0;
+  // A broken cross-field rule is shown in the panel; its set would only fail in the worker.
+  if (!scan_ || panel_->algorithm().isEmpty() || !panel_->ruleProblem().isEmpty()) return 0;
   busy_label_->setText(tr("Segmenting…"));
   const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters());
   requests_[id] = {scan_, false};

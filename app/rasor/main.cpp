@@ -8,8 +8,11 @@
 
 #include "widgets/cloud_view.h"
 #include "widgets/main_window.h"
+#include "widgets/parameter_options.h"
 #include "widgets/replay_bench.h"
 #include "core/common/build_info.h"
+#include "core/common/error.h"
+#include "core/segmentation/segmenter.h"
 
 int main(int argc, char** argv) {
   QCoreApplication::setApplicationName("rasor");
@@ -28,11 +31,13 @@ int main(int argc, char** argv) {
   QCommandLineOption mode("mode", "Colour by rgb, segments, gt or diag (default: segments).", "MODE", "segments");
   QCommandLineOption size("size", "Window size WxH (default 1280x800).", "WxH", "1280x800");
   QCommandLineOption model("model", "VFH recognition model (rasor-cli train): label recognised segments.", "FILE");
-  parser.addOptions({screenshot, algorithm, mode, size, model});
+  QCommandLineOption params("params", "Parameter-set JSON file (as rasor-cli segment --params); selects its algorithm "
+                                      "unless --algorithm is given.", "FILE");
+  QCommandLineOption set("set", "Override one parameter: key=value (repeatable, as rasor-cli segment --set).", "KEY=VALUE");
   QCommandLineOption bench_replay("bench-replay", "Replay FOLDER looped at 30 Hz in the real window, print frames/s "
                                                   "received, segmented and shown and stage medians, quit.", "FOLDER");
   QCommandLineOption bench_seconds("seconds", "Length of --bench-replay (default 20 s).", "N", "20");
-  parser.addOptions({bench_replay, bench_seconds});
+  parser.addOptions({screenshot, algorithm, mode, size, model, params, set, bench_replay, bench_seconds});
 
   // --help and --version must work without a display, i.e. before the QApplication exists.
   for (int i = 1; i < argc; ++i) {
@@ -70,6 +75,22 @@ int main(int argc, char** argv) {
   if (parser.isSet(algorithm) && !window.setAlgorithm(parser.value(algorithm))) {
     std::cerr << "rasor: unknown algorithm '" << parser.value(algorithm).toStdString() << "'" << std::endl;
     return 2;
+  }
+  if (parser.isSet(params) || parser.isSet(set)) {
+    // The same parsing and validation as rasor-cli segment: unknown keys, ranges and cross-field
+    // rules fail here, naming the file or the key.
+    try {
+      std::vector<std::string> assignments;
+      for (const QString& a : parser.values(set)) assignments.push_back(a.toStdString());
+      const rasor::ParameterSet chosen =
+          rasor::parameterSetFromOptions(parser.value(algorithm).toStdString(), parser.value(params).toStdString(),
+                                         assignments, window.algorithm().toStdString());
+      const QString origin = parser.isSet(params) ? parser.value(params) : QString("--set");
+      window.adoptParameterSet(chosen, origin + (assignments.empty() ? QString() : " " + parser.values(set).join(" ")));
+    } catch (const rasor::Error& e) {
+      std::cerr << "rasor: " << e.what() << std::endl;
+      return 2;
+    }
   }
   const QString m = parser.value(mode).toLower();
   if (m == "diag" || m == "diagnostics")

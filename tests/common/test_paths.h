@@ -9,5 +9,7 @@ const char* defaultDataDir();
 const char* outputDir();
 /// The rasor-cli binary of this build.
 const char* cliPath();
+/// The rasor (GUI) binary of this build.
+const char* guiPath();
 
 }  // namespace rasor::test
