@@ -10,12 +10,14 @@
 #include <QSignalBlocker>
 #include <QSlider>
 #include <QSpinBox>
+#include <QToolButton>
 #include <QVBoxLayout>
 
 #include <algorithm>
 #include <cmath>
 
 #include "core/common/error.h"
+#include "widgets/wheel_guard.h"
 
 namespace rasor {
 
@@ -47,6 +49,13 @@ QString formatNumber(const ParameterSpec& s, double v) {
 }
 
 }  // namespace
+
+QString ParameterPanel::displayUnit(const std::string& unit) {
+  QString u = QString::fromStdString(unit);
+  u.replace("^2", QStringLiteral("\u00B2")).replace("^3", QStringLiteral("\u00B3"));
+  if (u == "deg") u = QStringLiteral("\u00B0");
+  return u;
+}
 
 ParameterPanel::ParameterPanel(QWidget* parent) : QWidget(parent) {
   layout_ = new QVBoxLayout(this);
@@ -87,20 +96,57 @@ void ParameterPanel::setSchema(const QString& algorithm, const ParameterSchema& 
   auto* content_layout = new QVBoxLayout(content_);
   content_layout->setContentsMargins(0, 0, 0, 0);
 
+  // The algorithm's own parameters first; the shared preprocessing (crop box, voxel grid) is
+  // rarely touched, so it comes last and starts collapsed.
   std::vector<std::string> groups;
   for (const auto& s : schema_.specs())
-    if (std::find(groups.begin(), groups.end(), s.group) == groups.end()) groups.push_back(s.group);
+    if (s.group != "preprocess" && std::find(groups.begin(), groups.end(), s.group) == groups.end())
+      groups.push_back(s.group);
+  for (const auto& s : schema_.specs())
+    if (s.group == "preprocess") {
+      groups.push_back(s.group);
+      break;
+    }
   for (const auto& g : groups) {
-    auto* box = new QGroupBox(groupTitle(g), content_);
-    box->setObjectName(QString::fromStdString("group_" + g));
+    const QString name = QString::fromStdString("group_" + g);
+    auto* box = new QGroupBox(content_);
+    box->setObjectName(name);
     auto* form = new QFormLayout(box);
     form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
+    form->setContentsMargins(6, 4, 6, 4);
     for (const auto& s : schema_.specs())
       if (s.group == g) buildRow(s, form);
+    if (g == "preprocess") {
+      auto* toggle = new QToolButton(content_);
+      toggle->setObjectName(name + "_toggle");
+      toggle->setCheckable(true);
+      toggle->setChecked(preprocess_open_);
+      toggle->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+      toggle->setArrowType(preprocess_open_ ? Qt::DownArrow : Qt::RightArrow);
+      toggle->setText(tr("%1 (crop box, voxel grid)").arg(groupTitle(g)));
+      toggle->setAutoRaise(true);
+      toggle->setToolTip(tr("Show or hide the shared preprocessing parameters"));
+      box->setVisible(preprocess_open_);
+      connect(toggle, &QToolButton::toggled, this, [this, box, toggle](bool on) {
+        preprocess_open_ = on;
+        toggle->setArrowType(on ? Qt::DownArrow : Qt::RightArrow);
+        box->setVisible(on);
+      });
+      content_layout->addWidget(toggle);
+    } else {
+      box->setTitle(groupTitle(g));
+    }
     content_layout->addWidget(box);
   }
+  rule_label_ = new QLabel(content_);
+  rule_label_->setObjectName("param_rule_problem");
+  rule_label_->setWordWrap(true);
+  rule_label_->setStyleSheet("color: #c0392b;");
+  rule_label_->hide();
+  content_layout->addWidget(rule_label_);
   content_layout->addStretch(1);
   layout_->addWidget(content_);
+  WheelGuard::install(content_);
   for (const Row& r : rows_) showValue(r);
 }
 
@@ -112,7 +158,7 @@ void ParameterPanel::buildRow(const ParameterSpec& spec, QFormLayout* form) {
   if (spec.type == ParamType::Int || spec.type == ParamType::Double) {
     tip += QString("\nRange %1 to %2%3, step %4.")
                .arg(formatNumber(spec, spec.min), formatNumber(spec, spec.max),
-                    spec.unit.empty() ? QString() : " " + QString::fromStdString(spec.unit),
+                    spec.unit.empty() ? QString() : " " + displayUnit(spec.unit),
                     formatNumber(spec, spec.step));
   }
   tip += QString("\nKey: %1").arg(key);
@@ -165,7 +211,8 @@ void ParameterPanel::buildRow(const ParameterSpec& spec, QFormLayout* form) {
       row.slider->setRange(0, row.positions);
       row.slider->setPageStep(std::max(1, row.positions / 10));
       h->addWidget(row.slider, 3);
-      const QString suffix = spec.unit.empty() ? QString() : " " + QString::fromStdString(spec.unit);
+      const QString unit = displayUnit(spec.unit);
+      const QString suffix = unit.isEmpty() ? QString() : (unit == QStringLiteral("\u00B0") ? unit : " " + unit);
       if (spec.type == ParamType::Int) {
         row.int_spin = new QSpinBox(row.row);
         row.int_spin->setObjectName("param_" + key + "_spin");
@@ -279,8 +326,24 @@ void ParameterPanel::commit(const QString& key, const ParamValue& value) {
     showValue(rows_[key]);
     return;
   }
-  emit parametersChanged(params_);
+  if (rulesHold()) emit parametersChanged(params_);
 }
+
+bool ParameterPanel::rulesHold() {
+  QString problem;
+  try {
+    params_.checkRules(schema_, "parameter panel");
+  } catch (const Error& e) {
+    problem = QString::fromStdString(e.what());
+  }
+  if (rule_label_) {
+    rule_label_->setText(problem);
+    rule_label_->setVisible(!problem.isEmpty());
+  }
+  return problem.isEmpty();
+}
+
+QString ParameterPanel::ruleProblem() const { return rule_label_ ? rule_label_->text() : QString(); }
 
 void ParameterPanel::setParameters(const ParameterSet& set) {
   for (const auto& [k, v] : set.values()) {
@@ -292,6 +355,7 @@ void ParameterPanel::setParameters(const ParameterSet& set) {
   }
   params_.setName(set.name());
   for (const Row& r : rows_) showValue(r);
+  rulesHold();
 }
 
 void ParameterPanel::resetToDefaults() {
@@ -299,6 +363,7 @@ void ParameterPanel::resetToDefaults() {
   const bool changed = defaults != params_;
   params_ = defaults;
   for (const Row& r : rows_) showValue(r);
+  rulesHold();
   if (changed) emit parametersChanged(params_);
 }
 

@@ -13,6 +13,7 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QFormLayout;
+class QLabel;
 class QSlider;
 class QSpinBox;
 class QVBoxLayout;
@@ -46,13 +47,20 @@ class ParameterPanel : public QWidget {
   QSlider* slider(const QString& key) const;
   QWidget* spinBox(const QString& key) const;
 
+  /// A schema unit as shown: "m^2" as "m²", "deg" as "°".
+  static QString displayUnit(const std::string& unit);
+
   /// Value a slider position stands for (numeric keys; clamped to the range).
   double sliderValue(const QString& key, int position) const;
   /// Slider position for a value (numeric keys).
   int sliderPosition(const QString& key, double value) const;
+  /// The broken cross-field rule of the values shown ("" when they are consistent); while a rule
+  /// is broken, edits are shown but not sent (object name "param_rule_problem").
+  QString ruleProblem() const;
 
  signals:
-  /// A user-visible value changed; `params` is complete and valid for the schema.
+  /// A user-visible value changed; `params` is complete and valid for the schema, its
+  /// cross-field rules included.
   void parametersChanged(const rasor::ParameterSet& params);
 
  private:
@@ -72,6 +80,8 @@ class ParameterPanel : public QWidget {
   void showValue(const Row& row);
   void numberEdited(const QString& key, double value, bool from_slider);
   void commit(const QString& key, const ParamValue& value);
+  /// Checks the schema's rules on params_ and shows the problem; true when they hold.
+  bool rulesHold();
 
   QString algorithm_;
   ParameterSchema schema_;
@@ -79,8 +89,11 @@ class ParameterPanel : public QWidget {
   QMap<QString, Row> rows_;
   QStringList order_;
   QWidget* content_ = nullptr;
+  QLabel* rule_label_ = nullptr;
   QVBoxLayout* layout_ = nullptr;
   bool updating_ = false;
+  /// Whether the preprocessing section is expanded (kept across algorithm switches).
+  bool preprocess_open_ = false;
 };
 
 }  // namespace rasor

@@ -84,7 +84,7 @@ void TstMainWindow::panelHasOneEditorPerKey() {
         QVERIFY(spin);
         const QString suffix = s.type == ParamType::Int ? qobject_cast<QSpinBox*>(spin)->suffix()
                                                          : qobject_cast<QDoubleSpinBox*>(spin)->suffix();
-        QCOMPARE(suffix.trimmed(), QString::fromStdString(s.unit));
+        QCOMPARE(suffix.trimmed(), ParameterPanel::displayUnit(s.unit));
         break;
       }
       case ParamType::Bool:
@@ -297,6 +297,7 @@ void TstMainWindow::openWrittenPcdWithGroundTruth() {
 
   MainWindow w;
   w.setErrorDialogsEnabled(false);
+  QVERIFY(w.setAlgorithm("euclidean"));  // the known answer below is the baseline's
   QSignalSpy shown(&w, &MainWindow::segmentationShown);
   QSignalSpy scans(&w, &MainWindow::scanShown);
   QVERIFY(w.openPath(path));
@@ -387,6 +388,7 @@ void TstMainWindow::windowShowsWithoutOpenGl() {
   if (CloudView::openGlAvailable()) QSKIP("this platform has OpenGL; the render tests cover it");
   MainWindow w;
   w.setErrorDialogsEnabled(false);
+  QVERIFY(w.setAlgorithm("euclidean"));
   QVERIFY(w.findChild<QWidget*>("cloudViewPlaceholder"));
   QVERIFY(!w.findChild<CloudView*>());
   w.show();
