@@ -13,6 +13,7 @@
 #include <string>
 
 #include "core/common/error.h"
+#include "common/dominant_labels.h"
 #include "common/shared_preprocess.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
@@ -68,23 +69,7 @@ Scan texturedBox() {
        "primitives": [{"type": "box", "position": [0, 0, 0.05], "size": [0.10, 0.08, 0.10], "material": [40, 70, 180]}]}])");
 }
 
-/// For every ground-truth object: the predicted label covering most of it and that share.
-std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const std::vector<std::uint32_t>& gt,
-                                                                        const std::vector<std::uint32_t>& pred) {
-  std::map<std::uint32_t, std::map<std::uint32_t, int>> counts;
-  std::map<std::uint32_t, int> sizes;
-  for (std::size_t i = 0; i < gt.size(); ++i)
-    if (gt[i]) {
-      ++counts[gt[i]][pred[i]];
-      ++sizes[gt[i]];
-    }
-  std::map<std::uint32_t, std::pair<std::uint32_t, double>> out;
-  for (const auto& [g, c] : counts) {
-    auto best = std::max_element(c.begin(), c.end(), [](auto& a, auto& b) { return a.second < b.second; });
-    out[g] = {best->first, double(best->second) / sizes[g]};
-  }
-  return out;
-}
+using test::dominantLabels;
 
 /// Share of the table's valid pixels that came back as object candidates.
 double tableAsObject(const Scan& scan, const Segmentation& r) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/dominant_labels.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
 #include "core/grouping/grouping.h"
@@ -61,20 +62,7 @@ const char* kTouchingBoxes = R"({
 
 /// Per ground-truth object: the predicted label covering most of it and that share.
 std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const Scan& scan, const std::vector<std::uint32_t>& pred) {
-  const auto gt = scan.groundTruthObjects();
-  std::map<std::uint32_t, std::map<std::uint32_t, int>> counts;
-  std::map<std::uint32_t, int> sizes;
-  for (std::size_t i = 0; i < gt.size(); ++i)
-    if (gt[i]) {
-      ++counts[gt[i]][pred[i]];
-      ++sizes[gt[i]];
-    }
-  std::map<std::uint32_t, std::pair<std::uint32_t, double>> out;
-  for (const auto& [g, c] : counts) {
-    auto best = std::max_element(c.begin(), c.end(), [](auto& a, auto& b) { return a.second < b.second; });
-    out[g] = {best->first, double(best->second) / sizes[g]};
-  }
-  return out;
+  return test::dominantLabels(scan.groundTruthObjects(), pred);
 }
 
 std::string readAll(const std::string& path) {

@@ -8,6 +8,7 @@
 #include <random>
 #include <nlohmann/json.hpp>
 
+#include "common/dominant_labels.h"
 #include "core/common/error.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
@@ -40,23 +41,7 @@ Scan touchingBoxes() {
   return synth::renderScan(*synth::parseSceneDescription(scene, "tst_lccp"), 0, 3);
 }
 
-/// For every ground-truth object: the predicted label covering most of it and that share.
-std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const std::vector<std::uint32_t>& gt,
-                                                                        const std::vector<std::uint32_t>& pred) {
-  std::map<std::uint32_t, std::map<std::uint32_t, int>> counts;
-  std::map<std::uint32_t, int> sizes;
-  for (std::size_t i = 0; i < gt.size(); ++i)
-    if (gt[i]) {
-      ++counts[gt[i]][pred[i]];
-      ++sizes[gt[i]];
-    }
-  std::map<std::uint32_t, std::pair<std::uint32_t, double>> out;
-  for (const auto& [g, c] : counts) {
-    auto best = std::max_element(c.begin(), c.end(), [](auto& a, auto& b) { return a.second < b.second; });
-    out[g] = {best->first, double(best->second) / sizes[g]};
-  }
-  return out;
-}
+using test::dominantLabels;
 
 }  // namespace
 
