@@ -27,6 +27,12 @@ std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float
   std::vector<float> cand_d2(n);
   std::vector<std::uint32_t> cand_q(n);
   std::vector<float> best(static_cast<std::size_t>(k));
+  std::vector<float> near_d2(n);
+  std::vector<std::uint32_t> near_q(n);
+  // A k-th distance varies little between neighbouring voxels: with 1.2x almost every point passes
+  // with a short list (a wider margin lets more candidates into the top-k, a narrower one fails more).
+  constexpr float kGuessMargin = 1.44f;  // on squared distances: 1.2x the distance
+  float prev_cut = INFINITY;
   grid.sweepPositions(1, [&](const std::uint32_t pos, auto&& ranges) {
     const float px = X[pos], py = Y[pos], pz = Z[pos];
     // The point's own row first: its nearest neighbours are there, so the top-k threshold
@@ -53,6 +59,23 @@ std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float
       nc += len;
     }
     if (nc < 3) return;
+    // Most candidates lie far beyond the k-th distance. Neighbouring points have about the same
+    // k-th distance, so the previous point's (with a margin) pre-filters them in one branch-free
+    // pass that keeps their order. When at least k candidates pass, every candidate within the
+    // k-th distance passed, so the top-k below and the covariance see exactly what they would
+    // see over all candidates; otherwise they run over all of them.
+    const float* cd = cand_d2.data();
+    const std::uint32_t* cq = cand_q.data();
+    if (nc > k && prev_cut < INFINITY) {
+      const float guess = prev_cut * kGuessMargin;
+      int ns = 0;
+      for (int c = 0; c < nc; ++c) {
+        near_d2[ns] = cand_d2[c];
+        near_q[ns] = cand_q[c];
+        ns += cand_d2[c] <= guess ? 1 : 0;
+      }
+      if (ns >= k) cd = near_d2.data(), cq = near_q.data(), nc = ns;
+    }
     // The k-th smallest distance (duplicates counted) from a sorted top-k list: after the first
     // k candidates almost every comparison rejects, so the branch predicts well (a selection
     // over all candidates mispredicts about every other comparison).
@@ -60,7 +83,7 @@ std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float
     if (nc > k) {
       int nb = 0;
       for (int c = 0; c < nc; ++c) {
-        const float d2 = cand_d2[c];
+        const float d2 = cd[c];
         if (nb == k && !(d2 < best[k - 1])) continue;
         int at = nb < k ? nb++ : k - 1;
         while (at > 0 && best[at - 1] > d2) {
@@ -71,13 +94,14 @@ std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float
       }
       cut = best[k - 1];
     }
+    prev_cut = cut;
     // Covariance about the neighbourhood mean, in coordinates relative to p for precision.
     Eigen::Vector3f sum = Eigen::Vector3f::Zero();
     Eigen::Matrix3f sq = Eigen::Matrix3f::Zero();
     int count = 0;
     for (int c = 0; c < nc && count < k; ++c) {
-      if (!(cand_d2[c] <= cut)) continue;
-      const std::uint32_t q = cand_q[c];
+      if (!(cd[c] <= cut)) continue;
+      const std::uint32_t q = cq[c];
       const Eigen::Vector3f d(X[q] - px, Y[q] - py, Z[q] - pz);
       sum += d;
       sq.noalias() += d * d.transpose();
