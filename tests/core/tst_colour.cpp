@@ -175,6 +175,33 @@ class TestColour : public QObject {
     QVERIFY(std::fabs(sum - 1.f) < 1e-5f);
   }
 
+  /// colourHistogram takes a table-driven path for 8-bit channels; it must give the same sums as
+  /// addColour, bit for bit, for every colour (the shipped model's histograms were made by it).
+  void eightBitPathEqualsAddColour() {
+    Cloud c;
+    c.resize(256);
+    std::vector<int> idx(256);
+    for (int i = 0; i < 256; ++i) {
+      idx[i] = i;
+      c.points[i].x = c.points[i].y = 0.f;
+      c.points[i].z = 1.f;
+    }
+    int differing = 0;
+    for (int r = 0; r < 256; ++r)
+      for (int g = 0; g < 256; ++g) {
+        ColourHistogram ref{};
+        for (int b = 0; b < 256; ++b) {
+          c.points[b].r = static_cast<std::uint8_t>(r), c.points[b].g = static_cast<std::uint8_t>(g);
+          c.points[b].b = static_cast<std::uint8_t>(b);
+          addColour(ref, float(r), float(g), float(b));
+        }
+        for (float& v : ref) v = static_cast<float>(v / 256.0);
+        const ColourHistogram h = colourHistogram(c, idx);
+        differing += std::memcmp(h.data(), ref.data(), sizeof(float) * kColourBins) != 0;
+      }
+    QCOMPARE(differing, 0);
+  }
+
   /// The known answers: same size and shape, another colour: rejected; the model's colour: named.
   void otherColourIsRejected() {
     int named = 0, rejected = 0, named_without_colour = 0;
