@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/recognition/chi_block.h"
 
 namespace rasor {
 
@@ -33,13 +34,6 @@ void offer(std::vector<Neighbour>& best, int k, int view, float e) {
   if (static_cast<int>(best.size()) == k && !before(n, best.back())) return;
   best.insert(std::upper_bound(best.begin(), best.end(), n, before), n);
   if (static_cast<int>(best.size()) > k) best.pop_back();
-}
-
-/// Chi-square terms of a compact block.
-template <int N>
-float chiBlock(const float* a, const float* b) {
-  const Eigen::Map<const Eigen::Array<float, N, 1>> x(a), y(b);
-  return ((x - y).square() / (x + y + 1e-30f)).sum();
 }
 
 }  // namespace
@@ -73,7 +67,7 @@ std::vector<Neighbour> nearestDescriptors(const VfhModel& model, const VfhHistog
     const float* v = ix.values.data() + i * static_cast<std::size_t>(ix.stride);
     float e = dead;
     // Bins in falling order of weight: most rows exceed the bound after a block or two.
-    for (int j = 0; j < ix.stride && !(e > b); j += kBlock) e += chiBlock<kBlock>(qc.data() + j, v + j);
+    for (int j = 0; j < ix.stride && !(e > b); j += kBlock) e += detail::chiBlock<kBlock>(qc.data() + j, v + j);
     if (!(e > b)) offer(best, k, static_cast<int>(i), e);
   }
   return best;

@@ -1,13 +1,14 @@
 #include "core/recognition/vfh.h"
 
 #include <pcl/features/vfh.h>
-#include <pcl/search/kdtree.h>
+#include <pcl/search/brute_force.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "core/geometry/normals.h"
+#include "core/recognition/chi_block.h"
 #include "core/preprocess/preprocess.h"
 
 namespace rasor {
@@ -47,7 +48,8 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   PreprocessParams pp;
   pp.crop = false;
   pp.leaf = params.leaf;
-  const Preprocessed vox = preprocess(sub, pp);
+  // Uncached: sub is this call's own cloud, never one a cache could know.
+  const Preprocessed vox = preprocessUncached(sub, pp);
   const Cloud& v = *vox.cloud;
   const auto normals = estimateNormalsKnn(v, params.normal_k, params.normal_cell);
 
@@ -77,8 +79,9 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   pcl::VFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::VFHSignature308> vfh;
   vfh.setInputCloud(xyz);
   vfh.setInputNormals(nrm);
-  // VFH itself uses no neighbourhoods, but PCL's Feature insists on a search object.
-  vfh.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>(false)));
+  // VFH itself uses no neighbourhoods, but PCL's Feature insists on a search object; brute force
+  // costs nothing to set up (a k-d tree would be built for nothing: 0.1 ms per segment).
+  vfh.setSearchMethod(pcl::search::BruteForce<pcl::PointXYZ>::Ptr(new pcl::search::BruteForce<pcl::PointXYZ>(false)));
   vfh.setViewPoint(0.f, 0.f, 0.f);
   vfh.setFillSizeComponent(params.size_component);
   vfh.setNormalizeBins(true);
@@ -102,15 +105,6 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
 
 namespace {
 
-/// Chi-square terms of bins [i0, i0 + N): fixed-size Eigen arrays so the sum runs in SIMD
-/// packets on any x86-64 (the scalar loop's sequential float sum cannot be vectorised).
-/// t == 0 implies d == 0: 0 / (t + tiny) avoids a branch.
-template <int N>
-float chiBlock(const float* a, const float* b) {
-  const Eigen::Map<const Eigen::Array<float, N, 1>> x(a), y(b);
-  return ((x - y).square() / (x + y + 1e-30f)).sum();
-}
-
 float chiTail(const float* a, const float* b, int n) {
   float s = 0.f;
   for (int i = 0; i < n; ++i) {
@@ -131,7 +125,7 @@ float chiSquareBounded(const float* a, const float* b, float bound, int n) {
   constexpr int kBlock = 32;
   auto range = [&](int i0, int i1, float& s) {
     for (; i0 + kBlock <= i1; i0 += kBlock) {
-      s += chiBlock<kBlock>(a + i0, b + i0);
+      s += detail::chiBlock<kBlock>(a + i0, b + i0);
       if (s > bound) return false;
     }
     if (i0 < i1) s += chiTail(a + i0, b + i0, i1 - i0);
