@@ -17,11 +17,13 @@ namespace rasor {
 namespace {
 
 /// One preprocessing per distinct crop/voxel parameters for the candidates of one scan; asks
-/// the cache of the calling thread first (a sweep's per-scan cache).
+/// the cache of the calling thread first (a sweep's per-scan cache). Any other cloud a candidate
+/// preprocesses (a segment it describes or refines) is not the scan's and is computed normally.
 class CandidateCache : public PreprocessCache {
  public:
-  explicit CandidateCache(PreprocessCache* outer) : outer_(outer) {}
+  CandidateCache(const Cloud* scan_cloud, PreprocessCache* outer) : scan_cloud_(scan_cloud), outer_(outer) {}
   std::shared_ptr<const Preprocessed> lookup(const Cloud& input, const PreprocessParams& params) override {
+    if (&input != scan_cloud_) return nullptr;
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [p, pre] : done_)
       if (samePreprocessing(p, params)) return pre;
@@ -32,6 +34,7 @@ class CandidateCache : public PreprocessCache {
   }
 
  private:
+  const Cloud* scan_cloud_;
   PreprocessCache* outer_;
   std::mutex mutex_;
   std::vector<std::pair<PreprocessParams, std::shared_ptr<const Preprocessed>>> done_;
@@ -76,7 +79,7 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
                            bool features, const grouping::Model* model) {
   CandidateRun run;
   run.segmentations.resize(sets.size());
-  CandidateCache cache(currentPreprocessCache());
+  CandidateCache cache(scan.cloud.get(), currentPreprocessCache());
   CancelOnlySink cancel(progress);
   std::exception_ptr failure;
   std::mutex failure_mutex;
