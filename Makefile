@@ -39,7 +39,8 @@ run: build
 test: build
 	cd $(BUILD_DIR) && RASOR_DATA=$(RASOR_DATA) ctest --output-on-failure -j $(JOBS) --no-tests=error
 
-# Refreshes the committed README pictures (resources/screenshots) from the render test.
+# Refreshes the committed README pictures (resources/screenshots) and the render baselines
+# (tests/render/baselines) from the render test; the suite itself only compares against them.
 screenshots: build
 	cd $(BUILD_DIR) && RASOR_DATA=$(RASOR_DATA) RASOR_UPDATE_SCREENSHOTS=1 ctest -L render --output-on-failure
 

@@ -1,7 +1,8 @@
 // Render tests: the main window on a real X server (xvfb, xcb platform). They check that the
-// GL view really draws the segment colours, reacts to the mouse, and they write the PNGs used
-// for the README.
+// GL view really draws the segment colours and reacts to the mouse, compare the frames with the
+// committed baselines in tests/render/baselines, and write the PNGs used for the README.
 #include <QApplication>
+#include <QDir>
 #include <QElapsedTimer>
 #include <QFileInfo>
 #include <QMouseEvent>
@@ -10,6 +11,7 @@
 #include <QWheelEvent>
 #include <QtTest>
 
+#include <algorithm>
 #include <map>
 
 #include <vtkRenderer.h>
@@ -66,6 +68,74 @@ int differingPixels(const QImage& a, const QImage& b) {
     for (int x = 0; x < a.width(); ++x) n += a.pixel(x, y) != b.pixel(x, y);
   return n;
 }
+
+/// A pixel differs when one of its channels is more than this many units away from the baseline:
+/// llvmpipe renders the same frame identically on one machine, but its rounding may move an edge
+/// by a pixel between Mesa builds.
+constexpr int kChannelTolerance = 24;
+/// Share of differing pixels still accepted: a moved edge, not a missing label or a wrong colour.
+constexpr double kDifferingShare = 0.002;
+
+/// Compares a rendered view with its committed baseline (tests/render/baselines/NAME.png). Under
+/// `make screenshots` (RASOR_UPDATE_SCREENSHOTS) it rewrites the baseline instead; the suite
+/// itself never touches the source tree. Returns an empty string on a match, else the reason,
+/// with the paths of the actual image and of a difference image (differing pixels in red).
+QString compareWithBaseline(const QImage& rendered, const QString& name) {
+  const QString path = QString::fromStdString(rasor::sourceDir()) + "/tests/render/baselines/" + name + ".png";
+  const QImage actual = rendered.convertToFormat(QImage::Format_RGB32);
+  if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS")) {
+    QDir().mkpath(QFileInfo(path).absolutePath());
+    return actual.save(path, "PNG") ? QString() : "cannot write " + path;
+  }
+  const QImage ref = QImage(path).convertToFormat(QImage::Format_RGB32);
+  if (ref.isNull()) return path + ": no baseline (make screenshots writes it)";
+  const QString actual_path = QString::fromStdString(test::outputPath(name + "-actual.png"));
+  if (actual.size() != ref.size()) {
+    actual.save(actual_path);
+    return QString("%1: rendered %2x%3, baseline %4x%5 (actual image: %6)")
+        .arg(path)
+        .arg(actual.width())
+        .arg(actual.height())
+        .arg(ref.width())
+        .arg(ref.height())
+        .arg(actual_path);
+  }
+  QImage diff(actual.size(), QImage::Format_RGB32);
+  qint64 differing = 0;
+  for (int y = 0; y < actual.height(); ++y) {
+    const auto* a = reinterpret_cast<const QRgb*>(actual.constScanLine(y));
+    const auto* b = reinterpret_cast<const QRgb*>(ref.constScanLine(y));
+    auto* d = reinterpret_cast<QRgb*>(diff.scanLine(y));
+    for (int x = 0; x < actual.width(); ++x) {
+      const int delta = std::max({std::abs(qRed(a[x]) - qRed(b[x])), std::abs(qGreen(a[x]) - qGreen(b[x])),
+                                  std::abs(qBlue(a[x]) - qBlue(b[x]))});
+      const bool off = delta > kChannelTolerance;
+      differing += off;
+      const int grey = qGray(a[x]) / 3;  // the scene dimmed, so the red pixels stand out
+      d[x] = off ? qRgb(255, 0, 0) : qRgb(grey, grey, grey);
+    }
+  }
+  const qint64 pixels = static_cast<qint64>(actual.width()) * actual.height();
+  if (differing <= static_cast<qint64>(kDifferingShare * static_cast<double>(pixels))) return QString();
+  const QString diff_path = QString::fromStdString(test::outputPath(name + "-diff.png"));
+  actual.save(actual_path);
+  diff.save(diff_path);
+  return QString("%1: %2 of %3 pixels differ by more than %4 per channel (at most %5 % may); difference image: %6, "
+                 "actual image: %7 (make screenshots refreshes the baseline after an intended change)")
+      .arg(path)
+      .arg(differing)
+      .arg(pixels)
+      .arg(kChannelTolerance)
+      .arg(100.0 * kDifferingShare)
+      .arg(diff_path)
+      .arg(actual_path);
+}
+
+#define RASOR_COMPARE_BASELINE(image, name)                          \
+  do {                                                               \
+    const QString why_ = compareWithBaseline((image), (name));       \
+    QVERIFY2(why_.isEmpty(), qPrintable(why_));                      \
+  } while (0)
 
 void sendMouse(QWidget* w, QEvent::Type type, QPoint pos, Qt::MouseButton button, Qt::MouseButtons buttons) {
   QMouseEvent e(type, QPointF(pos), w->mapToGlobal(QPointF(pos)), button, buttons, Qt::NoModifier);
@@ -128,6 +198,7 @@ void TstRender::segmentColoursAreDrawn() {
   QVERIFY(img.width() > 400 && img.height() > 300);
   QVERIFY(img.save(QString::fromStdString(test::outputPath("render_segments.png"))));
   QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("render_segments_window.png"))));
+  RASOR_COMPARE_BASELINE(img, "synthetic-segments");
 
   QVERIFY2(foregroundFraction(img) > 0.05, "the frame is (nearly) blank");
   const auto hist = paletteHistogram(img, 16);
@@ -140,6 +211,7 @@ void TstRender::segmentColoursAreDrawn() {
   window_->setDisplayMode(MainWindow::DisplayMode::Rgb);
   const QImage rgb = view->grabImage();
   QVERIFY(rgb.save(QString::fromStdString(test::outputPath("render_rgb.png"))));
+  RASOR_COMPARE_BASELINE(rgb, "synthetic-rgb");
   QCOMPARE(coloursDrawn(paletteHistogram(rgb, 16), 300), 0);
   QVERIFY(foregroundFraction(rgb) > 0.05);
 
@@ -147,6 +219,7 @@ void TstRender::segmentColoursAreDrawn() {
   window_->setDisplayMode(MainWindow::DisplayMode::GroundTruth);
   const QImage gt = view->grabImage();
   QVERIFY(gt.save(QString::fromStdString(test::outputPath("render_ground_truth.png"))));
+  RASOR_COMPARE_BASELINE(gt, "synthetic-ground-truth");
   QCOMPARE(coloursDrawn(paletteHistogram(gt, 16), 300), 3);
 }
 
@@ -164,6 +237,7 @@ void TstRender::mouseMovesTheCamera() {
   sendMouse(view, QEvent::MouseButtonRelease, c + QPoint(120, 40), Qt::LeftButton, Qt::NoButton);
   const QImage rotated = view->grabImage();
   QVERIFY2(differingPixels(start, rotated) > start.width() * start.height() / 100, "drag did not rotate");
+  RASOR_COMPARE_BASELINE(rotated, "synthetic-rotated");
 
   // Reset view returns to exactly the initial frame.
   view->resetCamera();
@@ -198,6 +272,7 @@ void TstRender::realScanSegmentsAndDrawTime() {
   const QImage img = view->grabImage();
   QVERIFY(img.save(QString::fromStdString(test::outputPath("render_learn0_segments.png"))));
   QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("render_learn0_window.png"))));
+  RASOR_COMPARE_BASELINE(img, "learn0-segments");
   QVERIFY(foregroundFraction(img) > 0.2);
   const int objects = window_->segmentCount();
   QVERIFY(objects >= 2);
@@ -226,6 +301,7 @@ void TstRender::defaultSceneScreenshot() {
   showAndSegment(scene);
   const QImage img = window_->cloudView()->grabImage();
   QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("screenshot.png"))));
+  RASOR_COMPARE_BASELINE(img, "default-scene-euclidean");
   // The README's main picture, refreshed only on request (`make screenshots`).
   if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS"))
     QVERIFY(window_->grab().save(QString::fromStdString(rasor::sourceDir()) + "/resources/screenshots/main-window.png"));
@@ -377,6 +453,7 @@ void TstRender::displayModeScreenshots() {
     const QImage small = win.scaledToWidth(std::min(win.width(), 640), Qt::SmoothTransformation);
     if (update) QVERIFY(small.save(shots + QString("/gui-%1.png").arg(name), "PNG"));
     QVERIFY2(foregroundFraction(view) > 0.2, name);
+    RASOR_COMPARE_BASELINE(view, QString("default-scene-sci-%1").arg(name));
     // The names are drawn in white on dark boxes in every mode.
     QVERIFY2(pixelsNear(view, Qt::white, 10) > 200, qPrintable(QString("%1: no label text").arg(name)));
     views.push_back(view);
