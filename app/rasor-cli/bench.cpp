@@ -41,7 +41,7 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("-i,--input", input, "Scan file (PCD/PLY) or folder of scans")->required();
   cmd->add_option("-a,--algorithms", algorithms,
                   "Comma-separated algorithm and baseline names (default: all registered algorithms and "
-                  "pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full)")
+                  "pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full, pcl-lccp)")
       ->delimiter(',');
   cmd->add_option("-r,--repeat", repeat, "Runs per scan and algorithm")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_option("--params-dir", params_dir, "Folder with <algorithm>.json parameter sets (others use defaults)")

@@ -9,15 +9,18 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/extract_polygonal_prism_data.h>
+#include <pcl/segmentation/lccp_segmentation.h>
 #include <pcl/segmentation/region_growing_rgb.h>
 #include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
 
 #include <climits>
+#include <map>
 #include <cmath>
 
 #include "core/common/error.h"
 #include "core/common/timer.h"
+#include "core/segmentation/pcl_supervoxel.h"
 
 namespace rasor {
 
@@ -266,10 +269,97 @@ Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
   return out;
 }
 
+/// PCL's supervoxels + LCCP as its example program runs them (example_lccp_segmentation.cpp
+/// defaults, in BaselineParams), on every cropped point, after the dominant plane's inliers are
+/// removed as support.
+Segmentation runPclLccp(const Scan& scan, const BaselineParams& p) {
+  Segmentation out;
+  out.width = scan.cloud->width;
+  out.height = scan.cloud->height;
+  Stopwatch sw;
+  BaselineParams front = p;
+  front.pre.leaf = 0;  // SupervoxelClustering builds its own octree voxels
+  Front f;
+  runFront(scan, front, f, out, sw);
+  if (f.voxels->size() < 3) {
+    out.finalizeLabels(scan.size());
+    return out;
+  }
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coefficients;
+  dominantPlane(f.voxels, p, inliers, coefficients);
+  std::vector<char> on_plane(f.voxels->size(), 0);
+  for (const auto i : inliers.indices) on_plane[static_cast<std::size_t>(i)] = 1;
+  std::vector<int> rest;  // f.voxels index of every point of the supervoxel input, in order
+  Cloud::Ptr objects(new Cloud);
+  for (std::size_t i = 0; i < on_plane.size(); ++i)
+    if (!on_plane[i]) {
+      rest.push_back(static_cast<int>(i));
+      objects->push_back(f.voxels->points[i]);
+    }
+  std::vector<pcl::Indices> sets;
+  std::vector<SegmentKind> kinds;
+  if (!inliers.indices.empty()) {
+    sets.push_back(inliers.indices);
+    kinds.push_back(SegmentKind::Support);
+    PlaneDiagnostic d;
+    if (coefficients.values.size() == 4)
+      d.coefficients = Eigen::Vector4f(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                                       coefficients.values[3]);
+    d.inliers = static_cast<int>(inliers.indices.size());
+    out.diagnostics.planes.push_back(d);
+  }
+  out.addTiming("plane", sw.lap());
+
+  if (objects->size() >= 4) {
+    pcl::SupervoxelClustering<PointT> supervoxels(p.sv_voxel_resolution, p.sv_seed_resolution);
+    supervoxels.setUseSingleCameraTransform(false);
+    supervoxels.setInputCloud(objects);
+    supervoxels.setColorImportance(p.sv_colour_importance);
+    supervoxels.setSpatialImportance(p.sv_spatial_importance);
+    supervoxels.setNormalImportance(p.sv_normal_importance);
+    std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> clusters;
+    supervoxels.extract(clusters);
+    std::multimap<std::uint32_t, std::uint32_t> adjacency;
+    supervoxels.getSupervoxelAdjacency(adjacency);
+    out.addTiming("supervoxels", sw.lap());
+    if (!clusters.empty()) {
+      pcl::LCCPSegmentation<PointT> lccp;
+      lccp.setConcavityToleranceThreshold(p.lccp_concavity_tolerance);
+      lccp.setSanityCheck(false);
+      lccp.setSmoothnessCheck(true, p.sv_voxel_resolution, p.sv_seed_resolution, p.lccp_smoothness_threshold);
+      lccp.setKFactor(0);
+      lccp.setMinSegmentSize(0);
+      lccp.setInputSupervoxels(clusters, adjacency);
+      lccp.segment();
+      std::map<std::uint32_t, std::uint32_t> sv_to_segment;
+      lccp.getSupervoxelToSegmentMap(sv_to_segment);
+      // getLabeledCloud has one entry per input point, in order; label 0 = no supervoxel.
+      const auto labelled = supervoxels.getLabeledCloud();
+      std::map<std::uint32_t, std::size_t> slot;
+      for (std::size_t k = 0; k < rest.size() && k < labelled->size(); ++k) {
+        const std::uint32_t sv = labelled->points[k].label;
+        const auto it = sv_to_segment.find(sv);
+        if (sv == 0 || it == sv_to_segment.end()) continue;
+        const auto [s, fresh] = slot.try_emplace(it->second, sets.size());
+        if (fresh) {
+          sets.emplace_back();
+          kinds.push_back(SegmentKind::Object);
+        }
+        sets[s->second].push_back(static_cast<pcl::index_t>(rest[k]));
+      }
+      out.addTiming("lccp", sw.lap());
+    }
+  }
+  finish(scan, f, sets, kinds, out);
+  out.addTiming("labels", sw.lap());
+  return out;
+}
+
 }  // namespace
 
 const std::vector<std::string>& baselineNames() {
-  static const std::vector<std::string> names{"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full"};
+  static const std::vector<std::string> names{"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full", "pcl-lccp"};
   return names;
 }
 
@@ -286,6 +376,9 @@ std::string baselineDescription(const std::string& name) {
   if (name == "pcl-rgrgb") return "PCL dominant-plane support removal plus RegionGrowingRGB on the voxel grid";
   if (name == "pcl-rgrgb-full")
     return "PCL dominant-plane support removal plus RegionGrowingRGB on every cropped point (no voxel grid)";
+  if (name == "pcl-lccp")
+    return "PCL dominant-plane support removal plus SupervoxelClustering and LCCPSegmentation with the values of "
+           "PCL's LCCP example, on every cropped point";
   return "";
 }
 
@@ -298,7 +391,8 @@ Segmentation runBaseline(const std::string& name, const Scan& scan, const Baseli
     full.rg_min_cluster_size = params.rg_min_cluster_size * params.full_size_factor;
     return runPclRegionGrowingRgb(scan, full);
   }
-  throw AlgorithmError("", name, "unknown baseline; known: pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full");
+  if (name == "pcl-lccp") return runPclLccp(scan, params);
+  throw AlgorithmError("", name, "unknown baseline; known: pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full, pcl-lccp");
 }
 
 }  // namespace rasor

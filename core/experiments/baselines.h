@@ -12,6 +12,9 @@
 ///  - `pcl-rgrgb-full`: the same without the voxel grid, i.e. RegionGrowingRGB on every cropped
 ///    point, as PCL's region-growing tutorial runs it (seconds per scan); sizes scale with
 ///    `full_size_factor`.
+///  - `pcl-lccp`: removeNaNFromPointCloud, CropBox, dominant-plane support removal on every cropped
+///    point, then SupervoxelClustering + LCCPSegmentation with the values of PCL's LCCP example
+///    (the quality anchor among PCL pipelines).
 #include <string>
 #include <vector>
 
@@ -39,9 +42,17 @@ struct BaselineParams {
   int rg_neighbours = 100;              ///< RegionGrowingRGB's k-nearest neighbours per point (PCL default)
   /// pcl-rgrgb-full: input points per 1 cm voxel at mOSD range, to turn voxel counts into point counts.
   int full_size_factor = 10;
+  // pcl-lccp: the defaults of PCL 1.13's example_lccp_segmentation.cpp.
+  float sv_voxel_resolution = 0.0075f;   ///< supervoxel octree voxel (m)
+  float sv_seed_resolution = 0.03f;      ///< supervoxel seed spacing (m)
+  float sv_colour_importance = 0.f;
+  float sv_spatial_importance = 1.f;
+  float sv_normal_importance = 4.f;
+  float lccp_concavity_tolerance = 10.f;  ///< deg
+  float lccp_smoothness_threshold = 0.1f;
 };
 
-/// Names of the baselines, in report order: {"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full"}.
+/// Names of the baselines, in report order: {"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full", "pcl-lccp"}.
 const std::vector<std::string>& baselineNames();
 /// True when `name` is one of baselineNames().
 bool isBaseline(const std::string& name);

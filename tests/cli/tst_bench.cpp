@@ -69,12 +69,12 @@ class TestBench : public QObject {
     QCOMPARE(j["repeat"].get<int>(), 2);
     QCOMPARE(j["inputs"].size(), std::size_t(1));
 
-    // The registry's algorithms (as `rasor-cli algorithms` lists them) plus the three baselines.
+    // The registry's algorithms (as `rasor-cli algorithms` lists them) plus the four baselines.
     const Run list = cli({"algorithms"});
     QCOMPARE(list.code, 0);
     std::vector<std::string> registry;
     for (const auto& a : nlohmann::json::parse(list.out.toStdString())) registry.push_back(a["name"]);
-    const std::vector<std::string> baselines{"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full"};
+    const std::vector<std::string> baselines{"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full", "pcl-lccp"};
     QCOMPARE(j["baselines"].get<std::vector<std::string>>(), baselines);
     QCOMPARE(j["algorithms"].size(), registry.size() + baselines.size());
 
@@ -105,6 +105,9 @@ class TestBench : public QObject {
     QVERIFY(by_name["euclidean"]["quality"]["overlap_f"].get<double>() > 0.9);
     QVERIFY(by_name["pcl-euclidean"]["quality"]["overlap_f"].get<double>() > 0.9);
     QCOMPARE(by_name["pcl-euclidean"]["quality"]["predicted_objects"].get<double>(), 2.0);
+    // PCL's supervoxels + LCCP cut the two convex boxes apart from each other and from the table.
+    QVERIFY2(by_name["pcl-lccp"]["quality"]["overlap_f"].get<double>() > 0.9,
+             by_name["pcl-lccp"]["quality"].dump().c_str());
 
     // One ratio per RASOR algorithm and baseline, consistent with the medians.
     QCOMPARE(j["ratios"].size(), registry.size() * baselines.size());
