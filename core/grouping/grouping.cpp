@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <queue>
+#include <set>
 #include <tuple>
 
 #include "core/common/timer.h"
@@ -85,6 +86,72 @@ float majorLength(const Cloud& cloud, const std::vector<int>& idx) {
   return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(2))));
 }
 
+
+/// Footprint of a set of voxels on the dominant support: 2-D coordinates in the support plane,
+/// heights above it, and how vertical the surface is.
+struct Footprint {
+  std::vector<Eigen::Vector2d> xy;
+  double hmin = INFINITY, hmax = -INFINITY;
+  double up_cos = 0;  ///< mean |voxel normal . up| (0: vertical walls)
+};
+
+struct Circle {
+  Eigen::Vector2d centre{0, 0};
+  double radius = 0, rms = INFINITY;
+  bool valid() const { return std::isfinite(rms); }
+};
+
+/// Kasa least-squares circle through 2-D points; rms = RMS radial residual (m).
+Circle fitCircle(const std::vector<const std::vector<Eigen::Vector2d>*>& parts) {
+  Circle c;
+  Eigen::Vector2d mean(0, 0);
+  std::size_t n = 0;
+  for (const auto* p : parts)
+    for (const auto& q : *p) mean += q, ++n;
+  if (n < 10) return c;
+  mean /= double(n);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const auto* p : parts)
+    for (const auto& q : *p) {
+      const Eigen::Vector2d d = q - mean;
+      const Eigen::Vector3d row(d.x(), d.y(), 1);
+      A.noalias() += row * row.transpose();
+      b += row * (-d.squaredNorm());
+    }
+  const Eigen::Vector3d s = A.ldlt().solve(b);
+  const Eigen::Vector2d centre(-s(0) / 2, -s(1) / 2);
+  const double r2 = centre.squaredNorm() - s(2);
+  if (!std::isfinite(r2) || r2 <= 0) return c;
+  c.centre = mean + centre;
+  c.radius = std::sqrt(r2);
+  double e = 0;
+  for (const auto* p : parts)
+    for (const auto& q : *p) {
+      const double d = (q - c.centre).norm() - c.radius;
+      e += d * d;
+    }
+  c.rms = std::sqrt(e / double(n));
+  return c;
+}
+
+
+/// RMS distance of 2-D points to their least-squares line (m).
+double lineRms(const std::vector<const std::vector<Eigen::Vector2d>*>& parts) {
+  Eigen::Vector2d mean(0, 0);
+  std::size_t n = 0;
+  for (const auto* p : parts)
+    for (const auto& q : *p) mean += q, ++n;
+  if (n < 2) return 0;
+  mean /= double(n);
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto* p : parts)
+    for (const auto& q : *p) cov.noalias() += (q - mean) * (q - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+  es.computeDirect(cov / double(n));
+  return std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+}
+
 }  // namespace
 
 const ParameterBinding<GroupingParams>& groupingBinding() {
@@ -100,7 +167,17 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
         .number(&G::max_object_length, "max_object_length", "Maximum object length", "m", 0.05, 10, 0.05, 0.6,
                 "Groups longer than this along their main axis are background (table edges, walls).")
         .number(&G::support_fraction, "support_fraction", "Support fragment fraction", "", 0, 1, 0.05, 0.7,
-                "Groups with at least this fraction of voxels within the margin of a support plane are support.");
+                "Groups with at least this fraction of voxels within the margin of a support plane are support.")
+        .number(&G::cylinder_rms, "cylinder_rms", "Round wall fit", "m", 0, 0.05, 0.001, 0.006,
+                "Two touching groups of upright walls whose footprints on the support lie on one circle within this RMS are one round object (the inside and outside of a cup, a can's halves around an occluder); 0 turns it off.")
+        .number(&G::cylinder_up_cos, "cylinder_up_cos", "Round wall verticality", "", 0, 1, 0.05, 0.5,
+                "A group counts as an upright wall when its mean |normal . up| is at most this.")
+        .number(&G::cylinder_max_radius, "cylinder_max_radius", "Round wall radius", "m", 0.02, 1, 0.01, 0.2,
+                "Largest footprint circle radius of a round object.")
+        .number(&G::cylinder_overlap, "cylinder_overlap", "Round wall height overlap", "", 0, 1, 0.05, 0.5,
+                "The two walls' height ranges overlap by at least this fraction of the shorter one (a can standing on a can stays two).")
+        .number(&G::cylinder_floor, "cylinder_floor", "Container floor", "", 0, 1, 0.05, 0.7,
+                "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.");
     return b;
   }();
   return binding;
@@ -172,6 +249,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
   }
   std::vector<std::vector<int>> sets(groups);
+  std::vector<char> round_object(groups, 0);  // round groups that took in others: never support
   for (int p = 0; p < m; ++p) {
     const int t = final_group[group_of[p]];
     if (t >= 0) sets[t].insert(sets[t].end(), g.patch_voxels[p].begin(), g.patch_voxels[p].end());
@@ -180,6 +258,153 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   const float max_length = gp.max_object_length;
   const double support_fraction = gp.support_fraction;
   const float margin = pp.support_margin;
+  auto onSupport = [&](const std::vector<int>& set) {
+    int on = 0;
+    for (int i : set) {
+      const auto& q = cloud.points[i];
+      for (const auto& pl : g.support_planes)
+        if (std::abs(pl[0] * q.x + pl[1] * q.y + pl[2] * q.z + pl[3]) <= margin) {
+          ++on;
+          break;
+        }
+    }
+    return on;
+  };
+  if (g.has_support && gp.cylinder_rms > 0) {
+    // Upright round objects (cups, pots, cans) come apart where the classifier has no evidence:
+    // the inside of a container against its outside, the halves of a can on either side of an
+    // occluder, a container's floor (flat, at table height, concave to its walls, like a piece of
+    // table). Their footprints on the support lie on one circle, which flat objects' do not.
+    const int G = groups;
+    std::vector<Footprint> fp(G);
+    const Eigen::Vector3f up = g.up.normalized();
+    const Eigen::Vector3f ax = up.unitOrthogonal(), ay = up.cross(ax);
+    std::vector<char> support_like(G, 0);
+    for (int q = 0; q < G; ++q) {
+      if (sets[q].empty()) continue;
+      Footprint& f = fp[q];
+      int with_normal = 0;
+      for (int i : sets[q]) {
+        const Eigen::Vector3f x = cloud.points[i].getVector3fMap();
+        f.xy.emplace_back(x.dot(ax), x.dot(ay));
+        const double h = up.dot(x) + g.support_d;
+        f.hmin = std::min(f.hmin, h);
+        f.hmax = std::max(f.hmax, h);
+        const Eigen::Vector3f& nv = g.normals[i];
+        if (std::isfinite(nv.x())) {
+          f.up_cos += std::abs(nv.dot(up));
+          ++with_normal;
+        }
+      }
+      f.up_cos = with_normal ? f.up_cos / with_normal : 1;
+      support_like[q] = onSupport(sets[q]) >= support_fraction * double(sets[q].size());
+    }
+    std::set<std::pair<int, int>> touching;
+    for (std::size_t k = 0; k < g.pairs.size(); ++k) {
+      const int ga = final_group[group_of[g.pairs[k].a]], gb = final_group[group_of[g.pairs[k].b]];
+      if (ga < 0 || gb < 0 || ga == gb) continue;
+      touching.emplace(std::min(ga, gb), std::max(ga, gb));
+    }
+    UnionFind merged(G);
+    auto wall = [&](int q) {
+      const int n = static_cast<int>(sets[q].size());
+      return !support_like[q] && n >= min_object && n <= max_object && fp[q].up_cos <= gp.cylinder_up_cos;
+    };
+    auto roundEnough = [&](const Circle& c) {
+      return c.valid() && c.radius >= 0.015 && c.radius <= gp.cylinder_max_radius && c.rms <= gp.cylinder_rms;
+    };
+    // The wall footprints of everything joined to root r so far, and their height range.
+    auto walls = [&](int r, double& hmin, double& hmax) {
+      std::vector<const std::vector<Eigen::Vector2d>*> parts;
+      hmin = INFINITY;
+      hmax = -INFINITY;
+      for (int q = 0; q < G; ++q)
+        if (merged.find(q) == r && wall(q)) {
+          parts.push_back(&fp[q].xy);
+          hmin = std::min(hmin, fp[q].hmin);
+          hmax = std::max(hmax, fp[q].hmax);
+        }
+      return parts;
+    };
+    auto partsRms = [&](const Circle& c, const std::vector<const std::vector<Eigen::Vector2d>*>& parts) {
+      double e = 0;
+      std::size_t n = 0;
+      for (const auto* p : parts)
+        for (const auto& q : *p) {
+          const double d = (q - c.centre).norm() - c.radius;
+          e += d * d;
+          ++n;
+        }
+      return n ? std::sqrt(e / double(n)) : INFINITY;
+    };
+    // Walls need not touch: the inside and the outside of a cup meet only at its rim, which the
+    // voxel grid rarely resolves. Pairs of walls are candidates whatever their distance; the
+    // circle decides.
+    std::vector<Eigen::Vector2d> centre(G, Eigen::Vector2d::Zero());
+    for (int q = 0; q < G; ++q) {
+      for (const auto& x : fp[q].xy) centre[q] += x;
+      if (!fp[q].xy.empty()) centre[q] /= double(fp[q].xy.size());
+    }
+    for (int a = 0; a < G; ++a)
+      for (int b = a + 1; b < G; ++b)
+        if (wall(a) && wall(b) && (centre[a] - centre[b]).norm() <= 2 * gp.cylinder_max_radius) touching.emplace(a, b);
+    // Each root's generation changes when it takes in a group, so a pair is fitted again only
+    // when one side has grown.
+    std::vector<int> generation(G, 0);
+    std::set<std::tuple<int, int, int, int>> tried;
+    bool changed = true;
+    for (int round = 0; changed && round < 6; ++round) {
+      changed = false;
+      for (const auto& [a, b] : touching) {
+        const int ra = merged.find(a), rb = merged.find(b);
+        if (ra == rb || !tried.emplace(ra, rb, generation[ra], generation[rb]).second) continue;
+        double ha0, ha1, hb0, hb1;
+        const auto pa = walls(ra, ha0, ha1), pb = walls(rb, hb0, hb1);
+        // A flat group at support height inside the circle of a round group it touches is its
+        // floor.
+        for (int flip = 0; flip < 2; ++flip) {
+          const int f = flip ? rb : ra, w = flip ? ra : rb;
+          const auto& pw = flip ? pa : pb;
+          if (!support_like[f] || merged.find(f) != f || pw.empty()) continue;
+          bool alone = true;
+          for (int q = 0; q < G; ++q) alone = alone && (q == f || merged.find(q) != f);
+          if (!alone) continue;
+          const Circle c = fitCircle(pw);
+          int inside = 0;
+          for (const auto& q : fp[f].xy) inside += (q - c.centre).norm() < c.radius;
+          if (!roundEnough(c) || inside < gp.cylinder_floor * double(fp[f].xy.size())) continue;
+          merged.parent[f] = w;
+          support_like[f] = 0;
+          ++generation[w];
+          changed = true;
+          break;
+        }
+        if (merged.find(ra) == merged.find(rb)) continue;
+        // Walls on one circle whose height ranges overlap (so a can on a can stays two).
+        if (pa.empty() || pb.empty()) continue;
+        const double overlap = std::min(ha1, hb1) - std::max(ha0, hb0);
+        if (overlap < gp.cylinder_overlap * std::min(ha1 - ha0, hb1 - hb0)) continue;
+        auto parts = pa;
+        parts.insert(parts.end(), pb.begin(), pb.end());
+        const Circle c = fitCircle(parts);
+        const double line = lineRms(parts);
+        // Two flat faces in a row fit a wide circle as well as a line: round means far better
+        // than a line.
+        if (!roundEnough(c) || line < 3 * c.rms || partsRms(c, pa) > gp.cylinder_rms || partsRms(c, pb) > gp.cylinder_rms) continue;
+        merged.parent[std::max(ra, rb)] = std::min(ra, rb);
+        ++generation[std::min(ra, rb)];
+        changed = true;
+      }
+    }
+    for (int q = 0; q < G; ++q) {
+      const int r = merged.find(q);
+      if (r != q && !sets[q].empty()) {
+        sets[r].insert(sets[r].end(), sets[q].begin(), sets[q].end());
+        sets[q].clear();
+        round_object[r] = true;
+      }
+    }
+  }
   std::vector<std::vector<int>> voxel_sets;
   std::vector<SegmentKind> kinds;
   for (std::size_t s = 0; s < g.support_voxels.size(); ++s) {
@@ -196,15 +421,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     if (set.empty()) continue;
     std::sort(set.begin(), set.end());
     SegmentKind kind = SegmentKind::Object;
-    int on = 0;
-    for (int i : set) {
-      const auto& q = cloud.points[i];
-      for (const auto& pl : g.support_planes)
-        if (std::abs(pl[0] * q.x + pl[1] * q.y + pl[2] * q.z + pl[3]) <= margin) {
-          ++on;
-          break;
-        }
-    }
+    const int on = round_object[&set - sets.data()] ? 0 : onSupport(set);
     if (!g.support_planes.empty() && on >= support_fraction * double(set.size()))
       kind = SegmentKind::Support;
     else if (static_cast<int>(set.size()) < min_object)

@@ -90,6 +90,11 @@ struct GroupingParams {
   int max_object_size;      ///< larger groups are background (voxels)
   float max_object_length;  ///< groups longer than this along their main axis are background (m)
   double support_fraction;  ///< fraction of voxels near a support plane that makes a group support
+  double cylinder_rms;      ///< round walls whose joint footprint circle fits within this join (m; 0 = off)
+  double cylinder_up_cos;   ///< a wall's mean |normal . up| is at most this
+  double cylinder_max_radius;  ///< largest footprint circle radius (m)
+  double cylinder_overlap;  ///< the two walls' height ranges overlap by this fraction of the shorter
+  double cylinder_floor;    ///< a flat group at support height this much inside the circle is the floor
 };
 const ParameterBinding<GroupingParams>& groupingBinding();
 
