@@ -1,6 +1,7 @@
 // The `grouping` algorithm on real mOSD learn scans, with a model that never saw their category:
 // trained inside the test on a few scans of the stacked and cylindric categories, then scored
-// on box and occluded scans (overlap F against their ground truth).
+// on box and occluded scans (overlap F against their ground truth); and containers scored with a
+// model trained on box, stacked and occluded scans only.
 #include <QtTest>
 
 #include "common/testdata.h"
@@ -14,7 +15,7 @@ class TestGroupingReal : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() {
-    for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43, 2, 7, 13, 25, 27, 29, 31})
+    for (int k : {17, 19, 21, 23, 33, 35, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 29, 31})
       RASOR_REQUIRE_DATA(QString("mosd/learn/learn%1.pcd").arg(k));
     std::vector<std::string> files;
     for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43})
@@ -22,6 +23,11 @@ class TestGroupingReal : public QObject {
     grouping::TrainOptions o;
     o.backend = "xgboost";
     model_ = grouping::trainFiles(files, o);
+    // A model that never saw a cup or a pot: boxes, stacked and occluded scans only.
+    std::vector<std::string> flat;
+    for (int k : {2, 7, 13, 17, 19, 21, 23, 25, 27, 29})
+      flat.push_back(test::dataFile(QString("mosd/learn/learn%1.pcd").arg(k)));
+    flat_model_ = grouping::trainFiles(flat, o);
   }
 
   void unseenCategories_data() {
@@ -43,8 +49,32 @@ class TestGroupingReal : public QObject {
     QVERIFY2(m.overlap_f >= min_f, qPrintable(QString("overlap F %1 < %2").arg(m.overlap_f).arg(min_f)));
   }
 
+  /// Containers (a pot, cups) scored with the model that has seen none: the classifier splits
+  /// their inside from their outside and drops their floor as table; the round-object rule of
+  /// the grouping step holds them together.
+  void containersWithoutContainerTraining_data() {
+    QTest::addColumn<int>("scan");
+    for (int k : {37, 38, 39}) QTest::newRow(qPrintable(QString("learn%1 cylindric").arg(k))) << k;
+  }
+  void containersWithoutContainerTraining() {
+    QFETCH(int, scan);
+    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+    const Scan s = loadScan(path);
+    const GroundTruthImage gt = loadGroundTruth(path);
+    ParameterSet params("grouping", grouping::groupingSchema());
+    const auto with = evaluateSegmentation(gt.objects, grouping::segment(s, params, flat_model_).labels, gt.width,
+                                           gt.height, gt.valid);
+    params.assign(grouping::groupingSchema(), "cylinder_rms=0");
+    const auto without = evaluateSegmentation(gt.objects, grouping::segment(s, params, flat_model_).labels, gt.width,
+                                              gt.height, gt.valid);
+    QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
+    QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
+             qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
+    QVERIFY(with.over_segmented < without.over_segmented);
+  }
+
  private:
-  grouping::Model model_;
+  grouping::Model model_, flat_model_;
 };
 
 QTEST_GUILESS_MAIN(TestGroupingReal)
