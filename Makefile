@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model auto-chooser crossval package package-check clean fuzz sanitize robustness
+.PHONY: all deps configure build run test bench screenshots model grouping-model auto-chooser crossval package package-check clean fuzz sanitize robustness
 
 # The default recognition model ships in resources/models (generated, committed): `make run`
 # opens the window without training. `make model` retrains it from its recipe
@@ -42,6 +42,13 @@ test: build
 # Refreshes the committed README pictures (resources/screenshots) from the render test.
 screenshots: build
 	cd $(BUILD_DIR) && RASOR_DATA=$(RASOR_DATA) RASOR_UPDATE_SCREENSHOTS=1 ctest -L render --output-on-failure
+
+# The shipped default model of the `grouping` algorithm: trained on all 45 mOSD learn scans with a
+# fixed backend and seed, so a rebuild writes the same bytes (committed in resources/models/).
+GROUPING_BACKEND ?= xgboost
+grouping-model: build
+	$(BUILD_DIR)/app/rasor-cli train-grouping --scans $(RASOR_DATA)/mosd/learn --backend $(GROUPING_BACKEND) --seed 1 \
+	  --out resources/models/grouping-default.rgm
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3

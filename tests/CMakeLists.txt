@@ -17,6 +17,7 @@ namespace rasor::test {
 const char* defaultDataDir() { return \"${RASOR_DEFAULT_DATA}\"; }
 const char* outputDir() { return \"${RASOR_TEST_OUTPUT_DIR}\"; }
 const char* cliPath() { return \"$<TARGET_FILE:rasor-cli>\"; }
+const char* guiPath() { return \"$<TARGET_FILE:rasor>\"; }
 }  // namespace rasor::test
 ")
 add_library(rasor_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.cpp)
@@ -37,6 +38,9 @@ function(rasor_add_tests kind labels)
     endif()
     if(kind STREQUAL "cli")
       add_dependencies(${target} rasor-cli)
+    endif()
+    if(kind STREQUAL "widgets")
+      add_dependencies(${target} rasor)  # tests of the command line run the GUI binary
     endif()
     if(kind STREQUAL "render")
       add_test(NAME ${target} COMMAND xvfb-run -a -s "-screen 0 1280x800x24" $<TARGET_FILE:${target}>)
@@ -68,6 +72,14 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -DBINARIES=$<TARGET_FILE:rasor>\;$<TARGET_FILE:rasor-cli>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
+
+# The declared module graph of core/ (core/modules.txt): fails on any include in core/ that runs
+# against it (issue 15, item 4). Reads the sources only, so it needs no build.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check-layering.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(layering PROPERTIES LABELS "core")
+endif()
 
 # Installs into a temporary prefix, runs the installed CLI from outside the tree, and builds and
 # inspects the Debian package (CPack + dpkg-deb).

@@ -6,6 +6,11 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+
+// Declared here, not in commands.h, so that adding it recompiles this unit only.
+namespace rasor::cli {
+void addTrainGroupingCommand(CLI::App& app);
+}
 #include "core/common/build_info.h"
 #include "core/common/error.h"
 
@@ -38,6 +43,7 @@ int main(int argc, char** argv) {
   rasor::cli::addScoreCommand(app);
   rasor::cli::addBenchRecognitionCommand(app);
   rasor::cli::addSelectCommands(app);
+  rasor::cli::addTrainGroupingCommand(app);
   rasor::cli::addCrossvalCommand(app);
   rasor::cli::addExportAslibCommand(app);
   try {

@@ -8,16 +8,17 @@
 #include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/io/scene.h"
+#include "app/rasor-cli/bound_options.h"
 #include "core/recognition/recognizer.h"
 #include "core/scoring/evaluate.h"
 
 namespace rasor::cli {
 
 void addRecognitionOptions(CLI::App* cmd, RecognitionParams& params) {
-  cmd->add_option("-k", params.k, "Nearest descriptors considered")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--size-tolerance", params.size_tolerance, "Relative size difference at which a model view stops matching (0 = off)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
+  addBoundOptions(cmd, recognitionBinding(), params);
+  // A switch, not a bound value. CLI11 runs option callbacks in the order the options were
+  // added, so this one (added last) runs after the bound ones, which rebuild `params` from
+  // the bound fields and would otherwise reset `colour`.
   cmd->add_flag_callback("--no-colour", [&params] { params.colour = false; }, "Ignore the model's colour evidence (shape and size only; with --size-tolerance 0 the thesis)");
 }
 

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/common/atomic_file.h"
+#include "core/common/json.h"
 #include "core/common/error.h"
 #include "core/common/hash.h"
 #include "core/preprocess/preprocess.h"
@@ -95,26 +97,7 @@ void VfhModel::save(const std::string& path) const {
     buf.append(reinterpret_cast<const char*>(histogram(i)), sizeof(float) * kVfhBins);
   }
   put<std::uint64_t>(buf, fnv1a(buf.data(), buf.size()));
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path, "", "cannot write model file");
-    out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw IoError(path, "", "cannot write model file");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw IoError(path, "", "cannot write model file: " + ec.message());
-  }
+  writeFileAtomic(path, buf);
 }
 
 namespace {
@@ -284,7 +267,42 @@ VfhModel VfhModel::load(const std::string& path) {
       if (!std::isfinite(hist[b]) || hist[b] < 0.f || hist[b] > 1000.f)
         check.finite(hist[b], field + " histogram[" + std::to_string(b) + "]", 0.f, 1000.f);
   }
+  m.buildScanIndex();
   return m;
+}
+
+void VfhModel::buildScanIndex() {
+  scan_index = VfhScanIndex{};
+  const std::size_t n = size();
+  if (histograms.size() != n * kVfhBins) return;
+  // Typical contribution of each bin to the distance between two unrelated descriptors: pairs
+  // half and a third of the model apart (the views are stored object by object). Deterministic
+  // and linear in the model size.
+  std::vector<double> weight(kVfhBins, 0.0);
+  std::vector<char> live(kVfhBins, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* a = histogram(i);
+    for (int b = 0; b < kVfhBins; ++b) live[b] |= a[b] != 0.f;
+    for (const std::size_t step : {n / 2, n / 3}) {
+      if (step == 0) continue;
+      const float* c = histogram((i + step) % n);
+      for (int b = 0; b < kVfhBins; ++b) {
+        const double t = double(a[b]) + c[b], d = double(a[b]) - c[b];
+        if (t > 0) weight[b] += d * d / t;
+      }
+    }
+  }
+  for (int b = 0; b < kVfhBins; ++b)
+    if (live[b]) scan_index.bins.push_back(b);
+  std::stable_sort(scan_index.bins.begin(), scan_index.bins.end(), [&](int x, int y) { return weight[x] > weight[y]; });
+  const std::size_t w = scan_index.bins.size();
+  scan_index.stride = static_cast<int>((w + 15) / 16 * 16);
+  const std::size_t stride = static_cast<std::size_t>(scan_index.stride);
+  scan_index.values.assign(n * stride, 0.f);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < w; ++j) scan_index.values[i * stride + j] = histogram(i)[scan_index.bins[j]];
+  scan_index.rows = n;
+  scan_index.source = histograms.data();
 }
 
 // --- training -------------------------------------------------------------------------------
@@ -311,7 +329,7 @@ std::vector<int> trainingCluster(const Scan& scan, std::uint32_t* gt_object) {
   const Segmentation s = seg.segment(scan, seg.defaults());
   const Segment* best = nullptr;
   for (const auto& sg : s.segments)
-    if (sg.object && (!best || sg.indices.size() > best->indices.size())) best = &sg;
+    if (sg.isObject() && (!best || sg.indices.size() > best->indices.size())) best = &sg;
   return best ? best->indices : std::vector<int>{};
 }
 
@@ -388,8 +406,7 @@ std::vector<TrainingView> loadTrainingFolder(const std::string& folder, const De
   if (fs::exists(index)) {
     nlohmann::json j;
     try {
-      std::ifstream in(index);
-      j = nlohmann::json::parse(in);
+      j = readJsonFile(index.string());
       if (name.empty()) name = fs::path(j.at("object").get<std::string>()).stem().string();
       for (const auto& v : j.at("views"))
         items.push_back({(fs::path(folder) / v.at("file").get<std::string>()).string(), v.at("phi_deg").get<float>(),
@@ -590,6 +607,7 @@ VfhModel trainModel(const std::vector<TrainingView>& input, const TrainOptions& 
                 {"fallback_neighbours", options.fallback_neighbours},
                 {"min_relative_sigma", options.min_relative_sigma},
                 {"min_colour_sigma", options.min_colour_sigma}};
+  m.buildScanIndex();
   return m;
 }
 

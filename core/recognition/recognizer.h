@@ -53,12 +53,15 @@
 
 #include "core/common/progress.h"
 #include "core/io/scan.h"
+#include "core/params/binding.h"
 #include "core/recognition/model.h"
 #include "core/scoring/annotation_score.h"
 #include "core/segmentation/segmentation.h"
 
 namespace rasor {
 
+/// Recognition options, declared with their specs in recognitionBinding() (the initializers are
+/// the defaults of a default-constructed struct; tst_params checks that they agree).
 struct RecognitionParams {
   int k = 20;  ///< nearest descriptors considered
   /// Relative size difference at which a candidate stops matching (see the file comment);
@@ -67,6 +70,10 @@ struct RecognitionParams {
   /// Use the colour evidence when the model has it (see the file comment); false switches it off.
   bool colour = true;
 };
+
+/// The recognition options as typed parameters (group "recognition"): the CLI's `-k` and
+/// `--size-tolerance` are generated from it.
+const ParameterBinding<RecognitionParams>& recognitionBinding();
 
 /// Result for one object candidate.
 struct Recognition {

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/common/atomic_file.h"
+#include "core/common/json.h"
 #include "core/common/error.h"
 #include "core/common/input_file.h"
 #include "core/io/scene.h"
@@ -89,7 +90,7 @@ double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
 
 }  // namespace
 
-SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& classifier, int k) {
+SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& classifier, int k, std::uint64_t seed) {
   SelectorEvaluation e;
   e.classifier = classifier;
   const std::size_t n = data.scenes.size(), c = data.candidates.size();
@@ -111,7 +112,7 @@ SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& clas
       }
     int pick = static_cast<int>(single);  // a single scene: nothing to learn from
     if (!x.empty()) {
-      auto cl = makeClassifier(classifier, k);
+      auto cl = makeClassifier(classifier, k, seed);
       cl->train(x, y);
       pick = cl->predict(data.scenes[i].features.values);
     }
@@ -131,7 +132,7 @@ SelectorEvaluation leaveOneOut(const SelectorData& data, const std::string& clas
   return e;
 }
 
-AlgorithmSelector AlgorithmSelector::train(const SelectorData& data, const std::string& classifier, int k) {
+AlgorithmSelector AlgorithmSelector::train(const SelectorData& data, const std::string& classifier, int k, std::uint64_t seed) {
   std::vector<std::vector<double>> x, y;
   bool any = false;
   for (const auto& s : data.scenes) {
@@ -143,7 +144,7 @@ AlgorithmSelector AlgorithmSelector::train(const SelectorData& data, const std::
   AlgorithmSelector sel;
   sel.score_ = data.score;
   sel.candidates_ = data.candidates;
-  sel.classifier_ = makeClassifier(classifier, k);
+  sel.classifier_ = makeClassifier(classifier, k, seed);
   sel.classifier_->train(x, y);
   return sel;
 }
@@ -172,15 +173,7 @@ void AlgorithmSelector::save(const std::string& path) const {
 }
 
 AlgorithmSelector AlgorithmSelector::load(const std::string& path) {
-  requireRegularFile(path);  // a FIFO would block, a symlink loop fail obscurely
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "", "cannot open selector file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(path, "", std::string("is not valid JSON: ") + e.what());
-  }
+  nlohmann::json j = readJsonFile(path);
   if (!j.is_object() || !j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "rasor-selector") throw FormatError(path, "format", "is not a RASOR selector file");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kSelectorVersion)
     throw FormatError(path, "version", "selector version must be " + std::to_string(kSelectorVersion));

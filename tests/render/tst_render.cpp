@@ -14,6 +14,7 @@
 
 #include <vtkRenderer.h>
 
+#include "core/common/build_info.h"
 #include "widgets/annotation_panel.h"
 
 #include "common/synthetic_tabletop.h"
@@ -99,6 +100,7 @@ class TstRender : public QObject {
 void TstRender::init() {
   window_ = std::make_unique<MainWindow>();
   window_->setErrorDialogsEnabled(false);
+  window_->setAlgorithm("euclidean");  // the known answers below are the baseline's
   window_->resize(1200, 760);
   window_->show();
   QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
@@ -431,4 +433,3 @@ int main(int argc, char** argv) {
 }
 
 #include "tst_render.moc"
-#include "core/common/build_info.h"
