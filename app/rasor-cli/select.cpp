@@ -2,6 +2,8 @@
 // (core/selection). train-selector reads the same results folders as analyze, labels every scene
 // with its best generic set, reports leave-one-out figures for every classifier kind and writes
 // the selector of the chosen kind; select describes a scan and prints the selector's choice.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -14,12 +16,17 @@ namespace rasor::cli {
 
 namespace {
 
+// Progress only on a terminal: a log (or a test) keeps one line per failure.
 class StderrProgress : public ProgressSink {
  public:
   void report(double fraction, const std::string& stage) override {
+    if (!tty_) return;
     std::fprintf(stderr, "\r%s %3.0f%%", stage.c_str(), 100 * fraction);
     if (fraction >= 1.0) std::fprintf(stderr, "\n");
   }
+
+ private:
+  bool tty_ = isatty(fileno(stderr));
 };
 
 }  // namespace

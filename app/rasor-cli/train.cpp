@@ -1,5 +1,8 @@
 // rasor-cli train --views DIR... --out MODEL: VFH model with error model from labelled views
 // (folders written by `rasor-cli synth-turntable`, or folders of labelled scans).
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
@@ -11,9 +14,12 @@
 namespace rasor::cli {
 
 namespace {
+// Progress only on a terminal: a log (or a test) keeps one line per failure.
 struct StderrProgress : ProgressSink {
   std::string prefix;
+  bool tty = isatty(fileno(stderr));
   void report(double fraction, const std::string& stage) override {
+    if (!tty) return;
     std::cerr << "\r" << prefix << stage << " " << int(fraction * 100) << "%   " << std::flush;
   }
 };

@@ -2,8 +2,10 @@
 
 #include <sqlite3.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 
@@ -17,6 +19,17 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+/// sqlite's message, with a full disk spelled as every other writer spells it.
+/// sqlite reports a full disk as SQLITE_FULL or, when a write of its WAL or shared memory fails,
+/// as a bare "disk I/O error"; the system's errno tells which.
+std::string dbMessage(sqlite3* db, const char* msg) {
+  const int code = db ? (sqlite3_errcode(db) & 0xff) : SQLITE_OK;
+  const int sys = db ? sqlite3_system_errno(db) : 0;
+  if (code == SQLITE_FULL || sys == ENOSPC) return std::string("No space left on device (") + msg + ")";
+  if (code == SQLITE_IOERR && sys != 0) return std::string(msg) + ": " + std::strerror(sys);
+  return msg;
+}
 
 /// A prepared statement that finalizes itself.
 class Stmt {
@@ -37,7 +50,7 @@ class Stmt {
     const int rc = sqlite3_step(s_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw IoError(path_, "sql", std::string("database error: ") + sqlite3_errmsg(db_));
+    throw IoError(path_, "sql", "database error: " + dbMessage(db_, sqlite3_errmsg(db_)));
   }
   void run() { while (step()) {} }
   long long integer(int c) const { return sqlite3_column_int64(s_, c); }
@@ -59,7 +72,7 @@ class Stmt {
 void exec(sqlite3* db, const std::string& sql, const std::string& path) {
   char* err = nullptr;
   if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string msg = err ? err : "unknown";
+    const std::string msg = dbMessage(db, err ? err : "unknown");
     sqlite3_free(err);
     throw IoError(path, "sql", "database error: " + msg);
   }
@@ -69,7 +82,7 @@ sqlite3* openDb(const std::string& path, bool create) {
   sqlite3* db = nullptr;
   const int flags = create ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY;
   if (sqlite3_open_v2(path.c_str(), &db, flags, nullptr) != SQLITE_OK) {
-    const std::string msg = db ? sqlite3_errmsg(db) : "out of memory";
+    const std::string msg = db ? dbMessage(db, sqlite3_errmsg(db)) : "out of memory";
     sqlite3_close(db);
     throw IoError(path, "", "cannot open results database: " + msg);
   }
@@ -105,78 +118,90 @@ std::unique_ptr<ResultStore> ResultStore::openForSweep(const std::string& folder
                                                        const std::vector<StoredScan>& scans,
                                                        const std::vector<std::string>& score_names, int jobs) {
   std::error_code ec;
+  const bool folder_existed = fs::exists(folder);
   fs::create_directories(folder, ec);
   if (ec) throw IoError(folder, "", "cannot create the output folder: " + ec.message());
   std::unique_ptr<ResultStore> st(new ResultStore);
   st->path_ = (fs::path(folder) / kFileName).string();
   st->score_count_ = score_names.size();
   const bool existed = fs::exists(st->path_);
-  st->db_ = openDb(st->path_, true);
-  sqlite3* db = st->db_;
-  const std::string& p = st->path_;
-  exec(db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;", p);
-  const std::string scan_list = scanListJson(scenes, scans).dump();
-  bool has_meta = false;
-  if (existed) {
-    Stmt t(db, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='meta'", p);
-    has_meta = t.step() && t.integer(0) > 0;
-  }
-  if (has_meta) {
-    const std::string stored = meta(db, "canonical_definition", p);
-    if (stored != canonical.dump())
-      throw Error(folder, "definition",
-                  "this results folder belongs to a different experiment ('" + meta(db, "name", p) +
-                      "'); use another --out folder, or delete it to start over");
-    if (meta(db, "scan_list", p) != scan_list)
-      throw Error(folder, "scenes",
-                  "the scenes of the definition now resolve to other scans than when the sweep started; use another "
-                  "--out folder");
-  } else {
-    exec(db, R"(
-      BEGIN;
-      CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
-      CREATE TABLE sets(id INTEGER PRIMARY KEY, name TEXT, params TEXT);
-      CREATE TABLE scenes(id INTEGER PRIMARY KEY, name TEXT, grp TEXT, path TEXT);
-      CREATE TABLE scans(id INTEGER PRIMARY KEY, scene_id INTEGER, scan_index INTEGER, source TEXT);
-      CREATE TABLE scores(id INTEGER PRIMARY KEY, name TEXT);
-      CREATE TABLE runs(id INTEGER PRIMARY KEY AUTOINCREMENT, started TEXT, version TEXT, jobs INTEGER);
-      CREATE TABLE results(set_id INTEGER, scan_id INTEGER, run_id INTEGER, segments INTEGER, objects INTEGER,
-                           total_ms REAL, timings TEXT, error TEXT, PRIMARY KEY(set_id, scan_id));
-      CREATE TABLE result_scores(set_id INTEGER, scan_id INTEGER, score_id INTEGER, value REAL,
-                                 PRIMARY KEY(set_id, scan_id, score_id));
-    )", p);
-    {
-      const std::vector<std::pair<std::string, std::string>> kv = {
-          {"canonical_definition", canonical.dump()}, {"definition", raw_definition.dump(2)},
-          {"algorithm", algorithm}, {"name", name}, {"version", RASOR_VERSION}, {"created", nowIso()},
-          {"scan_list", scan_list}, {"format", "1"}};
-      for (const auto& [k, v] : kv) {
-        Stmt s(db, "INSERT INTO meta VALUES(?, ?)", p);
-        s.bind(1, k).bind(2, v).run();
+  // A store this call creates is removed again (with its folder) when it cannot be completed,
+  // e.g. on a full disk: no empty results.sqlite a later run would take for a results folder.
+  try {
+    st->db_ = openDb(st->path_, true);
+    sqlite3* db = st->db_;
+    const std::string& p = st->path_;
+    exec(db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;", p);
+    const std::string scan_list = scanListJson(scenes, scans).dump();
+    bool has_meta = false;
+    if (existed) {
+      Stmt t(db, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='meta'", p);
+      has_meta = t.step() && t.integer(0) > 0;
+    }
+    if (has_meta) {
+      const std::string stored = meta(db, "canonical_definition", p);
+      if (stored != canonical.dump())
+        throw Error(folder, "definition",
+                    "this results folder belongs to a different experiment ('" + meta(db, "name", p) +
+                        "'); use another --out folder, or delete it to start over");
+      if (meta(db, "scan_list", p) != scan_list)
+        throw Error(folder, "scenes",
+                    "the scenes of the definition now resolve to other scans than when the sweep started; use another "
+                    "--out folder");
+    } else {
+      exec(db, R"(
+        BEGIN;
+        CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
+        CREATE TABLE sets(id INTEGER PRIMARY KEY, name TEXT, params TEXT);
+        CREATE TABLE scenes(id INTEGER PRIMARY KEY, name TEXT, grp TEXT, path TEXT);
+        CREATE TABLE scans(id INTEGER PRIMARY KEY, scene_id INTEGER, scan_index INTEGER, source TEXT);
+        CREATE TABLE scores(id INTEGER PRIMARY KEY, name TEXT);
+        CREATE TABLE runs(id INTEGER PRIMARY KEY AUTOINCREMENT, started TEXT, version TEXT, jobs INTEGER);
+        CREATE TABLE results(set_id INTEGER, scan_id INTEGER, run_id INTEGER, segments INTEGER, objects INTEGER,
+                             total_ms REAL, timings TEXT, error TEXT, PRIMARY KEY(set_id, scan_id));
+        CREATE TABLE result_scores(set_id INTEGER, scan_id INTEGER, score_id INTEGER, value REAL,
+                                   PRIMARY KEY(set_id, scan_id, score_id));
+      )", p);
+      {
+        const std::vector<std::pair<std::string, std::string>> kv = {
+            {"canonical_definition", canonical.dump()}, {"definition", raw_definition.dump(2)},
+            {"algorithm", algorithm}, {"name", name}, {"version", RASOR_VERSION}, {"created", nowIso()},
+            {"scan_list", scan_list}, {"format", "1"}};
+        for (const auto& [k, v] : kv) {
+          Stmt s(db, "INSERT INTO meta VALUES(?, ?)", p);
+          s.bind(1, k).bind(2, v).run();
+        }
       }
+      for (std::size_t i = 0; i < sets.size(); ++i) {
+        Stmt s(db, "INSERT INTO sets VALUES(?, ?, ?)", p);
+        s.bind(1, static_cast<long long>(i)).bind(2, sets[i].name()).bind(3, sets[i].toJson().dump()).run();
+      }
+      for (std::size_t i = 0; i < scenes.size(); ++i) {
+        Stmt s(db, "INSERT INTO scenes VALUES(?, ?, ?, ?)", p);
+        s.bind(1, static_cast<long long>(i)).bind(2, scenes[i].name).bind(3, scenes[i].group).bind(4, scenes[i].path).run();
+      }
+      for (std::size_t i = 0; i < scans.size(); ++i) {
+        Stmt s(db, "INSERT INTO scans VALUES(?, ?, ?, ?)", p);
+        s.bind(1, static_cast<long long>(i)).bind(2, static_cast<long long>(scans[i].scene))
+            .bind(3, static_cast<long long>(scans[i].scan_index)).bind(4, scans[i].source).run();
+      }
+      for (std::size_t i = 0; i < score_names.size(); ++i) {
+        Stmt s(db, "INSERT INTO scores VALUES(?, ?)", p);
+        s.bind(1, static_cast<long long>(i)).bind(2, score_names[i]).run();
+      }
+      exec(db, "COMMIT;", p);
     }
-    for (std::size_t i = 0; i < sets.size(); ++i) {
-      Stmt s(db, "INSERT INTO sets VALUES(?, ?, ?)", p);
-      s.bind(1, static_cast<long long>(i)).bind(2, sets[i].name()).bind(3, sets[i].toJson().dump()).run();
+    Stmt r(db, "INSERT INTO runs(started, version, jobs) VALUES(?, ?, ?)", p);
+    r.bind(1, nowIso()).bind(2, std::string(RASOR_VERSION)).bind(3, static_cast<long long>(jobs)).run();
+    st->run_ = sqlite3_last_insert_rowid(db);
+  } catch (...) {
+    if (!existed) {
+      st.reset();  // closes the database before its files go
+      for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove((fs::path(folder) / kFileName).string() + suffix, ec);
+      if (!folder_existed) fs::remove(folder, ec);  // only if empty
     }
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      Stmt s(db, "INSERT INTO scenes VALUES(?, ?, ?, ?)", p);
-      s.bind(1, static_cast<long long>(i)).bind(2, scenes[i].name).bind(3, scenes[i].group).bind(4, scenes[i].path).run();
-    }
-    for (std::size_t i = 0; i < scans.size(); ++i) {
-      Stmt s(db, "INSERT INTO scans VALUES(?, ?, ?, ?)", p);
-      s.bind(1, static_cast<long long>(i)).bind(2, static_cast<long long>(scans[i].scene))
-          .bind(3, static_cast<long long>(scans[i].scan_index)).bind(4, scans[i].source).run();
-    }
-    for (std::size_t i = 0; i < score_names.size(); ++i) {
-      Stmt s(db, "INSERT INTO scores VALUES(?, ?)", p);
-      s.bind(1, static_cast<long long>(i)).bind(2, score_names[i]).run();
-    }
-    exec(db, "COMMIT;", p);
+    throw;
   }
-  Stmt r(db, "INSERT INTO runs(started, version, jobs) VALUES(?, ?, ?)", p);
-  r.bind(1, nowIso()).bind(2, std::string(RASOR_VERSION)).bind(3, static_cast<long long>(jobs)).run();
-  st->run_ = sqlite3_last_insert_rowid(db);
   return st;
 }
 
