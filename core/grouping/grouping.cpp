@@ -396,6 +396,44 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
         changed = true;
       }
     }
+    // Cylinders lying on their side, cut by an occluder in front: two object groups whose voxel
+    // normals are all perpendicular to one (not upright) axis, spread around it, and whose points
+    // lie on one circle across it. No contact needed: the occluder usually touches both parts.
+    for (int a = 0; a < G; ++a)
+      for (int b = a + 1; b < G; ++b) {
+        if (merged.find(a) == merged.find(b) || support_like[a] || support_like[b]) continue;
+        const int na = static_cast<int>(sets[a].size()), nb = static_cast<int>(sets[b].size());
+        if (na < min_object || nb < min_object || na > max_object || nb > max_object) continue;
+        if ((centre[a] - centre[b]).norm() > 2 * gp.cylinder_max_radius) continue;
+        Eigen::Matrix3d nn = Eigen::Matrix3d::Zero();
+        int with_normal = 0;
+        for (int q : {a, b})
+          for (int i : sets[q]) {
+            const Eigen::Vector3d nv = g.normals[i].cast<double>();
+            if (!std::isfinite(nv.x())) continue;
+            nn.noalias() += nv * nv.transpose();
+            ++with_normal;
+          }
+        if (with_normal < 30) continue;
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(nn / double(with_normal));
+        const Eigen::Vector3d axis = es.eigenvectors().col(0);
+        // Normals along the axis (caps, flat faces) or all parallel (one flat face): no cylinder.
+        if (es.eigenvalues()(0) > 0.05 || es.eigenvalues()(1) < 0.05) continue;
+        if (std::abs(axis.dot(up.cast<double>())) > 0.7) continue;  // upright: the wall rule's case
+        const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+        std::vector<Eigen::Vector2d> pa, pb;
+        for (int i : sets[a]) pa.emplace_back(cloud.points[i].getVector3fMap().cast<double>().dot(u), cloud.points[i].getVector3fMap().cast<double>().dot(v));
+        for (int i : sets[b]) pb.emplace_back(cloud.points[i].getVector3fMap().cast<double>().dot(u), cloud.points[i].getVector3fMap().cast<double>().dot(v));
+        const std::vector<const std::vector<Eigen::Vector2d>*> both{&pa, &pb};
+        const Circle c = fitCircle(both);
+        // A lying can shows less of its circle than a standing one's walls: twice a line suffices.
+        if (!roundEnough(c) || lineRms(both) < 2 * c.rms || partsRms(c, {&pa}) > gp.cylinder_rms ||
+            partsRms(c, {&pb}) > gp.cylinder_rms)
+          continue;
+        const int ra = merged.find(a), rb = merged.find(b);
+        merged.parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
     for (int q = 0; q < G; ++q) {
       const int r = merged.find(q);
       if (r != q && !sets[q].empty()) {
