@@ -304,8 +304,12 @@ class TestCliFaults : public QObject {
       QProcess p;
       p.start(test::cliPath(), args);
       QVERIFY(p.waitForStarted());
+      const auto pid = static_cast<pid_t>(p.processId());
+      QVERIFY(pid > 0);
       QTest::qWait(static_cast<int>(rng() % static_cast<unsigned>(span)));
-      ::kill(static_cast<pid_t>(p.processId()), SIGKILL);
+      // Only a run still going is killed: processId() is 0 once it has finished, and kill(0, ...)
+      // would kill this test's whole process group (ctest and make with it).
+      if (p.state() != QProcess::NotRunning) ::kill(pid, SIGKILL);
       p.waitForFinished();
       // Temporaries are unnamed until complete (O_TMPFILE), so even a kill leaves none.
       QStringList temps;
