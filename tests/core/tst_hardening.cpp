@@ -19,6 +19,7 @@
 #include "core/experiments/definition.h"
 #include "core/io/scan.h"
 #include "core/io/scan_check.h"
+#include "core/recognition/model.h"
 #include "core/params/schema.h"
 #include "core/segmentation/segmenter.h"
 #include "core/selection/selector.h"
@@ -228,6 +229,43 @@ class TestHardening : public QObject {
     writeFileAtomic(ok, "{\"a\": 1}\n");
     QCOMPARE(fs::file_size(ok), std::uintmax_t(9));
     QVERIFY(!fs::exists(ok + ".part"));
+  }
+
+  /// Model files with a valid checksum but values recognition cannot work with (issue 14, 1 and
+  /// 6: NaN histograms crashed recognize / score / segment --refine) are refused on load.
+  void checksumValidModelsRangeChecked() {
+    const VfhModel good = VfhModel::load(rasor::sourceDir() + "/resources/models/default.vfh");
+    QVERIFY(good.size() > 0);
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    const std::vector<std::pair<const char*, void (*)(VfhModel&, float, float)>> cases = {
+        {"histogram nan", [](VfhModel& m, float n, float) { m.histograms[5] = n; }},
+        {"mu0 nan", [](VfhModel& m, float n, float) { m.views[0].mu0 = n; }},
+        {"sigma0 inf", [](VfhModel& m, float, float i) { m.views[0].sigma0 = i; }},
+        {"sigma0 0", [](VfhModel& m, float, float) { m.views[0].sigma0 = 0.f; }},
+        {"mu 1e38", [](VfhModel& m, float, float) { m.mu = 1e38f; }},
+        {"leaf 0", [](VfhModel& m, float, float) { m.descriptor.leaf = 0.f; }},
+        {"leaf -1", [](VfhModel& m, float, float) { m.descriptor.leaf = -1.f; }},
+        {"normal_k 0", [](VfhModel& m, float, float) { m.descriptor.normal_k = 0; }},
+        {"normal_k 1e9", [](VfhModel& m, float, float) { m.descriptor.normal_k = 1000000000; }},
+        {"object index out", [](VfhModel& m, float, float) { m.views[0].object = static_cast<int>(m.objects.size()) + 3; }},
+    };
+    for (const auto& [what, spoil] : cases) {
+      VfhModel m = good;
+      spoil(m, nan, inf);
+      const std::string p = path(std::string("model_") + what + ".vfh");
+      try {
+        m.save(p);  // the writer checksums whatever it is given
+      } catch (const Error&) {
+        continue;  // refusing to write it is as good
+      }
+      try {
+        VfhModel::load(p);
+        QFAIL((std::string("accepted a model with ") + what).c_str());
+      } catch (const FormatError& e) {
+        QVERIFY2(e.field() != "checksum", e.what());
+        QVERIFY2(std::string(e.what()).find(fs::path(p).filename().string()) != std::string::npos, e.what());
+      }
+    }
   }
 };
 
