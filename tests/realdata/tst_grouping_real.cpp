@@ -15,7 +15,7 @@ class TestGroupingReal : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() {
-    for (int k : {17, 19, 21, 23, 33, 35, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 29, 31})
+    for (int k : {17, 19, 21, 23, 33, 35, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 29, 30, 31, 32})
       RASOR_REQUIRE_DATA(QString("mosd/learn/learn%1.pcd").arg(k));
     std::vector<std::string> files;
     for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43})
@@ -71,6 +71,27 @@ class TestGroupingReal : public QObject {
     QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
              qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
     QVERIFY(with.over_segmented < without.over_segmented);
+  }
+
+  /// Pringles cans lying behind a box that cuts them in two (the box touches them, so the patch
+  /// stage relates the halves by nothing): the lying-cylinder rule joins them. Model trained on
+  /// stacked and cylindric scans only.
+  void lyingCanCutByAnOccluder_data() {
+    QTest::addColumn<int>("scan");
+    for (int k : {30, 32}) QTest::newRow(qPrintable(QString("learn%1 occluded").arg(k))) << k;
+  }
+  void lyingCanCutByAnOccluder() {
+    QFETCH(int, scan);
+    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+    const Scan s = loadScan(path);
+    const GroundTruthImage gt = loadGroundTruth(path);
+    ParameterSet params("grouping", grouping::groupingSchema());
+    const auto with = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
+    params.assign(grouping::groupingSchema(), "cylinder_rms=0");
+    const auto without = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
+    QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
+    QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
+             qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
   }
 
  private:
