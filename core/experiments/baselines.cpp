@@ -121,6 +121,30 @@ void dominantPlane(const Cloud::ConstPtr& voxels, const BaselineParams& p, pcl::
   sac.segment(inliers, coefficients);
 }
 
+/// The dominant plane's inliers as the support segment (first in `sets`), with its diagnostics.
+void addSupport(const pcl::PointIndices& inliers, const pcl::ModelCoefficients& coefficients,
+                std::vector<pcl::Indices>& sets, std::vector<SegmentKind>& kinds, Segmentation& out) {
+  if (inliers.indices.empty()) return;
+  sets.push_back(inliers.indices);
+  kinds.push_back(SegmentKind::Support);
+  PlaneDiagnostic d;
+  if (coefficients.values.size() == 4)
+    d.coefficients = Eigen::Vector4f(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                                     coefficients.values[3]);
+  d.inliers = static_cast<int>(inliers.indices.size());
+  out.diagnostics.planes.push_back(d);
+}
+
+/// Indices of the points of `cloud` that are not in `inliers`, in order.
+pcl::IndicesPtr offPlane(const Cloud& cloud, const pcl::PointIndices& inliers) {
+  std::vector<char> on_plane(cloud.size(), 0);
+  for (const auto i : inliers.indices) on_plane[static_cast<std::size_t>(i)] = 1;
+  pcl::IndicesPtr rest(new pcl::Indices);
+  for (std::size_t i = 0; i < on_plane.size(); ++i)
+    if (!on_plane[i]) rest->push_back(static_cast<pcl::index_t>(i));
+  return rest;
+}
+
 Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
   Segmentation out;
   out.width = scan.cloud->width;
@@ -138,13 +162,7 @@ Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
   dominantPlane(f.voxels, p, *inliers, *coefficients);
   out.addTiming("plane", sw.lap());
 
-  pcl::IndicesPtr rest(new pcl::Indices);
-  {
-    std::vector<char> in(f.voxels->size(), 0);
-    for (const auto i : inliers->indices) in[static_cast<std::size_t>(i)] = 1;
-    for (std::size_t i = 0; i < in.size(); ++i)
-      if (!in[i]) rest->push_back(static_cast<pcl::index_t>(i));
-  }
+  const pcl::IndicesPtr rest = offPlane(*f.voxels, *inliers);
   pcl::IndicesPtr candidates = rest;
   if (inliers->indices.size() >= 3) {
     Cloud::Ptr projected(new Cloud), hull(new Cloud);
@@ -188,16 +206,7 @@ Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
 
   std::vector<pcl::Indices> sets;
   std::vector<SegmentKind> kinds;
-  if (!inliers->indices.empty()) {
-    sets.push_back(inliers->indices);
-    kinds.push_back(SegmentKind::Support);
-    PlaneDiagnostic d;
-    if (coefficients->values.size() == 4)
-      d.coefficients = Eigen::Vector4f(coefficients->values[0], coefficients->values[1], coefficients->values[2],
-                                       coefficients->values[3]);
-    d.inliers = static_cast<int>(inliers->indices.size());
-    out.diagnostics.planes.push_back(d);
-  }
+  addSupport(*inliers, *coefficients, sets, kinds, out);
   for (auto& c : clusters) {
     sets.push_back(std::move(c.indices));
     kinds.push_back(SegmentKind::Object);
@@ -224,25 +233,10 @@ Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
   pcl::PointIndices inliers;
   pcl::ModelCoefficients coefficients;
   dominantPlane(f.voxels, p, inliers, coefficients);
-  pcl::IndicesPtr rest(new pcl::Indices);
-  {
-    std::vector<char> on_plane(f.voxels->size(), 0);
-    for (const auto i : inliers.indices) on_plane[static_cast<std::size_t>(i)] = 1;
-    for (std::size_t i = 0; i < on_plane.size(); ++i)
-      if (!on_plane[i]) rest->push_back(static_cast<pcl::index_t>(i));
-  }
+  const pcl::IndicesPtr rest = offPlane(*f.voxels, inliers);
   std::vector<pcl::Indices> sets;
   std::vector<SegmentKind> kinds;
-  if (!inliers.indices.empty()) {
-    sets.push_back(inliers.indices);
-    kinds.push_back(SegmentKind::Support);
-    PlaneDiagnostic d;
-    if (coefficients.values.size() == 4)
-      d.coefficients = Eigen::Vector4f(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                                       coefficients.values[3]);
-    d.inliers = static_cast<int>(inliers.indices.size());
-    out.diagnostics.planes.push_back(d);
-  }
+  addSupport(inliers, coefficients, sets, kinds, out);
   out.addTiming("plane", sw.lap());
 
   std::vector<pcl::PointIndices> regions;
@@ -288,27 +282,12 @@ Segmentation runPclLccp(const Scan& scan, const BaselineParams& p) {
   pcl::PointIndices inliers;
   pcl::ModelCoefficients coefficients;
   dominantPlane(f.voxels, p, inliers, coefficients);
-  std::vector<char> on_plane(f.voxels->size(), 0);
-  for (const auto i : inliers.indices) on_plane[static_cast<std::size_t>(i)] = 1;
-  std::vector<int> rest;  // f.voxels index of every point of the supervoxel input, in order
+  const pcl::IndicesPtr rest = offPlane(*f.voxels, inliers);  // f.voxels index of each supervoxel input point
   Cloud::Ptr objects(new Cloud);
-  for (std::size_t i = 0; i < on_plane.size(); ++i)
-    if (!on_plane[i]) {
-      rest.push_back(static_cast<int>(i));
-      objects->push_back(f.voxels->points[i]);
-    }
+  pcl::copyPointCloud(*f.voxels, *rest, *objects);
   std::vector<pcl::Indices> sets;
   std::vector<SegmentKind> kinds;
-  if (!inliers.indices.empty()) {
-    sets.push_back(inliers.indices);
-    kinds.push_back(SegmentKind::Support);
-    PlaneDiagnostic d;
-    if (coefficients.values.size() == 4)
-      d.coefficients = Eigen::Vector4f(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                                       coefficients.values[3]);
-    d.inliers = static_cast<int>(inliers.indices.size());
-    out.diagnostics.planes.push_back(d);
-  }
+  addSupport(inliers, coefficients, sets, kinds, out);
   out.addTiming("plane", sw.lap());
 
   if (objects->size() >= 4) {
@@ -337,7 +316,7 @@ Segmentation runPclLccp(const Scan& scan, const BaselineParams& p) {
       // getLabeledCloud has one entry per input point, in order; label 0 = no supervoxel.
       const auto labelled = supervoxels.getLabeledCloud();
       std::map<std::uint32_t, std::size_t> slot;
-      for (std::size_t k = 0; k < rest.size() && k < labelled->size(); ++k) {
+      for (std::size_t k = 0; k < rest->size() && k < labelled->size(); ++k) {
         const std::uint32_t sv = labelled->points[k].label;
         const auto it = sv_to_segment.find(sv);
         if (sv == 0 || it == sv_to_segment.end()) continue;
@@ -346,7 +325,7 @@ Segmentation runPclLccp(const Scan& scan, const BaselineParams& p) {
           sets.emplace_back();
           kinds.push_back(SegmentKind::Object);
         }
-        sets[s->second].push_back(static_cast<pcl::index_t>(rest[k]));
+        sets[s->second].push_back((*rest)[k]);
       }
       out.addTiming("lccp", sw.lap());
     }
