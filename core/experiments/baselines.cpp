@@ -108,6 +108,17 @@ void finish(const Scan& scan, const Front& f, const std::vector<pcl::Indices>& v
   out.finalizeLabels(scan.size());
 }
 
+/// The start of every baseline: the output sized like the scan, then runFront. False when fewer
+/// than three points survive; `out` is then final (every point unlabelled).
+bool begin(const Scan& scan, const BaselineParams& p, Front& f, Segmentation& out, Stopwatch& sw) {
+  out.width = scan.cloud->width;
+  out.height = scan.cloud->height;
+  runFront(scan, p, f, out, sw);
+  if (f.voxels->size() >= 3) return true;
+  out.finalizeLabels(scan.size());
+  return false;
+}
+
 /// One RANSAC plane with PCL (deterministic: PCL seeds its sampler with a constant).
 void dominantPlane(const Cloud::ConstPtr& voxels, const BaselineParams& p, pcl::PointIndices& inliers,
                    pcl::ModelCoefficients& coefficients) {
@@ -147,15 +158,9 @@ pcl::IndicesPtr offPlane(const Cloud& cloud, const pcl::PointIndices& inliers) {
 
 Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
   Segmentation out;
-  out.width = scan.cloud->width;
-  out.height = scan.cloud->height;
   Stopwatch sw;
   Front f;
-  runFront(scan, p, f, out, sw);
-  if (f.voxels->size() < 3) {
-    out.finalizeLabels(scan.size());
-    return out;
-  }
+  if (!begin(scan, p, f, out, sw)) return out;
 
   pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
   pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
@@ -218,15 +223,9 @@ Segmentation runPclEuclidean(const Scan& scan, const BaselineParams& p) {
 
 Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
   Segmentation out;
-  out.width = scan.cloud->width;
-  out.height = scan.cloud->height;
   Stopwatch sw;
   Front f;
-  runFront(scan, p, f, out, sw);
-  if (f.voxels->size() < 3) {
-    out.finalizeLabels(scan.size());
-    return out;
-  }
+  if (!begin(scan, p, f, out, sw)) return out;
 
   // Support first: the dominant plane's inliers are the table, region growing runs on the rest
   // (growing over the table would leak into every object of a similar colour).
@@ -268,17 +267,11 @@ Segmentation runPclRegionGrowingRgb(const Scan& scan, const BaselineParams& p) {
 /// removed as support.
 Segmentation runPclLccp(const Scan& scan, const BaselineParams& p) {
   Segmentation out;
-  out.width = scan.cloud->width;
-  out.height = scan.cloud->height;
   Stopwatch sw;
   BaselineParams front = p;
   front.pre.leaf = 0;  // SupervoxelClustering builds its own octree voxels
   Front f;
-  runFront(scan, front, f, out, sw);
-  if (f.voxels->size() < 3) {
-    out.finalizeLabels(scan.size());
-    return out;
-  }
+  if (!begin(scan, front, f, out, sw)) return out;
   pcl::PointIndices inliers;
   pcl::ModelCoefficients coefficients;
   dominantPlane(f.voxels, p, inliers, coefficients);
