@@ -76,6 +76,21 @@ void expectError(F&& f, const std::string& file, const std::string& mentions, in
 class TestHardening : public QObject {
   Q_OBJECT
  private slots:
+  /// A key or value quoted from a file may hold control characters: the message stays one line.
+  void errorsAreOneLine() {
+    const FormatError e("a.json", "crop_x_mi\nn", std::string("unknown key\r\t\x01 here"));
+    const std::string msg = e.what();
+    QCOMPARE(msg, std::string("a.json: crop_x_mi\\nn: unknown key\\r\\t\\x01 here"));
+    // The fuzz input that found it: a parameter key with an escaped newline.
+    try {
+      (void)loadParameterSetFile(rasor::sourceDir() + "/tests/fuzz/corpus/params/key-with-newline.json");
+      QFAIL("the file with a broken key was accepted");
+    } catch (const Error& err) {
+      const std::string m = err.what();
+      QVERIFY2(m.find('\n') == std::string::npos && m.find("key-with-newline.json") != std::string::npos, m.c_str());
+    }
+  }
+
   void pcdHeaderArithmetic() {
     const std::string body = asciiRows(4, "0 0 1 4278190080");
     auto p = write("count.pcd", pcdHeader("x y z rgba", "4 4 4 4", "F F F U", "1 1 1 4611686018427387904", 4, 1, "4", "ascii") + body);
