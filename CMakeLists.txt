@@ -9,6 +9,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# Debian's PCL is compiled as C++14, where every PCL type with PCL_MAKE_ALIGNED_OPERATOR_NEW
+# (PointCloud, Supervoxel, ...) has Eigen's class operator new / delete (malloc / free). In C++17
+# Eigen drops them, so a shared_ptr disposer instantiated in a RASOR unit, which the dynamic
+# linker prefers over the library's copy, freed PCL's allocations through the global operator
+# delete (valgrind: thousands of mismatched free/delete per LCCP run; ASan:
+# alloc-dealloc-mismatch). Telling Eigen there is no C++17 over-alignment gives every unit the
+# same operators as the library. Alignment stays right: RASOR has no type aligned beyond 16 bytes.
+add_compile_definitions(EIGEN_HAS_CXX17_OVERALIGN=0)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -20,7 +20,6 @@
 
 #include "core/common/error.h"
 #include "core/common/timer.h"
-#include "core/segmentation/pcl_supervoxel.h"
 
 namespace rasor {
 

@@ -10,23 +10,6 @@
 
 #include "core/geometry/clustering.h"
 #include "core/segmentation/factories.h"
-#include "core/segmentation/pcl_supervoxel.h"
-
-// Debian's PCL is compiled as C++14, where pcl::Supervoxel has Eigen's class operator new and
-// delete (malloc / free); in this C++17 unit Eigen drops them (aligned new is standard), so
-// the shared_ptr disposer instantiated here, which the dynamic linker prefers over the
-// library's copy, freed the supervoxels that makeSupervoxels allocated with malloc through the
-// global operator delete (valgrind: thousands of mismatched free/delete per LCCP run, ASan:
-// alloc-dealloc-mismatch). This one disposer releases them as the library allocated them;
-// pcl_supervoxel.h declares it for every other unit that holds supervoxels.
-#if defined(__GLIBCXX__)
-template <>
-void std::_Sp_counted_ptr<pcl::Supervoxel<rasor::PointT>*, __gnu_cxx::_S_atomic>::_M_dispose() noexcept {
-  if (!_M_ptr) return;
-  _M_ptr->~Supervoxel();
-  Eigen::internal::conditional_aligned_free<true>(_M_ptr);
-}
-#endif
 
 namespace rasor {
 
