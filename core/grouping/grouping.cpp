@@ -10,6 +10,8 @@
 #include <tuple>
 
 #include "core/common/timer.h"
+#include "core/geometry/circle_fit.h"
+#include "core/geometry/moments.h"
 
 namespace rasor::grouping {
 namespace {
@@ -71,17 +73,8 @@ std::vector<int> contract(int patches, const std::vector<PatchPair>& pairs, cons
 }
 
 float majorLength(const Cloud& cloud, const std::vector<int>& idx) {
-  Eigen::Vector3d mean(0, 0, 0);
-  for (int i : idx) mean += cloud.points[i].getVector3fMap().cast<double>();
-  mean /= double(std::max<std::size_t>(1, idx.size()));
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : idx) {
-    const Eigen::Vector3d d = cloud.points[i].getVector3fMap().cast<double>() - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= double(std::max<std::size_t>(1, idx.size()));
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(cov);
+  es.computeDirect(momentsOf(cloud, idx).cov);
   // A uniform bar of length L has standard deviation L / sqrt(12).
   return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(2))));
 }
@@ -110,19 +103,15 @@ Circle fitCircle(const std::vector<const std::vector<Eigen::Vector2d>*>& parts) 
     for (const auto& q : *p) mean += q, ++n;
   if (n < 10) return c;
   mean /= double(n);
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  KasaCircleFit fit;
   for (const auto* p : parts)
     for (const auto& q : *p) {
       const Eigen::Vector2d d = q - mean;
-      const Eigen::Vector3d row(d.x(), d.y(), 1);
-      A.noalias() += row * row.transpose();
-      b += row * (-d.squaredNorm());
+      fit.add(d.x(), d.y());
     }
-  const Eigen::Vector3d s = A.ldlt().solve(b);
-  const Eigen::Vector2d centre(-s(0) / 2, -s(1) / 2);
-  const double r2 = centre.squaredNorm() - s(2);
-  if (!std::isfinite(r2) || r2 <= 0) return c;
+  Eigen::Vector2d centre;
+  double r2 = 0;
+  if (!fit.solve(centre, r2)) return c;
   c.centre = mean + centre;
   c.radius = std::sqrt(r2);
   double e = 0;

@@ -11,6 +11,8 @@
 #include "core/common/math.h"
 #include "core/common/timer.h"
 #include "core/geometry/cell_index.h"
+#include "core/geometry/circle_fit.h"
+#include "core/geometry/moments.h"
 #include "core/geometry/plane.h"
 
 namespace rasor::grouping {
@@ -44,6 +46,7 @@ Neighbours neighbours(const Cloud& cloud, float radius) {
   g.nbr.resize(edges.size());
   std::vector<int> fill(g.offset.begin(), g.offset.end() - 1);
   for (const auto& e : edges) g.nbr[fill[e.first]++] = e.second;
+#pragma omp parallel for schedule(dynamic, 1024)
   for (int i = 0; i < n; ++i) std::sort(g.nbr.begin() + g.offset[i], g.nbr.begin() + g.offset[i + 1]);
   return g;
 }
@@ -53,8 +56,10 @@ Neighbours neighbours(const Cloud& cloud, float radius) {
 std::vector<Eigen::Vector3f> graphNormals(const Cloud& cloud, const Neighbours& nb) {
   const int n = static_cast<int>(cloud.size());
   std::vector<Eigen::Vector3f> out(n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+  // Each voxel's normal depends on its own neighbourhood only: the same result on any team size.
+#pragma omp parallel for schedule(dynamic, 512)
   for (int i = 0; i < n; ++i) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
     const int k = static_cast<int>(nb.end(i) - nb.begin(i)) + 1;
     if (k < 4) continue;
     const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
@@ -73,23 +78,6 @@ std::vector<Eigen::Vector3f> graphNormals(const Cloud& cloud, const Neighbours& 
     out[i] = nv;
   }
   return out;
-}
-
-struct Moments {
-  Eigen::Vector3d mean{0, 0, 0};
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-};
-
-Moments momentsOf(const Cloud& cloud, const std::vector<int>& idx) {
-  Moments m;
-  for (int i : idx) m.mean += cloud.points[i].getVector3fMap().cast<double>();
-  m.mean /= double(std::max<std::size_t>(1, idx.size()));
-  for (int i : idx) {
-    const Eigen::Vector3d d = cloud.points[i].getVector3fMap().cast<double>() - m.mean;
-    m.cov.noalias() += d * d.transpose();
-  }
-  m.cov /= double(std::max<std::size_t>(1, idx.size()));
-  return m;
 }
 
 float bhattacharyya(const std::vector<float>& a, const std::vector<float>& b) {
@@ -304,18 +292,15 @@ void describePatches(PatchGraph& g) {
       en.computeDirect(nn);
       const Eigen::Vector3f axis = en.eigenvectors().col(0).normalized();
       Eigen::Vector3f u = axis.unitOrthogonal(), v = axis.cross(u);
-      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d bvec = Eigen::Vector3d::Zero();
+      KasaCircleFit fit;
       for (int i : idx) {
         const Eigen::Vector3f d = cloud.points[i].getVector3fMap() - P.centroid;
-        const double x = d.dot(u), y = d.dot(v), r2 = x * x + y * y;
-        const Eigen::Vector3d row(x, y, 1);
-        A.noalias() += row * row.transpose();
-        bvec += row * (-r2);
+        fit.add(d.dot(u), d.dot(v));
       }
-      const Eigen::Vector3d sol = A.ldlt().solve(bvec);
-      const double cx = -sol(0) / 2, cy = -sol(1) / 2, r2 = cx * cx + cy * cy - sol(2);
-      if (std::isfinite(r2) && r2 > 0) {
+      Eigen::Vector2d centre;
+      double r2 = 0;
+      if (fit.solve(centre, r2)) {
+        const double cx = centre.x(), cy = centre.y();
         const double r = std::sqrt(r2);
         if (r >= 0.01 && r <= 0.4) {
           P.cylinder = true;
@@ -407,62 +392,84 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
   const Cloud& in = *scan.cloud;
   if (in.height <= 1 || g.pre.point_to_voxel.size() != in.size()) return;
   const int W = static_cast<int>(in.width), H = static_cast<int>(in.height);
-  auto owner = [&](int pix) {
+  // Depth and owner of every pixel in two flat arrays: the column scans stride through these
+  // 4-byte values instead of whole points.
+  const int N = W * H;
+  std::vector<float> depth(N);
+  std::vector<int> owner(N);  // -3 invalid/cropped, -1 support, -2 unused, >=0 patch
+#pragma omp parallel for schedule(static)
+  for (int pix = 0; pix < N; ++pix) {
+    const float z = in.points[pix].z;
     const int v = g.pre.point_to_voxel[pix];
-    return v < 0 ? -3 : g.voxel_patch[v];  // -3 invalid/cropped, -1 support, -2 unused, >=0 patch
+    depth[pix] = z;
+    owner[pix] = !std::isfinite(z) || v < 0 ? -3 : g.voxel_patch[v];
+  }
+  struct Crossing {
+    int lo, hi, gap;
+    float d3, dz;
   };
-  auto scanLine = [&](int start, int stride, int count) {
+  auto scanLine = [&](int start, int stride, int count, std::vector<Crossing>& out) {
     int anchor = -1000, anchor_pix = -1, gap = 0;
     float anchor_z = 0, gap_max = -INFINITY;
     for (int k = 0; k < count; ++k) {
       const int pix = start + k * stride;
-      const PointT& q = in.points[pix];
-      const bool valid = std::isfinite(q.z);
-      const int o = valid ? owner(pix) : -3;
-      if (!valid) {
+      const float qz = depth[pix];
+      if (!std::isfinite(qz)) {
         ++gap;
         continue;
       }
+      const int o = owner[pix];
       if (o == anchor && gap == 0) {
-        anchor_z = q.z;
+        anchor_z = qz;
         anchor_pix = pix;
         continue;
       }
-      if (anchor != -1000 && q.z < anchor_z - p.occluder_depth) {  // nearer than the anchor: may occlude it
+      if (anchor != -1000 && qz < anchor_z - p.occluder_depth) {  // nearer than the anchor: may occlude it
         ++gap;
-        gap_max = std::max(gap_max, q.z);
+        gap_max = std::max(gap_max, qz);
         continue;
       }
       if (anchor >= 0 && o >= 0 && o != anchor && gap > 0 && gap <= p.max_gap &&
-          gap_max < std::min(anchor_z, q.z) - p.occluder_depth) {
+          gap_max < std::min(anchor_z, qz) - p.occluder_depth) {
         const PointT& a = in.points[anchor_pix];
+        const PointT& q = in.points[pix];
         const float d3 = (a.getVector3fMap() - q.getVector3fMap()).norm();
-        if (d3 <= p.max_gap_distance) {
-          const int lo = std::min(anchor, o), hi = std::max(anchor, o);
-          const std::uint64_t key = std::uint64_t(lo) << 32 | std::uint64_t(hi);
-          auto [it, inserted] = index.try_emplace(key, static_cast<int>(g.pairs.size()));
-          if (inserted) {
-            PatchPair pp;
-            pp.a = lo;
-            pp.b = hi;
-            g.pairs.push_back(pp);
-          }
-          PatchPair& pp = g.pairs[it->second];
-          ++pp.occluded_lines;
-          pp.gap_px += gap;
-          pp.gap_3d += d3;
-          pp.gap_dz += std::abs(a.z - q.z);
-        }
+        if (d3 <= p.max_gap_distance)
+          out.push_back({std::min(anchor, o), std::max(anchor, o), gap, d3, std::abs(a.z - q.z)});
       }
       anchor = o;
-      anchor_z = q.z;
+      anchor_z = qz;
       anchor_pix = pix;
       gap = 0;
       gap_max = -INFINITY;
     }
   };
-  for (int y = 0; y < H; ++y) scanLine(y * W, 1, W);
-  for (int x = 0; x < W; ++x) scanLine(x, W, H);
+  // Rows and columns scan in parallel; their crossings are summed rows first, each in scan
+  // order, so the sums come out bit for bit the same as from one sequential scan.
+  std::vector<Crossing> rows, cols;
+#pragma omp parallel sections
+  {
+#pragma omp section
+    for (int y = 0; y < H; ++y) scanLine(y * W, 1, W, rows);
+#pragma omp section
+    for (int x = 0; x < W; ++x) scanLine(x, W, H, cols);
+  }
+  for (const std::vector<Crossing>* list : {&rows, &cols})
+    for (const Crossing& c : *list) {
+      const std::uint64_t key = std::uint64_t(c.lo) << 32 | std::uint64_t(c.hi);
+      auto [it, inserted] = index.try_emplace(key, static_cast<int>(g.pairs.size()));
+      if (inserted) {
+        PatchPair pp;
+        pp.a = c.lo;
+        pp.b = c.hi;
+        g.pairs.push_back(pp);
+      }
+      PatchPair& pp = g.pairs[it->second];
+      ++pp.occluded_lines;
+      pp.gap_px += c.gap;
+      pp.gap_3d += c.d3;
+      pp.gap_dz += c.dz;
+    }
 }
 
 }  // namespace
@@ -576,6 +583,8 @@ PatchGraph buildPatchGraph(const Scan& scan, const PatchParams& params, Segmenta
   g.features.rows = static_cast<int>(g.pairs.size());
   g.features.data.assign(static_cast<std::size_t>(g.features.rows) * F, 0.f);
   g.weights.resize(g.pairs.size());
+  // One feature row per pair, each from its own two patches.
+#pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t k = 0; k < g.pairs.size(); ++k) {
     const PatchPair& pp = g.pairs[k];
     const Patch &A = g.patches[pp.a], &B = g.patches[pp.b];

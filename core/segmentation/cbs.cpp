@@ -12,6 +12,7 @@
 #include "core/common/hash.h"
 #include "core/common/math.h"
 #include "core/geometry/clustering.h"
+#include "core/geometry/moments.h"
 #include "core/geometry/plane.h"
 #include "core/segmentation/factories.h"
 
@@ -184,18 +185,10 @@ struct Shape {
 
 Shape shapeOf(const Cloud& cloud, const std::vector<int>& idx) {
   Shape s;
-  Eigen::Vector3d mean(0, 0, 0);
-  for (int i : idx) mean += cloud.points[i].getVector3fMap().cast<double>();
-  mean /= double(std::max<std::size_t>(1, idx.size()));
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : idx) {
-    const Eigen::Vector3d d = cloud.points[i].getVector3fMap().cast<double>() - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= double(std::max<std::size_t>(1, idx.size()));
+  const Moments m = momentsOf(cloud, idx);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(cov);
-  s.centroid = mean.cast<float>();
+  es.computeDirect(m.cov);
+  s.centroid = m.mean.cast<float>();
   for (int k = 0; k < 3; ++k) {
     s.axes[k] = es.eigenvectors().col(k).cast<float>().normalized();
     s.spread[k] = static_cast<float>(std::sqrt(std::max(0.0, es.eigenvalues()(k))));

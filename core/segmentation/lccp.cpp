@@ -9,6 +9,7 @@
 #include <map>
 
 #include "core/geometry/clustering.h"
+#include "core/geometry/moments.h"
 #include "core/segmentation/factories.h"
 
 namespace rasor {
@@ -36,16 +37,9 @@ float robustSpread(std::vector<float>& v) {
 SegmentShape shapeOf(const Cloud& cloud, const std::vector<int>& idx) {
   SegmentShape s;
   if (idx.size() < 3) return s;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : idx) mean += cloud.points[i].getVector3fMap().cast<double>();
-  mean /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : idx) {
-    const Eigen::Vector3d d = cloud.points[i].getVector3fMap().cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  cov /= static_cast<double>(idx.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Moments m = momentsOf(cloud, idx);
+  const Eigen::Vector3d& mean = m.mean;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m.cov);
   const Eigen::Vector3d n = es.eigenvectors().col(0);
   const Eigen::Vector3d e1 = es.eigenvectors().col(1), e2 = es.eigenvectors().col(2);
   s.rms = static_cast<float>(std::sqrt(std::max(0.0, es.eigenvalues()(0))));

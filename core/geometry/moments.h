@@ -1,0 +1,20 @@
+#pragma once
+/// First and second moments of a point subset, the start of every plane, spread and axis estimate.
+#include <Eigen/Dense>
+
+#include <vector>
+
+#include "core/io/scan.h"
+
+namespace rasor {
+
+struct Moments {
+  Eigen::Vector3d mean{0, 0, 0};                ///< centroid (m)
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();  ///< population covariance (m^2)
+};
+
+/// Mean and population covariance of cloud.points[i] for i in idx, accumulated in double in
+/// index order (two passes, so distant clouds lose no precision); zero for an empty set.
+Moments momentsOf(const Cloud& cloud, const std::vector<int>& idx);
+
+}  // namespace rasor
