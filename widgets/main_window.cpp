@@ -61,7 +61,6 @@ constexpr int kMaxRecent = 8;
 /// Version of the saved dock layout; layouts saved by older arrangements are not restored.
 constexpr int kLayoutVersion = 2;
 /// Window over which the processing rate is measured (ms).
-constexpr qint64 kRateWindowMs = 2000;
 
 /// Names offered for annotation: the scene's own names, then the object models RASOR ships.
 QLabel* namedLabel(const QString& text, const char* name, QWidget* parent) {
@@ -84,21 +83,16 @@ QStringList knownObjectNames(const Scene& scene) {
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   registerMetaTypes();
-  clock_.start();
-  worker_ = new SegmentationWorker(this);
-  worker_->setObjectName("segmentationWorker");
+  controller_ = new SegmentationController(this);
+  controller_->setObjectName("segmentationController");
   source_ = new SourceController(this);
   source_->setObjectName("sourceController");
   buildUi();
   buildMenus();
-  connect(worker_, &SegmentationWorker::finished, this, &MainWindow::onFinished);
-  connect(worker_, &SegmentationWorker::failed, this, &MainWindow::onFailed);
-  connect(worker_, &SegmentationWorker::superseded, this, &MainWindow::onSuperseded);
-  connect(worker_, &SegmentationWorker::evaluated, this,
-          [this](quint64 id, const SegmentationMetrics& m) { pending_metrics_[id] = m; });
-  connect(worker_, &SegmentationWorker::recognized, this,
-          [this](quint64 id, const std::vector<Recognition>& r) { pending_recognitions_[id] = r; });
-  connect(worker_, &SegmentationWorker::started, this, [this] { busy_label_->setText(tr("Segmenting…")); });
+  connect(controller_, &SegmentationController::resultReady, this, &MainWindow::onResult);
+  connect(controller_, &SegmentationController::failed, this, &MainWindow::onFailed);
+  connect(controller_, &SegmentationController::requestEnded, this, &MainWindow::updateBusy);
+  connect(controller_, &SegmentationController::started, this, [this] { busy_label_->setText(tr("Segmenting…")); });
   connect(source_, &SourceController::frameArrived, this, &MainWindow::onStreamFrame);
   connect(source_, &SourceController::sourceEvent, this, &MainWindow::onSourceEvent);
   connect(source_, &SourceController::errorOccurred, this,
@@ -115,11 +109,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
 MainWindow::~MainWindow() {
   // Results and frames arriving during teardown must not touch half-destroyed widgets.
-  disconnect(worker_, nullptr, this, nullptr);
+  disconnect(controller_, nullptr, this, nullptr);
   disconnect(source_, nullptr, this, nullptr);
   source_->clear();
   if (source_->recording()) source_->stopRecording();
-  worker_->cancelAll();
+  controller_->cancel();
 }
 
 void MainWindow::buildUi() {
@@ -294,7 +288,7 @@ void MainWindow::buildUi() {
   busy_timer_->setSingleShot(true);
   busy_timer_->setInterval(500);
   connect(busy_timer_, &QTimer::timeout, this, [this] {
-    if (!worker_->busy() && !opening()) return;
+    if (!controller_->busy() && !opening()) return;
     busy_progress_->show();
     cancel_button_->show();
   });
@@ -492,7 +486,7 @@ bool MainWindow::loadRecognitionModel(const QString& path) {
     reportError(tr("Recognition model"), QString::fromStdString(e.what()));
     return false;
   }
-  worker_->setRecognitionModel(model);
+  controller_->worker()->setRecognitionModel(model);
   QStringList names;
   for (const auto& n : model->objects) names << QString::fromStdString(n);
   statusBar()->showMessage(tr("Recognition model %1: %2").arg(QFileInfo(path).fileName(), names.join(", ")), 10000);
@@ -603,15 +597,12 @@ bool MainWindow::closeScene() {
   if (!confirmUnsavedAnnotation(tr("close the scene"))) return false;
   ++open_generation_;  // an open still reading is dropped as well
   source_->clear();
-  worker_->cancelAll();
-  requests_.clear();
+  controller_->cancel();
+  controller_->forget();
   scene_ = Scene();
   scene_folder_.clear();
   scan_.reset();
-  seg_scan_.reset();
   view_scan_.reset();
-  segmentation_.reset();
-  metrics_.reset();
   display_labels_.clear();
   gt_objects_.clear();
   tracker_.reset();
@@ -743,7 +734,7 @@ bool MainWindow::finishOpening(const QString& path, Opened opened) {
   } catch (const std::exception&) {
     source_->clear();  // openScene succeeded, so this cannot happen for a scene with scans
   }
-  stream_dropped_ = 0;
+  controller_->resetStreamCounts();
   stream_index_ = 0;
   source_panel_->sourceChanged();
   source_panel_->showFrame(0, static_cast<int>(scene_.scanCount()));
@@ -759,13 +750,9 @@ void MainWindow::setScan(Scan scan, const QString& title) {
   auto shared = std::make_shared<Scan>(std::move(scan));
   gt_objects_ = shared->hasGroundTruth() ? shared->groundTruthObjects() : std::vector<std::uint32_t>();
   scan_ = std::move(shared);
-  segmentation_.reset();
-  metrics_.reset();
-  seg_scan_.reset();
   display_labels_.clear();
   tracker_.reset();
-  requests_.clear();
-  last_ms_ = 0;
+  controller_->forget();
   had_result_for_scan_ = false;
   setWindowTitle(title.isEmpty() ? QString("RASOR") : QString("RASOR – %1").arg(title));
   view_->setScan(*scan_, true);
@@ -791,9 +778,7 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   // wrong points; RGB and ground truth show every frame at once.
   applyDisplayMode();
   if (!panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
-    const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters(),
-                                        SegmentationWorker::Preempt::KeepRunning);
-    requests_[id] = {scan_, true};
+    controller_->segmentFrame(scan_, panel_->algorithm(), panel_->parameters());
     updateBusy();
   }
   updateStatus();
@@ -837,7 +822,7 @@ bool MainWindow::startLive(const QString& uri) {
   const bool was_playing = replay && replay->running();
   source_->setSource(live_factory_ ? live_factory_(uri) : std::make_unique<OpenNI2Source>(uri.toStdString()));
   source_panel_->sourceChanged();
-  stream_dropped_ = 0;
+  controller_->resetStreamCounts();
   if (!source_->start()) {
     // The device is there but would not start: go back to the scene's replay where it was.
     source_->clear();
@@ -877,24 +862,13 @@ void MainWindow::recordRequested(const QString& folder) {
   source_panel_->sourceChanged();
 }
 
-int MainWindow::framesDropped() const { return stream_dropped_ + source_->framesDroppedInHandover(); }
-
-double MainWindow::processingRate() const {
-  const qint64 now = clock_.elapsed();
-  int n = 0;
-  qint64 first = now;
-  for (qint64 t : processed_at_)
-    if (now - t <= kRateWindowMs) {
-      ++n;
-      first = std::min(first, t);
-    }
-  if (n < 2) return 0;
-  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
+int MainWindow::framesDropped() const {
+  return controller_->framesDropped() + source_->framesDroppedInHandover();
 }
 
+double MainWindow::processingRate() const { return controller_->resultRate(); }
+
 void MainWindow::updateRates() {
-  const qint64 now = clock_.elapsed();
-  while (!processed_at_.empty() && now - processed_at_.front() > kRateWindowMs) processed_at_.pop_front();
   // Measured over slightly different windows; a result can never outrun the frames it came from.
   const double in = source_->receiveRate();
   source_panel_->showRates(in, std::min(in, processingRate()), framesDropped());
@@ -927,8 +901,7 @@ quint64 MainWindow::resegment() {
   // A broken cross-field rule is shown in the panel; its set would only fail in the worker.
   if (!scan_ || panel_->algorithm().isEmpty() || !panel_->ruleProblem().isEmpty()) return 0;
   busy_label_->setText(tr("Segmenting…"));
-  const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters());
-  requests_[id] = {scan_, false};
+  const quint64 id = controller_->segment(scan_, panel_->algorithm(), panel_->parameters());
   updateBusy();
   return id;
 }
@@ -948,7 +921,8 @@ QString MainWindow::defaultAlgorithm() {
 }
 
 void MainWindow::frameObjects() {
-  const auto box = segmentation_ && seg_scan_ ? objectBounds(*seg_scan_->cloud, segmentation_->labels) : std::nullopt;
+  const SegmentationResult* r = controller_->shown();
+  const auto box = r ? objectBounds(*r->scan->cloud, r->segmentation.labels) : std::nullopt;
   if (box)
     view_->frameBox(box->lo, box->hi);
   else
@@ -963,7 +937,7 @@ void MainWindow::updateResultTitle() {
 }
 
 void MainWindow::updateBusy() {
-  if (worker_->busy() || opening()) {
+  if (controller_->busy() || opening()) {
     if (!busy_timer_->isActive() && busy_progress_->isHidden()) busy_timer_->start();
   } else {
     busy_timer_->stop();
@@ -979,8 +953,7 @@ int MainWindow::busyIndicatorDelay() const { return busy_timer_->interval(); }
 
 void MainWindow::cancelSegmentation() {
   if (opening()) ++open_generation_;  // the file is still read, but its result is dropped
-  worker_->cancelAll();
-  requests_.clear();
+  controller_->cancel();
   busy_timer_->stop();
   busy_progress_->hide();
   cancel_button_->hide();
@@ -988,47 +961,23 @@ void MainWindow::cancelSegmentation() {
   statusBar()->showMessage(tr("Segmentation cancelled"), 5000);
 }
 
-void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
-  updateBusy();
-  auto it = requests_.find(id);
-  if (it == requests_.end()) return;  // from a scan that is no longer open
-  const Request req = it->second;
-  requests_.erase(requests_.begin(), std::next(it));  // older requests can only end superseded
-  std::optional<SegmentationMetrics> metrics;
-  if (auto m = pending_metrics_.find(id); m != pending_metrics_.end()) metrics = m->second;
-  pending_metrics_.erase(pending_metrics_.begin(), pending_metrics_.upper_bound(id));
-  std::optional<std::vector<Recognition>> recognized;
-  if (auto r = pending_recognitions_.find(id); r != pending_recognitions_.end()) recognized = std::move(r->second);
-  pending_recognitions_.erase(pending_recognitions_.begin(), pending_recognitions_.upper_bound(id));
-  // A parameter edit's result is outdated once anything newer was requested; a stream frame's
-  // result is shown anyway (newer frames wait for the worker), unless a newer one was shown.
-  if (id <= last_shown_id_ || (!req.stream && id != worker_->latestRequestId())) return;
-  if (!worker_->busy()) busy_label_->clear();
-  if (!req.scan || seg.labels.size() != req.scan->size()) return;
-  last_shown_id_ = id;
-  segmentation_ = seg;
-  seg_scan_ = req.scan;
-  metrics_ = metrics;
-  last_ms_ = ms;
+void MainWindow::onResult(quint64 id, const SegmentationResult& result, bool stream) {
+  if (!controller_->busy()) busy_label_->clear();
+  const Segmentation& seg = result.segmentation;
   display_labels_ = tracker_.track(seg.labels);
-  if (recognized) {
-    recognitions_ = std::move(*recognized);
+  if (result.recognitions) {
+    recognitions_ = *result.recognitions;
     showRecognitions();
   }
-  if (req.stream) processed_at_.push_back(clock_.elapsed());  // the rate of stream results only
   const bool first_result = !had_result_for_scan_;
   had_result_for_scan_ = true;
   applyDisplayMode();
-  if (first_result && !req.stream) pivotOnObjects();
+  if (first_result && !stream) pivotOnObjects();
   updateStatus();
   emit segmentationShown(id);
 }
 
-void MainWindow::onFailed(quint64 id, const QString& message) {
-  updateBusy();
-  requests_.erase(id);
-  pending_metrics_.erase(id);
-  if (id != worker_->latestRequestId()) return;
+void MainWindow::onFailed(quint64, const QString& message) {
   busy_label_->clear();
   // Not a message box: a slider dragged through a bad region would raise one per position.
   last_error_ = message;
@@ -1037,17 +986,9 @@ void MainWindow::onFailed(quint64 id, const QString& message) {
   emit errorReported(message);
 }
 
-void MainWindow::onSuperseded(quint64 id) {
-  updateBusy();
-  auto it = requests_.find(id);
-  if (it == requests_.end()) return;
-  if (it->second.stream) ++stream_dropped_;
-  requests_.erase(it);
-  pending_metrics_.erase(id);
-}
-
 int MainWindow::segmentCount() const {
-  return segmentation_ ? static_cast<int>(segmentation_->objectCount()) : -1;
+  const SegmentationResult* r = controller_->shown();
+  return r ? static_cast<int>(r->segmentation.objectCount()) : -1;
 }
 
 // --- display -----------------------------------------------------------------------------------
@@ -1067,16 +1008,18 @@ void MainWindow::applyDisplayMode() {
     return;
   }
   const bool segment_mode = mode_ == DisplayMode::Segments || mode_ == DisplayMode::Diagnostics;
+  const SegmentationResult* shown = controller_->shown();
+  const ScanPtr seg_scan = shown ? shown->scan : nullptr;
   // Frames of one sensor grid share their pixel indices, so the newest frame is shown at the
   // sensor rate, coloured by the newest finished result; other clouds wait for their own result.
-  const bool fits = segmentation_ && seg_scan_ && seg_scan_->organized() && scan_->organized() &&
-                    seg_scan_->size() == scan_->size();
-  const ScanPtr want = segment_mode && segmentation_ && seg_scan_ && !fits ? seg_scan_ : scan_;
+  const bool fits = shown && seg_scan->organized() && scan_->organized() &&
+                    seg_scan->size() == scan_->size();
+  const ScanPtr want = segment_mode && shown && !fits ? seg_scan : scan_;
   if (want != view_scan_) {
     view_->setScan(*want, false);
     view_scan_ = want;
   }
-  const bool have_result = segmentation_ && (seg_scan_ == view_scan_ || (fits && view_scan_ == scan_));
+  const bool have_result = shown && (seg_scan == view_scan_ || (fits && view_scan_ == scan_));
   std::vector<std::vector<QVector3D>> rings;
   QString overlay;
   switch (mode_) {
@@ -1104,9 +1047,9 @@ void MainWindow::applyDisplayMode() {
         break;
       }
       // Every segment, support and background included, under the algorithm's planes and hulls.
-      view_->showLabels(segmentation_->segment_labels.size() == view_scan_->size() ? segmentation_->segment_labels
+      view_->showLabels(shown->segmentation.segment_labels.size() == view_scan_->size() ? shown->segmentation.segment_labels
                                                                                    : display_labels_);
-      const Diagnostics& d = segmentation_->diagnostics;
+      const Diagnostics& d = shown->segmentation.diagnostics;
       for (const PlaneDiagnostic& p : d.planes)
         for (const auto& ring : p.hull_rings) {
           std::vector<QVector3D> r;
@@ -1117,7 +1060,7 @@ void MainWindow::applyDisplayMode() {
       lines << tr("%1: %2 planes, %3 segments")
                    .arg(panel_->algorithm())
                    .arg(d.planes.size())
-                   .arg(segmentation_->segments.size());
+                   .arg(shown->segmentation.segments.size());
       for (const PlaneDiagnostic& p : d.planes)
         lines << tr("plane: %1 inliers, height %2 m").arg(p.inliers).arg(p.height, 0, 'f', 3);
       for (const auto& n : d.notes) lines << QString::fromStdString(n);
@@ -1153,23 +1096,26 @@ void MainWindow::updateTextLabels() {
 
 void MainWindow::pivotOnObjects() {
   // At the objects' depth on the view axis, not at their centroid: the picture does not jump.
-  if (!segmentation_ || !seg_scan_) return;
-  if (const auto box = objectBounds(*seg_scan_->cloud, segmentation_->labels)) view_->pivotAtDepthOf(box->centroid);
+  const SegmentationResult* shown = controller_->shown();
+  if (!shown) return;
+  if (const auto box = objectBounds(*shown->scan->cloud, shown->segmentation.labels)) view_->pivotAtDepthOf(box->centroid);
 }
 
 bool MainWindow::pickPoint(int scan_index) {
-  if (!segmentation_ || !seg_scan_ || !view_scan_ || view_scan_->size() != seg_scan_->size()) return false;
-  if (scan_index < 0 || static_cast<std::size_t>(scan_index) >= segmentation_->labels.size()) return false;
-  const std::uint32_t label = segmentation_->labels[static_cast<std::size_t>(scan_index)];
+  const SegmentationResult* shown = controller_->shown();
+  const ScanPtr seg_scan = shown ? shown->scan : nullptr;
+  if (!shown || !view_scan_ || view_scan_->size() != seg_scan->size()) return false;
+  if (scan_index < 0 || static_cast<std::size_t>(scan_index) >= shown->segmentation.labels.size()) return false;
+  const std::uint32_t label = shown->segmentation.labels[static_cast<std::size_t>(scan_index)];
   if (label == 0) {
     statusBar()->showMessage(tr("That point belongs to no object segment"), 4000);
     return false;
   }
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int n = 0;
-  const Cloud& cloud = *seg_scan_->cloud;
-  for (std::size_t i = 0; i < segmentation_->labels.size(); ++i)
-    if (segmentation_->labels[i] == label && std::isfinite(cloud[i].z)) {
+  const Cloud& cloud = *seg_scan->cloud;
+  for (std::size_t i = 0; i < shown->segmentation.labels.size(); ++i)
+    if (shown->segmentation.labels[i] == label && std::isfinite(cloud[i].z)) {
       sum += Eigen::Vector3d(cloud[i].x, cloud[i].y, cloud[i].z);
       ++n;
     }
@@ -1224,6 +1170,7 @@ void MainWindow::updateGroundTruthAvailability() {
 }
 
 void MainWindow::updateStatus() {
+  const SegmentationResult* shown = controller_->shown();
   if (!scan_) {
     points_label_->setText(tr("No scan"));
     segments_label_->clear();
@@ -1234,33 +1181,33 @@ void MainWindow::updateStatus() {
   QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(scan_->validCount());
   if (scan_->organized()) pts += QString(", %1×%2").arg(scan_->cloud->width).arg(scan_->cloud->height);
   points_label_->setText(pts);
-  if (!segmentation_) {
+  if (!shown) {
     segments_label_->setText(tr("Segments: –"));
     time_label_->setText(tr("Segmentation: –"));
     result_label_->setText(tr("Waiting for the first result…"));
     return;
   }
   segments_label_->setText(
-      tr("Segments: %1 objects (%2 total)").arg(segmentation_->objectCount()).arg(segmentation_->segments.size()));
-  time_label_->setText(tr("Segmentation: %1 ms").arg(last_ms_, 0, 'f', 0));
+      tr("Segments: %1 objects (%2 total)").arg(shown->segmentation.objectCount()).arg(shown->segmentation.segments.size()));
+  time_label_->setText(tr("Segmentation: %1 ms").arg(shown->ms, 0, 'f', 0));
   QString html = tr("<b>%1 objects</b> (%2 segments) in %3 ms")
-                     .arg(segmentation_->objectCount())
-                     .arg(segmentation_->segments.size())
-                     .arg(last_ms_, 0, 'f', 0);
+                     .arg(shown->segmentation.objectCount())
+                     .arg(shown->segmentation.segments.size())
+                     .arg(shown->ms, 0, 'f', 0);
   // Compact: a few lines, so the parameter rows above keep the height.
-  if (!segmentation_->timings.empty()) {
+  if (!shown->segmentation.timings.empty()) {
     QStringList stages;
-    for (const StageTiming& t : segmentation_->timings)
+    for (const StageTiming& t : shown->segmentation.timings)
       stages << QString("%1 %2").arg(QString::fromStdString(t.stage).toHtmlEscaped()).arg(t.ms, 0, 'f', 0);
     html += "<br><small>" + tr("Stages (ms): %1").arg(stages.join(", ")) + "</small>";
   }
   html += "<br>";
-  if (metrics_)
+  if (shown->metrics)
     html += tr("Ground truth: overlap F <b>%1</b>, %75 <b>%2</b> (%3 of %4 objects)")
-                .arg(metrics_->overlap_f, 0, 'f', 3)
-                .arg(metrics_->percent75, 0, 'f', 3)
-                .arg(metrics_->detected75, 0, 'f', 0)
-                .arg(metrics_->gt_objects, 0, 'f', 0);
+                .arg(shown->metrics->overlap_f, 0, 'f', 3)
+                .arg(shown->metrics->percent75, 0, 'f', 3)
+                .arg(shown->metrics->detected75, 0, 'f', 0)
+                .arg(shown->metrics->gt_objects, 0, 'f', 0);
   else
     html += tr("No ground truth for this scan.");
   if (!recognition_summary_.isEmpty()) html += "<br>" + recognition_summary_.toHtmlEscaped();

@@ -21,7 +21,7 @@
 #include "core/segmentation/segmentation.h"
 #include "widgets/cloud_view.h"
 #include "widgets/label_tracker.h"
-#include "widgets/segmentation_worker.h"
+#include "widgets/segmentation_controller.h"
 #include "widgets/source_controller.h"
 
 class QAction;
@@ -83,17 +83,29 @@ class MainWindow : public QMainWindow {
   quint64 resegment();
 
   /// The newest segmentation result shown, or nullptr before the first one for this scan.
-  const Segmentation* currentSegmentation() const { return segmentation_ ? &*segmentation_ : nullptr; }
+  const Segmentation* currentSegmentation() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? &r->segmentation : nullptr;
+  }
   /// The scan the current segmentation belongs to (while streaming it may lag the newest frame).
-  ScanPtr segmentedScan() const { return seg_scan_; }
+  ScanPtr segmentedScan() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? r->scan : nullptr;
+  }
   /// Ground-truth metrics of the current result (when its scan has ground truth).
-  const std::optional<SegmentationMetrics>& currentMetrics() const { return metrics_; }
+  std::optional<SegmentationMetrics> currentMetrics() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? r->metrics : std::nullopt;
+  }
   /// Per-point colour ids of the current result (segment labels made stable between frames).
   const std::vector<std::uint32_t>& displayLabels() const { return display_labels_; }
   /// Object segments of the current result, -1 when there is none.
   int segmentCount() const;
   /// Worker wall-clock time of the current result (ms), 0 when there is none.
-  double lastSegmentationMs() const { return last_ms_; }
+  double lastSegmentationMs() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? r->ms : 0;
+  }
   /// The newest scan (opened, set or streamed).
   ScanPtr currentScan() const { return scan_; }
   /// The scan the 3-D view shows: in segment colourings the newest frame when the current result
@@ -188,7 +200,8 @@ class MainWindow : public QMainWindow {
   CloudView* cloudView() const { return view_; }
   ParameterPanel* parameterPanel() const { return panel_; }
   ParameterSetPicker* parameterSetPicker() const { return set_picker_; }
-  SegmentationWorker* worker() const { return worker_; }
+  SegmentationWorker* worker() const { return controller_->worker(); }
+  SegmentationController* segmentationController() const { return controller_; }
   SourceController* sourceController() const { return source_; }
   SourcePanel* sourcePanel() const { return source_panel_; }
   AnnotationPanel* annotationPanel() const { return annotation_; }
@@ -234,11 +247,6 @@ class MainWindow : public QMainWindow {
   static Opened readForOpening(const QString& path);
   bool finishOpening(const QString& path, Opened opened);
 
-  struct Request {
-    ScanPtr scan;
-    bool stream = false;
-  };
-
   void buildUi();
   void buildMenus();
   void openDialog();
@@ -250,9 +258,8 @@ class MainWindow : public QMainWindow {
   void onStreamFrame(ScanPtr scan, int index, int count);
   void onSourceEvent(SourceEvent e, const QString& message);
   void onParametersChanged(const ParameterSet& params);
-  void onFinished(quint64 id, const Segmentation& seg, double ms);
+  void onResult(quint64 id, const SegmentationResult& result, bool stream);
   void onFailed(quint64 id, const QString& message);
-  void onSuperseded(quint64 id);
   void applyDisplayMode();
   void updateStatus();
   void updateRates();
@@ -282,7 +289,7 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<CloudView> detached_view_;
   ParameterPanel* panel_ = nullptr;
   ParameterSetPicker* set_picker_ = nullptr;
-  SegmentationWorker* worker_ = nullptr;
+  SegmentationController* controller_ = nullptr;
   SourceController* source_ = nullptr;
   SourcePanel* source_panel_ = nullptr;
   AnnotationPanel* annotation_ = nullptr;
@@ -306,25 +313,15 @@ class MainWindow : public QMainWindow {
   /// Folder whose scene.json the annotation is saved into ("" when the scene is not a folder).
   QString scene_folder_;
   ScanPtr scan_;
-  ScanPtr seg_scan_;
   ScanPtr view_scan_;
   std::vector<std::uint32_t> gt_objects_;
-  std::optional<Segmentation> segmentation_;
-  std::optional<SegmentationMetrics> metrics_;
   std::vector<std::uint32_t> display_labels_;
   LabelTracker tracker_;
-  std::map<quint64, Request> requests_;
-  std::map<quint64, SegmentationMetrics> pending_metrics_;
-  quint64 last_shown_id_ = 0;
-  int stream_dropped_ = 0;
   int stream_index_ = -1;
-  std::deque<qint64> processed_at_;
-  QElapsedTimer clock_;
   std::vector<TextLabel> external_labels_;
   /// Shown over the view until the stream plays again (e.g. "device lost").
   QString stream_notice_;
   QString recognition_summary_;
-  std::map<quint64, std::vector<Recognition>> pending_recognitions_;
   std::vector<Recognition> recognitions_;
   std::optional<AnnotationScore> recognition_score_;
   void loadModelDialog();
@@ -332,7 +329,6 @@ class MainWindow : public QMainWindow {
   void showExperiment(const QString& scan_path, const ParameterSet& set);
   ResultsView* results_ = nullptr;
   void showRecognitions();
-  double last_ms_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;
   bool settings_ = false;

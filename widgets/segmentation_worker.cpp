@@ -14,6 +14,7 @@ namespace rasor {
 void registerMetaTypes() {
   static const bool done = [] {
     qRegisterMetaType<rasor::Segmentation>("rasor::Segmentation");
+    qRegisterMetaType<rasor::SegmentationResult>("rasor::SegmentationResult");
     qRegisterMetaType<rasor::ParameterSet>("rasor::ParameterSet");
     qRegisterMetaType<rasor::ScanPtr>("rasor::ScanPtr");
     qRegisterMetaType<rasor::SegmentationMetrics>("rasor::SegmentationMetrics");
@@ -110,7 +111,9 @@ void SegmentationWorker::drain() {
     emit started(job.id);
 
     CancelFlagSink sink(&cancel_);
-    Segmentation result;
+    SegmentationResult out;
+    out.scan = job.scan;
+    Segmentation& result = out.segmentation;
     QString error;
     bool cancelled = false;
     Stopwatch sw;
@@ -127,8 +130,8 @@ void SegmentationWorker::drain() {
       else
         error = job.algorithm + ": " + error;
     }
-    const double ms = sw.ms();
-    std::optional<SegmentationMetrics> metrics;
+    out.ms = sw.ms();
+    std::optional<SegmentationMetrics>& metrics = out.metrics;
     if (!cancelled && error.isEmpty() && job.scan->hasGroundTruth() && result.labels.size() == job.scan->size()) {
       try {
         metrics = evaluateSegmentation(job.scan->groundTruthObjects(), result.labels, job.scan->cloud->width,
@@ -137,7 +140,7 @@ void SegmentationWorker::drain() {
         // Metrics are an extra; a result without them is still worth showing.
       }
     }
-    std::optional<std::vector<Recognition>> recognitions;
+    std::optional<std::vector<Recognition>>& recognitions = out.recognitions;
     if (!cancelled && error.isEmpty() && model && result.labels.size() == job.scan->size()) {
       try {
         recognitions = recognizeSegmentation(*job.scan, result, *model);
@@ -160,11 +163,8 @@ void SegmentationWorker::drain() {
       emit superseded(job.id);
     else if (!error.isEmpty())
       emit failed(job.id, error);
-    else {
-      if (metrics) emit evaluated(job.id, *metrics);
-      if (recognitions) emit recognized(job.id, *recognitions);
-      emit finished(job.id, result, ms);
-    }
+    else
+      emit finished(job.id, out);
   }
 }
 

@@ -24,6 +24,19 @@ namespace rasor {
 
 using ScanPtr = std::shared_ptr<const Scan>;
 
+/// Everything one finished request produced, delivered in one signal so that receivers never
+/// stitch partial results of the same request back together.
+struct SegmentationResult {
+  ScanPtr scan;               ///< the scan that was segmented (a stream frame or the open scan)
+  Segmentation segmentation;  ///< one label per point of `scan`
+  double ms = 0;              ///< wall time of the segmentation alone (ms)
+  /// Ground-truth metrics, computed off the GUI thread; empty when the scan has no ground truth.
+  std::optional<SegmentationMetrics> metrics;
+  /// Object candidates recognised with the model set at the start of the run, left to right;
+  /// empty when no model was set.
+  std::optional<std::vector<Recognition>> recognitions;
+};
+
 class SegmentationWorker : public QObject {
   Q_OBJECT
 
@@ -63,15 +76,9 @@ class SegmentationWorker : public QObject {
  signals:
   /// A run began (worker thread; delivered queued to GUI receivers).
   void started(quint64 request_id);
-  /// The newest request completed (or a KeepRunning request, even if newer ones wait). Results
-  /// of superseded requests are never emitted.
-  void finished(quint64 request_id, const rasor::Segmentation& segmentation, double ms);
-  /// Ground-truth metrics of a result, emitted (from the worker thread) just before its
-  /// finished() when the scan has ground truth; computed off the GUI thread.
-  void evaluated(quint64 request_id, const rasor::SegmentationMetrics& metrics);
-  /// The object candidates of a result recognised with the current model, emitted (from the
-  /// worker thread) just before its finished() when a model is set; left to right.
-  void recognized(quint64 request_id, const std::vector<rasor::Recognition>& recognitions);
+  /// The newest request completed (or a KeepRunning request, even if newer ones wait), with
+  /// its metrics and recognitions. Results of superseded requests are never emitted.
+  void finished(quint64 request_id, const rasor::SegmentationResult& result);
   /// The newest request failed; `message` names the algorithm/source and the problem.
   void failed(quint64 request_id, const QString& message);
   /// A request was replaced before it ran, cancelled while running, or its result discarded
@@ -108,6 +115,7 @@ void registerMetaTypes();
 }  // namespace rasor
 
 Q_DECLARE_METATYPE(rasor::Segmentation)
+Q_DECLARE_METATYPE(rasor::SegmentationResult)
 Q_DECLARE_METATYPE(rasor::ParameterSet)
 Q_DECLARE_METATYPE(rasor::ScanPtr)
 Q_DECLARE_METATYPE(rasor::SegmentationMetrics)

@@ -248,9 +248,10 @@ void TstMainWindow::latestRequestWins() {
   QCOMPARE(failed.count(), 0);
   QVERIFY(finished.count() >= 1);
   QCOMPARE(finished.last().at(0).value<quint64>(), last);
-  const auto seg = finished.last().at(1).value<Segmentation>();
-  QCOMPARE(seg.objectCount(), std::size_t(3));
-  QVERIFY(finished.last().at(2).toDouble() > 0);
+  const auto result = finished.last().at(1).value<SegmentationResult>();
+  QCOMPARE(result.segmentation.objectCount(), std::size_t(3));
+  QVERIFY(result.ms > 0);
+  QVERIFY(result.scan == scan);  // the result names the scan it belongs to
   QSet<quint64> ended;
   quint64 previous = 0;
   for (const auto& args : finished) {
@@ -274,7 +275,7 @@ void TstMainWindow::latestRequestWins() {
   QTRY_VERIFY_WITH_TIMEOUT(!worker.busy(), kWaitMs);
   QCOMPARE(finished.count(), done + 1);
   QCOMPARE(finished.last().at(0).value<quint64>(), again);
-  QCOMPARE(finished.last().at(1).value<Segmentation>().objectCount(), std::size_t(1));
+  QCOMPARE(finished.last().at(1).value<SegmentationResult>().segmentation.objectCount(), std::size_t(1));
 }
 
 void TstMainWindow::workerReportsFailures() {
