@@ -13,6 +13,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "common/euclidean_set.h"
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
 #include "core/segmentation/segmenter.h"
@@ -22,17 +23,11 @@
 #include "widgets/segmentation_worker.h"
 
 using namespace rasor;
+using rasor::test::euclideanWith;
 
 namespace {
 
 constexpr int kWaitMs = 60000;
-
-ParameterSet euclideanWith(double tolerance) {
-  const Segmenter& s = SegmenterRegistry::instance().get("euclidean");
-  ParameterSet p = s.defaults();
-  p.set(s.schema(), "cluster_tolerance", tolerance);
-  return p;
-}
 
 /// Moves a numeric parameter's slider to the position of `value`, as a user would.
 void moveSlider(MainWindow& w, const QString& key, double value) {

@@ -3,22 +3,17 @@
 #include <QSignalSpy>
 #include <QtTest>
 
+#include "common/euclidean_set.h"
 #include "common/synthetic_tabletop.h"
 #include "core/segmentation/segmenter.h"
 #include "widgets/segmentation_controller.h"
 
 using namespace rasor;
+using rasor::test::euclideanWith;
 
 namespace {
 
 constexpr int kWaitMs = 60000;
-
-ParameterSet euclideanWith(double tolerance) {
-  const Segmenter& s = SegmenterRegistry::instance().get("euclidean");
-  ParameterSet p = s.defaults();
-  p.set(s.schema(), "cluster_tolerance", tolerance);
-  return p;
-}
 
 }  // namespace
 
@@ -79,14 +74,19 @@ void TstSegmentationController::streamFramesFinishAndWaitingFramesAreCounted() {
   QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, kWaitMs);  // the first frame is running
   for (std::size_t k = 1; k < frames.size(); ++k) c.segmentFrame(frames[k], "euclidean", euclideanWith(0.02));
   QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 5, kWaitMs);
-  // The first frame runs to the end and the newest one runs after it; the three in between
-  // were replaced while waiting.
-  QCOMPARE(ready.count(), 2);
-  QCOMPARE(c.framesDropped(), 3);
-  QVERIFY(ready.at(0).at(1).value<SegmentationResult>().scan == frames.front());
-  QVERIFY(ready.at(1).at(1).value<SegmentationResult>().scan == frames.back());
-  QVERIFY(ready.at(0).at(2).toBool());
-  QVERIFY(ready.at(0).at(0).value<quint64>() < ready.at(1).at(0).value<quint64>());
+  // The first frame was running, so it runs to the end; the newest one always runs. Frames in
+  // between are either shown (when the worker was free) or replaced while waiting and counted:
+  // every frame is one or the other. (How many are replaced depends on the machine's load.)
+  QVERIFY2(ready.count() >= 2, qPrintable(QString::number(ready.count())));
+  QCOMPARE(ready.count() + c.framesDropped(), 5);
+  QVERIFY(ready.first().at(1).value<SegmentationResult>().scan == frames.front());
+  QVERIFY(ready.last().at(1).value<SegmentationResult>().scan == frames.back());
+  quint64 previous = 0;
+  for (const auto& args : ready) {
+    QVERIFY(args.at(2).toBool());  // delivered as stream results
+    QVERIFY(args.at(0).value<quint64>() > previous);  // in request order
+    previous = args.at(0).value<quint64>();
+  }
   QVERIFY(c.resultRate() > 0);  // two stream results within the rate window
   c.resetStreamCounts();
   QCOMPARE(c.framesDropped(), 0);
