@@ -1,23 +1,81 @@
-# rasor_core: every algorithm and data type. No Qt here, ever.
-file(GLOB_RECURSE RASOR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-file(GLOB_RECURSE RASOR_CORE_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
-# The checkout's path goes into one generated file, not into every unit's command line.
+# core/: one static library per module (folder), rasor_<module>, linking exactly the modules its
+# line in core/modules.txt names (as PCL's SUBSYS_DEPS do), so the table the ctest `layering`
+# checks for includes is also the link graph. rasor_core links them all for app/, widgets/ and
+# tests/. No Qt here, ever.
 include(GNUInstallDirs)
 set(RASOR_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/rasor)
 set(RASOR_INSTALL_DATADIR ${RASOR_INSTALL_DATADIR} PARENT_SCOPE)
+# The checkout's path goes into one generated file, not into every unit's command line.
 configure_file(common/build_info.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp @ONLY)
-add_library(rasor_core STATIC ${RASOR_CORE_SOURCES} ${RASOR_CORE_HEADERS}
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)
-target_include_directories(rasor_core PUBLIC ${PROJECT_SOURCE_DIR} ${PCL_INCLUDE_DIRS})
-target_compile_definitions(rasor_core PUBLIC ${PCL_DEFINITIONS}
-  RASOR_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rasor_core PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen nlohmann_json::nlohmann_json
-  OpenMP::OpenMP_CXX SQLite::SQLite3 PNG::PNG ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${XGBOOST_LIBRARY})
-# OpenCV's headers only where they are used: a flag on every unit would change every unit's
-# command line (and miss every ccache entry).
+
+# --- The module table -------------------------------------------------------------------------
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/modules.txt)
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/modules.txt rasor_module_lines)
+set(RASOR_MODULES)
+foreach(line IN LISTS rasor_module_lines)
+  string(REGEX REPLACE "#.*" "" line "${line}")
+  string(STRIP "${line}" line)
+  if(line STREQUAL "")
+    continue()
+  endif()
+  if(NOT line MATCHES "^([a-z_]+):(.*)$")
+    message(FATAL_ERROR "core/modules.txt: '${line}' is no 'module: modules it may include' line")
+  endif()
+  set(module ${CMAKE_MATCH_1})
+  string(STRIP "${CMAKE_MATCH_2}" deps)
+  separate_arguments(deps UNIX_COMMAND "${deps}")
+  list(APPEND RASOR_MODULES ${module})
+  set(RASOR_MODULE_DEPS_${module} ${deps})
+endforeach()
+
+set(RASOR_MODULES ${RASOR_MODULES} PARENT_SCOPE)  # for the ctest module_links (tests/)
+
+foreach(module IN LISTS RASOR_MODULES)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.h)
+  add_library(rasor_${module} STATIC ${sources})
+  target_compile_options(rasor_${module} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  foreach(dep IN LISTS RASOR_MODULE_DEPS_${module})
+    target_link_libraries(rasor_${module} PUBLIC rasor_${dep})
+  endforeach()
+endforeach()
+
+# A module whose registration lives in a static initializer (an algorithm of a module above
+# core/segmentation, the scene-description reader of synth): a static library drops an object
+# nobody references, so every link of the module asks for the object's anchor symbol.
+function(rasor_keep_linked module symbol)
+  target_link_options(rasor_${module} INTERFACE "LINKER:--undefined=${symbol}")
+endfunction()
+rasor_keep_linked(synth rasor_link_scene_description_reader)
+rasor_keep_linked(grouping rasor_link_grouping_segmenter)
+rasor_keep_linked(selection rasor_link_auto_segmenter)
+
+# --- What every module compiles with ----------------------------------------------------------
+target_sources(rasor_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)
+# PCL's include folders and definitions come first on every unit, as before the split (from here,
+# not from io, so that the units above io compile with the same command lines and hit the ccache).
+target_include_directories(rasor_common PUBLIC ${PROJECT_SOURCE_DIR} ${PCL_INCLUDE_DIRS})
+target_compile_definitions(rasor_common PUBLIC ${PCL_DEFINITIONS} RASOR_VERSION="${PROJECT_VERSION}")
+target_link_libraries(rasor_common PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+
+# --- External libraries, linked where they are used -------------------------------------------
+# PCL by component, as each module's own code uses it (io's scan types are PCL point clouds).
+target_link_libraries(rasor_io PUBLIC ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} PRIVATE PNG::PNG)
+target_link_libraries(rasor_scoring PRIVATE ${PCL_IO_LIBRARIES})
+target_link_libraries(rasor_sensors PRIVATE ${PCL_IO_LIBRARIES})
+target_link_libraries(rasor_segmentation PRIVATE ${PCL_SEGMENTATION_LIBRARIES} ${PCL_OCTREE_LIBRARIES})
+target_link_libraries(rasor_recognition PRIVATE ${PCL_FEATURES_LIBRARIES} ${PCL_SEARCH_LIBRARIES})
+target_link_libraries(rasor_experiments PRIVATE ${PCL_FILTERS_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SURFACE_LIBRARIES}
+  SQLite::SQLite3)
+target_link_libraries(rasor_ml PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${XGBOOST_LIBRARY})
+# core/ml/opencv_ml.h includes OpenCV: its users link OpenCV themselves, and get its headers on
+# their units only (a flag on every unit would change every unit's command line and miss every
+# ccache entry).
+target_link_libraries(rasor_grouping PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY})
+target_link_libraries(rasor_selection PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY})
 set_source_files_properties(grouping/classifier.cpp selection/classifier.cpp ml/opencv_ml.cpp
   PROPERTIES INCLUDE_DIRECTORIES "${OPENCV_INCLUDE_DIR}")
-target_compile_options(rasor_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 # MPI is optional: without it `sweep --mpi` reports that this build has none. Its flags go to the
 # one unit that uses it, so the other units compile (and hit ccache) the same with or without MPI.
@@ -25,8 +83,15 @@ find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   set_source_files_properties(experiments/sweep_mpi.cpp PROPERTIES COMPILE_DEFINITIONS RASOR_HAVE_MPI
     INCLUDE_DIRECTORIES "${MPI_CXX_INCLUDE_DIRS}")
-  target_link_libraries(rasor_core PRIVATE ${MPI_CXX_LIBRARIES})
+  target_link_libraries(rasor_experiments PRIVATE ${MPI_CXX_LIBRARIES})
   message(STATUS "MPI found: distributed sweeps (sweep --mpi) enabled")
 else()
   message(STATUS "MPI not found: sweep --mpi disabled")
 endif()
+
+
+# --- Everything, for app/, widgets/ and tests/ --------------------------------------------------
+add_library(rasor_core INTERFACE)
+foreach(module IN LISTS RASOR_MODULES)
+  target_link_libraries(rasor_core INTERFACE rasor_${module})
+endforeach()

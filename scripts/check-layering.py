@@ -12,18 +12,16 @@ root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.pat
 core = os.path.join(root, "core")
 table = os.path.join(core, "modules.txt")
 
-allowed, exceptions = {}, set()
+allowed = {}
 with open(table, encoding="utf-8") as f:
     for n, line in enumerate(f, 1):
         line = line.split("#", 1)[0].strip()
         if not line:
             continue
         if line.startswith("!"):
-            m = re.fullmatch(r"!\s*(\S+)\s*->\s*(\w+)", line)
-            if not m:
-                sys.exit(f"{table}:{n}: an exception is '!module/file -> module'")
-            exceptions.add((m.group(1), m.group(2)))
-            continue
+            # The table once listed open cycles as "!file -> module"; the modules are library
+            # targets now (core/CMakeLists.txt), where an exception would be a link cycle.
+            sys.exit(f"{table}:{n}: exceptions are not allowed: break the cycle instead")
         m = re.fullmatch(r"(\w+):\s*(.*)", line)
         if not m:
             sys.exit(f"{table}:{n}: expected 'module: modules it may include'")
@@ -33,7 +31,7 @@ for mod, deps in allowed.items():
         if d not in allowed:
             sys.exit(f"{table}: module '{mod}' may include '{d}', which the table does not declare")
 
-# The declared graph itself must be acyclic (exceptions aside): a depth-first search.
+# The declared graph itself must be acyclic: a depth-first search.
 state = {}
 def visit(m, path):
     if state.get(m) == 1:
@@ -48,7 +46,7 @@ for m in sorted(allowed):
     visit(m, [])
 
 include = re.compile(r'^\s*#\s*include\s*"core/([A-Za-z0-9_]+)/')
-problems, used = [], set()
+problems = []
 folders = sorted(d for d in os.listdir(core) if os.path.isdir(os.path.join(core, d)))
 for mod in folders:
     if mod not in allowed:
@@ -68,14 +66,9 @@ for mod in folders:
                     target = m.group(1)
                     if target == mod or target in allowed[mod]:
                         continue
-                    if (rel, target) in exceptions:
-                        used.add((rel, target))
-                        continue
                     problems.append(f"core/{rel}:{n}: {mod} must not include {target} ({line.strip()})")
-for e in sorted(exceptions - used):
-    problems.append(f"core/modules.txt: exception '{e[0]} -> {e[1]}' is no longer needed; remove it")
 if problems:
     print("\n".join(problems))
     print(f"{len(problems)} include(s) against the declared layering (core/modules.txt)")
     sys.exit(1)
-print(f"layering holds: {len(folders)} modules, {len(exceptions)} declared exceptions")
+print(f"layering holds: {len(folders)} modules, no exceptions")

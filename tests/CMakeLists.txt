@@ -79,6 +79,15 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check-layering.py ${CMAKE_SOURCE_DIR})
   set_tests_properties(layering PROPERTIES LABELS "core")
+  # The same graph on the link side: no module library needs a symbol of a module it may not use
+  # (reads the built archives with nm).
+  set(rasor_module_archives)
+  foreach(module IN LISTS RASOR_MODULES)
+    list(APPEND rasor_module_archives "${module}=$<TARGET_FILE:rasor_${module}>")
+  endforeach()
+  add_test(NAME module_links COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check-module-links.py
+    ${CMAKE_SOURCE_DIR}/core/modules.txt ${rasor_module_archives})
+  set_tests_properties(module_links PROPERTIES LABELS "core")
 endif()
 
 # Installs into a temporary prefix, runs the installed CLI from outside the tree, and builds and

@@ -1,12 +1,12 @@
 // rasor-cli crossval: the leave-one-category-out protocol on the mOSD learn scans (and, with
 // --scenes, the generated scenes as a second domain). The logic lives in
-// core/experiments/crossval.h; this file parses options, reports progress and prints.
+// core/selection/crossval.h; this file parses options, reports progress and prints.
 #include <iostream>
 #include <mutex>
 
 #include "app/rasor-cli/commands.h"
 #include "core/common/atomic_file.h"
-#include "core/experiments/crossval.h"
+#include "core/selection/crossval.h"
 
 namespace rasor::cli {
 

@@ -11,7 +11,6 @@
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/common/input_file.h"
-#include "core/synth/virtual_kinect.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -78,7 +77,14 @@ Scene sceneFromJson(const json& j, const std::string& file) {
   return s;
 }
 
+SceneDescriptionReader& descriptionReader() {
+  static SceneDescriptionReader reader = nullptr;
+  return reader;
+}
+
 }  // namespace
+
+void registerSceneDescriptionReader(SceneDescriptionReader reader) { descriptionReader() = reader; }
 
 std::string Scene::scanPath(std::size_t i) const {
   if (i >= scan_files.size()) throw Error(path, "scans", "scan " + std::to_string(i) + " does not exist");
@@ -88,7 +94,7 @@ std::string Scene::scanPath(std::size_t i) const {
 
 Scan Scene::scan(std::size_t i) const {
   if (i >= scanCount()) throw Error(path, "scans", "scan " + std::to_string(i) + " of " + std::to_string(scanCount()) + " does not exist");
-  Scan s = description ? synth::renderScan(*description, static_cast<int>(i), seed) : loadScan(scanPath(i));
+  Scan s = description ? description->render(static_cast<int>(i), seed) : loadScan(scanPath(i));
   if (up_known) {
     s.up = up;
     s.up_known = true;
@@ -118,14 +124,9 @@ Scene openScene(const std::string& path, int synthetic_scans) {
   const std::string ext = lower(fs::path(path).extension().string());
   if (ext == ".json") {
     const json j = readJsonFile(path);
-    if (synth::isSceneDescription(j)) {
-      Scene s;
-      s.path = path;
-      s.description = synth::parseSceneDescription(j, path);
-      s.name = synth::sceneName(*s.description);
-      s.group = synth::sceneGroup(*s.description);
-      s.annotation = synth::sceneAnnotation(*s.description);
-      s.seed = synth::sceneSeed(*s.description);
+    Scene s;
+    s.path = path;
+    if (const SceneDescriptionReader read = descriptionReader(); read && read(j, path, s)) {
       s.synthetic_scans = std::max(1, synthetic_scans);
       return s;
     }

@@ -4,15 +4,23 @@
 #include <Eigen/Core>
 #include <map>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
 #include "core/io/scan.h"
 
 namespace rasor {
-namespace synth {
-struct SceneDescription;
-}
+
+/// A scene whose scans are rendered on demand rather than read from files: a scene description
+/// of the virtual Kinect. core/synth sits above io, so io knows only this interface and the
+/// reader synth registers (registerSceneDescriptionReader).
+class SceneRenderer {
+ public:
+  virtual ~SceneRenderer() = default;
+  /// Scan number `index` of the scene; the same (index, seed) always gives identical bytes.
+  virtual Scan render(int index, std::uint32_t seed) const = 0;
+};
 
 struct Scene {
   std::string name;
@@ -28,7 +36,7 @@ struct Scene {
   /// Ground-truth object names by object id.
   std::map<std::uint32_t, std::string> object_names;
   /// Set for scenes rendered by the virtual Kinect.
-  std::shared_ptr<const synth::SceneDescription> description;
+  std::shared_ptr<const SceneRenderer> description;
   int synthetic_scans = 0;
   std::uint32_t seed = 1;
 
@@ -38,6 +46,12 @@ struct Scene {
   /// Absolute path of scan file i (recorded scenes only).
   std::string scanPath(std::size_t i) const;
 };
+
+/// Reads a scene description: returns false when `j` is none; else fills `scene`'s name, group,
+/// annotation, seed and description, or throws FormatError / ParameterError naming `path`.
+using SceneDescriptionReader = bool (*)(const nlohmann::json& j, const std::string& path, Scene& scene);
+/// Called once by core/synth (a static initializer) so that openScene opens scene descriptions.
+void registerSceneDescriptionReader(SceneDescriptionReader reader);
 
 /// Opens a scene folder (scene.json; a folder without one lists its .pcd files), a scene.json, a
 /// scene description .json, or a single .pcd/.ply. Errors name the file and field.

@@ -9,7 +9,4 @@ std::unique_ptr<Segmenter> makeCbsSegmenter();
 std::unique_ptr<Segmenter> makeLccpSegmenter();
 std::unique_ptr<Segmenter> makeSciSegmenter();
 std::unique_ptr<Segmenter> makeSpcSegmenter();
-/// `auto` (core/selection/auto_segmenter.cpp): it chooses among the other algorithms, so its code
-/// sits above them in core/selection; the registry only needs this factory.
-std::unique_ptr<Segmenter> makeAutoSegmenter();
 }  // namespace rasor

@@ -1,18 +1,54 @@
 #include "core/segmentation/factories.h"
-#include "core/segmentation/grouping.h"
 #include "core/segmentation/segmenter.h"
 #include "core/segmentation/lookup.h"
 
+#include <algorithm>
+#include <cstdlib>
+#include <cstdio>
+
 namespace rasor {
 
+namespace {
+
+struct Registered {
+  int position;
+  SegmenterRegistration::Factory factory;
+};
+
+/// Filled by static initializers, before main; a function-local static, so the order in which
+/// units initialize does not matter.
+std::vector<Registered>& registered() {
+  static std::vector<Registered> list;
+  return list;
+}
+
+bool& registryBuilt() {
+  static bool built = false;
+  return built;
+}
+
+}  // namespace
+
+SegmenterRegistration::SegmenterRegistration(int position, Factory factory) {
+  if (registryBuilt()) {
+    // Only a static initializer that asks the registry for algorithms before every module has
+    // registered gets here: a programming error that would silently hide an algorithm.
+    std::fputs("rasor: an algorithm registered after the registry was built\n", stderr);
+    std::abort();
+  }
+  registered().push_back({position, factory});
+}
+
 SegmenterRegistry::SegmenterRegistry() {
+  registryBuilt() = true;
   algorithms_.push_back(makeEuclideanSegmenter());
   algorithms_.push_back(makeCbsSegmenter());
   algorithms_.push_back(makeLccpSegmenter());
   algorithms_.push_back(makeSciSegmenter());
   algorithms_.push_back(makeSpcSegmenter());
-  algorithms_.push_back(makeGroupingSegmenter());
-  algorithms_.push_back(makeAutoSegmenter());
+  std::vector<Registered> above = registered();
+  std::stable_sort(above.begin(), above.end(), [](const Registered& a, const Registered& b) { return a.position < b.position; });
+  for (const Registered& r : above) algorithms_.push_back(r.factory());
 }
 
 const SegmenterRegistry& SegmenterRegistry::instance() {

@@ -114,8 +114,8 @@ class AlgorithmSegmenter : public VoxelSegmenter {
 /// All algorithms RASOR ships, by name.
 class SegmenterRegistry {
  public:
-  /// The process-wide registry (algorithms are registered explicitly in registry.cpp, because a
-  /// static library drops self-registering objects nobody references).
+  /// The process-wide registry, built on first use: the algorithms of core/segmentation listed
+  /// in registry.cpp, then those of the modules above it (SegmenterRegistration) by position.
   static const SegmenterRegistry& instance();
   std::vector<std::string> names() const;
   /// Throws AlgorithmError listing the known names.
@@ -125,6 +125,17 @@ class SegmenterRegistry {
  private:
   SegmenterRegistry();
   std::vector<std::unique_ptr<Segmenter>> algorithms_;
+};
+
+/// Registers an algorithm of a module above core/segmentation (grouping, selection), which the
+/// registry cannot name without a dependency cycle: one static instance in the algorithm's
+/// source. `position` orders these algorithms after the built-in ones (grouping 10, auto 20).
+/// A static library drops an object nobody references, so that source also defines an
+/// `extern "C"` anchor (rasor_link_NAME) which its module's CMake target declares undefined in
+/// every link (rasor_keep_linked in core/CMakeLists.txt).
+struct SegmenterRegistration {
+  using Factory = std::unique_ptr<Segmenter> (*)();
+  SegmenterRegistration(int position, Factory factory);
 };
 
 }  // namespace rasor

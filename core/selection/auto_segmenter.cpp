@@ -8,7 +8,6 @@
 #include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/preprocess/preprocess.h"
-#include "core/segmentation/factories.h"
 #include "core/selection/grouping_available.h"
 #include "core/selection/scene_features.h"
 
@@ -158,6 +157,11 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
   return out;
 }
 
-std::unique_ptr<Segmenter> makeAutoSegmenter() { return std::make_unique<AutoSegmenter>(); }
+namespace {
+const SegmenterRegistration registration(20, [] { return std::unique_ptr<Segmenter>(std::make_unique<AutoSegmenter>()); });
+}  // namespace
 
 }  // namespace rasor
+
+/// Keeps this object (and so the registration) in every link of rasor_selection (core/CMakeLists.txt).
+extern "C" void rasor_link_auto_segmenter() {}

@@ -4,9 +4,9 @@
 ///
 /// Why it lives in core/selection and not in core/segmentation: it depends on the chooser, the
 /// scene description and the candidate algorithms themselves, which sit above the single
-/// algorithms; the registry (core/segmentation/registry.cpp) only calls its factory
-/// makeAutoSegmenter() (declared in factories.h), so the GUI's algorithm box, `segment -a auto`
-/// and sweeps get it like any other algorithm.
+/// algorithms; it registers itself with the registry (SegmenterRegistration in
+/// auto_segmenter.cpp), so the GUI's algorithm box, `segment -a auto` and sweeps get it like any
+/// other algorithm.
 #include <memory>
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-// The leave-one-category-out protocol (core/experiments/crossval.h) and auto's chooser
+// The leave-one-category-out protocol (core/selection/crossval.h) and auto's chooser
 // (core/selection/auto_chooser.h) on hand-made data: folds split by category, fitting never sees
 // the held-out fold, the per-fold set is the best on the training folds, the ground-truth-free
 // overlap F gives known answers, and chooser files round-trip or fail naming the file.
@@ -11,7 +11,7 @@
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
-#include "core/experiments/crossval.h"
+#include "core/selection/crossval.h"
 #include "core/scoring/evaluate.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"

@@ -4,7 +4,7 @@
 #include <QtTest>
 
 #include "common/testdata.h"
-#include "core/experiments/crossval.h"
+#include "core/selection/crossval.h"
 #include "core/io/scan.h"
 #include "core/scoring/evaluate.h"
 #include "core/scoring/metrics.h"

@@ -1,4 +1,4 @@
-#include "core/experiments/crossval.h"
+#include "core/selection/crossval.h"
 
 #include <omp.h>
 

@@ -1,4 +1,4 @@
-#include "core/segmentation/grouping.h"
+#include "core/grouping/segmenter.h"
 
 #include "core/grouping/grouping.h"
 
@@ -10,6 +10,11 @@ Segmentation GroupingSegmenter::segment(const Scan& scan, const ParameterSet& pa
   return grouping::segment(scan, params, grouping::defaultModel(), progress);
 }
 
-std::unique_ptr<Segmenter> makeGroupingSegmenter() { return std::make_unique<GroupingSegmenter>(); }
+namespace {
+const SegmenterRegistration registration(10, [] { return std::unique_ptr<Segmenter>(std::make_unique<GroupingSegmenter>()); });
+}  // namespace
 
 }  // namespace rasor
+
+/// Keeps this object (and so the registration) in every link of rasor_grouping (core/CMakeLists.txt).
+extern "C" void rasor_link_grouping_segmenter() {}

@@ -8,6 +8,8 @@
 /// correlation clustering joins patches while the evidence is positive. The classifier comes
 /// from the shipped default model (`resources/models/grouping-default.rgm`, trained on the 45
 /// mOSD learn scans); rasor::grouping::segment() takes any other model. See core/grouping/.
+/// This adapter lives in core/grouping, above core/segmentation, and registers itself there
+/// (SegmenterRegistration); the registry cannot name it without a dependency cycle.
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -22,7 +24,5 @@ class GroupingSegmenter : public Segmenter {
   Segmentation segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const override;
 };
 
-/// Factory for the registry (declared here rather than in factories.h, which every algorithm includes).
-std::unique_ptr<Segmenter> makeGroupingSegmenter();
 
 }  // namespace rasor

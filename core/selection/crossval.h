@@ -14,8 +14,8 @@
 /// Cost: every (set, scan) segmentation is computed once, scored against ground truth and cached
 /// with the features auto measures without ground truth; folds only re-fit on the cached values.
 ///
-/// Sits above core/selection (the auto chooser) although it lives in core/experiments beside the
-/// other experiment drivers.
+/// Lives in core/selection, not beside the other experiment drivers in core/experiments: it fits
+/// and scores the auto chooser, which sits above them.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
