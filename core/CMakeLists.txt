@@ -81,8 +81,13 @@ set_source_files_properties(grouping/classifier.cpp selection/classifier.cpp ml/
 # one unit that uses it, so the other units compile (and hit ccache) the same with or without MPI.
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
+  # As system headers: Open MPI's C++ bindings do not compile clean under -Wextra.
+  set(rasor_mpi_includes)
+  foreach(dir IN LISTS MPI_CXX_INCLUDE_DIRS)
+    list(APPEND rasor_mpi_includes -isystem ${dir})
+  endforeach()
   set_source_files_properties(experiments/sweep_mpi.cpp PROPERTIES COMPILE_DEFINITIONS RASOR_HAVE_MPI
-    INCLUDE_DIRECTORIES "${MPI_CXX_INCLUDE_DIRS}")
+    COMPILE_OPTIONS "${rasor_mpi_includes}")
   target_link_libraries(rasor_experiments PRIVATE ${MPI_CXX_LIBRARIES})
   message(STATUS "MPI found: distributed sweeps (sweep --mpi) enabled")
 else()
