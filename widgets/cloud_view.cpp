@@ -4,7 +4,9 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QOffscreenSurface>
 #include <QOpenGLExtraFunctions>
+#include <QOpenGLFunctions>
 #include <QScreen>
 #include <QWheelEvent>
 
@@ -273,12 +275,22 @@ void CloudView::paintGL() {
 
 // --- content -----------------------------------------------------------------------------------
 
-void CloudView::setScan(const Scan& scan, bool reset_camera) {
+void CloudView::setScan(const Scan& scan, bool reset_camera, std::size_t max_points) {
+  const auto t0 = std::chrono::steady_clock::now();
   const Cloud& cloud = *scan.cloud;
+  std::size_t stride = 1;
+  if (max_points > 0 && cloud.size() > max_points) {
+    const std::size_t valid = scan.validCount();
+    while (valid / (stride * stride) > max_points) ++stride;
+  }
+  const bool grid = stride > 1 && cloud.height > 1;
   input_index_.clear();
-  input_index_.reserve(cloud.size());
+  input_index_.reserve(cloud.size() / (stride * stride) + 1);
   std::size_t in_front = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (stride > 1) {
+      if (grid ? ((i % cloud.width) % stride != 0 || (i / cloud.width) % stride != 0) : i % (stride * stride) != 0) continue;
+    }
     const PointT& p = cloud[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
     input_index_.push_back(static_cast<int>(i));
@@ -337,6 +349,7 @@ void CloudView::setScan(const Scan& scan, bool reset_camera) {
   applyRgb();
   if (reset_camera || first) resetCamera();
   update();
+  last_upload_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void CloudView::clear() {
@@ -405,6 +418,23 @@ bool CloudView::openGlAvailable() {
     return probe.create();
   }();
   return available;
+}
+
+bool CloudView::softwareRenderer() {
+  static const bool software = [] {
+    if (!openGlAvailable()) return false;
+    QOpenGLContext ctx;
+    ctx.setFormat(QSurfaceFormat::defaultFormat());
+    QOffscreenSurface surface;
+    surface.setFormat(ctx.format());
+    surface.create();
+    if (!ctx.create() || !ctx.makeCurrent(&surface)) return false;
+    const auto* r = reinterpret_cast<const char*>(ctx.functions()->glGetString(GL_RENDERER));
+    const QString name = QString::fromLatin1(r ? r : "").toLower();
+    ctx.doneCurrent();
+    return name.contains("llvmpipe") || name.contains("softpipe") || name.contains("swrast") || name.contains("software");
+  }();
+  return software;
 }
 
 QSurfaceFormat CloudView::defaultFormat() {

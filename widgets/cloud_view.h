@@ -50,7 +50,11 @@ class CloudView : public QOpenGLWidget {
 
   /// Replaces the shown cloud (finite points only) and shows it in its RGB colours. The camera is
   /// reset when `reset_camera` is true (always for the first scan).
-  void setScan(const Scan& scan, bool reset_camera = true);
+  /// With `max_points` > 0 and more finite points than that, only every k-th row and column
+  /// (organized scans) or every k²-th point is drawn, the smallest k that fits: a software GPU
+  /// (llvmpipe) draws a 640x480 stream frame in a quarter of the time (see softwareRenderer).
+  /// Picking and label colours still map to the scan's own point indices.
+  void setScan(const Scan& scan, bool reset_camera = true, std::size_t max_points = 0);
   /// Removes the cloud.
   void clear();
 
@@ -72,6 +76,8 @@ class CloudView : public QOpenGLWidget {
   /// cannot, and Qt 6.4 crashes when a window containing a QOpenGLWidget is shown there, so
   /// callers keep the view out of visible windows in that case.
   static bool openGlAvailable();
+  /// True when OpenGL is rendered on the CPU (Mesa llvmpipe / softpipe / swrast), probed once.
+  static bool softwareRenderer();
 
   /// Palette colour of label >= 1 (fully saturated, distinct for neighbouring labels, the same
   /// label always the same colour). Label 0 returns the dim grey used for unlabelled points.
@@ -118,6 +124,8 @@ class CloudView : public QOpenGLWidget {
   std::size_t drawnPoints() const { return input_index_.size(); }
   /// Wall-clock time of the last VTK render call in paintGL (ms), 0 before the first frame.
   double lastRenderMs() const { return last_render_ms_; }
+  /// GUI-thread time of the last setScan (conversion into VTK arrays with the RGB colours, ms).
+  double lastUploadMs() const { return last_upload_ms_; }
   /// Number of frames rendered so far.
   int framesRendered() const { return frames_; }
   /// Calls glFinish after each frame so that lastRenderMs() includes the GPU work; for
@@ -219,6 +227,7 @@ class CloudView : public QOpenGLWidget {
   bool camera_at_reset_ = true;
   double point_size_ = 2.0;
   double last_render_ms_ = 0;
+  double last_upload_ms_ = 0;
   int frames_ = 0;
   int wheel_accum_ = 0;
 };

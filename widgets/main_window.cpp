@@ -84,6 +84,10 @@ QStringList knownObjectNames(const Scene& scene) {
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   registerMetaTypes();
+  if (CloudView::softwareRenderer()) stream_display_points_ = kSoftwareStreamDisplayPoints;
+  // An explicit budget (0 = every point) for measuring or for a fast GPU that was not recognised.
+  if (const QByteArray env = qgetenv("RASOR_STREAM_DISPLAY_POINTS"); !env.isEmpty())
+    stream_display_points_ = static_cast<std::size_t>(std::max(0LL, env.toLongLong()));
   clock_.start();
   worker_ = new SegmentationWorker(this);
   worker_->setObjectName("segmentationWorker");
@@ -781,6 +785,8 @@ void MainWindow::setScan(Scan scan, const QString& title) {
 
 void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   if (!scan) return;
+  QElapsedTimer spent;
+  spent.start();
   const bool had_gt = !gt_objects_.empty();
   scan_ = std::move(scan);
   gt_objects_ = scan_->hasGroundTruth() ? scan_->groundTruthObjects() : std::vector<std::uint32_t>();
@@ -797,6 +803,7 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
     updateBusy();
   }
   updateStatus();
+  last_frame_ms_ = static_cast<double>(spent.nsecsElapsed()) / 1e6;
   emit frameShown(index);
 }
 
@@ -810,6 +817,13 @@ void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
       break;
     case SourceEvent::EndOfStream:
       statusBar()->showMessage(tr("End of the stream"), 5000);
+      [[fallthrough]];
+    case SourceEvent::Paused:
+      // A thinned playing frame is drawn in full once the stream stands still.
+      if (view_scan_ && view_->drawnPoints() < view_scan_->validCount()) {
+        view_scan_.reset();
+        applyDisplayMode();
+      }
       break;
     case SourceEvent::Playing:
       rate_timer_->start();
@@ -1073,7 +1087,8 @@ void MainWindow::applyDisplayMode() {
                     seg_scan_->size() == scan_->size();
   const ScanPtr want = segment_mode && segmentation_ && seg_scan_ && !fits ? seg_scan_ : scan_;
   if (want != view_scan_) {
-    view_->setScan(*want, false);
+    const bool playing = source_->source() && source_->source()->running();
+    view_->setScan(*want, false, playing ? stream_display_points_ : 0);
     view_scan_ = want;
   }
   const bool have_result = segmentation_ && (seg_scan_ == view_scan_ || (fits && view_scan_ == scan_));

@@ -107,6 +107,16 @@ class MainWindow : public QMainWindow {
   int framesReceived() const { return source_->framesReceived(); }
   int framesDropped() const;
   double processingRate() const;
+  /// GUI-thread time of the last streamed frame's hand-over: display update (conversion into VTK
+  /// arrays, colours, labels) and the segmentation request, without the GL render (ms).
+  double lastFrameMs() const { return last_frame_ms_; }
+  /// Points drawn at most per frame while a stream plays (0 = all); paused frames are drawn in
+  /// full. Default: kSoftwareStreamDisplayPoints on a software GPU (llvmpipe), else 0.
+  void setStreamDisplayPoints(std::size_t n) { stream_display_points_ = n; }
+  std::size_t streamDisplayPoints() const { return stream_display_points_; }
+  /// Every 4th row and column of a 640x480 frame: llvmpipe on two loaded cores draws it in about
+  /// 25 ms instead of 180 ms for the whole frame (rasor --bench-replay, README).
+  static constexpr std::size_t kSoftwareStreamDisplayPoints = 20000;
   /// Index of the newest streamed frame (-1 before the first).
   int streamFrameIndex() const { return stream_index_; }
 
@@ -333,6 +343,8 @@ class MainWindow : public QMainWindow {
   ResultsView* results_ = nullptr;
   void showRecognitions();
   double last_ms_ = 0;
+  double last_frame_ms_ = 0;
+  std::size_t stream_display_points_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;
   bool settings_ = false;

@@ -26,10 +26,14 @@ double median(std::vector<double> v) {
 
 int benchReplay(QApplication& app, MainWindow& window, const QString& folder, double seconds) {
   if (!window.openPath(folder)) return 1;
-  std::vector<double> seg_ms, render_ms, gui_ms;
+  std::vector<double> seg_ms, render_ms, gui_ms, frame_ms, upload_ms;
   int received = 0, segmented = 0, rendered = 0;
   QElapsedTimer clock;
-  QObject::connect(&window, &MainWindow::frameShown, &app, [&](int) { ++received; });
+  QObject::connect(&window, &MainWindow::frameShown, &app, [&](int) {
+    ++received;
+    frame_ms.push_back(window.lastFrameMs());
+    if (window.cloudView()) upload_ms.push_back(window.cloudView()->lastUploadMs());
+  });
   QObject::connect(&window, &MainWindow::segmentationShown, &app, [&](quint64) {
     ++segmented;
     seg_ms.push_back(window.lastSegmentationMs());
@@ -60,8 +64,12 @@ int benchReplay(QApplication& app, MainWindow& window, const QString& folder, do
               "dropped %d\n",
               folder.toLocal8Bit().constData(), window.algorithm().toLocal8Bit().constData(), s, received / s,
               segmented / s, rendered / s, window.framesDropped());
-  std::printf("medians: segmentation %.1f ms, render %.1f ms, GUI-thread blocks %.1f ms (%zu blocks > 0.5 ms)\n",
-              median(seg_ms), median(render_ms), median(gui_ms), gui_ms.size());
+  std::printf("medians: segmentation %.1f ms (worker), frame hand-over on the GUI thread %.1f ms (of it conversion "
+              "to VTK %.1f ms), render %.1f ms, GUI thread per shown frame %.1f ms; event-loop stalls > 0.5 ms: "
+              "median %.1f ms (%zu); display budget %zu points, %zu drawn\n",
+              median(seg_ms), median(frame_ms), median(upload_ms), median(render_ms),
+              median(frame_ms) + median(render_ms), median(gui_ms), gui_ms.size(), window.streamDisplayPoints(),
+              window.cloudView() ? window.cloudView()->drawnPoints() : std::size_t(0));
   return 0;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <vector>
 
 #include "core/common/error.h"
 
@@ -123,9 +124,24 @@ void ReplaySource::run() {
   Clock::time_point due = t0;
   // One frame loaded ahead while waiting for its due time, so the rate is not cut by loading.
   std::optional<std::pair<std::size_t, std::shared_ptr<const Scan>>> ahead;
+  // Decoded frames are kept (up to kDecodedCacheBytes), so a looped scene is decoded once, as a
+  // sensor delivers frames without decoding: a compressed 640x480 PCD costs about 40 ms of CPU
+  // that the display and the segmentation would otherwise lose on every loop.
+  std::vector<std::shared_ptr<const Scan>> decoded(n);
+  std::size_t decoded_bytes = 0;
+  auto fetch = [&](std::size_t i) -> std::shared_ptr<const Scan> {
+    if (decoded[i]) return decoded[i];
+    auto scan = std::make_shared<const Scan>(scene_.scan(i));
+    const std::size_t bytes = scan->size() * (sizeof(PointT) + sizeof(std::uint32_t));
+    if (decoded_bytes + bytes <= kDecodedCacheBytes) {
+      decoded[i] = scan;
+      decoded_bytes += bytes;
+    }
+    return scan;
+  };
   auto load = [&](std::size_t i) -> std::shared_ptr<const Scan> {
     if (ahead && ahead->first == i) return ahead->second;
-    return std::make_shared<const Scan>(scene_.scan(i));
+    return fetch(i);
   };
 
   std::unique_lock<std::mutex> lock(mutex_);
@@ -140,7 +156,7 @@ void ReplaySource::run() {
           const std::size_t i = next_ % n;
           lock.unlock();
           try {
-            ahead.emplace(i, std::make_shared<const Scan>(scene_.scan(i)));
+            ahead.emplace(i, fetch(i));
           } catch (const std::exception&) {
             ahead.reset();  // reported when the frame is due
           }

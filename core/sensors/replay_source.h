@@ -52,6 +52,10 @@ class ReplaySource : public FrameSource {
   /// Index of the next frame play() or step() delivers.
   std::size_t position() const;
 
+  /// Decoded frames a replay keeps in memory (bytes of points and labels), so that a looped
+  /// scene is read and decoded once.
+  static constexpr std::size_t kDecodedCacheBytes = std::size_t(256) << 20;
+
  private:
   void ensureThread();
   void run();

@@ -102,6 +102,7 @@ class TstSensors : public QObject {
   void replayStepSeekAndLoop();
   void replayRateIsKept();
   void replayReportsBrokenFile();
+  void replayDecodesALoopedSceneOnce();
   void replayOfMissingFolderThrows();
   void stallDetector();
   void openni2WithoutDeviceFailsClearly();
@@ -210,6 +211,25 @@ void TstSensors::replayReportsBrokenFile() {
   for (const auto& e : c.events) named |= e.first == SourceEvent::Error && e.second.find("f_05.pcd") != std::string::npos;
   QVERIFY(named);
   QVERIFY(!src.running());  // playback stops on a broken file
+}
+
+void TstSensors::replayDecodesALoopedSceneOnce() {
+  // The second loop comes from the decoded frames: it plays on with the files gone.
+  QTemporaryDir dir;
+  writeFolder(dir.path(), 3);
+  ReplaySource src(dir.path().toStdString());
+  Collector c;
+  c.attach(src);
+  src.setRate(120);
+  src.setLoop(true);
+  src.start();
+  QVERIFY(c.waitFrames(3));
+  for (const auto& e : fs::directory_iterator(dir.path().toStdString())) fs::remove(e.path());
+  QVERIFY(c.waitFrames(10));
+  src.stop();
+  std::lock_guard<std::mutex> l(c.m);
+  for (const auto& e : c.events) QVERIFY2(e.first != SourceEvent::Error, e.second.c_str());
+  for (std::size_t i = 0; i < c.frames.size(); ++i) QCOMPARE(tagOf(*c.frames[i].scan), static_cast<int>(i % 3));
 }
 
 void TstSensors::replayOfMissingFolderThrows() {

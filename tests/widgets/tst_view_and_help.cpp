@@ -8,6 +8,7 @@
 #include <QComboBox>
 #include <QMenu>
 #include <QMenuBar>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QWheelEvent>
@@ -28,6 +29,7 @@
 #include "widgets/main_window.h"
 #include "widgets/object_framing.h"
 #include "widgets/source_controller.h"
+#include "core/sensors/replay_source.h"
 
 using namespace rasor;
 
@@ -105,6 +107,7 @@ class TstViewAndHelp : public QObject {
   void groundTruthColouringWithoutLabelsSaysSo();
   void newestFrameIsShownBeforeItsResult();
   void helpMenuListsShortcutsAndVersions();
+  void streamFramesAreThinnedOnlyWhilePlaying();
 
  private:
   std::unique_ptr<MainWindow> w_;
@@ -324,6 +327,43 @@ void TstViewAndHelp::helpMenuListsShortcutsAndVersions() {
   QVERIFY(all.contains("1.1x per notch"));
   QStringList unique = keys;
   QCOMPARE(unique.removeDuplicates(), qsizetype(0));
+}
+
+void TstViewAndHelp::streamFramesAreThinnedOnlyWhilePlaying() {
+  // The view alone: every k-th row and column within the budget, colours still per scan point.
+  const Scan grid = organizedTabletop(0);
+  CloudView view;
+  view.setScan(grid, true, 2000);
+  QVERIFY2(view.drawnPoints() <= 2000 && view.drawnPoints() > 500, qPrintable(QString::number(view.drawnPoints())));
+  QVERIFY(view.showLabels(std::vector<std::uint32_t>(grid.size(), 1)));
+  view.setScan(grid, true, 0);
+  QCOMPARE(view.drawnPoints(), grid.validCount());
+
+  // The window: thinned while the replay plays, in full once it is paused.
+  QTemporaryDir dir;
+  Scene scene;
+  scene.name = "grid";
+  for (int i = 0; i < 3; ++i) {
+    const Scan frame = organizedTabletop(0.001f * static_cast<float>(i));
+    const std::string name = "frame_" + std::to_string(i) + ".pcd";
+    saveLabelledPcd(dir.filePath(QString::fromStdString(name)).toStdString(), *frame.cloud, {});
+    scene.scan_files.push_back(name);
+  }
+  saveSceneJson(scene, dir.path().toStdString());
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  w.setStreamDisplayPoints(2000);
+  QVERIFY(w.openPath(dir.path()));
+  QCOMPARE(w.cloudView()->drawnPoints(), w.currentScan()->validCount());  // opened, not playing
+  QSignalSpy frames(&w, &MainWindow::frameShown);
+  w.sourceController()->replay()->setLoop(true);
+  w.findChild<QPushButton*>("playButton")->click();
+  QTRY_VERIFY_WITH_TIMEOUT(frames.count() >= 3, kWaitMs);
+  QVERIFY2(w.cloudView()->drawnPoints() <= 2000, qPrintable(QString::number(w.cloudView()->drawnPoints())));
+  w.findChild<QPushButton*>("playButton")->click();  // pause
+  QTRY_VERIFY_WITH_TIMEOUT(!w.sourceController()->replay()->running(), kWaitMs);
+  QTRY_COMPARE_WITH_TIMEOUT(w.cloudView()->drawnPoints(), w.shownScan()->validCount(), kWaitMs);
+  QVERIFY(w.lastFrameMs() > 0);
 }
 
 QTEST_MAIN(TstViewAndHelp)
