@@ -4,6 +4,12 @@
 
 #include <exception>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 #include "core/common/error.h"
 #include "core/common/progress.h"
 #include "core/common/timer.h"
@@ -30,6 +36,14 @@ SegmentationWorker::SegmentationWorker(QObject* parent) : QObject(parent) {
   runner_ = new QObject;  // no parent: it must live in thread_
   runner_->moveToThread(thread_);
   thread_->start();
+#ifdef __linux__
+  // The display must keep up whatever the segmentation costs: on a loaded machine the worker
+  // (and the OpenMP team it starts, which inherits this) yields the CPU to the GUI thread and
+  // the GL driver's threads. Qt's thread priorities do nothing under Linux's default policy;
+  // a per-thread nice value does.
+  QMetaObject::invokeMethod(runner_, [] { setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice); },
+                            Qt::QueuedConnection);
+#endif
 }
 
 SegmentationWorker::~SegmentationWorker() {

@@ -28,6 +28,8 @@ class SegmentationWorker : public QObject {
   Q_OBJECT
 
  public:
+  /// Nice value of the worker thread (Linux): segmentation yields the CPU to the display.
+  static constexpr int kWorkerNice = 5;
   explicit SegmentationWorker(QObject* parent = nullptr);
   /// Cancels the running request and joins the worker thread.
   ~SegmentationWorker() override;
