@@ -34,6 +34,9 @@ void SourceController::setSource(std::unique_ptr<FrameSource> source) {
     std::lock_guard<std::mutex> lock(mutex_);
     dropped_ = 0;
     slot_.reset();
+    // A notification the previous source posted and the GUI has not run yet is dropped by the
+    // generation check below; had posted_ stayed set, the new source would never post again.
+    posted_ = false;
   }
   if (!source_) return;
   generation_ = std::make_shared<int>(0);

@@ -105,6 +105,25 @@ class BrokenDevice : public FrameSource {
   bool running() const override { return false; }
 };
 
+/// A source that delivers one frame from start() itself, on the caller's thread: the hand-over
+/// notification is then pending in the event queue exactly as when a replay delivered a frame
+/// just before the GUI switched sources (the race of a failed live start under load).
+class OneFrameSource : public FrameSource {
+ public:
+  explicit OneFrameSource(std::shared_ptr<const Scan> scan) : scan_(std::move(scan)) {}
+  std::string description() const override { return "one frame"; }
+  void start() override {
+    Frame f;
+    f.scan = scan_;
+    deliver(f);
+  }
+  void stop() override {}
+  bool running() const override { return false; }
+
+ private:
+  std::shared_ptr<const Scan> scan_;
+};
+
 }  // namespace
 
 class TstDailyUse : public QObject {
@@ -133,6 +152,7 @@ class TstDailyUse : public QObject {
   void noPanelWidgetIsClipped();
   void unitsAndPreprocessingSection();
   void liveStartWithoutDeviceKeepsTheStream();
+  void sourceSwitchWithAFramePendingKeepsDelivering();
   void recordIntoANewFolder();
 
  private:
@@ -421,6 +441,22 @@ void TstDailyUse::liveStartWithoutDeviceKeepsTheStream() {
   QVERIFY(w.findChild<QPushButton*>("playButton")->isEnabled());
   const int m = frames.count();
   QTRY_VERIFY_WITH_TIMEOUT(frames.count() > m, kWaitMs);
+}
+
+void TstDailyUse::sourceSwitchWithAFramePendingKeepsDelivering() {
+  // The first source's frame is still queued for the GUI when the source is replaced: that
+  // notification is void, and the new source's frames must still arrive.
+  auto scan = std::make_shared<const Scan>(test::syntheticTabletop());
+  SourceController c;
+  QSignalSpy arrived(&c, &SourceController::frameArrived);
+  c.setSource(std::make_unique<OneFrameSource>(scan));
+  QVERIFY(c.start());
+  c.setSource(std::make_unique<OneFrameSource>(scan));  // no event processed in between
+  QVERIFY(c.start());
+  QTRY_COMPARE_WITH_TIMEOUT(arrived.count(), 1, 2000);
+  QCOMPARE(c.framesReceived(), 1);
+  QTest::qWait(50);
+  QCOMPARE(arrived.count(), 1);  // the replaced source's frame is not delivered late
 }
 
 void TstDailyUse::recordIntoANewFolder() {
