@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench screenshots model grouping-model auto-chooser crossval package package-check clean fuzz sanitize robustness
+.PHONY: all deps configure build run test bench bench-live screenshots model grouping-model auto-chooser crossval package package-check clean fuzz sanitize robustness
 
 # The default recognition model ships in resources/models (generated, committed): `make run`
 # opens the window without training. `make model` retrains it from its recipe
@@ -53,6 +53,18 @@ grouping-model: build
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+
+# The live-view benchmark of the README (GUI section): the recorded stream and a 30-frame
+# virtual-Kinect scene (rendered here into the build folder, never committed), each with cbs and
+# display only, 10 s at 30 Hz in the real window under Xvfb (llvmpipe), 1280x720.
+LIVE_SCENE := $(BUILD_DIR)/bench-live/tabletop-30
+bench-live: build
+	rm -rf $(LIVE_SCENE) && $(BUILD_DIR)/app/rasor-cli synth scenes/tabletop/default.json -n 30 -o $(LIVE_SCENE)
+	uptime
+	for src in $(RASOR_DATA)/pcl/stream $(LIVE_SCENE); do for mode in "" --display-only; do \
+	  xvfb-run -a -s "-screen 0 1280x800x24" $(BUILD_DIR)/app/rasor --algorithm cbs --size 1280x720 \
+	    --bench-replay $$src --seconds 10 $$mode || exit 1; done; done
+	uptime
 
 # auto's shipped chooser (resources/auto/chooser.json), fitted on all 45 mOSD learn scans; the
 # same run prints the leave-one-category-out protocol of auto (a few minutes on 2 cores).

@@ -280,21 +280,31 @@ void CloudView::setScan(const Scan& scan, bool reset_camera, std::size_t max_poi
   const Cloud& cloud = *scan.cloud;
   std::size_t stride = 1;
   if (max_points > 0 && cloud.size() > max_points) {
-    const std::size_t valid = scan.validCount();
+    // Finite points estimated from every 7th point: a full count would read the whole frame
+    // on the GUI thread only to choose k.
+    std::size_t sampled = 0;
+    for (std::size_t i = 0; i < cloud.size(); i += 7) sampled += std::isfinite(cloud[i].z) ? 1 : 0;
+    const std::size_t valid = sampled * 7;
     while (valid / (stride * stride) > max_points) ++stride;
   }
+  stride_ = stride;
   const bool grid = stride > 1 && cloud.height > 1;
   input_index_.clear();
   input_index_.reserve(cloud.size() / (stride * stride) + 1);
   std::size_t in_front = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (stride > 1) {
-      if (grid ? ((i % cloud.width) % stride != 0 || (i / cloud.width) % stride != 0) : i % (stride * stride) != 0) continue;
-    }
+  const auto take = [&](std::size_t i) {
     const PointT& p = cloud[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
     input_index_.push_back(static_cast<int>(i));
     in_front += p.z > 0 ? 1 : 0;
+  };
+  // Thinned frames visit only the sampled pixels: the GUI thread reads 1/k² of the frame.
+  if (grid) {
+    for (std::size_t r = 0; r < cloud.height; r += stride)
+      for (std::size_t c = 0; c < cloud.width; c += stride) take(r * cloud.width + c);
+  } else {
+    const std::size_t step = stride * stride;
+    for (std::size_t i = 0; i < cloud.size(); i += step) take(i);
   }
   const vtkIdType n = static_cast<vtkIdType>(input_index_.size());
 
@@ -348,11 +358,15 @@ void CloudView::setScan(const Scan& scan, bool reset_camera, std::size_t max_poi
   actor_->SetVisibility(n > 0);
   applyRgb();
   if (reset_camera || first) resetCamera();
+  ++uploads_;
+  ++scan_serial_;
   update();
   last_upload_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void CloudView::clear() {
+  ++scan_serial_;
+  stride_ = 1;
   poly_->Initialize();
   input_index_.clear();
   rgb_.clear();
@@ -406,6 +420,7 @@ bool CloudView::showLabels(const std::vector<std::uint32_t>& labels) {
 }
 
 void CloudView::colorsChanged() {
+  ++uploads_;
   // Only the colour array's time stamp moves, so VTK re-uploads colours and keeps the index buffer.
   colors_->Modified();
   update();
@@ -500,6 +515,11 @@ void CloudView::resetCamera() {
 // --- overlays ----------------------------------------------------------------------------------
 
 void CloudView::setTextLabels(const std::vector<TextLabel>& labels) {
+  const auto same = [](const TextLabel& a, const TextLabel& b) { return a.position == b.position && a.text == b.text; };
+  if (labels.size() == shown_labels_.size() && std::equal(labels.begin(), labels.end(), shown_labels_.begin(), same))
+    return;
+  shown_labels_ = labels;
+  ++uploads_;
   for (auto& a : text_actors_) renderer_->RemoveActor2D(a);
   text_actors_.clear();
   for (const TextLabel& l : labels) {
@@ -532,6 +552,11 @@ QStringList CloudView::textLabels() const {
 }
 
 void CloudView::setPolylines(const std::vector<std::vector<QVector3D>>& rings, const QColor& color) {
+  if (rings_set_ && rings == shown_rings_ && (rings.empty() || color == shown_ring_color_)) return;
+  rings_set_ = true;
+  shown_rings_ = rings;
+  shown_ring_color_ = color;
+  ++uploads_;
   auto points = vtkSmartPointer<vtkPoints>::New();
   auto cells = vtkSmartPointer<vtkCellArray>::New();
   polyline_count_ = 0;
@@ -555,6 +580,8 @@ void CloudView::setPolylines(const std::vector<std::vector<QVector3D>>& rings, c
 }
 
 void CloudView::setOverlayText(const QString& text) {
+  if (text == overlay_text_ && overlay_actor_->GetVisibility() == !text.isEmpty()) return;
+  ++uploads_;
   overlay_text_ = text;
   overlay_actor_->SetInput(text.toUtf8().constData());
   overlay_actor_->SetVisibility(!text.isEmpty());

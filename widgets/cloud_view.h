@@ -122,12 +122,19 @@ class CloudView : public QOpenGLWidget {
   bool renderReady() const { return ready_; }
   /// Number of points drawn (finite points of the scan).
   std::size_t drawnPoints() const { return input_index_.size(); }
+  /// True when the shown scan is drawn thinned (setScan with a point budget it exceeded).
+  bool thinned() const { return stride_ > 1; }
   /// Wall-clock time of the last VTK render call in paintGL (ms), 0 before the first frame.
   double lastRenderMs() const { return last_render_ms_; }
   /// GUI-thread time of the last setScan (conversion into VTK arrays with the RGB colours, ms).
   double lastUploadMs() const { return last_upload_ms_; }
   /// Number of frames rendered so far.
   int framesRendered() const { return frames_; }
+  /// Content changes handed to VTK so far (points, colours, text labels, polylines, overlay);
+  /// setting what is already shown changes nothing and does not count.
+  int contentUploads() const { return uploads_; }
+  /// Bumped by every setScan and clear: colours computed for an older serial are gone.
+  int scanSerial() const { return scan_serial_; }
   /// Calls glFinish after each frame so that lastRenderMs() includes the GPU work; for
   /// measurements only, since it stalls the pipeline.
   void setFinishEachFrame(bool on) { finish_each_frame_ = on; }
@@ -203,6 +210,17 @@ class CloudView : public QOpenGLWidget {
   vtkSmartPointer<vtkCallbackCommand> window_observer_;
   vtkSmartPointer<vtkCallbackCommand> render_observer_;
   std::vector<vtkSmartPointer<vtkTextActor>> text_actors_;
+  /// What the text actors, the polylines and the overlay show now: a stream frame sets the
+  /// same labels, rings and notes again at 30 Hz, and rebuilding them (FreeType rasterisation,
+  /// a new line mapper) would cost the GUI thread more than the points.
+  std::vector<TextLabel> shown_labels_;
+  std::vector<std::vector<QVector3D>> shown_rings_;
+  QColor shown_ring_color_;
+  bool rings_set_ = false;
+  /// Content changes since construction (setScan, colours, labels, rings, overlay), for tests.
+  int uploads_ = 0;
+  int scan_serial_ = 0;
+  std::size_t stride_ = 1;
   vtkSmartPointer<vtkActor> lines_actor_;
   /// Second layer with the same camera: outlines drawn over the points, never hidden by them.
   vtkSmartPointer<vtkRenderer> overlay_renderer_;

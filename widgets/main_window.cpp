@@ -146,6 +146,13 @@ void MainWindow::buildUi() {
     setCentralWidget(placeholder);
   }
   connect(view_, &CloudView::pointPicked, this, &MainWindow::pickPoint);
+  connect(view_, &CloudView::frameRendered, this, [this](double) {
+    if (view_seq_ > rendered_seq_) {
+      rendered_seq_ = view_seq_;
+      ++stream_frames_rendered_;
+      shown_at_.push_back(clock_.elapsed());
+    }
+  });
   // Rotation and zoom pivot about what was clicked.
   connect(view_, &CloudView::pointPicked, this, [this](int i) {
     if (view_scan_ && i >= 0 && static_cast<std::size_t>(i) < view_scan_->size()) {
@@ -166,6 +173,7 @@ void MainWindow::buildUi() {
   connect(source_panel_, &SourcePanel::liveRequested, this, &MainWindow::startLive);
   connect(source_panel_, &SourcePanel::liveStopRequested, this, &MainWindow::stopLive);
   connect(source_panel_, &SourcePanel::recordRequested, this, &MainWindow::recordRequested);
+  connect(source_panel_, &SourcePanel::segmentStreamToggled, this, &MainWindow::setStreamSegmentation);
 
   // --- segmentation dock ---
   auto* dock = new QDockWidget(tr("Segmentation"), this);
@@ -763,6 +771,7 @@ void MainWindow::setScan(Scan scan, const QString& title) {
   auto shared = std::make_shared<Scan>(std::move(scan));
   gt_objects_ = shared->hasGroundTruth() ? shared->groundTruthObjects() : std::vector<std::uint32_t>();
   scan_ = std::move(shared);
+  scan_seq_ = seg_scan_seq_ = view_seq_ = 0;
   segmentation_.reset();
   metrics_.reset();
   seg_scan_.reset();
@@ -789,6 +798,7 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   spent.start();
   const bool had_gt = !gt_objects_.empty();
   scan_ = std::move(scan);
+  scan_seq_ = ++stream_seq_;
   gt_objects_ = scan_->hasGroundTruth() ? scan_->groundTruthObjects() : std::vector<std::uint32_t>();
   if (had_gt != !gt_objects_.empty()) updateGroundTruthAvailability();
   stream_index_ = index;
@@ -796,10 +806,10 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   // In segment modes the view keeps the newest *segmented* frame, so colours never sit on the
   // wrong points; RGB and ground truth show every frame at once.
   applyDisplayMode();
-  if (!panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
+  if (stream_segmentation_ && !panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
     const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters(),
                                         SegmentationWorker::Preempt::KeepRunning);
-    requests_[id] = {scan_, true};
+    requests_[id] = {scan_, true, scan_seq_};
     updateBusy();
   }
   updateStatus();
@@ -820,7 +830,7 @@ void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
       [[fallthrough]];
     case SourceEvent::Paused:
       // A thinned playing frame is drawn in full once the stream stands still.
-      if (view_scan_ && view_->drawnPoints() < view_scan_->validCount()) {
+      if (view_scan_ && view_->thinned()) {
         view_scan_.reset();
         applyDisplayMode();
       }
@@ -876,6 +886,12 @@ bool MainWindow::startLive(const QString& uri) {
   return true;
 }
 
+void MainWindow::setStreamSegmentation(bool on) {
+  stream_segmentation_ = on;
+  source_panel_->setSegmentStream(on);
+  updateStatus();
+}
+
 void MainWindow::stopLive() {
   source_->stop();
   source_panel_->sourceChanged();
@@ -893,11 +909,13 @@ void MainWindow::recordRequested(const QString& folder) {
 
 int MainWindow::framesDropped() const { return stream_dropped_ + source_->framesDroppedInHandover(); }
 
-double MainWindow::processingRate() const {
+double MainWindow::processingRate() const { return rateOf(processed_at_); }
+
+double MainWindow::rateOf(const std::deque<qint64>& times) const {
   const qint64 now = clock_.elapsed();
   int n = 0;
   qint64 first = now;
-  for (qint64 t : processed_at_)
+  for (qint64 t : times)
     if (now - t <= kRateWindowMs) {
       ++n;
       first = std::min(first, t);
@@ -908,10 +926,11 @@ double MainWindow::processingRate() const {
 
 void MainWindow::updateRates() {
   const qint64 now = clock_.elapsed();
-  while (!processed_at_.empty() && now - processed_at_.front() > kRateWindowMs) processed_at_.pop_front();
+  for (auto* times : {&processed_at_, &shown_at_})
+    while (!times->empty() && now - times->front() > kRateWindowMs) times->pop_front();
   // Measured over slightly different windows; a result can never outrun the frames it came from.
   const double in = source_->receiveRate();
-  source_panel_->showRates(in, std::min(in, processingRate()), framesDropped());
+  source_panel_->showRates(in, std::min(in, processingRate()), std::min(in, rateOf(shown_at_)), framesDropped());
 }
 
 // --- segmentation ------------------------------------------------------------------------------
@@ -942,7 +961,7 @@ quint64 MainWindow::resegment() {
   if (!scan_ || panel_->algorithm().isEmpty() || !panel_->ruleProblem().isEmpty()) return 0;
   busy_label_->setText(tr("Segmenting…"));
   const quint64 id = worker_->request(scan_, panel_->algorithm(), panel_->parameters());
-  requests_[id] = {scan_, false};
+  requests_[id] = {scan_, false, scan_seq_};
   updateBusy();
   return id;
 }
@@ -1022,6 +1041,8 @@ void MainWindow::onFinished(quint64 id, const Segmentation& seg, double ms) {
   last_shown_id_ = id;
   segmentation_ = seg;
   seg_scan_ = req.scan;
+  seg_scan_seq_ = req.seq;
+  if (req.stream) ++stream_results_shown_;
   metrics_ = metrics;
   last_ms_ = ms;
   display_labels_ = tracker_.track(seg.labels);
@@ -1090,16 +1111,23 @@ void MainWindow::applyDisplayMode() {
     const bool playing = source_->source() && source_->source()->running();
     view_->setScan(*want, false, playing ? stream_display_points_ : 0);
     view_scan_ = want;
+    view_seq_ = want == scan_ ? scan_seq_ : seg_scan_seq_;
   }
   const bool have_result = segmentation_ && (seg_scan_ == view_scan_ || (fits && view_scan_ == scan_));
+  // Colours are recomputed and uploaded only when the points, the result or the colouring
+  // changed, not for every call (a stream frame's status update, a notice).
+  const ColourKey key{view_->scanSerial(), last_shown_id_, mode_, have_result, gt_objects_.empty()};
+  const bool recolour = !(key == colour_key_);
+  colour_key_ = key;
   std::vector<std::vector<QVector3D>> rings;
   QString overlay;
   switch (mode_) {
     case DisplayMode::Rgb:
-      view_->showRgb();
+      if (recolour) view_->showRgb();
       break;
     case DisplayMode::Segments:
       // Until the first result arrives the scan is shown in RGB.
+      if (!recolour) break;
       if (have_result && display_labels_.size() == view_scan_->size())
         view_->showLabels(display_labels_);
       else
@@ -1107,20 +1135,21 @@ void MainWindow::applyDisplayMode() {
       break;
     case DisplayMode::GroundTruth:
       if (!gt_objects_.empty()) {
-        view_->showLabels(gt_objects_);
+        if (recolour) view_->showLabels(gt_objects_);
       } else {
-        view_->showRgb();
+        if (recolour) view_->showRgb();
         overlay = tr("This scan has no ground-truth labels: showing RGB");
       }
       break;
     case DisplayMode::Diagnostics: {
       if (!have_result) {
-        view_->showRgb();
+        if (recolour) view_->showRgb();
         break;
       }
       // Every segment, support and background included, under the algorithm's planes and hulls.
-      view_->showLabels(segmentation_->segment_labels.size() == view_scan_->size() ? segmentation_->segment_labels
-                                                                                   : display_labels_);
+      if (recolour)
+        view_->showLabels(segmentation_->segment_labels.size() == view_scan_->size() ? segmentation_->segment_labels
+                                                                                     : display_labels_);
       const Diagnostics& d = segmentation_->diagnostics;
       for (const PlaneDiagnostic& p : d.planes)
         for (const auto& ring : p.hull_rings) {
@@ -1246,7 +1275,12 @@ void MainWindow::updateStatus() {
     result_label_->setText(tr("No scan open"));
     return;
   }
-  QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(scan_->validCount());
+  // Counted once per scan, not on every status update of a playing stream.
+  if (status_valid_scan_.lock() != scan_) {
+    status_valid_scan_ = scan_;
+    status_valid_count_ = scan_->validCount();
+  }
+  QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(status_valid_count_);
   if (scan_->organized()) pts += QString(", %1×%2").arg(scan_->cloud->width).arg(scan_->cloud->height);
   points_label_->setText(pts);
   if (!segmentation_) {

@@ -119,6 +119,19 @@ class MainWindow : public QMainWindow {
   static constexpr std::size_t kSoftwareStreamDisplayPoints = 20000;
   /// Index of the newest streamed frame (-1 before the first).
   int streamFrameIndex() const { return stream_index_; }
+  /// Segments every streamed frame (default) or only shows it (display only: the frames are
+  /// drawn at the sensor rate, coloured by the last result while it fits the sensor grid, else in
+  /// RGB). Parameter edits still segment the shown frame.
+  void setStreamSegmentation(bool on);
+  bool streamSegmentation() const { return stream_segmentation_; }
+  /// Counters since the window was made, consistent by construction: every streamed frame the
+  /// GUI took (framesHandedOver), stream results shown (one per frame at most, so never more
+  /// than frames handed over) and streamed frames that reached the screen (a render whose
+  /// content is a newer stream frame than the previous render's; a re-render of the same frame,
+  /// e.g. for new colours, does not count).
+  int framesHandedOver() const { return stream_seq_; }
+  int streamResultsShown() const { return stream_results_shown_; }
+  int streamFramesRendered() const { return stream_frames_rendered_; }
 
   /// How long work must run before the busy indicator with Cancel appears (ms, default 500).
   void setBusyIndicatorDelay(int ms);
@@ -244,9 +257,25 @@ class MainWindow : public QMainWindow {
   static Opened readForOpening(const QString& path);
   bool finishOpening(const QString& path, Opened opened);
 
+  /// What the view's colours were last computed from (applyDisplayMode).
+  struct ColourKey {
+    int scan_serial = -1;
+    quint64 result = 0;
+    DisplayMode mode = DisplayMode::Rgb;
+    bool have_result = false;
+    bool no_gt = true;
+    bool operator==(const ColourKey& o) const {
+      return scan_serial == o.scan_serial && result == o.result && mode == o.mode && have_result == o.have_result &&
+             no_gt == o.no_gt;
+    }
+  };
+  ColourKey colour_key_;
+
   struct Request {
     ScanPtr scan;
     bool stream = false;
+    /// Stream sequence number of `scan` (stream_seq_ when it arrived), 0 for opened scans.
+    int seq = 0;
   };
 
   void buildUi();
@@ -328,7 +357,24 @@ class MainWindow : public QMainWindow {
   quint64 last_shown_id_ = 0;
   int stream_dropped_ = 0;
   int stream_index_ = -1;
+  bool stream_segmentation_ = true;
+  /// Stream frames handed over so far; the sequence numbers of scan_, seg_scan_, the view's
+  /// content and of the last rendered content (0 = not a stream frame).
+  int stream_seq_ = 0;
+  int scan_seq_ = 0;
+  int seg_scan_seq_ = 0;
+  int view_seq_ = 0;
+  int rendered_seq_ = 0;
+  int stream_results_shown_ = 0;
+  /// The scan whose finite points the status bar counted last.
+  std::weak_ptr<const Scan> status_valid_scan_;
+  std::size_t status_valid_count_ = 0;
+  int stream_frames_rendered_ = 0;
   std::deque<qint64> processed_at_;
+  /// Times at which a newer stream frame was rendered (for the "shown" rate).
+  std::deque<qint64> shown_at_;
+  /// Events per second over the last kRateWindowMs in `times` (0 with fewer than two).
+  double rateOf(const std::deque<qint64>& times) const;
   QElapsedTimer clock_;
   std::vector<TextLabel> external_labels_;
   /// Shown over the view until the stream plays again (e.g. "device lost").

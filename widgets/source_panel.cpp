@@ -3,7 +3,10 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QDir>
 #include <QFileDialog>
+#include <QFileSystemWatcher>
+#include <QTimer>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QHBoxLayout>
@@ -90,11 +93,39 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
   play_row->addWidget(rate_);
   v->addLayout(play_row);
 
+  // The rates share their row with the display-only switch: the dock gets no taller.
+  auto* rates_row = new QHBoxLayout;
   rates_label_ = new QLabel(this);
   rates_label_->setObjectName("ratesLabel");
-  v->addWidget(rates_label_);
+  segment_ = new QCheckBox(tr("Segment frames"), this);
+  segment_->setObjectName("segmentStreamCheck");
+  segment_->setChecked(true);
+  segment_->setToolTip(tr("Segment every streamed frame; off: only show the frames (display only, at the sensor rate)"));
+  rates_row->addWidget(rates_label_, 1);
+  rates_row->addWidget(segment_);
+  v->addLayout(rates_row);
   v->addStretch(1);
 
+  connect(segment_, &QCheckBox::toggled, this, &SourcePanel::segmentStreamToggled);
+
+  // Hot-plug: udev adds a node under /dev/bus/usb/BUS/ for every USB device. A change there
+  // refreshes the list after a short delay (the node appears before the driver is ready, and
+  // one plug-in changes several folders).
+  usb_watcher_ = new QFileSystemWatcher(this);
+  hotplug_timer_ = new QTimer(this);
+  hotplug_timer_->setSingleShot(true);
+  hotplug_timer_->setInterval(700);
+  connect(usb_watcher_, &QFileSystemWatcher::directoryChanged, hotplug_timer_, qOverload<>(&QTimer::start));
+  connect(hotplug_timer_, &QTimer::timeout, this, [this] {
+    // A new bus folder (a hub or controller came up) is watched from now on.
+    const QStringList roots = usb_watcher_->directories();
+    for (const QString& root : roots)
+      for (const QString& sub : QDir(root).entryList(QDir::Dirs | QDir::NoDotAndDotDot))
+        if (!usb_watcher_->directories().contains(QDir(root).filePath(sub))) usb_watcher_->addPath(QDir(root).filePath(sub));
+    // While a device streams the list stays as it is: its own loss is reported by the stream.
+    if (!(controller_->source() && !controller_->replay() && controller_->source()->running())) refreshDevices();
+  });
+  setDeviceWatchPaths({QStringLiteral("/dev/bus/usb")});
   connect(open_, &QPushButton::clicked, this, &SourcePanel::openRequested);
   connect(open_folder_, &QPushButton::clicked, this, &SourcePanel::openFolderRequested);
   connect(refresh_, &QToolButton::clicked, this, &SourcePanel::refreshDevices);
@@ -164,6 +195,17 @@ void SourcePanel::refreshDevices() {
   updateButtons();
 }
 
+void SourcePanel::setDeviceWatchPaths(const QStringList& dirs) {
+  if (!usb_watcher_->directories().isEmpty()) usb_watcher_->removePaths(usb_watcher_->directories());
+  for (const QString& d : dirs) {
+    if (!QDir(d).exists()) continue;
+    usb_watcher_->addPath(d);
+    for (const QString& sub : QDir(d).entryList(QDir::Dirs | QDir::NoDotAndDotDot)) usb_watcher_->addPath(QDir(d).filePath(sub));
+  }
+}
+
+QStringList SourcePanel::deviceWatchPaths() const { return usb_watcher_->directories(); }
+
 bool SourcePanel::hasDevice() const {
   for (int i = 0; i < device_combo_->count(); ++i)
     if (!device_combo_->itemData(i).toString().isEmpty()) return true;
@@ -203,10 +245,16 @@ void SourcePanel::showFrame(int index, int count) {
   updating_ = false;
 }
 
-void SourcePanel::showRates(double received_hz, double processed_hz, int dropped) {
-  rates_label_->setText(tr("Frames: %1 Hz in, %2 Hz segmented, %3 dropped")
+void SourcePanel::setSegmentStream(bool on) {
+  const QSignalBlocker b(segment_);
+  segment_->setChecked(on);
+}
+
+void SourcePanel::showRates(double received_hz, double processed_hz, double shown_hz, int dropped) {
+  rates_label_->setText(tr("Frames: %1 Hz in, %2 segmented, %3 shown, %4 dropped")
                             .arg(received_hz, 0, 'f', 1)
                             .arg(processed_hz, 0, 'f', 1)
+                            .arg(shown_hz, 0, 'f', 1)
                             .arg(dropped));
 }
 

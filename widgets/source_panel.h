@@ -3,6 +3,7 @@
 /// device, record, play / pause / step / loop, a frame slider, the replay rate, and the achieved
 /// receive / processing rates. Drives a SourceController; shows no frames itself.
 #include <QString>
+#include <QStringList>
 #include <QWidget>
 
 #include <functional>
@@ -11,6 +12,8 @@
 #include "core/sensors/openni2_source.h"
 
 class QCheckBox;
+class QFileSystemWatcher;
+class QTimer;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -32,8 +35,10 @@ class SourcePanel : public QWidget {
   void sourceChanged();
   /// Shows the frame that is now on screen (moves the slider without seeking).
   void showFrame(int index, int count);
-  /// Updates the rate line: frames received and processed per second, frames dropped.
-  void showRates(double received_hz, double processed_hz, int dropped);
+  /// Updates the rate line: frames received, segmented and drawn per second, frames dropped.
+  void showRates(double received_hz, double processed_hz, double shown_hz, int dropped);
+  /// Sets the "Segment frames" box without emitting segmentStreamToggled.
+  void setSegmentStream(bool on);
   /// Refills the device list from OpenNI2 (blocks briefly while the runtime enumerates USB).
   void refreshDevices();
 
@@ -41,6 +46,10 @@ class SourcePanel : public QWidget {
   bool hasDevice() const;
   /// Replaces the OpenNI2 enumeration (tests; nullptr restores it).
   void setDeviceLister(std::function<std::vector<SensorDeviceInfo>()> lister) { device_lister_ = std::move(lister); }
+  /// Directories whose changes mean a USB device came or went (default: /dev/bus/usb and its bus
+  /// folders); a change refreshes the device list shortly after. Tests pass their own folder.
+  void setDeviceWatchPaths(const QStringList& dirs);
+  QStringList deviceWatchPaths() const;
   /// Replaces the folder dialog of Record (tests; returns "" to cancel; nullptr restores it).
   void setRecordFolderChooser(std::function<QString()> chooser) { record_folder_chooser_ = std::move(chooser); }
 
@@ -56,6 +65,8 @@ class SourcePanel : public QWidget {
   void liveStopRequested();
   /// The user toggled recording; `folder` is empty when stopping.
   void recordRequested(const QString& folder);
+  /// The user switched the segmentation of streamed frames on or off (off = display only).
+  void segmentStreamToggled(bool on);
 
  protected:
   void showEvent(QShowEvent* e) override;
@@ -79,7 +90,10 @@ class SourcePanel : public QWidget {
   QLabel* frame_label_ = nullptr;
   QDoubleSpinBox* rate_ = nullptr;
   QLabel* rates_label_ = nullptr;
+  QCheckBox* segment_ = nullptr;
   bool updating_ = false;
+  QFileSystemWatcher* usb_watcher_ = nullptr;
+  QTimer* hotplug_timer_ = nullptr;
 };
 
 }  // namespace rasor

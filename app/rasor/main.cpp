@@ -36,8 +36,10 @@ int main(int argc, char** argv) {
   QCommandLineOption set("set", "Override one parameter: key=value (repeatable, as rasor-cli segment --set).", "KEY=VALUE");
   QCommandLineOption bench_replay("bench-replay", "Replay FOLDER looped at 30 Hz in the real window, print frames/s "
                                                   "received, segmented and shown and stage medians, quit.", "FOLDER");
+  QCommandLineOption display_only("display-only", "Show streamed frames without segmenting them (also for "
+                                                  "--bench-replay); parameter edits still segment the shown frame.");
   QCommandLineOption bench_seconds("seconds", "Length of --bench-replay (default 20 s).", "N", "20");
-  parser.addOptions({screenshot, algorithm, mode, size, model, params, set, bench_replay, bench_seconds});
+  parser.addOptions({screenshot, algorithm, mode, size, model, params, set, bench_replay, bench_seconds, display_only});
 
   // --help and --version must work without a display, i.e. before the QApplication exists.
   for (int i = 1; i < argc; ++i) {
@@ -110,7 +112,10 @@ int main(int argc, char** argv) {
   if (!batch && parser.isSet(size)) window.resize(wh[0].toInt(), wh[1].toInt());
   window.show();
 
-  if (parser.isSet(bench_replay)) return rasor::benchReplay(app, window, parser.value(bench_replay), parser.value(bench_seconds).toDouble());
+  if (parser.isSet(display_only)) window.setStreamSegmentation(false);
+  if (parser.isSet(bench_replay))
+    return rasor::benchReplay(app, window, parser.value(bench_replay), parser.value(bench_seconds).toDouble(),
+                              !parser.isSet(display_only));
   if (!batch) {
     // Read on a worker thread: the window is up and responsive while the scene loads.
     window.openPathAsync(path);

@@ -6,7 +6,9 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDir>
 #include <QDockWidget>
+#include <QFile>
 #include <QDoubleSpinBox>
 #include <QGroupBox>
 #include <QLabel>
@@ -153,6 +155,7 @@ class TstDailyUse : public QObject {
   void unitsAndPreprocessingSection();
   void liveStartWithoutDeviceKeepsTheStream();
   void sourceSwitchWithAFramePendingKeepsDelivering();
+  void deviceListRefreshedWhenADeviceAppears();
   void recordIntoANewFolder();
 
  private:
@@ -457,6 +460,36 @@ void TstDailyUse::sourceSwitchWithAFramePendingKeepsDelivering() {
   QCOMPARE(c.framesReceived(), 1);
   QTest::qWait(50);
   QCOMPARE(arrived.count(), 1);  // the replaced source's frame is not delivered late
+}
+
+void TstDailyUse::deviceListRefreshedWhenADeviceAppears() {
+  // A stand-in for /dev/bus/usb: a device node appearing in a bus folder is a plug-in.
+  QTemporaryDir usb;
+  QVERIFY(QDir(usb.path()).mkdir("001"));
+  MainWindow& w = *w_;
+  SourcePanel* panel = w.sourcePanel();
+  std::vector<SensorDeviceInfo> devices;
+  panel->setDeviceLister([&] { return devices; });
+  panel->refreshDevices();
+  auto* live = w.findChild<QPushButton*>("liveButton");
+  QVERIFY(!live->isEnabled());
+  panel->setDeviceWatchPaths({usb.path()});
+  QVERIFY(panel->deviceWatchPaths().contains(usb.filePath("001")));
+
+  devices = {{"test://2", "Xtion PRO LIVE", "ASUS"}};
+  QFile node(usb.filePath("001/005"));
+  QVERIFY(node.open(QIODevice::WriteOnly));
+  node.close();
+  QTRY_VERIFY_WITH_TIMEOUT(panel->hasDevice(), 10000);
+  QVERIFY(panel->deviceCombo()->currentText().contains("Xtion PRO LIVE"));
+  QVERIFY(live->isEnabled());
+
+  // Unplugged: the list says so again and Start live is off.
+  devices.clear();
+  QVERIFY(QFile::remove(usb.filePath("001/005")));
+  QTRY_VERIFY_WITH_TIMEOUT(!panel->hasDevice(), 10000);
+  QVERIFY(!live->isEnabled());
+  QVERIFY(panel->deviceCombo()->currentText().contains("No OpenNI2 device"));
 }
 
 void TstDailyUse::recordIntoANewFolder() {

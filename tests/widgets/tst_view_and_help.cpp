@@ -5,6 +5,7 @@
 // menu lists the shortcuts and the library versions.
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QMenu>
 #include <QMenuBar>
@@ -108,6 +109,8 @@ class TstViewAndHelp : public QObject {
   void newestFrameIsShownBeforeItsResult();
   void helpMenuListsShortcutsAndVersions();
   void streamFramesAreThinnedOnlyWhilePlaying();
+  void onlyWhatChangedIsUploaded();
+  void displayOnlyStreamsWithoutSegmenting();
 
  private:
   std::unique_ptr<MainWindow> w_;
@@ -364,6 +367,79 @@ void TstViewAndHelp::streamFramesAreThinnedOnlyWhilePlaying() {
   QTRY_VERIFY_WITH_TIMEOUT(!w.sourceController()->replay()->running(), kWaitMs);
   QTRY_COMPARE_WITH_TIMEOUT(w.cloudView()->drawnPoints(), w.shownScan()->validCount(), kWaitMs);
   QVERIFY(w.lastFrameMs() > 0);
+}
+
+void TstViewAndHelp::onlyWhatChangedIsUploaded() {
+  // The view: setting what is already shown hands nothing to VTK.
+  CloudView view;
+  view.setScan(organizedTabletop(0), true);
+  int u = view.contentUploads();
+  const std::vector<TextLabel> labels{{QVector3D(0, 0, 1), "MUG"}};
+  view.setTextLabels(labels);
+  QCOMPARE(view.contentUploads(), ++u);
+  view.setTextLabels(labels);
+  view.setPolylines({}, QColor(255, 230, 40));
+  u = view.contentUploads();
+  view.setPolylines({}, QColor(255, 230, 40));
+  view.setOverlayText("");
+  QCOMPARE(view.contentUploads(), u);
+  QCOMPARE(view.textLabelCount(), 1);
+  view.setOverlayText("note");
+  view.setOverlayText("note");
+  QCOMPARE(view.contentUploads(), u + 1);
+
+  // The window: a streamed frame of the same grid uploads its points and colours; a display
+  // update with nothing new (same frame, result and colouring) uploads nothing.
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.setScan(organizedTabletop(0), "frame 0");
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.segmentCount() == 3, kWaitMs);
+  CloudView* v = w.cloudView();
+  const int serial = v->scanSerial();
+  auto next = std::make_shared<const Scan>(organizedTabletop(0.001f));
+  emit w.sourceController()->frameArrived(next, 1, 3);
+  QCOMPARE(v->scanSerial(), serial + 1);
+  QVERIFY(v->showingLabels());
+  const int after_frame = v->contentUploads();
+  w.setDisplayMode(MainWindow::DisplayMode::Segments);
+  QCOMPARE(v->contentUploads(), after_frame);
+  QCOMPARE(v->scanSerial(), serial + 1);
+  // Another colouring recomputes the colours only.
+  w.setDisplayMode(MainWindow::DisplayMode::Rgb);
+  QCOMPARE(v->contentUploads(), after_frame + 1);
+  QCOMPARE(v->scanSerial(), serial + 1);
+  QTRY_VERIFY_WITH_TIMEOUT(!w.worker()->busy(), kWaitMs);
+}
+
+void TstViewAndHelp::displayOnlyStreamsWithoutSegmenting() {
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.setScan(organizedTabletop(0), "frame 0");
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1, kWaitMs);
+  auto* box = w.findChild<QCheckBox*>("segmentStreamCheck");
+  QVERIFY(box && box->isChecked());
+  box->click();
+  QVERIFY(!w.streamSegmentation());
+  const int handed = w.framesHandedOver();
+  for (int i = 1; i <= 3; ++i) {
+    auto frame = std::make_shared<const Scan>(organizedTabletop(0.001f * static_cast<float>(i)));
+    emit w.sourceController()->frameArrived(frame, i, 4);
+    QCOMPARE(w.shownScan(), ScanPtr(frame));  // shown, coloured by the last result (same grid)
+    QVERIFY(w.cloudView()->showingLabels());
+  }
+  QCOMPARE(w.framesHandedOver(), handed + 3);
+  QVERIFY(!w.worker()->busy());
+  QTest::qWait(100);
+  QCOMPARE(w.streamResultsShown(), 0);
+  QCOMPARE(shown.count(), 1);
+  // Back on: the next frame is segmented again.
+  box->click();
+  QVERIFY(w.streamSegmentation());
+  emit w.sourceController()->frameArrived(std::make_shared<const Scan>(organizedTabletop(0.004f)), 4, 4);
+  QTRY_COMPARE_WITH_TIMEOUT(w.streamResultsShown(), 1, kWaitMs);
+  QVERIFY(w.streamResultsShown() <= w.framesHandedOver());
 }
 
 QTEST_MAIN(TstViewAndHelp)
