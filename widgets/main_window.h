@@ -21,7 +21,7 @@
 #include "core/segmentation/segmentation.h"
 #include "widgets/cloud_view.h"
 #include "widgets/label_tracker.h"
-#include "widgets/segmentation_worker.h"
+#include "widgets/segmentation_controller.h"
 #include "widgets/source_controller.h"
 
 class QAction;
@@ -83,17 +83,29 @@ class MainWindow : public QMainWindow {
   quint64 resegment();
 
   /// The newest segmentation result shown, or nullptr before the first one for this scan.
-  const Segmentation* currentSegmentation() const { return segmentation_ ? &*segmentation_ : nullptr; }
+  const Segmentation* currentSegmentation() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? &r->segmentation : nullptr;
+  }
   /// The scan the current segmentation belongs to (while streaming it may lag the newest frame).
-  ScanPtr segmentedScan() const { return seg_scan_; }
+  ScanPtr segmentedScan() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? r->scan : nullptr;
+  }
   /// Ground-truth metrics of the current result (when its scan has ground truth).
-  const std::optional<SegmentationMetrics>& currentMetrics() const { return metrics_; }
+  std::optional<SegmentationMetrics> currentMetrics() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? r->metrics : std::nullopt;
+  }
   /// Per-point colour ids of the current result (segment labels made stable between frames).
   const std::vector<std::uint32_t>& displayLabels() const { return display_labels_; }
   /// Object segments of the current result, -1 when there is none.
   int segmentCount() const;
   /// Worker wall-clock time of the current result (ms), 0 when there is none.
-  double lastSegmentationMs() const { return last_ms_; }
+  double lastSegmentationMs() const {
+    const SegmentationResult* r = controller_->shown();
+    return r ? r->ms : 0;
+  }
   /// The newest scan (opened, set or streamed).
   ScanPtr currentScan() const { return scan_; }
   /// The scan the 3-D view shows: in segment colourings the newest frame when the current result
@@ -211,7 +223,8 @@ class MainWindow : public QMainWindow {
   CloudView* cloudView() const { return view_; }
   ParameterPanel* parameterPanel() const { return panel_; }
   ParameterSetPicker* parameterSetPicker() const { return set_picker_; }
-  SegmentationWorker* worker() const { return worker_; }
+  SegmentationWorker* worker() const { return controller_->worker(); }
+  SegmentationController* segmentationController() const { return controller_; }
   SourceController* sourceController() const { return source_; }
   SourcePanel* sourcePanel() const { return source_panel_; }
   AnnotationPanel* annotationPanel() const { return annotation_; }
@@ -257,27 +270,6 @@ class MainWindow : public QMainWindow {
   static Opened readForOpening(const QString& path);
   bool finishOpening(const QString& path, Opened opened);
 
-  /// What the view's colours were last computed from (applyDisplayMode).
-  struct ColourKey {
-    int scan_serial = -1;
-    quint64 result = 0;
-    DisplayMode mode = DisplayMode::Rgb;
-    bool have_result = false;
-    bool no_gt = true;
-    bool operator==(const ColourKey& o) const {
-      return scan_serial == o.scan_serial && result == o.result && mode == o.mode && have_result == o.have_result &&
-             no_gt == o.no_gt;
-    }
-  };
-  ColourKey colour_key_;
-
-  struct Request {
-    ScanPtr scan;
-    bool stream = false;
-    /// Stream sequence number of `scan` (stream_seq_ when it arrived), 0 for opened scans.
-    int seq = 0;
-  };
-
   void buildUi();
   void buildMenus();
   void openDialog();
@@ -289,9 +281,8 @@ class MainWindow : public QMainWindow {
   void onStreamFrame(ScanPtr scan, int index, int count);
   void onSourceEvent(SourceEvent e, const QString& message);
   void onParametersChanged(const ParameterSet& params);
-  void onFinished(quint64 id, const Segmentation& seg, double ms);
+  void onResult(quint64 id, const SegmentationResult& result, bool stream);
   void onFailed(quint64 id, const QString& message);
-  void onSuperseded(quint64 id);
   void applyDisplayMode();
   void updateStatus();
   void updateRates();
@@ -321,7 +312,7 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<CloudView> detached_view_;
   ParameterPanel* panel_ = nullptr;
   ParameterSetPicker* set_picker_ = nullptr;
-  SegmentationWorker* worker_ = nullptr;
+  SegmentationController* controller_ = nullptr;
   SourceController* source_ = nullptr;
   SourcePanel* source_panel_ = nullptr;
   AnnotationPanel* annotation_ = nullptr;
@@ -345,42 +336,50 @@ class MainWindow : public QMainWindow {
   /// Folder whose scene.json the annotation is saved into ("" when the scene is not a folder).
   QString scene_folder_;
   ScanPtr scan_;
-  ScanPtr seg_scan_;
   ScanPtr view_scan_;
   std::vector<std::uint32_t> gt_objects_;
-  std::optional<Segmentation> segmentation_;
-  std::optional<SegmentationMetrics> metrics_;
   std::vector<std::uint32_t> display_labels_;
   LabelTracker tracker_;
-  std::map<quint64, Request> requests_;
-  std::map<quint64, SegmentationMetrics> pending_metrics_;
-  quint64 last_shown_id_ = 0;
-  int stream_dropped_ = 0;
   int stream_index_ = -1;
   bool stream_segmentation_ = true;
-  /// Stream frames handed over so far; the sequence numbers of scan_, seg_scan_, the view's
-  /// content and of the last rendered content (0 = not a stream frame).
+  /// Stream frames handed over so far; the sequence numbers of scan_, of the view's content and
+  /// of the last rendered content (0 = not a stream frame); recent frames' numbers, so that a
+  /// result's older frame shown in the view is known too.
   int stream_seq_ = 0;
   int scan_seq_ = 0;
-  int seg_scan_seq_ = 0;
   int view_seq_ = 0;
   int rendered_seq_ = 0;
+  std::deque<std::pair<std::weak_ptr<const Scan>, int>> recent_seqs_;
+  int seqOf(const ScanPtr& scan) const;
   int stream_results_shown_ = 0;
+  int stream_frames_rendered_ = 0;
+  /// Times (clock_, ms) at which a newer stream frame was rendered, for the "shown" rate.
+  std::deque<qint64> shown_at_;
+  QElapsedTimer clock_;
+  double shownRate() const;
   /// The scan whose finite points the status bar counted last.
   std::weak_ptr<const Scan> status_valid_scan_;
   std::size_t status_valid_count_ = 0;
-  int stream_frames_rendered_ = 0;
-  std::deque<qint64> processed_at_;
-  /// Times at which a newer stream frame was rendered (for the "shown" rate).
-  std::deque<qint64> shown_at_;
-  /// Events per second over the last kRateWindowMs in `times` (0 with fewer than two).
-  double rateOf(const std::deque<qint64>& times) const;
-  QElapsedTimer clock_;
+  double last_frame_ms_ = 0;
+  std::size_t stream_display_points_ = 0;
+  /// What the view's colours were last computed from (applyDisplayMode).
+  struct ColourKey {
+    int scan_serial = -1;
+    const void* result = nullptr;
+    quint64 result_id = 0;
+    DisplayMode mode = DisplayMode::Rgb;
+    bool have_result = false;
+    bool no_gt = true;
+    bool operator==(const ColourKey& o) const {
+      return scan_serial == o.scan_serial && result == o.result && result_id == o.result_id && mode == o.mode &&
+             have_result == o.have_result && no_gt == o.no_gt;
+    }
+  };
+  ColourKey colour_key_;
   std::vector<TextLabel> external_labels_;
   /// Shown over the view until the stream plays again (e.g. "device lost").
   QString stream_notice_;
   QString recognition_summary_;
-  std::map<quint64, std::vector<Recognition>> pending_recognitions_;
   std::vector<Recognition> recognitions_;
   std::optional<AnnotationScore> recognition_score_;
   void loadModelDialog();
@@ -388,9 +387,6 @@ class MainWindow : public QMainWindow {
   void showExperiment(const QString& scan_path, const ParameterSet& set);
   ResultsView* results_ = nullptr;
   void showRecognitions();
-  double last_ms_ = 0;
-  double last_frame_ms_ = 0;
-  std::size_t stream_display_points_ = 0;
   DisplayMode mode_ = DisplayMode::Segments;
   bool dialogs_ = true;
   bool settings_ = false;
