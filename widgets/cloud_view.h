@@ -50,7 +50,11 @@ class CloudView : public QOpenGLWidget {
 
   /// Replaces the shown cloud (finite points only) and shows it in its RGB colours. The camera is
   /// reset when `reset_camera` is true (always for the first scan).
-  void setScan(const Scan& scan, bool reset_camera = true);
+  /// With `max_points` > 0 and more finite points than that, only every k-th row and column
+  /// (organized scans) or every k²-th point is drawn, the smallest k that fits: a software GPU
+  /// (llvmpipe) draws a 640x480 stream frame in a quarter of the time (see softwareRenderer).
+  /// Picking and label colours still map to the scan's own point indices.
+  void setScan(const Scan& scan, bool reset_camera = true, std::size_t max_points = 0);
   /// Removes the cloud.
   void clear();
 
@@ -72,6 +76,8 @@ class CloudView : public QOpenGLWidget {
   /// cannot, and Qt 6.4 crashes when a window containing a QOpenGLWidget is shown there, so
   /// callers keep the view out of visible windows in that case.
   static bool openGlAvailable();
+  /// True when OpenGL is rendered on the CPU (Mesa llvmpipe / softpipe / swrast), probed once.
+  static bool softwareRenderer();
 
   /// Palette colour of label >= 1 (fully saturated, distinct for neighbouring labels, the same
   /// label always the same colour). Label 0 returns the dim grey used for unlabelled points.
@@ -116,10 +122,19 @@ class CloudView : public QOpenGLWidget {
   bool renderReady() const { return ready_; }
   /// Number of points drawn (finite points of the scan).
   std::size_t drawnPoints() const { return input_index_.size(); }
+  /// True when the shown scan is drawn thinned (setScan with a point budget it exceeded).
+  bool thinned() const { return stride_ > 1; }
   /// Wall-clock time of the last VTK render call in paintGL (ms), 0 before the first frame.
   double lastRenderMs() const { return last_render_ms_; }
+  /// GUI-thread time of the last setScan (conversion into VTK arrays with the RGB colours, ms).
+  double lastUploadMs() const { return last_upload_ms_; }
   /// Number of frames rendered so far.
   int framesRendered() const { return frames_; }
+  /// Content changes handed to VTK so far (points, colours, text labels, polylines, overlay);
+  /// setting what is already shown changes nothing and does not count.
+  int contentUploads() const { return uploads_; }
+  /// Bumped by every setScan and clear: colours computed for an older serial are gone.
+  int scanSerial() const { return scan_serial_; }
   /// Calls glFinish after each frame so that lastRenderMs() includes the GPU work; for
   /// measurements only, since it stalls the pipeline.
   void setFinishEachFrame(bool on) { finish_each_frame_ = on; }
@@ -195,6 +210,17 @@ class CloudView : public QOpenGLWidget {
   vtkSmartPointer<vtkCallbackCommand> window_observer_;
   vtkSmartPointer<vtkCallbackCommand> render_observer_;
   std::vector<vtkSmartPointer<vtkTextActor>> text_actors_;
+  /// What the text actors, the polylines and the overlay show now: a stream frame sets the
+  /// same labels, rings and notes again at 30 Hz, and rebuilding them (FreeType rasterisation,
+  /// a new line mapper) would cost the GUI thread more than the points.
+  std::vector<TextLabel> shown_labels_;
+  std::vector<std::vector<QVector3D>> shown_rings_;
+  QColor shown_ring_color_;
+  bool rings_set_ = false;
+  /// Content changes since construction (setScan, colours, labels, rings, overlay), for tests.
+  int uploads_ = 0;
+  int scan_serial_ = 0;
+  std::size_t stride_ = 1;
   vtkSmartPointer<vtkActor> lines_actor_;
   /// Second layer with the same camera: outlines drawn over the points, never hidden by them.
   vtkSmartPointer<vtkRenderer> overlay_renderer_;
@@ -219,6 +245,7 @@ class CloudView : public QOpenGLWidget {
   bool camera_at_reset_ = true;
   double point_size_ = 2.0;
   double last_render_ms_ = 0;
+  double last_upload_ms_ = 0;
   int frames_ = 0;
   int wheel_accum_ = 0;
 };

@@ -83,6 +83,11 @@ QStringList knownObjectNames(const Scene& scene) {
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   registerMetaTypes();
+  if (CloudView::softwareRenderer()) stream_display_points_ = kSoftwareStreamDisplayPoints;
+  // An explicit budget (0 = every point) for measuring or for a fast GPU that was not recognised.
+  if (const QByteArray env = qgetenv("RASOR_STREAM_DISPLAY_POINTS"); !env.isEmpty())
+    stream_display_points_ = static_cast<std::size_t>(std::max(0LL, env.toLongLong()));
+  clock_.start();
   controller_ = new SegmentationController(this);
   controller_->setObjectName("segmentationController");
   source_ = new SourceController(this);
@@ -95,6 +100,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(controller_, &SegmentationController::started, this, [this] { busy_label_->setText(tr("Segmenting…")); });
   connect(source_, &SourceController::frameArrived, this, &MainWindow::onStreamFrame);
   connect(source_, &SourceController::sourceEvent, this, &MainWindow::onSourceEvent);
+  connect(view_, &CloudView::frameRendered, this, [this](double) {
+    if (view_seq_ > rendered_seq_) {
+      rendered_seq_ = view_seq_;
+      ++stream_frames_rendered_;
+      shown_at_.push_back(clock_.elapsed());
+    }
+  });
   connect(source_, &SourceController::errorOccurred, this,
           [this](const QString& m) { reportError(tr("Stream"), m); });
 
@@ -156,6 +168,7 @@ void MainWindow::buildUi() {
   connect(source_panel_, &SourcePanel::liveRequested, this, &MainWindow::startLive);
   connect(source_panel_, &SourcePanel::liveStopRequested, this, &MainWindow::stopLive);
   connect(source_panel_, &SourcePanel::recordRequested, this, &MainWindow::recordRequested);
+  connect(source_panel_, &SourcePanel::segmentStreamToggled, this, &MainWindow::setStreamSegmentation);
 
   // --- segmentation dock ---
   auto* dock = new QDockWidget(tr("Segmentation"), this);
@@ -750,6 +763,7 @@ void MainWindow::setScan(Scan scan, const QString& title) {
   auto shared = std::make_shared<Scan>(std::move(scan));
   gt_objects_ = shared->hasGroundTruth() ? shared->groundTruthObjects() : std::vector<std::uint32_t>();
   scan_ = std::move(shared);
+  scan_seq_ = view_seq_ = 0;
   display_labels_.clear();
   tracker_.reset();
   controller_->forget();
@@ -768,8 +782,13 @@ void MainWindow::setScan(Scan scan, const QString& title) {
 
 void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   if (!scan) return;
+  QElapsedTimer spent;
+  spent.start();
   const bool had_gt = !gt_objects_.empty();
   scan_ = std::move(scan);
+  scan_seq_ = ++stream_seq_;
+  recent_seqs_.emplace_back(scan_, scan_seq_);
+  while (recent_seqs_.size() > 16) recent_seqs_.pop_front();
   gt_objects_ = scan_->hasGroundTruth() ? scan_->groundTruthObjects() : std::vector<std::uint32_t>();
   if (had_gt != !gt_objects_.empty()) updateGroundTruthAvailability();
   stream_index_ = index;
@@ -777,11 +796,12 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   // In segment modes the view keeps the newest *segmented* frame, so colours never sit on the
   // wrong points; RGB and ground truth show every frame at once.
   applyDisplayMode();
-  if (!panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
+  if (stream_segmentation_ && !panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
     controller_->segmentFrame(scan_, panel_->algorithm(), panel_->parameters());
     updateBusy();
   }
   updateStatus();
+  last_frame_ms_ = static_cast<double>(spent.nsecsElapsed()) / 1e6;
   emit frameShown(index);
 }
 
@@ -795,6 +815,13 @@ void MainWindow::onSourceEvent(SourceEvent e, const QString& message) {
       break;
     case SourceEvent::EndOfStream:
       statusBar()->showMessage(tr("End of the stream"), 5000);
+      [[fallthrough]];
+    case SourceEvent::Paused:
+      // A thinned playing frame is drawn in full once the stream stands still.
+      if (view_scan_ && view_->thinned()) {
+        view_scan_.reset();
+        applyDisplayMode();
+      }
       break;
     case SourceEvent::Playing:
       rate_timer_->start();
@@ -847,6 +874,32 @@ bool MainWindow::startLive(const QString& uri) {
   return true;
 }
 
+void MainWindow::setStreamSegmentation(bool on) {
+  stream_segmentation_ = on;
+  source_panel_->setSegmentStream(on);
+  updateStatus();
+}
+
+int MainWindow::seqOf(const ScanPtr& scan) const {
+  if (scan == scan_) return scan_seq_;
+  for (const auto& [frame, seq] : recent_seqs_)
+    if (frame.lock() == scan) return seq;
+  return 0;
+}
+
+double MainWindow::shownRate() const {
+  const qint64 now = clock_.elapsed();
+  int n = 0;
+  qint64 first = now;
+  for (qint64 t : shown_at_)
+    if (now - t <= 2000) {
+      ++n;
+      first = std::min(first, t);
+    }
+  if (n < 2) return 0;
+  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
+}
+
 void MainWindow::stopLive() {
   source_->stop();
   source_panel_->sourceChanged();
@@ -870,8 +923,10 @@ double MainWindow::processingRate() const { return controller_->resultRate(); }
 
 void MainWindow::updateRates() {
   // Measured over slightly different windows; a result can never outrun the frames it came from.
+  const qint64 now = clock_.elapsed();
+  while (!shown_at_.empty() && now - shown_at_.front() > 2000) shown_at_.pop_front();
   const double in = source_->receiveRate();
-  source_panel_->showRates(in, std::min(in, processingRate()), framesDropped());
+  source_panel_->showRates(in, std::min(in, processingRate()), std::min(in, shownRate()), framesDropped());
 }
 
 // --- segmentation ------------------------------------------------------------------------------
@@ -964,6 +1019,7 @@ void MainWindow::cancelSegmentation() {
 void MainWindow::onResult(quint64 id, const SegmentationResult& result, bool stream) {
   if (!controller_->busy()) busy_label_->clear();
   const Segmentation& seg = result.segmentation;
+  if (stream) ++stream_results_shown_;
   display_labels_ = tracker_.track(seg.labels);
   if (result.recognitions) {
     recognitions_ = *result.recognitions;
@@ -1016,18 +1072,26 @@ void MainWindow::applyDisplayMode() {
                     seg_scan->size() == scan_->size();
   const ScanPtr want = segment_mode && shown && !fits ? seg_scan : scan_;
   if (want != view_scan_) {
-    view_->setScan(*want, false);
+    const bool playing = source_->source() && source_->source()->running();
+    view_->setScan(*want, false, playing ? stream_display_points_ : 0);
     view_scan_ = want;
+    view_seq_ = seqOf(want);
   }
   const bool have_result = shown && (seg_scan == view_scan_ || (fits && view_scan_ == scan_));
+  // Colours are recomputed and uploaded only when the points, the result or the colouring
+  // changed, not for every call (a stream frame's status update, a notice).
+  const ColourKey key{view_->scanSerial(), shown, controller_->lastDeliveredId(), mode_, have_result, gt_objects_.empty()};
+  const bool recolour = !(key == colour_key_);
+  colour_key_ = key;
   std::vector<std::vector<QVector3D>> rings;
   QString overlay;
   switch (mode_) {
     case DisplayMode::Rgb:
-      view_->showRgb();
+      if (recolour) view_->showRgb();
       break;
     case DisplayMode::Segments:
       // Until the first result arrives the scan is shown in RGB.
+      if (!recolour) break;
       if (have_result && display_labels_.size() == view_scan_->size())
         view_->showLabels(display_labels_);
       else
@@ -1035,19 +1099,20 @@ void MainWindow::applyDisplayMode() {
       break;
     case DisplayMode::GroundTruth:
       if (!gt_objects_.empty()) {
-        view_->showLabels(gt_objects_);
+        if (recolour) view_->showLabels(gt_objects_);
       } else {
-        view_->showRgb();
+        if (recolour) view_->showRgb();
         overlay = tr("This scan has no ground-truth labels: showing RGB");
       }
       break;
     case DisplayMode::Diagnostics: {
       if (!have_result) {
-        view_->showRgb();
+        if (recolour) view_->showRgb();
         break;
       }
       // Every segment, support and background included, under the algorithm's planes and hulls.
-      view_->showLabels(shown->segmentation.segment_labels.size() == view_scan_->size() ? shown->segmentation.segment_labels
+      if (recolour)
+        view_->showLabels(shown->segmentation.segment_labels.size() == view_scan_->size() ? shown->segmentation.segment_labels
                                                                                    : display_labels_);
       const Diagnostics& d = shown->segmentation.diagnostics;
       for (const PlaneDiagnostic& p : d.planes)
@@ -1178,7 +1243,12 @@ void MainWindow::updateStatus() {
     result_label_->setText(tr("No scan open"));
     return;
   }
-  QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(scan_->validCount());
+  // Counted once per scan, not on every status update of a playing stream.
+  if (status_valid_scan_.lock() != scan_) {
+    status_valid_scan_ = scan_;
+    status_valid_count_ = scan_->validCount();
+  }
+  QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(status_valid_count_);
   if (scan_->organized()) pts += QString(", %1×%2").arg(scan_->cloud->width).arg(scan_->cloud->height);
   points_label_->setText(pts);
   if (!shown) {

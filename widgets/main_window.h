@@ -119,8 +119,31 @@ class MainWindow : public QMainWindow {
   int framesReceived() const { return source_->framesReceived(); }
   int framesDropped() const;
   double processingRate() const;
+  /// GUI-thread time of the last streamed frame's hand-over: display update (conversion into VTK
+  /// arrays, colours, labels) and the segmentation request, without the GL render (ms).
+  double lastFrameMs() const { return last_frame_ms_; }
+  /// Points drawn at most per frame while a stream plays (0 = all); paused frames are drawn in
+  /// full. Default: kSoftwareStreamDisplayPoints on a software GPU (llvmpipe), else 0.
+  void setStreamDisplayPoints(std::size_t n) { stream_display_points_ = n; }
+  std::size_t streamDisplayPoints() const { return stream_display_points_; }
+  /// Every 4th row and column of a 640x480 frame: llvmpipe on two loaded cores draws it in about
+  /// 25 ms instead of 180 ms for the whole frame (rasor --bench-replay, README).
+  static constexpr std::size_t kSoftwareStreamDisplayPoints = 20000;
   /// Index of the newest streamed frame (-1 before the first).
   int streamFrameIndex() const { return stream_index_; }
+  /// Segments every streamed frame (default) or only shows it (display only: the frames are
+  /// drawn at the sensor rate, coloured by the last result while it fits the sensor grid, else in
+  /// RGB). Parameter edits still segment the shown frame.
+  void setStreamSegmentation(bool on);
+  bool streamSegmentation() const { return stream_segmentation_; }
+  /// Counters since the window was made, consistent by construction: every streamed frame the
+  /// GUI took (framesHandedOver), stream results shown (one per frame at most, so never more
+  /// than frames handed over) and streamed frames that reached the screen (a render whose
+  /// content is a newer stream frame than the previous render's; a re-render of the same frame,
+  /// e.g. for new colours, does not count).
+  int framesHandedOver() const { return stream_seq_; }
+  int streamResultsShown() const { return stream_results_shown_; }
+  int streamFramesRendered() const { return stream_frames_rendered_; }
 
   /// How long work must run before the busy indicator with Cancel appears (ms, default 500).
   void setBusyIndicatorDelay(int ms);
@@ -318,6 +341,41 @@ class MainWindow : public QMainWindow {
   std::vector<std::uint32_t> display_labels_;
   LabelTracker tracker_;
   int stream_index_ = -1;
+  bool stream_segmentation_ = true;
+  /// Stream frames handed over so far; the sequence numbers of scan_, of the view's content and
+  /// of the last rendered content (0 = not a stream frame); recent frames' numbers, so that a
+  /// result's older frame shown in the view is known too.
+  int stream_seq_ = 0;
+  int scan_seq_ = 0;
+  int view_seq_ = 0;
+  int rendered_seq_ = 0;
+  std::deque<std::pair<std::weak_ptr<const Scan>, int>> recent_seqs_;
+  int seqOf(const ScanPtr& scan) const;
+  int stream_results_shown_ = 0;
+  int stream_frames_rendered_ = 0;
+  /// Times (clock_, ms) at which a newer stream frame was rendered, for the "shown" rate.
+  std::deque<qint64> shown_at_;
+  QElapsedTimer clock_;
+  double shownRate() const;
+  /// The scan whose finite points the status bar counted last.
+  std::weak_ptr<const Scan> status_valid_scan_;
+  std::size_t status_valid_count_ = 0;
+  double last_frame_ms_ = 0;
+  std::size_t stream_display_points_ = 0;
+  /// What the view's colours were last computed from (applyDisplayMode).
+  struct ColourKey {
+    int scan_serial = -1;
+    const void* result = nullptr;
+    quint64 result_id = 0;
+    DisplayMode mode = DisplayMode::Rgb;
+    bool have_result = false;
+    bool no_gt = true;
+    bool operator==(const ColourKey& o) const {
+      return scan_serial == o.scan_serial && result == o.result && result_id == o.result_id && mode == o.mode &&
+             have_result == o.have_result && no_gt == o.no_gt;
+    }
+  };
+  ColourKey colour_key_;
   std::vector<TextLabel> external_labels_;
   /// Shown over the view until the stream plays again (e.g. "device lost").
   QString stream_notice_;

@@ -5,9 +5,11 @@
 // menu lists the shortcuts and the library versions.
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QMenu>
 #include <QMenuBar>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QWheelEvent>
@@ -28,6 +30,7 @@
 #include "widgets/main_window.h"
 #include "widgets/object_framing.h"
 #include "widgets/source_controller.h"
+#include "core/sensors/replay_source.h"
 
 using namespace rasor;
 
@@ -105,6 +108,9 @@ class TstViewAndHelp : public QObject {
   void groundTruthColouringWithoutLabelsSaysSo();
   void newestFrameIsShownBeforeItsResult();
   void helpMenuListsShortcutsAndVersions();
+  void streamFramesAreThinnedOnlyWhilePlaying();
+  void onlyWhatChangedIsUploaded();
+  void displayOnlyStreamsWithoutSegmenting();
 
  private:
   std::unique_ptr<MainWindow> w_;
@@ -324,6 +330,116 @@ void TstViewAndHelp::helpMenuListsShortcutsAndVersions() {
   QVERIFY(all.contains("1.1x per notch"));
   QStringList unique = keys;
   QCOMPARE(unique.removeDuplicates(), qsizetype(0));
+}
+
+void TstViewAndHelp::streamFramesAreThinnedOnlyWhilePlaying() {
+  // The view alone: every k-th row and column within the budget, colours still per scan point.
+  const Scan grid = organizedTabletop(0);
+  CloudView view;
+  view.setScan(grid, true, 2000);
+  QVERIFY2(view.drawnPoints() <= 2000 && view.drawnPoints() > 500, qPrintable(QString::number(view.drawnPoints())));
+  QVERIFY(view.showLabels(std::vector<std::uint32_t>(grid.size(), 1)));
+  view.setScan(grid, true, 0);
+  QCOMPARE(view.drawnPoints(), grid.validCount());
+
+  // The window: thinned while the replay plays, in full once it is paused.
+  QTemporaryDir dir;
+  Scene scene;
+  scene.name = "grid";
+  for (int i = 0; i < 3; ++i) {
+    const Scan frame = organizedTabletop(0.001f * static_cast<float>(i));
+    const std::string name = "frame_" + std::to_string(i) + ".pcd";
+    saveLabelledPcd(dir.filePath(QString::fromStdString(name)).toStdString(), *frame.cloud, {});
+    scene.scan_files.push_back(name);
+  }
+  saveSceneJson(scene, dir.path().toStdString());
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  w.setStreamDisplayPoints(2000);
+  QVERIFY(w.openPath(dir.path()));
+  QCOMPARE(w.cloudView()->drawnPoints(), w.currentScan()->validCount());  // opened, not playing
+  QSignalSpy frames(&w, &MainWindow::frameShown);
+  w.sourceController()->replay()->setLoop(true);
+  w.findChild<QPushButton*>("playButton")->click();
+  QTRY_VERIFY_WITH_TIMEOUT(frames.count() >= 3, kWaitMs);
+  QVERIFY2(w.cloudView()->drawnPoints() <= 2000, qPrintable(QString::number(w.cloudView()->drawnPoints())));
+  w.findChild<QPushButton*>("playButton")->click();  // pause
+  QTRY_VERIFY_WITH_TIMEOUT(!w.sourceController()->replay()->running(), kWaitMs);
+  QTRY_COMPARE_WITH_TIMEOUT(w.cloudView()->drawnPoints(), w.shownScan()->validCount(), kWaitMs);
+  QVERIFY(w.lastFrameMs() > 0);
+}
+
+void TstViewAndHelp::onlyWhatChangedIsUploaded() {
+  // The view: setting what is already shown hands nothing to VTK.
+  CloudView view;
+  view.setScan(organizedTabletop(0), true);
+  int u = view.contentUploads();
+  const std::vector<TextLabel> labels{{QVector3D(0, 0, 1), "MUG"}};
+  view.setTextLabels(labels);
+  QCOMPARE(view.contentUploads(), ++u);
+  view.setTextLabels(labels);
+  view.setPolylines({}, QColor(255, 230, 40));
+  u = view.contentUploads();
+  view.setPolylines({}, QColor(255, 230, 40));
+  view.setOverlayText("");
+  QCOMPARE(view.contentUploads(), u);
+  QCOMPARE(view.textLabelCount(), 1);
+  view.setOverlayText("note");
+  view.setOverlayText("note");
+  QCOMPARE(view.contentUploads(), u + 1);
+
+  // The window: a streamed frame of the same grid uploads its points and colours; a display
+  // update with nothing new (same frame, result and colouring) uploads nothing.
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.setScan(organizedTabletop(0), "frame 0");
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.segmentCount() == 3, kWaitMs);
+  CloudView* v = w.cloudView();
+  const int serial = v->scanSerial();
+  auto next = std::make_shared<const Scan>(organizedTabletop(0.001f));
+  emit w.sourceController()->frameArrived(next, 1, 3);
+  QCOMPARE(v->scanSerial(), serial + 1);
+  QVERIFY(v->showingLabels());
+  const int after_frame = v->contentUploads();
+  w.setDisplayMode(MainWindow::DisplayMode::Segments);
+  QCOMPARE(v->contentUploads(), after_frame);
+  QCOMPARE(v->scanSerial(), serial + 1);
+  // Another colouring recomputes the colours only.
+  w.setDisplayMode(MainWindow::DisplayMode::Rgb);
+  QCOMPARE(v->contentUploads(), after_frame + 1);
+  QCOMPARE(v->scanSerial(), serial + 1);
+  QTRY_VERIFY_WITH_TIMEOUT(!w.worker()->busy(), kWaitMs);
+}
+
+void TstViewAndHelp::displayOnlyStreamsWithoutSegmenting() {
+  MainWindow& w = *w_;
+  QVERIFY(w.setAlgorithm("euclidean"));
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.setScan(organizedTabletop(0), "frame 0");
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1, kWaitMs);
+  auto* box = w.findChild<QCheckBox*>("segmentStreamCheck");
+  QVERIFY(box && box->isChecked());
+  box->click();
+  QVERIFY(!w.streamSegmentation());
+  const int handed = w.framesHandedOver();
+  for (int i = 1; i <= 3; ++i) {
+    auto frame = std::make_shared<const Scan>(organizedTabletop(0.001f * static_cast<float>(i)));
+    emit w.sourceController()->frameArrived(frame, i, 4);
+    QCOMPARE(w.shownScan(), ScanPtr(frame));  // shown, coloured by the last result (same grid)
+    QVERIFY(w.cloudView()->showingLabels());
+  }
+  QCOMPARE(w.framesHandedOver(), handed + 3);
+  QVERIFY(!w.worker()->busy());
+  QTest::qWait(100);
+  QCOMPARE(w.streamResultsShown(), 0);
+  QCOMPARE(shown.count(), 1);
+  // Back on: the next frame is segmented again.
+  box->click();
+  QVERIFY(w.streamSegmentation());
+  emit w.sourceController()->frameArrived(std::make_shared<const Scan>(organizedTabletop(0.004f)), 4, 4);
+  QTRY_COMPARE_WITH_TIMEOUT(w.streamResultsShown(), 1, kWaitMs);
+  QVERIFY(w.streamResultsShown() <= w.framesHandedOver());
 }
 
 QTEST_MAIN(TstViewAndHelp)
