@@ -34,7 +34,7 @@ foreach(module IN LISTS RASOR_MODULES)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.h)
   add_library(rasor_${module} STATIC ${sources})
-  target_compile_options(rasor_${module} PRIVATE ${RASOR_WARNING_FLAGS})
+  target_compile_options(rasor_${module} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   foreach(dep IN LISTS RASOR_MODULE_DEPS_${module})
     target_link_libraries(rasor_${module} PUBLIC rasor_${dep})
   endforeach()
