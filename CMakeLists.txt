@@ -17,6 +17,9 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 # alloc-dealloc-mismatch). Telling Eigen there is no C++17 over-alignment gives every unit the
 # same operators as the library. Alignment stays right: RASOR has no type aligned beyond 16 bytes.
 add_compile_definitions(EIGEN_HAS_CXX17_OVERALIGN=0)
+# Warnings on every RASOR target (core modules, widgets, app, tests). Unused parameters are
+# allowed: overrides of the segmenter, sink and Qt interfaces take arguments they do not need.
+set(RASOR_WARNING_FLAGS -Wall -Wextra -Wno-unused-parameter)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -34,7 +34,7 @@ foreach(module IN LISTS RASOR_MODULES)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.h)
   add_library(rasor_${module} STATIC ${sources})
-  target_compile_options(rasor_${module} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_compile_options(rasor_${module} PRIVATE ${RASOR_WARNING_FLAGS})
   foreach(dep IN LISTS RASOR_MODULE_DEPS_${module})
     target_link_libraries(rasor_${module} PUBLIC rasor_${dep})
   endforeach()
@@ -56,11 +56,13 @@ target_sources(rasor_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_
 # not from io, so that the units above io compile with the same command lines and hit the ccache).
 target_include_directories(rasor_common PUBLIC ${PROJECT_SOURCE_DIR} ${PCL_INCLUDE_DIRS})
 target_compile_definitions(rasor_common PUBLIC ${PCL_DEFINITIONS} RASOR_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rasor_common PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+# The shared point types (common/point_types.h) are PCL point clouds: pcl_common goes with them.
+target_link_libraries(rasor_common PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+  ${PCL_COMMON_LIBRARIES})
 
 # --- External libraries, linked where they are used -------------------------------------------
-# PCL by component, as each module's own code uses it (io's scan types are PCL point clouds).
-target_link_libraries(rasor_io PUBLIC ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} PRIVATE PNG::PNG)
+# PCL by component, as each module's own code uses it.
+target_link_libraries(rasor_io PUBLIC ${PCL_IO_LIBRARIES} PRIVATE PNG::PNG)
 target_link_libraries(rasor_scoring PRIVATE ${PCL_IO_LIBRARIES})
 target_link_libraries(rasor_sensors PRIVATE ${PCL_IO_LIBRARIES})
 target_link_libraries(rasor_segmentation PRIVATE ${PCL_SEGMENTATION_LIBRARIES} ${PCL_OCTREE_LIBRARIES})

@@ -42,6 +42,7 @@
 #include "core/sensors/openni2_source.h"
 #include "core/sensors/replay_source.h"
 #include "core/segmentation/segmenter.h"
+#include "core/selection/selector.h"
 #include "widgets/annotation_panel.h"
 #include "widgets/cloud_view.h"
 #include "widgets/help_menu.h"
@@ -49,6 +50,7 @@
 #include "widgets/object_framing.h"
 #include "widgets/parameter_panel.h"
 #include "widgets/parameter_set_picker.h"
+#include "widgets/refine_panel.h"
 #include "widgets/source_panel.h"
 #include "widgets/wheel_guard.h"
 #include "core/common/build_info.h"
@@ -87,7 +89,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   // An explicit budget (0 = every point) for measuring or for a fast GPU that was not recognised.
   if (const QByteArray env = qgetenv("RASOR_STREAM_DISPLAY_POINTS"); !env.isEmpty())
     stream_display_points_ = static_cast<std::size_t>(std::max(0LL, env.toLongLong()));
-  clock_.start();
   controller_ = new SegmentationController(this);
   controller_->setObjectName("segmentationController");
   source_ = new SourceController(this);
@@ -104,7 +105,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (view_seq_ > rendered_seq_) {
       rendered_seq_ = view_seq_;
       ++stream_frames_rendered_;
-      shown_at_.push_back(clock_.elapsed());
+      shown_.note();
     }
   });
   connect(source_, &SourceController::errorOccurred, this,
@@ -224,6 +225,9 @@ void MainWindow::buildUi() {
   auto* reset_params = new QPushButton(tr("Reset to defaults"), controls);
   reset_params->setObjectName("resetParametersButton");
   v->addWidget(reset_params);
+  refine_panel_ = new RefinePanel(controls);
+  refine_panel_->setModelAvailable(false);  // until a recognition model is loaded
+  v->addWidget(refine_panel_);
 
   auto* result_box = new QGroupBox(tr("Result"), controls);
   result_box_ = result_box;
@@ -267,6 +271,11 @@ void MainWindow::buildUi() {
   connect(point_size_, qOverload<double>(&QDoubleSpinBox::valueChanged), view_, &CloudView::setPointSize);
   connect(panel_, &ParameterPanel::parametersChanged, this, &MainWindow::onParametersChanged);
   connect(reset_params, &QPushButton::clicked, panel_, &ParameterPanel::resetToDefaults);
+  connect(refine_panel_, &RefinePanel::changed, this, [this] {
+    controller_->worker()->setRefinement(refine_panel_->refinement());
+    updateResultTitle();
+    resegment();
+  });
   connect(set_picker_, &ParameterSetPicker::setChosen, this, [this](const ParameterSet& set) {
     panel_->setParameters(set);
     set_picker_->compareWith(panel_->parameters());
@@ -333,6 +342,14 @@ void MainWindow::buildMenus() {
   QAction* open_set = file->addAction(tr("Open &Parameter Set…"), this, &MainWindow::openParameterSetDialog);
   open_set->setObjectName("actionOpenParameterSet");
   open_set->setStatusTip(tr("Load a parameter-set JSON file (any algorithm) and segment with it"));
+  QAction* open_selector = file->addAction(tr("Open Se&lector…"), this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open selector"), last_dir_,
+                                                      tr("Selectors (*.json);;All files (*)"));
+    if (!path.isEmpty()) openSelector(path);
+  });
+  open_selector->setObjectName("actionOpenSelector");
+  open_selector->setStatusTip(
+      tr("Load a selector (rasor-cli train-selector): it chooses algorithm and parameter set for every scan"));
   recent_menu_ = file->addMenu(tr("Open &Recent"));
   recent_menu_->setObjectName("menuRecent");
   recent_menu_->menuAction()->setObjectName("actionMenuRecent");
@@ -500,6 +517,8 @@ bool MainWindow::loadRecognitionModel(const QString& path) {
     return false;
   }
   controller_->worker()->setRecognitionModel(model);
+  refine_panel_->setModelAvailable(true);
+  controller_->worker()->setRefinement(refine_panel_->refinement());
   QStringList names;
   for (const auto& n : model->objects) names << QString::fromStdString(n);
   statusBar()->showMessage(tr("Recognition model %1: %2").arg(QFileInfo(path).fileName(), names.join(", ")), 10000);
@@ -611,10 +630,9 @@ bool MainWindow::closeScene() {
   ++open_generation_;  // an open still reading is dropped as well
   source_->clear();
   controller_->cancel();
-  controller_->forget();
+  controller_->close();
   scene_ = Scene();
   scene_folder_.clear();
-  scan_.reset();
   view_scan_.reset();
   display_labels_.clear();
   gt_objects_.clear();
@@ -762,15 +780,14 @@ bool MainWindow::finishOpening(const QString& path, Opened opened) {
 void MainWindow::setScan(Scan scan, const QString& title) {
   auto shared = std::make_shared<Scan>(std::move(scan));
   gt_objects_ = shared->hasGroundTruth() ? shared->groundTruthObjects() : std::vector<std::uint32_t>();
-  scan_ = std::move(shared);
-  scan_seq_ = view_seq_ = 0;
+  controller_->open(std::move(shared));
+  view_seq_ = 0;
   display_labels_.clear();
   tracker_.reset();
-  controller_->forget();
   had_result_for_scan_ = false;
   setWindowTitle(title.isEmpty() ? QString("RASOR") : QString("RASOR – %1").arg(title));
-  view_->setScan(*scan_, true);
-  view_scan_ = scan_;
+  view_->setScan(*currentScan(), true);
+  view_scan_ = currentScan();
   updateGroundTruthAvailability();
   applyDisplayMode();
   updateStatus();
@@ -785,11 +802,9 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   QElapsedTimer spent;
   spent.start();
   const bool had_gt = !gt_objects_.empty();
-  scan_ = std::move(scan);
-  scan_seq_ = ++stream_seq_;
-  recent_seqs_.emplace_back(scan_, scan_seq_);
-  while (recent_seqs_.size() > 16) recent_seqs_.pop_front();
-  gt_objects_ = scan_->hasGroundTruth() ? scan_->groundTruthObjects() : std::vector<std::uint32_t>();
+  controller_->openFrame(std::move(scan));
+  const Scan& frame = *controller_->scan();
+  gt_objects_ = frame.hasGroundTruth() ? frame.groundTruthObjects() : std::vector<std::uint32_t>();
   if (had_gt != !gt_objects_.empty()) updateGroundTruthAvailability();
   stream_index_ = index;
   source_panel_->showFrame(index, count);
@@ -797,7 +812,7 @@ void MainWindow::onStreamFrame(ScanPtr scan, int index, int count) {
   // wrong points; RGB and ground truth show every frame at once.
   applyDisplayMode();
   if (stream_segmentation_ && !panel_->algorithm().isEmpty() && panel_->ruleProblem().isEmpty()) {
-    controller_->segmentFrame(scan_, panel_->algorithm(), panel_->parameters());
+    controller_->segmentFrame(panel_->algorithm(), panel_->parameters());
     updateBusy();
   }
   updateStatus();
@@ -880,26 +895,6 @@ void MainWindow::setStreamSegmentation(bool on) {
   updateStatus();
 }
 
-int MainWindow::seqOf(const ScanPtr& scan) const {
-  if (scan == scan_) return scan_seq_;
-  for (const auto& [frame, seq] : recent_seqs_)
-    if (frame.lock() == scan) return seq;
-  return 0;
-}
-
-double MainWindow::shownRate() const {
-  const qint64 now = clock_.elapsed();
-  int n = 0;
-  qint64 first = now;
-  for (qint64 t : shown_at_)
-    if (now - t <= 2000) {
-      ++n;
-      first = std::min(first, t);
-    }
-  if (n < 2) return 0;
-  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
-}
-
 void MainWindow::stopLive() {
   source_->stop();
   source_panel_->sourceChanged();
@@ -923,17 +918,65 @@ double MainWindow::processingRate() const { return controller_->resultRate(); }
 
 void MainWindow::updateRates() {
   // Measured over slightly different windows; a result can never outrun the frames it came from.
-  const qint64 now = clock_.elapsed();
-  while (!shown_at_.empty() && now - shown_at_.front() > 2000) shown_at_.pop_front();
   const double in = source_->receiveRate();
-  source_panel_->showRates(in, std::min(in, processingRate()), std::min(in, shownRate()), framesDropped());
+  source_panel_->showRates(in, std::min(in, processingRate()), std::min(in, shown_.rate()), framesDropped());
 }
 
 // --- segmentation ------------------------------------------------------------------------------
 
+bool MainWindow::openSelector(const QString& path) {
+  std::shared_ptr<const AlgorithmSelector> selector;
+  try {
+    selector = std::make_shared<const AlgorithmSelector>(AlgorithmSelector::load(path.toStdString()));
+  } catch (const std::exception& e) {
+    reportError(tr("Selector"), QString::fromUtf8(e.what()));
+    return false;
+  }
+  const QString entry = QString("selector: %1").arg(QFileInfo(path).completeBaseName());
+  selectors_[entry] = std::move(selector);
+  if (algorithm_combo_->findText(entry) < 0) {
+    const QSignalBlocker block(algorithm_combo_);
+    algorithm_combo_->addItem(entry);
+    algorithm_combo_->setItemData(algorithm_combo_->count() - 1,
+                                  tr("%1: chooses algorithm and parameter set per scan").arg(path), Qt::ToolTipRole);
+  }
+  return chooseSelector(entry);
+}
+
+bool MainWindow::chooseSelector(const QString& entry) {
+  const auto it = selectors_.find(entry);
+  if (it == selectors_.end()) return false;
+  selector_entry_ = entry;
+  controller_->worker()->setSelector(it->second);
+  // The selector chooses the set; the panel stays on the last algorithm, read-only.
+  panel_->setEnabled(false);
+  set_picker_->setEnabled(false);
+  if (algorithm_combo_->currentText() != entry) {
+    const QSignalBlocker block(algorithm_combo_);
+    algorithm_combo_->setCurrentText(entry);
+  }
+  updateResultTitle();
+  resegment();
+  return true;
+}
+
+std::optional<Refinement> MainWindow::refinement() const { return refine_panel_->refinement(); }
+
+bool MainWindow::setRefinement(const QString& algorithm, int depth, int min_points) {
+  if (!refine_panel_->isEnabled()) return false;  // no recognition model
+  return refine_panel_->setRefinement(algorithm, depth, min_points);
+}
+
 bool MainWindow::setAlgorithm(const QString& name) {
+  if (selectors_.count(name)) return chooseSelector(name);
   const Segmenter* s = SegmenterRegistry::instance().find(name.toStdString());
   if (!s) return false;
+  if (!selector_entry_.isEmpty()) {
+    selector_entry_.clear();
+    controller_->worker()->setSelector(nullptr);
+    panel_->setEnabled(true);
+    set_picker_->setEnabled(true);
+  }
   if (panel_->algorithm() != name) {
     panel_->setSchema(name, s->schema());
     set_picker_->setAlgorithm(name, s->schema());
@@ -954,9 +997,9 @@ bool MainWindow::setParameterSet(const QString& name) { return set_picker_->choo
 
 quint64 MainWindow::resegment() {
   // A broken cross-field rule is shown in the panel; its set would only fail in the worker.
-  if (!scan_ || panel_->algorithm().isEmpty() || !panel_->ruleProblem().isEmpty()) return 0;
+  if (!currentScan() || panel_->algorithm().isEmpty() || !panel_->ruleProblem().isEmpty()) return 0;
   busy_label_->setText(tr("Segmenting…"));
-  const quint64 id = controller_->segment(scan_, panel_->algorithm(), panel_->parameters());
+  const quint64 id = controller_->segment(panel_->algorithm(), panel_->parameters());
   updateBusy();
   return id;
 }
@@ -986,9 +1029,24 @@ void MainWindow::frameObjects() {
 
 void MainWindow::updateResultTitle() {
   if (!result_box_) return;
+  QString refined;
+  if (const auto r = refine_panel_ ? refine_panel_->refinement() : std::nullopt; r && !r->stages.empty())
+    refined = tr(", refined with %1").arg(QString::fromStdString(r->stages.front().algorithm()));
+  if (!selector_entry_.isEmpty()) {
+    const SegmentationResult* shown = controller_->shown();
+    const QString chose = shown && !shown->params.algorithm().empty()
+                              ? tr(" chose %1, set %2")
+                                    .arg(QString::fromStdString(shown->params.algorithm()),
+                                         shown->params.name().empty() ? tr("default")
+                                                                      : QString::fromStdString(shown->params.name()))
+                              : QString();
+    result_box_->setTitle(tr("Result: %1%2%3").arg(selector_entry_, chose, refined));
+    return;
+  }
   QString set = QString::fromStdString(set_picker_->current().name());
   if (set.isEmpty()) set = tr("default");
-  result_box_->setTitle(tr("Result: %1, set %2%3").arg(panel_->algorithm(), set, set_picker_->modified() ? tr(" (modified)") : QString()));
+  result_box_->setTitle(tr("Result: %1, set %2%3%4")
+                            .arg(panel_->algorithm(), set, set_picker_->modified() ? tr(" (modified)") : QString(), refined));
 }
 
 void MainWindow::updateBusy() {
@@ -1027,6 +1085,7 @@ void MainWindow::onResult(quint64 id, const SegmentationResult& result, bool str
   }
   const bool first_result = !had_result_for_scan_;
   had_result_for_scan_ = true;
+  if (!selector_entry_.isEmpty()) updateResultTitle();  // names what the selector chose
   applyDisplayMode();
   if (first_result && !stream) pivotOnObjects();
   updateStatus();
@@ -1059,7 +1118,7 @@ void MainWindow::setDisplayMode(DisplayMode mode) {
 }
 
 void MainWindow::applyDisplayMode() {
-  if (!scan_) {
+  if (!currentScan()) {
     view_->setOverlayText(stream_notice_);
     return;
   }
@@ -1068,16 +1127,16 @@ void MainWindow::applyDisplayMode() {
   const ScanPtr seg_scan = shown ? shown->scan : nullptr;
   // Frames of one sensor grid share their pixel indices, so the newest frame is shown at the
   // sensor rate, coloured by the newest finished result; other clouds wait for their own result.
-  const bool fits = shown && seg_scan->organized() && scan_->organized() &&
-                    seg_scan->size() == scan_->size();
-  const ScanPtr want = segment_mode && shown && !fits ? seg_scan : scan_;
+  const bool fits = shown && seg_scan->organized() && currentScan()->organized() &&
+                    seg_scan->size() == currentScan()->size();
+  const ScanPtr want = segment_mode && shown && !fits ? seg_scan : currentScan();
   if (want != view_scan_) {
     const bool playing = source_->source() && source_->source()->running();
     view_->setScan(*want, false, playing ? stream_display_points_ : 0);
     view_scan_ = want;
-    view_seq_ = seqOf(want);
+    view_seq_ = controller_->sequenceOf(want);
   }
-  const bool have_result = shown && (seg_scan == view_scan_ || (fits && view_scan_ == scan_));
+  const bool have_result = shown && (seg_scan == view_scan_ || (fits && view_scan_ == currentScan()));
   // Colours are recomputed and uploaded only when the points, the result or the colouring
   // changed, not for every call (a stream frame's status update, a notice).
   const ColourKey key{view_->scanSerial(), shown, controller_->lastDeliveredId(), mode_, have_result, gt_objects_.empty()};
@@ -1236,7 +1295,7 @@ void MainWindow::updateGroundTruthAvailability() {
 
 void MainWindow::updateStatus() {
   const SegmentationResult* shown = controller_->shown();
-  if (!scan_) {
+  if (!currentScan()) {
     points_label_->setText(tr("No scan"));
     segments_label_->clear();
     time_label_->clear();
@@ -1244,12 +1303,13 @@ void MainWindow::updateStatus() {
     return;
   }
   // Counted once per scan, not on every status update of a playing stream.
-  if (status_valid_scan_.lock() != scan_) {
-    status_valid_scan_ = scan_;
-    status_valid_count_ = scan_->validCount();
+  const ScanPtr& scan = currentScan();
+  if (status_valid_scan_.lock() != scan) {
+    status_valid_scan_ = scan;
+    status_valid_count_ = scan->validCount();
   }
-  QString pts = tr("Points: %1 (valid %2)").arg(scan_->size()).arg(status_valid_count_);
-  if (scan_->organized()) pts += QString(", %1×%2").arg(scan_->cloud->width).arg(scan_->cloud->height);
+  QString pts = tr("Points: %1 (valid %2)").arg(scan->size()).arg(status_valid_count_);
+  if (scan->organized()) pts += QString(", %1×%2").arg(scan->cloud->width).arg(scan->cloud->height);
   points_label_->setText(pts);
   if (!shown) {
     segments_label_->setText(tr("Segments: –"));

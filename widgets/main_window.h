@@ -38,7 +38,9 @@ class QToolButton;
 
 namespace rasor {
 
+class AlgorithmSelector;
 class AnnotationPanel;
+class RefinePanel;
 class ResultsView;
 class ParameterPanel;
 class ParameterSetPicker;
@@ -74,6 +76,19 @@ class MainWindow : public QMainWindow {
   QString algorithm() const;
   /// Selects a listed parameter set of the current algorithm by name and re-segments.
   bool setParameterSet(const QString& name);
+  /// Reads a selector file (rasor-cli train-selector), offers it in the algorithm box as
+  /// "selector: NAME" and chooses it: from then on the selector picks algorithm and parameter
+  /// set for every scan, as `rasor-cli segment --selector` does. False (error reported, the
+  /// algorithm unchanged) when the file cannot be read.
+  bool openSelector(const QString& path);
+  /// The algorithm-box entry of the selector in use ("selector: NAME"), "" without one.
+  QString selectorEntry() const { return selector_entry_; }
+  /// Refinement of unrecognised candidates (rasor-cli segment --refine) as the Refine box sets
+  /// it; nullopt when off. It needs the recognition model.
+  std::optional<Refinement> refinement() const;
+  /// Turns refinement on with `algorithm`'s defaults as the stage (the Refine box, or rasor
+  /// --refine); false for an unknown algorithm or without a recognition model.
+  bool setRefinement(const QString& algorithm, int depth, int min_points);
 
   void setDisplayMode(DisplayMode mode);
   DisplayMode displayMode() const { return mode_; }
@@ -82,6 +97,9 @@ class MainWindow : public QMainWindow {
   /// Returns the worker request id, 0 when nothing was requested.
   quint64 resegment();
 
+  /// Everything of the newest result shown (parameter set used, refinement counts, ...), or
+  /// nullptr before the first one for this scan.
+  const SegmentationResult* currentResult() const { return controller_->shown(); }
   /// The newest segmentation result shown, or nullptr before the first one for this scan.
   const Segmentation* currentSegmentation() const {
     const SegmentationResult* r = controller_->shown();
@@ -107,7 +125,7 @@ class MainWindow : public QMainWindow {
     return r ? r->ms : 0;
   }
   /// The newest scan (opened, set or streamed).
-  ScanPtr currentScan() const { return scan_; }
+  const ScanPtr& currentScan() const { return controller_->scan(); }
   /// The scan the 3-D view shows: in segment colourings the newest frame when the current result
   /// fits its pixel grid (organized frames of one sensor), else the segmented scan.
   ScanPtr shownScan() const { return view_scan_; }
@@ -141,7 +159,7 @@ class MainWindow : public QMainWindow {
   /// than frames handed over) and streamed frames that reached the screen (a render whose
   /// content is a newer stream frame than the previous render's; a re-render of the same frame,
   /// e.g. for new colours, does not count).
-  int framesHandedOver() const { return stream_seq_; }
+  int framesHandedOver() const { return controller_->framesOpened(); }
   int streamResultsShown() const { return stream_results_shown_; }
   int streamFramesRendered() const { return stream_frames_rendered_; }
 
@@ -313,6 +331,11 @@ class MainWindow : public QMainWindow {
   ParameterPanel* panel_ = nullptr;
   ParameterSetPicker* set_picker_ = nullptr;
   SegmentationController* controller_ = nullptr;
+  RefinePanel* refine_panel_ = nullptr;
+  /// Selector files opened so far by algorithm-box entry, and the entry in use ("" = none).
+  std::map<QString, std::shared_ptr<const AlgorithmSelector>> selectors_;
+  QString selector_entry_;
+  bool chooseSelector(const QString& entry);
   SourceController* source_ = nullptr;
   SourcePanel* source_panel_ = nullptr;
   AnnotationPanel* annotation_ = nullptr;
@@ -335,28 +358,19 @@ class MainWindow : public QMainWindow {
   Scene scene_;
   /// Folder whose scene.json the annotation is saved into ("" when the scene is not a folder).
   QString scene_folder_;
-  ScanPtr scan_;
   ScanPtr view_scan_;
   std::vector<std::uint32_t> gt_objects_;
   std::vector<std::uint32_t> display_labels_;
   LabelTracker tracker_;
   int stream_index_ = -1;
   bool stream_segmentation_ = true;
-  /// Stream frames handed over so far; the sequence numbers of scan_, of the view's content and
-  /// of the last rendered content (0 = not a stream frame); recent frames' numbers, so that a
-  /// result's older frame shown in the view is known too.
-  int stream_seq_ = 0;
-  int scan_seq_ = 0;
+  /// Stream sequence numbers (SegmentationController::sequenceOf) of the view's content and of
+  /// the last rendered content; 0 = not a stream frame.
   int view_seq_ = 0;
   int rendered_seq_ = 0;
-  std::deque<std::pair<std::weak_ptr<const Scan>, int>> recent_seqs_;
-  int seqOf(const ScanPtr& scan) const;
   int stream_results_shown_ = 0;
   int stream_frames_rendered_ = 0;
-  /// Times (clock_, ms) at which a newer stream frame was rendered, for the "shown" rate.
-  std::deque<qint64> shown_at_;
-  QElapsedTimer clock_;
-  double shownRate() const;
+  RateMeter shown_;  ///< newer stream frames rendered, for the "shown" rate
   /// The scan whose finite points the status bar counted last.
   std::weak_ptr<const Scan> status_valid_scan_;
   std::size_t status_valid_count_ = 0;

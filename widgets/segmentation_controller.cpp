@@ -4,12 +4,7 @@
 
 namespace rasor {
 
-namespace {
-constexpr qint64 kRateWindowMs = 2000;
-}  // namespace
-
 SegmentationController::SegmentationController(QObject* parent) : QObject(parent) {
-  clock_.start();
   worker_ = new SegmentationWorker(this);
   worker_->setObjectName("segmentationWorker");
   connect(worker_, &SegmentationWorker::started, this, [this] { emit started(); });
@@ -24,14 +19,45 @@ SegmentationController::~SegmentationController() {
   worker_->cancelAll();
 }
 
-quint64 SegmentationController::segment(ScanPtr scan, const QString& algorithm, const ParameterSet& params) {
-  const quint64 id = worker_->request(std::move(scan), algorithm, params);
+void SegmentationController::open(ScanPtr scan) {
+  scan_ = std::move(scan);
+  scan_seq_ = 0;
+  forget();
+}
+
+int SegmentationController::openFrame(ScanPtr frame) {
+  constexpr std::size_t kRecentFrames = 16;  // more than can wait for the worker or the view
+  scan_ = std::move(frame);
+  scan_seq_ = ++stream_seq_;
+  recent_seqs_.emplace_back(scan_, scan_seq_);
+  while (recent_seqs_.size() > kRecentFrames) recent_seqs_.pop_front();
+  return scan_seq_;
+}
+
+void SegmentationController::close() {
+  scan_.reset();
+  scan_seq_ = 0;
+  forget();
+}
+
+int SegmentationController::sequenceOf(const ScanPtr& scan) const {
+  if (!scan) return 0;
+  if (scan == scan_) return scan_seq_;
+  for (const auto& [frame, seq] : recent_seqs_)
+    if (frame.lock() == scan) return seq;
+  return 0;
+}
+
+quint64 SegmentationController::segment(const QString& algorithm, const ParameterSet& params) {
+  if (!scan_) return 0;
+  const quint64 id = worker_->request(scan_, algorithm, params);
   requests_[id] = false;
   return id;
 }
 
-quint64 SegmentationController::segmentFrame(ScanPtr frame, const QString& algorithm, const ParameterSet& params) {
-  const quint64 id = worker_->request(std::move(frame), algorithm, params, SegmentationWorker::Preempt::KeepRunning);
+quint64 SegmentationController::segmentFrame(const QString& algorithm, const ParameterSet& params) {
+  if (!scan_) return 0;
+  const quint64 id = worker_->request(scan_, algorithm, params, SegmentationWorker::Preempt::KeepRunning);
   requests_[id] = true;
   return id;
 }
@@ -48,21 +74,10 @@ void SegmentationController::cancel() {
 
 void SegmentationController::resetStreamCounts() {
   dropped_ = 0;
-  delivered_at_.clear();
+  delivered_.reset();
 }
 
-double SegmentationController::resultRate() const {
-  const qint64 now = clock_.elapsed();
-  int n = 0;
-  qint64 first = now;
-  for (qint64 t : delivered_at_)
-    if (now - t <= kRateWindowMs) {
-      ++n;
-      first = std::min(first, t);
-    }
-  if (n < 2) return 0;
-  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
-}
+double SegmentationController::resultRate() const { return delivered_.rate(); }
 
 void SegmentationController::onFinished(quint64 id, const SegmentationResult& result) {
   auto it = requests_.find(id);
@@ -78,11 +93,7 @@ void SegmentationController::onFinished(quint64 id, const SegmentationResult& re
                        result.segmentation.labels.size() == result.scan->size();
   if (current) {
     last_delivered_ = id;
-    if (stream) {
-      const qint64 now = clock_.elapsed();
-      delivered_at_.push_back(now);
-      while (!delivered_at_.empty() && now - delivered_at_.front() > kRateWindowMs) delivered_at_.pop_front();
-    }
+    if (stream) delivered_.note();
     shown_ = result;
     emit resultReady(id, result, stream);
   }

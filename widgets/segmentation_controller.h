@@ -1,7 +1,8 @@
 #pragma once
-/// The window's segmentation state machine: it owns the worker and the bookkeeping of every
-/// request (which scan it segments, whether it is a stream frame, which result is current), and
-/// hands the window only results worth showing. The window never matches request ids itself.
+/// The window's segmentation state machine: it owns the open scan (a file, a scene's scan or
+/// the newest stream frame), the worker and the bookkeeping of every request (whether it is a
+/// stream frame, which result is current), and hands the window only results worth showing. The
+/// window never matches request ids or keeps a scan of its own.
 #include <QElapsedTimer>
 #include <QObject>
 #include <QString>
@@ -10,6 +11,7 @@
 #include <map>
 #include <optional>
 
+#include "widgets/rate_meter.h"
 #include "widgets/segmentation_worker.h"
 
 namespace rasor {
@@ -24,15 +26,31 @@ class SegmentationController : public QObject {
   /// The worker, for its recognition model and for tests that drive it directly.
   SegmentationWorker* worker() const { return worker_; }
 
+  /// Makes `scan` the open scan (a file or a scene was opened): forgets every request and the
+  /// shown result, which belong to the scan before. Not a stream frame (sequence number 0).
+  void open(ScanPtr scan);
+  /// Makes a stream frame the open scan and returns its stream sequence number (1, 2, ...).
+  /// Requests and the shown result stay: an older frame's result is still worth showing.
+  int openFrame(ScanPtr frame);
+  /// Closes the open scan and forgets every request and the shown result.
+  void close();
+  /// The open scan; null before the first open and after close().
+  const ScanPtr& scan() const { return scan_; }
+  /// Stream frames opened so far (openFrame calls since construction).
+  int framesOpened() const { return stream_seq_; }
+  /// Stream sequence number of `scan` when it is the open scan or one of the 16 frames before
+  /// it; 0 for a scan that is no stream frame or too old to matter.
+  int sequenceOf(const ScanPtr& scan) const;
+
   /// Segments the open scan with `algorithm` / `params` (a parameter edit or an open): cancels
-  /// the running request, whose result is outdated. Returns the request id.
-  quint64 segment(ScanPtr scan, const QString& algorithm, const ParameterSet& params);
-  /// Segments a stream frame: the running frame may finish (its result is shown, so a stream
-  /// faster than the algorithm still gets results through); a frame still waiting is dropped.
-  quint64 segmentFrame(ScanPtr frame, const QString& algorithm, const ParameterSet& params);
-  /// Forgets every outstanding request and the shown result (the scene was closed or
-  /// replaced): results of earlier requests are never delivered. The running segmentation is
-  /// not cancelled.
+  /// the running request, whose result is outdated. Returns the request id, 0 without a scan.
+  quint64 segment(const QString& algorithm, const ParameterSet& params);
+  /// Segments the open scan as a stream frame: the running frame may finish (its result is
+  /// shown, so a stream faster than the algorithm still gets results through); a frame still
+  /// waiting is dropped. Returns the request id, 0 without a scan.
+  quint64 segmentFrame(const QString& algorithm, const ParameterSet& params);
+  /// Forgets every outstanding request and the shown result: results of earlier requests are
+  /// never delivered. The running segmentation is not cancelled; the open scan stays.
   void forget();
   /// Cancels the running and the waiting request, and forgets both; the shown result stays.
   void cancel();
@@ -68,13 +86,18 @@ class SegmentationController : public QObject {
   void onSuperseded(quint64 id);
 
   SegmentationWorker* worker_ = nullptr;
+  ScanPtr scan_;
+  /// Stream frames opened so far; the open scan's number; recent frames' numbers, so that a
+  /// result for an older frame (still in the view) is known as a stream frame too.
+  int stream_seq_ = 0;
+  int scan_seq_ = 0;
+  std::deque<std::pair<std::weak_ptr<const Scan>, int>> recent_seqs_;
   /// Outstanding requests: id -> whether it is a stream frame. Cleared by forget().
   std::map<quint64, bool> requests_;
   quint64 last_delivered_ = 0;
   std::optional<SegmentationResult> shown_;
   int dropped_ = 0;
-  std::deque<qint64> delivered_at_;  ///< clock_ times of stream results, for resultRate()
-  QElapsedTimer clock_;
+  RateMeter delivered_;  ///< stream results, for resultRate()
 };
 
 }  // namespace rasor

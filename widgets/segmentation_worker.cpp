@@ -14,6 +14,7 @@
 #include "core/common/progress.h"
 #include "core/common/timer.h"
 #include "core/segmentation/segmenter.h"
+#include "core/selection/selector.h"
 
 namespace rasor {
 
@@ -103,6 +104,26 @@ std::shared_ptr<const VfhModel> SegmentationWorker::recognitionModel() const {
   return model_;
 }
 
+void SegmentationWorker::setRefinement(std::optional<Refinement> refinement) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  refinement_ = std::move(refinement);
+}
+
+std::optional<Refinement> SegmentationWorker::refinement() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return refinement_;
+}
+
+void SegmentationWorker::setSelector(std::shared_ptr<const AlgorithmSelector> selector) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  selector_ = std::move(selector);
+}
+
+std::shared_ptr<const AlgorithmSelector> SegmentationWorker::selector() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return selector_;
+}
+
 void SegmentationWorker::drain() {
   for (;;) {
     Job job;
@@ -118,9 +139,13 @@ void SegmentationWorker::drain() {
       cancel_ = false;
     }
     std::shared_ptr<const VfhModel> model;
+    std::optional<Refinement> refinement;
+    std::shared_ptr<const AlgorithmSelector> selector;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       model = model_;
+      refinement = refinement_;
+      selector = selector_;
     }
     emit started(job.id);
 
@@ -130,11 +155,28 @@ void SegmentationWorker::drain() {
     Segmentation& result = out.segmentation;
     QString error;
     bool cancelled = false;
+    bool recognised = false;  // a refinement recognises as it goes
     Stopwatch sw;
     try {
       if (!job.scan) throw AlgorithmError("", job.algorithm.toStdString(), "no scan to segment");
-      const Segmenter& segmenter = SegmenterRegistry::instance().get(job.algorithm.toStdString());
-      result = segmenter.segment(*job.scan, job.params, &sink);
+      out.params = job.params;
+      if (selector) {
+        out.params = selector->choose(*job.scan);
+        job.algorithm = QString::fromStdString(out.params.algorithm());
+      }
+      if (refinement && model && !refinement->stages.empty()) {
+        std::vector<ParameterSet> stages{out.params};
+        stages.insert(stages.end(), refinement->stages.begin(), refinement->stages.end());
+        RecursiveSegmentation rs = segmentRecursively(*job.scan, stages, *model, refinement->options, &sink);
+        result = std::move(rs.segmentation);
+        out.recognitions = std::move(rs.recognitions);
+        out.refine_attempts = rs.attempts;
+        out.refine_splits = rs.splits;
+        recognised = true;
+      } else {
+        const Segmenter& segmenter = SegmenterRegistry::instance().get(job.algorithm.toStdString());
+        result = segmenter.segment(*job.scan, out.params, &sink);
+      }
     } catch (const CancelledError&) {
       cancelled = true;
     } catch (const std::exception& e) {
@@ -155,7 +197,7 @@ void SegmentationWorker::drain() {
       }
     }
     std::optional<std::vector<Recognition>>& recognitions = out.recognitions;
-    if (!cancelled && error.isEmpty() && model && result.labels.size() == job.scan->size()) {
+    if (!cancelled && error.isEmpty() && model && !recognised && result.labels.size() == job.scan->size()) {
       try {
         recognitions = recognizeSegmentation(*job.scan, result, *model);
       } catch (const std::exception& e) {

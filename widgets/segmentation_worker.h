@@ -17,10 +17,13 @@
 #include "core/recognition/recognizer.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmentation.h"
+#include "core/selection/recursive.h"
 
 class QThread;
 
 namespace rasor {
+
+class AlgorithmSelector;
 
 using ScanPtr = std::shared_ptr<const Scan>;
 
@@ -35,6 +38,20 @@ struct SegmentationResult {
   /// Object candidates recognised with the model set at the start of the run, left to right;
   /// empty when no model was set.
   std::optional<std::vector<Recognition>> recognitions;
+  /// The parameter set that produced the result (with a selector: the one it chose; with a
+  /// refinement: the first stage's), naming its algorithm.
+  ParameterSet params;
+  /// Candidates segmented again and splits kept by a refinement; both 0 without one.
+  int refine_attempts = 0;
+  int refine_splits = 0;
+};
+
+/// Recursive refinement of candidates the model does not recognise (rasor-cli segment --refine):
+/// each refinement depth d = 1, 2, ... segments with stages[min(d, size) - 1], which names its
+/// algorithm; `options` bounds depth and candidate size.
+struct Refinement {
+  std::vector<ParameterSet> stages;
+  RecursionOptions options;
 };
 
 class SegmentationWorker : public QObject {
@@ -69,6 +86,14 @@ class SegmentationWorker : public QObject {
   /// running job keeps the model it started with.
   void setRecognitionModel(std::shared_ptr<const VfhModel> model);
   std::shared_ptr<const VfhModel> recognitionModel() const;
+  /// Refinement applied from the next run on (nullopt: none). It needs a recognition model;
+  /// without one the first stage's result is delivered as it is. Thread-safe.
+  void setRefinement(std::optional<Refinement> refinement);
+  std::optional<Refinement> refinement() const;
+  /// Selector that chooses algorithm and parameter set per scan from the next run on, in place
+  /// of the request's (nullptr: none). Thread-safe; the running job keeps what it started with.
+  void setSelector(std::shared_ptr<const AlgorithmSelector> selector);
+  std::shared_ptr<const AlgorithmSelector> selector() const;
 
   /// Id of the newest request (0 before the first).
   quint64 latestRequestId() const { return latest_.load(); }
@@ -107,6 +132,8 @@ class SegmentationWorker : public QObject {
   std::atomic<bool> cancel_{false};
   std::atomic<quint64> latest_{0};
   std::shared_ptr<const VfhModel> model_;  ///< guarded by mutex_
+  std::optional<Refinement> refinement_;    ///< guarded by mutex_
+  std::shared_ptr<const AlgorithmSelector> selector_;  ///< guarded by mutex_
   /// Requests up to this id were cancelled by cancelAll(); their results are dropped.
   quint64 discard_upto_ = 0;
 };

@@ -15,7 +15,6 @@ namespace rasor {
 SourceController::SourceController(QObject* parent) : QObject(parent) {
   registerMetaTypes();
   qRegisterMetaType<rasor::SourceEvent>("rasor::SourceEvent");
-  clock_.start();
 }
 
 SourceController::~SourceController() {
@@ -29,7 +28,7 @@ void SourceController::setSource(std::unique_ptr<FrameSource> source) {
   clear();
   source_ = std::move(source);
   received_ = 0;
-  arrivals_.clear();
+  arrivals_.reset();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     dropped_ = 0;
@@ -75,9 +74,7 @@ void SourceController::takeFrame() {
   }
   if (!f || !f->scan) return;
   ++received_;
-  const qint64 now = clock_.elapsed();
-  arrivals_.push_back(now);
-  while (!arrivals_.empty() && now - arrivals_.front() > 2000) arrivals_.pop_front();
+  arrivals_.note();
   if (recorder_) recorder_->add(f->scan);
   emit frameArrived(f->scan, static_cast<int>(f->index), static_cast<int>(f->count));
 }
@@ -132,18 +129,6 @@ int SourceController::framesDroppedInHandover() const {
   return dropped_;
 }
 
-double SourceController::receiveRate() const {
-  // Measured up to now, so a stream that stopped decays to 0 instead of keeping its last rate.
-  const qint64 now = clock_.elapsed();
-  int n = 0;
-  qint64 first = now;
-  for (qint64 t : arrivals_)
-    if (now - t <= 2000) {
-      ++n;
-      first = std::min(first, t);
-    }
-  if (n < 2) return 0;
-  return static_cast<double>(n - 1) / (static_cast<double>(now - first) / 1000.0);
-}
+double SourceController::receiveRate() const { return arrivals_.rate(); }
 
 }  // namespace rasor

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "core/sensors/frame_source.h"
+#include "widgets/rate_meter.h"
 #include "widgets/segmentation_worker.h"
 
 namespace rasor {
@@ -72,9 +73,7 @@ class SourceController : public QObject {
   bool posted_ = false;
   int dropped_ = 0;
   int received_ = 0;
-  /// Arrival times (ms since clock_ started) of recent frames, for receiveRate().
-  std::deque<qint64> arrivals_;
-  QElapsedTimer clock_;
+  RateMeter arrivals_;  ///< frames handed to the window, for receiveRate()
   /// Bumped by setSource; notifications for an older source are ignored.
   std::shared_ptr<int> generation_;
 };

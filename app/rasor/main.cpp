@@ -39,7 +39,14 @@ int main(int argc, char** argv) {
   QCommandLineOption display_only("display-only", "Show streamed frames without segmenting them (also for "
                                                   "--bench-replay); parameter edits still segment the shown frame.");
   QCommandLineOption bench_seconds("seconds", "Length of --bench-replay (default 20 s).", "N", "20");
-  parser.addOptions({screenshot, algorithm, mode, size, model, params, set, bench_replay, bench_seconds, display_only});
+  QCommandLineOption selector("selector", "Let this selector (rasor-cli train-selector) choose algorithm and parameter "
+                                          "set per scan, as rasor-cli segment --selector.", "FILE");
+  QCommandLineOption refine("refine", "Segment candidates the model does not recognise again with ALG (its defaults), "
+                                      "as rasor-cli segment --refine; needs --model.", "ALG");
+  QCommandLineOption depth("depth", "Refinement levels below the scene for --refine.", "N");
+  QCommandLineOption min_points("min-points", "Candidates with fewer points are not refined (--refine).", "N");
+  parser.addOptions({screenshot, algorithm, mode, size, model, params, set, bench_replay, bench_seconds, display_only,
+                     selector, refine, depth, min_points});
 
   // --help and --version must work without a display, i.e. before the QApplication exists.
   for (int i = 1; i < argc; ++i) {
@@ -107,6 +114,26 @@ int main(int argc, char** argv) {
   }
   // The error is reported (stderr, and a message box when interactive); the window still opens.
   if (parser.isSet(model) && !window.loadRecognitionModel(parser.value(model)) && batch) return 2;
+  if (parser.isSet(selector) && !window.openSelector(parser.value(selector)) && batch) return 2;
+  if (parser.isSet(refine)) {
+    const rasor::RecursionOptions defaults;
+    bool depth_ok = true, min_ok = true;
+    const int d = parser.isSet(depth) ? parser.value(depth).toInt(&depth_ok) : defaults.max_depth;
+    const int n = parser.isSet(min_points) ? parser.value(min_points).toInt(&min_ok) : defaults.min_points;
+    if (!parser.isSet(model)) {
+      std::cerr << "rasor: --refine needs a recognition model (--model)" << std::endl;
+      return 2;
+    }
+    if (!depth_ok || d < 1 || d > 20 || !min_ok || n < 1) {
+      std::cerr << "rasor: --depth must be 1..20 and --min-points at least 1" << std::endl;
+      return 2;
+    }
+    if (!window.setRefinement(parser.value(refine), d, n)) {
+      std::cerr << "rasor: --refine: unknown algorithm '" << parser.value(refine).toStdString()
+                << "', or the recognition model could not be read" << std::endl;
+      return 2;
+    }
+  }
   if (!batch) window.restoreSettings();
   // An explicit --size wins over the saved geometry.
   if (!batch && parser.isSet(size)) window.resize(wh[0].toInt(), wh[1].toInt());

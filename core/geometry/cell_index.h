@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/io/scan.h"
+#include "core/common/point_types.h"
 
 namespace rasor {
 

@@ -6,7 +6,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/io/scan.h"
+#include "core/common/point_types.h"
 
 namespace rasor {
 

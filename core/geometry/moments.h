@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "core/io/scan.h"
+#include "core/common/point_types.h"
 
 namespace rasor {
 

@@ -1,7 +1,6 @@
 #pragma once
 /// Scans: one RGB-D frame with optional ground truth, and their PCD/PLY input and output.
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
+#include "core/common/point_types.h"
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -10,9 +9,6 @@
 #include <vector>
 
 namespace rasor {
-
-using PointT = pcl::PointXYZRGBA;
-using Cloud = pcl::PointCloud<PointT>;
 
 /// One frame. Coordinates are metres in the sensor frame (x right, y down, z forward), as a
 /// Kinect delivers them; the cloud stays organized (width x height) when the sensor was.

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <vector>
 
-#include "core/io/scan.h"
+#include "core/common/point_types.h"
 
 namespace rasor::spectral {
 

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "common/dominant_labels.h"
 #include "common/testdata.h"
@@ -63,13 +62,6 @@ const char* kTouchingBoxes = R"({
 /// Per ground-truth object: the predicted label covering most of it and that share.
 std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const Scan& scan, const std::vector<std::uint32_t>& pred) {
   return test::dominantLabels(scan.groundTruthObjects(), pred);
-}
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 void writeAll(const std::string& path, const std::string& bytes) {

@@ -43,16 +43,22 @@ QString describe(const ReplayBenchResult& r) {
       .arg(r.renders)
       .arg(r.seconds, 0, 'f', 1);
 }
+
+/// Replays the recorded scene in `w` (1280x720, euclidean, on screen) for `seconds`; `opened`
+/// is false when the window could not be set up or the scene not opened.
+ReplayBenchResult replayIn(MainWindow& w, const QString& folder, double seconds, bool segment) {
+  w.setErrorDialogsEnabled(false);
+  w.resize(1280, 720);
+  if (!w.setAlgorithm("euclidean")) return {};
+  w.show();
+  if (!QTest::qWaitForWindowExposed(&w)) return {};
+  return runReplayBench(*qApp, w, folder, seconds, segment);
+}
 }  // namespace
 
 void TstLiveView::segmentingCountersAreConsistent() {
   MainWindow w;
-  w.setErrorDialogsEnabled(false);
-  w.resize(1280, 720);
-  QVERIFY(w.setAlgorithm("euclidean"));
-  w.show();
-  QVERIFY(QTest::qWaitForWindowExposed(&w));
-  const ReplayBenchResult r = runReplayBench(*qApp, w, dir_.path(), 4.0, true);
+  const ReplayBenchResult r = replayIn(w, dir_.path(), 4.0, true);
   QVERIFY(r.opened);
   const QString what = describe(r);
   QVERIFY2(r.received >= 3, qPrintable(what));
@@ -67,12 +73,7 @@ void TstLiveView::segmentingCountersAreConsistent() {
 
 void TstLiveView::displayOnlySegmentsNothing() {
   MainWindow w;
-  w.setErrorDialogsEnabled(false);
-  w.resize(1280, 720);
-  QVERIFY(w.setAlgorithm("euclidean"));
-  w.show();
-  QVERIFY(QTest::qWaitForWindowExposed(&w));
-  const ReplayBenchResult r = runReplayBench(*qApp, w, dir_.path(), 3.0, false);
+  const ReplayBenchResult r = replayIn(w, dir_.path(), 3.0, false);
   QVERIFY(r.opened);
   const QString what = describe(r);
   QVERIFY(!w.streamSegmentation());

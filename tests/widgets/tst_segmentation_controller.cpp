@@ -33,8 +33,12 @@ void TstSegmentationController::editsDeliverOnlyTheNewestResult() {
   QSignalSpy ended(&c, &SegmentationController::requestEnded);
   // Dense enough that every run outlasts issuing all requests.
   auto scan = std::make_shared<const Scan>(test::syntheticTabletop(0.002f));
+  QCOMPARE(c.segment("euclidean", euclideanWith(0.02)), quint64(0));  // nothing open yet
+  c.open(scan);
+  QVERIFY(c.scan() == scan);
+  QCOMPARE(c.sequenceOf(scan), 0);  // an opened scan is no stream frame
   quint64 last = 0;
-  for (double t : {0.10, 0.02, 0.10, 0.02}) last = c.segment(scan, "euclidean", euclideanWith(t));
+  for (double t : {0.10, 0.02, 0.10, 0.02}) last = c.segment("euclidean", euclideanWith(t));
   QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 4, kWaitMs);  // every request ends exactly once
   QVERIFY(!c.busy());
   QCOMPARE(ready.count(), 1);  // an edit's result is outdated once a newer edit exists
@@ -53,12 +57,17 @@ void TstSegmentationController::forgottenRequestsNeverArrive() {
   QSignalSpy ready(&c, &SegmentationController::resultReady);
   QSignalSpy ended(&c, &SegmentationController::requestEnded);
   auto scan = std::make_shared<const Scan>(test::syntheticTabletop(0.004f));
-  c.segment(scan, "euclidean", euclideanWith(0.02));
-  c.forget();  // the scene was closed while its segmentation ran
+  c.open(scan);
+  c.segment("euclidean", euclideanWith(0.02));
+  c.close();  // the scene was closed while its segmentation ran
+  QVERIFY(!c.scan());
+  QCOMPARE(c.segment("euclidean", euclideanWith(0.02)), quint64(0));
   QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 1, kWaitMs);
   QCOMPARE(ready.count(), 0);
-  // A request after forget() is delivered as usual.
-  const quint64 id = c.segment(scan, "euclidean", euclideanWith(0.02));
+  QVERIFY(!c.shown());
+  // A request after the next open is delivered as usual.
+  c.open(scan);
+  const quint64 id = c.segment("euclidean", euclideanWith(0.02));
   QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, kWaitMs);
   QCOMPARE(ready.first().at(0).value<quint64>(), id);
 }
@@ -70,9 +79,16 @@ void TstSegmentationController::streamFramesFinishAndWaitingFramesAreCounted() {
   QSignalSpy started(&c, &SegmentationController::started);
   std::vector<std::shared_ptr<const Scan>> frames;
   for (int k = 0; k < 5; ++k) frames.push_back(std::make_shared<const Scan>(test::syntheticTabletop(0.002f)));
-  c.segmentFrame(frames.front(), "euclidean", euclideanWith(0.02));
+  QCOMPARE(c.openFrame(frames.front()), 1);
+  c.segmentFrame("euclidean", euclideanWith(0.02));
   QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, kWaitMs);  // the first frame is running
-  for (std::size_t k = 1; k < frames.size(); ++k) c.segmentFrame(frames[k], "euclidean", euclideanWith(0.02));
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    QCOMPARE(c.openFrame(frames[k]), static_cast<int>(k) + 1);
+    c.segmentFrame("euclidean", euclideanWith(0.02));
+  }
+  // Frames before the open one keep their numbers, so their results are known as frames.
+  QCOMPARE(c.sequenceOf(frames.front()), 1);
+  QCOMPARE(c.sequenceOf(frames.back()), 5);
   QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 5, kWaitMs);
   // The first frame was running, so it runs to the end; the newest one always runs. Frames in
   // between are either shown (when the worker was free) or replaced while waiting and counted:
@@ -98,7 +114,8 @@ void TstSegmentationController::onlyTheNewestFailureIsReported() {
   QSignalSpy failed(&c, &SegmentationController::failed);
   QSignalSpy ended(&c, &SegmentationController::requestEnded);
   auto scan = std::make_shared<const Scan>(test::syntheticTabletop(0.004f));
-  c.segment(scan, "no-such-algorithm", ParameterSet());
+  c.open(scan);
+  c.segment("no-such-algorithm", ParameterSet());
   QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 1, kWaitMs);
   QCOMPARE(failed.count(), 1);
   QVERIFY2(failed.first().at(1).toString().contains("no-such-algorithm"), qPrintable(failed.first().at(1).toString()));

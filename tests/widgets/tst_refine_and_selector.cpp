@@ -1,0 +1,149 @@
+// What rasor-cli segment does with --refine and --selector, done from the window: the Refine box
+// (enabled only with a recognition model) segments unrecognised candidates again, and a selector
+// file opened into the algorithm box chooses algorithm and parameter set per scan until another
+// algorithm is picked.
+#include <QComboBox>
+#include <QGroupBox>
+#include <QSignalSpy>
+#include <QtTest>
+
+#include "common/euclidean_set.h"
+#include "common/synthetic_tabletop.h"
+#include "common/testdata.h"
+#include "core/recognition/default_model.h"
+#include "core/segmentation/segmenter.h"
+#include "core/selection/selector.h"
+#include "widgets/main_window.h"
+#include "widgets/parameter_panel.h"
+
+using namespace rasor;
+using rasor::test::euclideanWith;
+
+namespace {
+
+constexpr int kWaitMs = 120000;
+
+ParameterSet named(const std::string& algorithm, const std::string& name) {
+  ParameterSet p = SegmenterRegistry::instance().get(algorithm).defaults();
+  p.setName(name);
+  return p;
+}
+
+/// A selector whose training scenes were all won by its second candidate (cbs, "picked-cbs"),
+/// so it picks that one for any scan.
+std::string writeSelector(const std::string& path) {
+  SelectorData d;
+  d.score = "overlap_f";
+  d.candidates = {named("euclidean", "never"), named("cbs", "picked-cbs")};
+  for (int i = 0; i < 4; ++i) {
+    SelectorScene s;
+    s.name = "scene-" + std::to_string(i);
+    s.group = i < 2 ? "a" : "b";
+    s.features.values = std::vector<double>(SceneFeatures::names().size(), 0.0);
+    s.features.values[0] = i;
+    s.scores = {0.2, 0.9};
+    d.scenes.push_back(s);
+  }
+  AlgorithmSelector::train(d, "knn", 1).save(path);
+  return path;
+}
+
+}  // namespace
+
+class TstRefineAndSelector : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void refineFromTheWindow();
+  void selectorFromTheAlgorithmBox();
+};
+
+void TstRefineAndSelector::refineFromTheWindow() {
+  MainWindow w;
+  w.setErrorDialogsEnabled(false);
+  auto* box = w.findChild<QGroupBox*>("refineGroup");
+  QVERIFY(box);
+  QVERIFY(!box->isEnabled());                  // no model: nothing tells known from unknown
+  QVERIFY(!w.setRefinement("euclidean", 2, 50));
+  QVERIFY(!w.refinement());
+  QVERIFY(w.loadRecognitionModel(QString::fromStdString(defaultModelPath())));
+  QVERIFY(box->isEnabled());
+  QVERIFY(!box->isChecked());
+  // 0.10 m joins the three boxes into one candidate, which the model does not know.
+  QVERIFY(w.adoptParameterSet(euclideanWith(0.10), "test"));
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.setScan(test::syntheticTabletop(0.004f));
+  QVERIFY(shown.wait(kWaitMs));
+  QTRY_VERIFY_WITH_TIMEOUT(!w.findChild<SegmentationController*>("segmentationController")->busy(), kWaitMs);
+  QVERIFY(w.currentResult());
+  QCOMPARE(w.currentResult()->refine_attempts, 0);
+  const std::size_t joined = w.currentSegmentation()->objectCount();
+
+  QVERIFY(!w.setRefinement("no-such-algorithm", 2, 50));
+  shown.clear();
+  QVERIFY(w.setRefinement("euclidean", 2, 50));  // re-segments
+  QVERIFY(box->isChecked());
+  const auto r = w.refinement();
+  QVERIFY(r);
+  QCOMPARE(r->stages.size(), std::size_t(1));
+  QCOMPARE(r->stages.front().algorithm(), std::string("euclidean"));
+  QCOMPARE(r->options.max_depth, 2);
+  QCOMPARE(r->options.min_points, 50);
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult() && w.currentResult()->refine_attempts > 0, kWaitMs);
+  const SegmentationResult* refined = w.currentResult();
+  // Every final candidate is recognised (known or not) once, as rasor-cli segment --refine does.
+  QVERIFY(refined->recognitions);
+  QCOMPARE(refined->recognitions->size(), refined->segmentation.objectCount());
+  // A split is kept only when it recognises something; otherwise the candidate stays whole.
+  if (refined->refine_splits == 0) QCOMPARE(refined->segmentation.objectCount(), joined);
+  QVERIFY2(w.findChild<QGroupBox*>("resultGroup")->title().contains("refined with euclidean"),
+           qPrintable(w.findChild<QGroupBox*>("resultGroup")->title()));
+
+  // Unchecking the box re-segments without refinement.
+  shown.clear();
+  box->setChecked(false);
+  QVERIFY(!w.refinement());
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult()->refine_attempts == 0, kWaitMs);
+}
+
+void TstRefineAndSelector::selectorFromTheAlgorithmBox() {
+  const std::string path = writeSelector(test::outputPath("window_selector.json"));
+  MainWindow w;
+  w.setErrorDialogsEnabled(false);
+  QVERIFY(w.setAlgorithm("euclidean"));
+  QSignalSpy errors(&w, &MainWindow::errorReported);
+  QVERIFY(!w.openSelector(QString::fromStdString(test::outputPath("no-such-selector.json"))));
+  QCOMPARE(errors.count(), 1);
+  QVERIFY(errors.first().at(0).toString().contains("no-such-selector.json"));
+  QCOMPARE(w.algorithm(), QString("euclidean"));  // unchanged
+
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.setScan(test::syntheticTabletop(0.004f));
+  QVERIFY(shown.wait(kWaitMs));
+  shown.clear();
+  QVERIFY(w.openSelector(QString::fromStdString(path)));
+  QCOMPARE(w.selectorEntry(), QString("selector: window_selector"));
+  auto* combo = w.findChild<QComboBox*>("algorithmCombo");
+  QCOMPARE(combo->currentText(), w.selectorEntry());
+  QVERIFY(!w.parameterPanel()->isEnabled());  // the selector chooses the set
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult() && w.currentResult()->params.algorithm() == "cbs",
+                           kWaitMs);
+  QCOMPARE(w.currentResult()->params.name(), std::string("picked-cbs"));
+  const QString title = w.findChild<QGroupBox*>("resultGroup")->title();
+  QVERIFY2(title.contains("window_selector") && title.contains("chose cbs, set picked-cbs"), qPrintable(title));
+
+  // Picking an algorithm in the box ends the selector's choice.
+  shown.clear();
+  combo->setCurrentText("euclidean");
+  QVERIFY(w.selectorEntry().isEmpty());
+  QVERIFY(w.parameterPanel()->isEnabled());
+  QTRY_VERIFY_WITH_TIMEOUT(
+      shown.count() >= 1 && w.currentResult() && w.currentResult()->params.algorithm() == "euclidean", kWaitMs);
+  // The entry stays in the box and can be chosen again.
+  QVERIFY(combo->findText("selector: window_selector") >= 0);
+  QVERIFY(w.setAlgorithm("selector: window_selector"));
+  QCOMPARE(w.selectorEntry(), QString("selector: window_selector"));
+}
+
+QTEST_MAIN(TstRefineAndSelector)
+#include "tst_refine_and_selector.moc"
