@@ -91,6 +91,8 @@ void TstRefineAndSelector::refineFromTheWindow() {
   QCOMPARE(r->options.min_points, 50);
   QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult() && w.currentResult()->refine_attempts > 0, kWaitMs);
   const SegmentationResult* refined = w.currentResult();
+  qInfo("joined %zu candidate(s); refined: %d attempts, %d splits, %zu candidates", joined, refined->refine_attempts,
+        refined->refine_splits, refined->segmentation.objectCount());
   // Every final candidate is recognised (known or not) once, as rasor-cli segment --refine does.
   QVERIFY(refined->recognitions);
   QCOMPARE(refined->recognitions->size(), refined->segmentation.objectCount());
