@@ -30,6 +30,7 @@
 #include <QSettings>
 #include <QStandardItemModel>
 #include <QStatusBar>
+#include <QTabBar>
 #include <QTimer>
 #include <QToolButton>
 #include <QUndoStack>
@@ -220,6 +221,9 @@ void MainWindow::buildUi() {
   scroll->setWidgetResizable(true);
   scroll->setFrameShape(QFrame::NoFrame);
   scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  // Always there: a bar that comes and goes (the result text below wraps into more or fewer
+  // lines as its timings change) would change the dock's width and move the 3-D view.
+  scroll->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOn);
   scroll->setWidget(panel_);
   v->addWidget(scroll, 1);
   auto* reset_params = new QPushButton(tr("Reset to defaults"), controls);
@@ -422,8 +426,14 @@ void MainWindow::arrangeDocks() {
     annotation_dock_->setFloating(false);
     tabifyDockWidget(source_dock_, annotation_dock_);
   }
-  // The stream controls need a few rows; the parameters get the rest of the height.
-  resizeDocks({source_dock_, controls_dock_}, {source_dock_->minimumSizeHint().height(), 10000}, Qt::Vertical);
+  // The stream controls need a few rows; the parameters get the rest of the height. The tab bar
+  // of the tabbed place sits below the docks inside the same height, so it is added, or it
+  // covers the panel's last row. Measured on a probe: the window's own tab bar exists only once
+  // the layout has run.
+  QTabBar probe;
+  probe.addTab(source_dock_->windowTitle());
+  resizeDocks({source_dock_, controls_dock_}, {source_dock_->minimumSizeHint().height() + probe.sizeHint().height(), 10000},
+              Qt::Vertical);
 }
 
 void MainWindow::fitPanelWidth() {

@@ -2,6 +2,7 @@
 
 #include <QComboBox>
 #include <QFormLayout>
+#include <QLabel>
 #include <QSpinBox>
 #include <QVBoxLayout>
 
@@ -25,8 +26,9 @@ RefinePanel::RefinePanel(QWidget* parent) : QGroupBox(tr("Refine unrecognised ca
   setChecked(false);
   const RecursionOptions defaults;
   // Unchecked, the box is one line: every line it takes is a parameter slider row less.
+  setFlat(true);
   auto* outer = new QVBoxLayout(this);
-  outer->setContentsMargins(6, 2, 6, 2);
+  outer->setContentsMargins(0, 0, 0, 0);
   auto* body = new QWidget(this);
   body->setObjectName("refineBody");
   body->setVisible(false);
@@ -49,11 +51,17 @@ RefinePanel::RefinePanel(QWidget* parent) : QGroupBox(tr("Refine unrecognised ca
   min_points_->setValue(defaults.min_points);
   min_points_->setSuffix(tr(" points"));
   min_points_->setToolTip(tr("Candidates with fewer input points are not segmented again"));
-  form->addRow(tr("Stage"), algorithm_);
-  form->addRow(tr("Depth"), depth_);
-  form->addRow(tr("Minimum size"), min_points_);
-  connect(this, &QGroupBox::toggled, this, [this, body](bool on) {
+  auto label = [body](const QString& text, const char* name) {
+    auto* l = new QLabel(text, body);
+    l->setObjectName(name);
+    return l;
+  };
+  form->addRow(label(tr("Stage"), "refineStageLabel"), algorithm_);
+  form->addRow(label(tr("Depth"), "refineDepthLabel"), depth_);
+  form->addRow(label(tr("Minimum size"), "refineMinPointsLabel"), min_points_);
+  connect(this, &QGroupBox::toggled, this, [this, body, outer](bool on) {
     body->setVisible(on);
+    outer->setContentsMargins(on ? QMargins(6, 2, 6, 2) : QMargins());
     emit changed();
   });
   connect(algorithm_, &QComboBox::currentTextChanged, this, [this] {
@@ -87,6 +95,7 @@ bool RefinePanel::setRefinement(const QString& algorithm, int depth, int min_poi
     setChecked(true);
   }
   findChild<QWidget*>("refineBody")->setVisible(true);  // toggled was blocked
+  layout()->setContentsMargins(6, 2, 6, 2);
   emit changed();
   return true;
 }

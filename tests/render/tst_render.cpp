@@ -17,6 +17,7 @@
 #include <vtkRenderer.h>
 
 #include "core/common/build_info.h"
+#include "core/recognition/default_model.h"
 #include "widgets/annotation_panel.h"
 
 #include "common/synthetic_tabletop.h"
@@ -302,12 +303,21 @@ void TstRender::defaultSceneScreenshot() {
   const QImage img = window_->cloudView()->grabImage();
   QVERIFY(window_->grab().save(QString::fromStdString(test::outputPath("screenshot.png"))));
   RASOR_COMPARE_BASELINE(img, "default-scene-euclidean");
-  // The README's main picture, refreshed only on request (`make screenshots`).
-  if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS"))
-    QVERIFY(window_->grab().save(QString::fromStdString(rasor::sourceDir()) + "/resources/screenshots/main-window.png"));
   QVERIFY(foregroundFraction(img) > 0.2);
   QVERIFY2(window_->segmentCount() >= 3, qPrintable(QString("segments: %1").arg(window_->segmentCount())));
   QVERIFY(coloursDrawn(paletteHistogram(img, static_cast<std::uint32_t>(window_->segmentCount())), 200) >= 3);
+  // The README's main picture, refreshed only on request (`make screenshots`): the window as
+  // `make run` opens it, a shipped algorithm with the default model naming what it recognises
+  // (this window only: every test function gets a fresh one).
+  if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS")) {
+    QVERIFY(window_->loadRecognitionModel(QString::fromStdString(defaultModelPath())));
+    QSignalSpy shown(window_.get(), &MainWindow::segmentationShown);
+    QVERIFY(window_->setAlgorithm("cbs"));
+    QVERIFY(shown.wait(kWaitMs));
+    QCoreApplication::sendPostedEvents();
+    window_->cloudView()->grabImage();  // a GL frame with the labels before the window is grabbed
+    QVERIFY(window_->grab().save(QString::fromStdString(rasor::sourceDir()) + "/resources/screenshots/main-window.png"));
+  }
 }
 
 void TstRender::drawTimeFor300kPoints() {

@@ -21,6 +21,7 @@
 #include <QSpinBox>
 #include <QTemporaryDir>
 #include <QToolButton>
+#include <QTabBar>
 #include <QtTest>
 
 #include "common/synthetic_tabletop.h"
@@ -152,6 +153,7 @@ class TstDailyUse : public QObject {
   void wheelWithoutFocusScrollsThePanel();
   void panelsFitAt1280x720FreshAndRestored();
   void noPanelWidgetIsClipped();
+  void dockTabsLeaveTheSourcePanelWhole();
   void unitsAndPreprocessingSection();
   void liveStartWithoutDeviceKeepsTheStream();
   void sourceSwitchWithAFramePendingKeepsDelivering();
@@ -364,6 +366,33 @@ void TstDailyUse::panelsFitAt1280x720FreshAndRestored() {
   QVERIFY(MainWindow::layoutFits(QRect(0, 0, 1280, 720), QRect(0, 0, 1600, 1000)));
   QVERIFY(!MainWindow::layoutFits(QRect(0, 0, 1600, 1000), QRect(0, 0, 1280, 720)));
   QVERIFY(!MainWindow::layoutFits(QRect(1700, 0, 800, 600), QRect(0, 0, 1600, 1000)));
+}
+
+void TstDailyUse::dockTabsLeaveTheSourcePanelWhole() {
+  MainWindow& w = *w_;
+  auto* dock = w.findChild<QDockWidget*>("sourceDock");
+  for (const QSize size : {QSize(1200, 760), QSize(1280, 720), QSize(1600, 1000)}) {
+    w.resize(size);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.restoreSettings();  // arranges the docks for this size, as at start
+    QApplication::processEvents();
+    // The Source / Annotation tab bar sits below the docks it switches: it must not cover the
+    // panel's last row (the rate line), and the panel must get the height its rows need.
+    const QRect panel(dock->widget()->mapTo(&w, QPoint(0, 0)), dock->widget()->size());
+    QTabBar* tabs = nullptr;
+    for (QTabBar* bar : w.findChildren<QTabBar*>())
+      for (int i = 0; bar->isVisible() && i < bar->count(); ++i)
+        if (bar->tabText(i) == dock->windowTitle()) tabs = bar;
+    QVERIFY(tabs);
+    const QRect bar(tabs->mapTo(&w, QPoint(0, 0)), tabs->size());
+    const QString what = QString("%1x%2: panel %3..%4, tab bar %5..%6, panel needs %7")
+                             .arg(size.width()).arg(size.height())
+                             .arg(panel.top()).arg(panel.bottom()).arg(bar.top()).arg(bar.bottom())
+                             .arg(dock->widget()->minimumSizeHint().height());
+    QVERIFY2(!panel.intersects(bar), qPrintable(what));
+    QVERIFY2(panel.height() >= dock->widget()->minimumSizeHint().height(), qPrintable(what));
+  }
 }
 
 void TstDailyUse::noPanelWidgetIsClipped() {
