@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/common/build_info.h"
+#include "common/selector_data.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
@@ -31,30 +32,18 @@ void blobs(std::vector<std::vector<double>>& x, std::vector<std::vector<double>>
   }
 }
 
-ParameterSet named(const std::string& algorithm, const std::string& name) {
-  ParameterSet p = SegmenterRegistry::instance().get(algorithm).defaults();
-  p.setName(name);
-  return p;
-}
+using test::namedDefaults;
 
 /// Six scenes, one feature: negative ones are won by candidate 0, positive ones by candidate 1;
 /// candidate 0 has the better mean, so it is the best single candidate.
 SelectorData handMade() {
-  SelectorData d;
-  d.score = "overlap_f";
-  d.candidates = {named("cbs", "cbs-generic-1"), named("sci", "sci-generic-1")};
-  const std::vector<std::pair<double, std::vector<double>>> rows = {
-      {-3.0, {0.9, 0.5}}, {-2.0, {0.95, 0.4}}, {-1.0, {0.9, 0.6}}, {1.0, {0.6, 0.8}}, {2.0, {0.7, 0.75}}, {3.0, {0.8, 0.85}}};
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    SelectorScene s;
-    s.name = "scene-" + std::to_string(i);
-    s.group = rows[i].first < 0 ? "a" : "b";
-    s.features.values = std::vector<double>(SceneFeatures::names().size(), 0.0);
-    s.features.values[0] = rows[i].first;
-    s.scores = rows[i].second;
-    d.scenes.push_back(s);
-  }
-  return d;
+  return test::selectorData({namedDefaults("cbs", "cbs-generic-1"), namedDefaults("sci", "sci-generic-1")},
+                            {{"a", {-3.0}, {0.9, 0.5}},
+                             {"a", {-2.0}, {0.95, 0.4}},
+                             {"a", {-1.0}, {0.9, 0.6}},
+                             {"b", {1.0}, {0.6, 0.8}},
+                             {"b", {2.0}, {0.7, 0.75}},
+                             {"b", {3.0}, {0.8, 0.85}}});
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "common/selector_data.h"
 #include "common/testdata.h"
 #include "core/common/base64.h"
 #include "core/common/error.h"
@@ -49,11 +50,7 @@ Blobs blobs(int per_blob, unsigned seed) {
   return b;
 }
 
-ParameterSet named(const std::string& algorithm, const std::string& name) {
-  ParameterSet p = SegmenterRegistry::instance().get(algorithm).defaults();
-  p.setName(name);
-  return p;
-}
+using test::namedDefaults;
 
 std::string checksum(const std::string& bytes) {
   char buf[17];
@@ -197,19 +194,12 @@ class TestSelectorBackends : public QObject {
   void selectorFileWithALibraryClassifier() {
     // Six scenes, one informative feature: negative ones are won by candidate 0, positive ones
     // by candidate 1.
-    SelectorData d;
-    d.score = "overlap_f";
-    d.candidates = {named("cbs", "cbs-generic-1"), named("sci", "sci-generic-1")};
-    for (int i = 0; i < 12; ++i) {
-      SelectorScene s;
-      s.name = "scene-" + std::to_string(i);
-      s.group = i < 6 ? "a" : "b";
-      s.features.values = std::vector<double>(SceneFeatures::names().size(), 0.0);
-      s.features.values[0] = i < 6 ? -1.0 - 0.3 * i : 1.0 + 0.3 * i;
-      s.features.values[1] = 0.1 * (i % 3);
-      s.scores = i < 6 ? std::vector<double>{0.9, 0.5} : std::vector<double>{0.6, 0.85};
-      d.scenes.push_back(s);
-    }
+    std::vector<test::SelectorRow> rows;
+    for (int i = 0; i < 12; ++i)
+      rows.push_back({i < 6 ? "a" : "b", {i < 6 ? -1.0 - 0.3 * i : 1.0 + 0.3 * i, 0.1 * (i % 3)},
+                      i < 6 ? std::vector<double>{0.9, 0.5} : std::vector<double>{0.6, 0.85}});
+    const SelectorData d =
+        test::selectorData({namedDefaults("cbs", "cbs-generic-1"), namedDefaults("sci", "sci-generic-1")}, rows);
     for (const std::string kind : {"svm", "xgboost"}) {
       const SelectorEvaluation e = leaveOneOut(d, kind, 3, 1);
       QVERIFY2(e.hit_rate >= 0.99, kind.c_str());

@@ -8,6 +8,7 @@
 #include <QtTest>
 
 #include "common/euclidean_set.h"
+#include "common/selector_data.h"
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
 #include "core/recognition/default_model.h"
@@ -23,27 +24,13 @@ namespace {
 
 constexpr int kWaitMs = 120000;
 
-ParameterSet named(const std::string& algorithm, const std::string& name) {
-  ParameterSet p = SegmenterRegistry::instance().get(algorithm).defaults();
-  p.setName(name);
-  return p;
-}
-
 /// A selector whose training scenes were all won by its second candidate (cbs, "picked-cbs"),
 /// so it picks that one for any scan.
 std::string writeSelector(const std::string& path) {
-  SelectorData d;
-  d.score = "overlap_f";
-  d.candidates = {named("euclidean", "never"), named("cbs", "picked-cbs")};
-  for (int i = 0; i < 4; ++i) {
-    SelectorScene s;
-    s.name = "scene-" + std::to_string(i);
-    s.group = i < 2 ? "a" : "b";
-    s.features.values = std::vector<double>(SceneFeatures::names().size(), 0.0);
-    s.features.values[0] = i;
-    s.scores = {0.2, 0.9};
-    d.scenes.push_back(s);
-  }
+  std::vector<test::SelectorRow> rows;
+  for (int i = 0; i < 4; ++i) rows.push_back({i < 2 ? "a" : "b", {double(i)}, {0.2, 0.9}});
+  const SelectorData d =
+      test::selectorData({test::namedDefaults("euclidean", "never"), test::namedDefaults("cbs", "picked-cbs")}, rows);
   AlgorithmSelector::train(d, "knn", 1).save(path);
   return path;
 }
