@@ -8,6 +8,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "core/recognition/default_model.h"
 #include "common/synthetic_tabletop.h"
 #include "common/test_paths.h"
 #include "core/common/error.h"
@@ -172,6 +173,20 @@ void TstParameterOptions::guiBinaryRejectsBadOptions() {
   QVERIFY(p.waitForFinished(60000));
   QCOMPARE(p.exitCode(), 2);
   QVERIFY(QString::fromLocal8Bit(p.readAllStandardError()).contains("missing.json"));
+
+  // The selector and refinement options check what rasor-cli segment checks.
+  const std::pair<QStringList, QString> bad[] = {
+      {{"--selector", dir_.filePath("missing-selector.json")}, "missing-selector.json"},
+      {{"--refine", "cbs"}, "--refine needs a recognition model"},
+      {{"--model", QString::fromStdString(defaultModelPath()), "--refine", "no-such-algorithm"}, "no-such-algorithm"},
+      {{"--model", QString::fromStdString(defaultModelPath()), "--refine", "cbs", "--depth", "0"}, "--depth"}};
+  for (const auto& [args, expected] : bad) {
+    p.start(test::guiPath(), args + QStringList{"--screenshot", dir_.filePath("never.png")});
+    QVERIFY(p.waitForFinished(60000));
+    const QString err = QString::fromLocal8Bit(p.readAllStandardError());
+    QVERIFY2(p.exitCode() == 2 && err.contains(expected), qPrintable(args.join(" ") + ": " + err));
+    QVERIFY(!QFile::exists(dir_.filePath("never.png")));
+  }
 }
 
 QTEST_MAIN(TstParameterOptions)
