@@ -91,7 +91,13 @@ package-check: package
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZERS ?= pcd ply params sweep scene_description annotation model selector
-SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+# Eigen stops trusting malloc's 16-byte alignment under ASan (__SANITIZE_ADDRESS__) and offsets
+# its aligned blocks by hand, while Debian's PCL (no ASan) frees them with plain free(): a block a
+# RASOR unit grows inside PCL's octree is freed by PCL's supervoxels 16 bytes off ("attempting
+# free on address which was not malloc()-ed", tst_lccp and tst_algorithms). glibc's and ASan's
+# malloc are 16-byte aligned on x86-64, so both sides are told the same, as in a normal build.
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer \
+  -DEIGEN_MALLOC_ALREADY_ALIGNED=1
 fuzz: build
 	@bash scripts/install-deps.sh fuzz
 	cmake -S . -B $(FUZZ_DIR) $(GENERATOR) -DRASOR_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -102,16 +108,15 @@ fuzz: build
 	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZERS))
 	RASOR_DATA=$(RASOR_DATA) bash tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZERS)
 
-# ASan + UBSan build of core, CLI, GUI and tests in its own folder, then the whole suite.
-# LCCP: see core/segmentation/lccp.cpp for the allocation mismatch inside PCL that is worked
-# around there.
+# ASan + UBSan build of core, CLI, GUI and tests in its own folder, then the whole suite (timed
+# bounds of the tests scaled by RASOR_TEST_TIME_SCALE: instrumented code runs several times slower).
 SAN_DIR ?= build-sanitize
 sanitize: deps
 	cmake -S . -B $(SAN_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
 	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)"
 	cmake --build $(SAN_DIR) -j $(JOBS)
-	cd $(SAN_DIR) && RASOR_DATA=$(RASOR_DATA) \
+	cd $(SAN_DIR) && RASOR_DATA=$(RASOR_DATA) RASOR_TEST_TIME_SCALE=4 \
 	  ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) --no-tests=error $(CTEST_ARGS)
 

@@ -1,6 +1,7 @@
 // Regressions of issue 14: crafted files that crashed, hung, blew up memory or were accepted as
 // data. Each must now fail fast with one rasor::Error naming the file; the writers must report
 // a failure instead of success.
+#include <algorithm>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -65,7 +66,9 @@ void expectError(F&& f, const std::string& file, const std::string& mentions, in
     QVERIFY2(msg.find(fs::path(file).filename().string()) != std::string::npos, msg.c_str());
     QVERIFY2(msg.find(mentions) != std::string::npos, msg.c_str());
     QVERIFY2(msg.find('\n') == std::string::npos, msg.c_str());
-    QVERIFY2(t.elapsed() < max_ms, qPrintable(QString("took %1 ms: %2").arg(t.elapsed()).arg(msg.c_str())));
+    // Instrumented builds (make sanitize) run several times slower: they scale the bound.
+    const double scale = std::max(1.0, qEnvironmentVariable("RASOR_TEST_TIME_SCALE").toDouble());
+    QVERIFY2(t.elapsed() < max_ms * scale, qPrintable(QString("took %1 ms: %2").arg(t.elapsed()).arg(msg.c_str())));
     return;
   }
   QFAIL(("accepted: " + file).c_str());
