@@ -108,17 +108,19 @@ fuzz: build
 	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZERS))
 	RASOR_DATA=$(RASOR_DATA) bash tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZERS)
 
-# ASan + UBSan build of core, CLI, GUI and tests in its own folder, then the whole suite (timed
-# bounds of the tests scaled by RASOR_TEST_TIME_SCALE: instrumented code runs several times slower).
+# ASan + UBSan build of core, CLI, GUI and tests in its own folder, then the whole suite. The
+# instrumented code runs 5-20x slower: the tests' timed bounds scale (RASOR_TEST_TIME_SCALE), and
+# Qt Test's 300 s watchdog per test function (it aborted tst_scene_library) and ctest's limit
+# are raised.
 SAN_DIR ?= build-sanitize
 sanitize: deps
 	cmake -S . -B $(SAN_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
 	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)"
 	cmake --build $(SAN_DIR) -j $(JOBS)
-	cd $(SAN_DIR) && RASOR_DATA=$(RASOR_DATA) RASOR_TEST_TIME_SCALE=4 \
+	cd $(SAN_DIR) && RASOR_DATA=$(RASOR_DATA) RASOR_TEST_TIME_SCALE=4 QTEST_FUNCTION_TIMEOUT=3600000 \
 	  ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j $(JOBS) --no-tests=error $(CTEST_ARGS)
+	  ctest --output-on-failure -j $(JOBS) --timeout 7200 --no-tests=error $(CTEST_ARGS)
 
 # The malformed-file corpus (tests/robustness) through every CLI loader: counts crashes, hangs,
 # memory, internal errors, unnamed or multi-line messages and leftovers.
