@@ -241,6 +241,9 @@ void MainWindow::buildUi() {
   result_label_->setObjectName("resultLabel");
   result_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   result_label_->setWordWrap(true);
+  // Its text (timings, recognitions) changes with every result: it wraps into the dock's width
+  // and never widens the dock, or the 3-D view's width would depend on when a result arrived.
+  result_label_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   rl->addWidget(result_label_);
   v->addWidget(result_box);
   dock->setWidget(controls);
