@@ -36,6 +36,7 @@
 #include <QUndoStack>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <iostream>
@@ -247,7 +248,6 @@ void MainWindow::buildUi() {
   rl->addWidget(result_label_);
   v->addWidget(result_box);
   dock->setWidget(controls);
-  dock->setMinimumWidth(400);
   addDockWidget(Qt::RightDockWidgetArea, dock);
   scroll_ = scroll;
   controls_dock_ = dock;
@@ -433,6 +433,10 @@ void MainWindow::arrangeDocks() {
   // of the tabbed place sits below the docks inside the same height, so it is added, or it
   // covers the panel's last row. Measured on a probe: the window's own tab bar exists only once
   // the layout has run.
+  // One column for all three docks: it is as wide as the widest panel needs, so no panel is
+  // clipped whatever the result text or the status bar hold.
+  controls_dock_->setMinimumWidth(std::max({400, source_dock_->minimumSizeHint().width(),
+                                            annotation_dock_->minimumSizeHint().width()}));
   QTabBar probe;
   probe.addTab(source_dock_->windowTitle());
   resizeDocks({source_dock_, controls_dock_}, {source_dock_->minimumSizeHint().height() + probe.sizeHint().height(), 10000},
