@@ -9,6 +9,7 @@
 #include <algorithm>
 
 #include "core/segmentation/segmenter.h"
+#include "core/selection/recursive.h"
 
 namespace rasor {
 
@@ -16,8 +17,6 @@ namespace {
 // The colour-based segmentation splits what a geometric first stage joined (two touching
 // boxes of different colour), which is what refinement is for (thesis section 3.6).
 constexpr const char* kDefaultStage = "cbs";
-constexpr int kMaxDepth = 20;          // as rasor-cli segment --depth
-constexpr int kMaxMinPoints = 10000000;  // as rasor-cli segment --min-points
 }  // namespace
 
 RefinePanel::RefinePanel(QWidget* parent) : QGroupBox(tr("Refine unrecognised candidates"), parent) {
@@ -42,12 +41,12 @@ RefinePanel::RefinePanel(QWidget* parent) : QGroupBox(tr("Refine unrecognised ca
   if (const int i = algorithm_->findText(kDefaultStage); i >= 0) algorithm_->setCurrentIndex(i);
   depth_ = new QSpinBox(body);
   depth_->setObjectName("refineDepthSpin");
-  depth_->setRange(1, kMaxDepth);
+  depth_->setRange(1, kMaxRecursionDepth);
   depth_->setValue(std::max(1, defaults.max_depth));
   depth_->setToolTip(tr("Refinement levels below the scene"));
   min_points_ = new QSpinBox(body);
   min_points_->setObjectName("refineMinPointsSpin");
-  min_points_->setRange(1, kMaxMinPoints);
+  min_points_->setRange(1, kMaxRecursionMinPoints);
   min_points_->setValue(defaults.min_points);
   min_points_->setSuffix(tr(" points"));
   min_points_->setToolTip(tr("Candidates with fewer input points are not segmented again"));

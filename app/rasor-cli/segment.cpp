@@ -35,9 +35,9 @@ void addSegmentCommand(CLI::App& app) {
   cmd->add_option("--refine", refine,
                   "Segment unrecognised candidates again with ALG or ALG:SET.json (repeatable: one per depth, the last repeats); needs --model");
   cmd->add_option("--model", model_path, "Recognition model for --refine (rasor-cli train)");
-  cmd->add_option("--depth", recursion.max_depth, "Refinement levels below the scene")->check(CLI::Range(0, 20))->capture_default_str();
+  cmd->add_option("--depth", recursion.max_depth, "Refinement levels below the scene")->check(CLI::Range(0, kMaxRecursionDepth))->capture_default_str();
   cmd->add_option("--min-points", recursion.min_points, "Candidates with fewer points are not refined")
-      ->check(CLI::Range(1, 10000000))
+      ->check(CLI::Range(1, kMaxRecursionMinPoints))
       ->capture_default_str();
   cmd->add_flag("--json", as_json, "Print a JSON summary with timings");
   cmd->callback([] {

@@ -13,6 +13,7 @@
 #include "core/common/build_info.h"
 #include "core/common/error.h"
 #include "core/segmentation/segmenter.h"
+#include "core/selection/recursive.h"
 
 int main(int argc, char** argv) {
   QCoreApplication::setApplicationName("rasor");
@@ -124,8 +125,9 @@ int main(int argc, char** argv) {
       std::cerr << "rasor: --refine needs a recognition model (--model)" << std::endl;
       return 2;
     }
-    if (!depth_ok || d < 1 || d > 20 || !min_ok || n < 1) {
-      std::cerr << "rasor: --depth must be 1..20 and --min-points at least 1" << std::endl;
+    if (!depth_ok || d < 1 || d > rasor::kMaxRecursionDepth || !min_ok || n < 1 || n > rasor::kMaxRecursionMinPoints) {
+      std::cerr << "rasor: --depth must be 1.." << rasor::kMaxRecursionDepth << " and --min-points 1.."
+                << rasor::kMaxRecursionMinPoints << std::endl;
       return 2;
     }
     if (!window.setRefinement(parser.value(refine), d, n)) {

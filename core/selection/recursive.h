@@ -15,6 +15,12 @@
 
 namespace rasor {
 
+/// The largest refinement depth and smallest-candidate size that `rasor-cli segment`, the window's
+/// command line and its Refine box accept: deeper recursion never paid off on a Kinect scan (a
+/// split needs a recognised piece), and a sensor frame has far fewer than 10^7 points.
+inline constexpr int kMaxRecursionDepth = 20;
+inline constexpr int kMaxRecursionMinPoints = 10000000;
+
 struct RecursionOptions {
   int max_depth = 3;      ///< levels below the scene; 0 = the first stage only
   int min_points = 200;   ///< candidates with fewer input points are not split again
