@@ -185,7 +185,16 @@ Evidence evidence(const Scan& scan, const Model& model, const ParameterSet* para
   return e;
 }
 
-Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& model, ProgressSink* progress) {
+bool defaultPatchGraph(const ParameterSet& params) {
+  const ParameterSet defaults("grouping", groupingSchema());
+  for (const auto& specs : {patchSpecs(), preprocessSpecs()})
+    for (const ParameterSpec& spec : specs)
+      if (!(params.value(spec.key) == defaults.value(spec.key))) return false;
+  return true;
+}
+
+Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& model, ProgressSink* progress,
+                     Evidence* evidence) {
   Segmentation result;
   result.width = scan.cloud->width;
   result.height = scan.cloud->height;
@@ -198,7 +207,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   Stopwatch sw;
   const Cloud& cloud = *g.pre.cloud;
   const int m = static_cast<int>(g.patches.size());
-  const std::vector<double> prob = model.probabilities(g.features);
+  std::vector<double> prob = model.probabilities(g.features);
   result.addTiming("classify", sw.lap());
 
   const std::vector<int> root = contract(m, g.pairs, g.weights, prob, gp.stop_probability);
@@ -475,6 +484,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(objects) + " object candidates; model " + model.backend());
   result.finalizeLabels(scan.cloud->size());
   result.addTiming("labels", sw.lap());
+  if (evidence) {
+    evidence->graph = std::move(g);
+    evidence->probability = std::move(prob);
+  }
   return result;
 }
 

@@ -102,15 +102,21 @@ const ParameterBinding<GroupingParams>& groupingBinding();
 /// the `grouping` segmenter declares exactly this.
 const ParameterSchema& groupingSchema();
 
-/// Segments with an explicit model (cross-validation); `params` is a set of groupingSchema().
-/// Object candidates 1..N in `labels`; support and background as the other algorithms.
-Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& model, ProgressSink* progress = nullptr);
-
 /// Patches, relations and P(same) of one scan: compute once, score many candidate segmentations.
 struct Evidence {
   PatchGraph graph;
   std::vector<double> probability;  ///< per graph.pairs entry
 };
+
+/// Segments with an explicit model (cross-validation); `params` is a set of groupingSchema().
+/// Object candidates 1..N in `labels`; support and background as the other algorithms. With
+/// `evidence`, also hands over the patch graph and probabilities it built (what evidence() gives
+/// for the same patch and preprocessing parameters), so that `auto` need not build them twice.
+Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& model, ProgressSink* progress = nullptr,
+                     Evidence* evidence = nullptr);
+/// Whether `params` (a set of groupingSchema()) builds the same patch graph as the schema
+/// defaults, i.e. segment()'s evidence equals evidence(scan, model).
+bool defaultPatchGraph(const ParameterSet& params);
 /// Builds the evidence with the schema defaults (or `params` when given).
 Evidence evidence(const Scan& scan, const Model& model, const ParameterSet* params = nullptr);
 

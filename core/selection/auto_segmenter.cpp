@@ -84,13 +84,32 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
   std::mutex failure_mutex;
   Stopwatch sw;
   const int n = static_cast<int>(sets.size());
+#if RASOR_HAVE_GROUPING
+  // The grouping model's evidence does not depend on any candidate: a grouping candidate on the
+  // default patch graph hands over the one it builds; otherwise it is one more task of the parallel
+  // stage (task -1, started first: it is among the longest) instead of a serial step after it.
+  const bool with_evidence = features && model;
+  grouping::Evidence ev;
+  int evidence_from = -1;
+  if (with_evidence)
+    for (int c = 0; c < n && evidence_from < 0; ++c)
+      if (sets[c].algorithm() == "grouping" && grouping::defaultPatchGraph(sets[c])) evidence_from = c;
+  const int first = with_evidence && evidence_from < 0 ? -1 : 0;
+#else
+  const bool with_evidence = false;
+  const int first = 0;
+#endif
 #pragma omp parallel for schedule(dynamic, 1)
-  for (int c = 0; c < n; ++c) {
+  for (int c = first; c < n; ++c) {
     try {
       ScopedPreprocessCache use(&cache);
 #if RASOR_HAVE_GROUPING
+      if (c < 0) {
+        ev = grouping::evidence(scan, *model);
+        continue;
+      }
       if (model && sets[c].algorithm() == "grouping") {
-        run.segmentations[c] = grouping::segment(scan, sets[c], *model, &cancel);
+        run.segmentations[c] = grouping::segment(scan, sets[c], *model, &cancel, c == evidence_from ? &ev : nullptr);
         continue;
       }
 #endif
@@ -107,10 +126,8 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
   for (const auto& s : run.segmentations) labels.push_back(&s.labels);
   std::vector<double> agreement;
 #if RASOR_HAVE_GROUPING
-  if (model) {
-    const grouping::Evidence ev = grouping::evidence(scan, *model);
+  if (with_evidence)
     for (const auto& s : run.segmentations) agreement.push_back(grouping::agreement(ev, s));
-  }
 #endif
   run.features = candidateFeatures(labels, scan.validCount(), agreement);
   run.features_ms = sw.lap();
@@ -150,7 +167,8 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
   Segmentation out = std::move(run.segmentations[chosen]);
   // The candidates' own stage timings overlap in the parallel stage; auto reports its wall-clock
   // stages, so totalMs() is the time of the whole call.
-  out.timings = {{"auto: candidates (" + std::to_string(sets.size()) + ", parallel)", run.candidates_ms},
+  out.timings = {{"auto: candidates (" + std::to_string(sets.size()) + (model ? ") and grouping evidence" : ")") + ", parallel",
+                  run.candidates_ms},
                  {"auto: consensus features", run.features_ms},
                  {"auto: choice", choose_ms}};
   out.diagnostics.notes.push_back("auto (" + kind + ") chose " + ch.labels()[chosen]);

@@ -168,9 +168,9 @@ void computeProtocolData(ProtocolData& data, int jobs, ProgressSink* progress) {
           if (data.contextual()) {
             const grouping::Model& model = *data.models.at(ctx);
             const ParameterSet gp("grouping", grouping::groupingSchema());
-            grouped = grouping::segment(scan, gp, model);
+            grouping::Evidence ev;  // with the schema defaults, as auto's agreement feature
+            grouped = grouping::segment(scan, gp, model, nullptr, &ev);
             grouping_scores[ctx] = evaluate(grouped);
-            const grouping::Evidence ev = grouping::evidence(scan, model);
             for (std::size_t c : data.auto_candidates)
               agreement.push_back(grouping::agreement(ev, fixed_index[c] == SIZE_MAX ? grouped : run.segmentations[fixed_index[c]]));
           }

@@ -154,6 +154,33 @@ class TestGrouping : public QObject {
     QCOMPARE(grouping::agreement(scan, truth, model), good);
   }
 
+  void segmentHandsOverTheSameEvidence() {
+    // auto takes the grouping candidate's patch graph instead of building it again: it must be
+    // exactly what evidence() builds, and only the default patch graph may be taken.
+    const Scan scan = render(kOccludedBox);
+    const auto& model = grouping::defaultModel();
+    const ParameterSet defaults("grouping", grouping::groupingSchema());
+    QVERIFY(grouping::defaultPatchGraph(defaults));
+    grouping::Evidence handed;
+    const Segmentation with = grouping::segment(scan, defaults, model, nullptr, &handed);
+    const Segmentation without = grouping::segment(scan, defaults, model);
+    QVERIFY(with.labels == without.labels);
+    const grouping::Evidence built = grouping::evidence(scan, model);
+    QVERIFY(!built.probability.empty());
+    QVERIFY(handed.probability == built.probability);
+    QCOMPARE(handed.graph.pairs.size(), built.graph.pairs.size());
+    QCOMPARE(handed.graph.patches.size(), built.graph.patches.size());
+    QCOMPARE(grouping::agreement(handed, with), grouping::agreement(built, with));
+    for (const char* change : {"patch_colour=25", "leaf_size=0.008"}) {
+      ParameterSet p = defaults;
+      p.assign(grouping::groupingSchema(), change);
+      QVERIFY2(!grouping::defaultPatchGraph(p), change);
+    }
+    ParameterSet stop = defaults;
+    stop.assign(grouping::groupingSchema(), "stop_probability=0.6");
+    QVERIFY2(grouping::defaultPatchGraph(stop), "the stopping probability does not change the patch graph");
+  }
+
   void trainingIsReproducible_data() {
     QTest::addColumn<QString>("backend");
     for (const auto& b : grouping::classifierBackends()) QTest::newRow(b.c_str()) << QString::fromStdString(b);
