@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench bench-live screenshots model grouping-model auto-chooser crossval package package-check clean fuzz sanitize robustness
+.PHONY: all deps configure build run test bench bench-live bench-scaling screenshots model grouping-model auto-chooser crossval package package-check clean fuzz sanitize robustness
 
 # The default recognition model ships in resources/models (generated, committed): `make run`
 # opens the window without training. `make model` retrains it from its recipe
@@ -53,6 +53,11 @@ grouping-model: build
 
 bench: build
 	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+
+# How each algorithm's time grows with the input (README "Costs that scale"): the default tabletop
+# scene from the virtual Kinect at 160x120 .. 1280x960 and, at 640x480, voxel sizes 2 cm .. 5 mm.
+bench-scaling: build
+	$(BUILD_DIR)/app/rasor-cli bench --scaling scenes/tabletop/default.json --repeat 3
 
 # The live-view benchmark of the README (GUI section): the recorded stream and a 30-frame
 # virtual-Kinect scene (rendered here into the build folder, never committed), each with cbs and

@@ -5,8 +5,10 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/experiments/bench.h"
+#include "core/experiments/scaling.h"
 
 namespace rasor::cli {
 
@@ -34,11 +36,27 @@ class StderrProgress : public ProgressSink {
 void addBenchCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("bench", "Time algorithms and PCL baselines on the same scans (median/min ms, "
                                           "per stage, quality when ground truth exists)");
-  static std::string input, params_dir;
-  static std::vector<std::string> algorithms;
-  static int repeat = 3, baseline_limit = 0;
+  static std::string input, params_dir, scaling;
+  static std::vector<std::string> algorithms, assignments;
+  static std::vector<int> widths;
+  static std::vector<double> leaves;
+  static int repeat = 3, baseline_limit = 0, scaling_scans = 2;
   static bool as_json = false, quiet = false;
-  cmd->add_option("-i,--input", input, "Scan file (PCD/PLY) or folder of scans")->required();
+  const ScalingOptions scaling_defaults;
+  widths = scaling_defaults.widths;
+  leaves = scaling_defaults.leaves;
+  auto* input_opt = cmd->add_option("-i,--input", input, "Scan file (PCD/PLY) or folder of scans");
+  auto* scaling_opt =
+      cmd->add_option("--scaling", scaling,
+                      "Instead of --input: render this scene description with the virtual Kinect at every --widths "
+                      "image size and, at 640x480, every --leaves voxel size, and fit how each algorithm's time grows");
+  input_opt->excludes(scaling_opt);
+  cmd->add_option("--widths", widths, "Image widths for --scaling (4:3)")->delimiter(',')->capture_default_str();
+  cmd->add_option("--leaves", leaves, "Voxel sizes (m) for --scaling at 640x480")->delimiter(',')->capture_default_str();
+  cmd->add_option("--scaling-scans", scaling_scans, "Scans of the scene per --scaling setting")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--set", assignments, "key=value for every algorithm that has the parameter (repeatable)");
   cmd->add_option("-a,--algorithms", algorithms,
                   "Comma-separated algorithm and baseline names (default: all registered algorithms and "
                   "pcl-euclidean, pcl-rgrgb, pcl-rgrgb-full, pcl-lccp)")
@@ -52,11 +70,31 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_flag("--json", as_json, "Print the full report as JSON");
   cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
   cmd->callback([] {
+    if (input.empty() == scaling.empty()) throw ParameterError("bench", "--input/--scaling", "give exactly one of them");
+    if (!scaling.empty()) {
+      if (!params_dir.empty() || !assignments.empty())
+        throw ParameterError("bench", "--scaling", "runs every algorithm with its defaults; --params-dir and --set do not apply");
+      ScalingOptions so;
+      so.scene = scaling;
+      so.algorithms = resolveBenchAlgorithms(algorithms);
+      so.repeat = repeat;
+      so.scans = scaling_scans;
+      so.widths = widths;
+      so.leaves = leaves;
+      StderrProgress progress;
+      const ScalingReport report = runScaling(so, quiet ? nullptr : &progress);
+      if (as_json)
+        std::cout << toJson(report).dump(2) << "\n";
+      else
+        std::cout << formatScalingTable(report);
+      return;
+    }
     BenchOptions options;
     options.algorithms = resolveBenchAlgorithms(algorithms);  // unknown names fail before loading
     options.repeat = repeat;
     options.params_dir = params_dir;
     options.baseline_limit = baseline_limit;
+    options.assignments = assignments;
     const auto files = listScanFiles(input);
     Stopwatch load;
     std::vector<Scan> scans;

@@ -156,12 +156,26 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
           job.params_source = file.string();
         }
       }
+      for (const std::string& a : options.assignments) {
+        const std::string key = a.substr(0, a.find('='));
+        if (job.segmenter->schema().find(key)) {
+          job.params.assign(job.segmenter->schema(), a, "bench --set");
+          job.params_source += " + " + a;
+        }
+      }
       job.scans = scans.size();
     } else {
       job.scans = report.baseline_limit > 0 ? std::min<std::size_t>(scans.size(), report.baseline_limit) : scans.size();
     }
     total_runs += job.scans * static_cast<std::size_t>(report.repeat);
     jobs.push_back(std::move(job));
+  }
+
+  for (const std::string& a : options.assignments) {
+    const std::string key = a.substr(0, a.find('='));
+    bool used = false;
+    for (const auto& job : jobs) used = used || (job.segmenter && job.segmenter->schema().find(key));
+    if (!used) throw ParameterError("bench --set", key, "no requested algorithm has this parameter");
   }
 
   std::vector<std::string> scan_names;

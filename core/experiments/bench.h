@@ -23,6 +23,9 @@ struct BenchOptions {
   std::string params_dir;
   /// Baselines run only on the first N scans (0 = all): pcl-rgrgb-full takes about a second a scan.
   int baseline_limit = 0;
+  /// "key=value" assignments (as `--set`), applied after the parameter-set file to every RASOR
+  /// algorithm whose schema has the key; ParameterError when no requested algorithm has it.
+  std::vector<std::string> assignments;
 };
 
 /// Median and minimum of one stage (ms). Median over scans of the per-scan median over repeats.

@@ -165,6 +165,65 @@ class TestBench : public QObject {
     QVERIFY2(lines[0].contains("euclidean.json") && lines[0].contains("cluster_tolerance"), qPrintable(lines[0]));
   }
 
+  void setAppliesToEveryAlgorithmWithTheKey() {
+    const std::string scan = writeSyntheticScan();
+    // Without plane removal the table is one more object (as with the parameter-set file above);
+    // cbs has no such key and keeps its defaults.
+    Run r = cli({"bench", "--input", QString::fromStdString(scan), "--algorithms", "euclidean,cbs", "--repeat", "1",
+                 "--set", "remove_plane=false", "--json", "-q"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const auto j = nlohmann::json::parse(r.out.toStdString());
+    QCOMPARE(j["algorithms"][0]["params"].get<std::string>(), std::string("defaults + remove_plane=false"));
+    QVERIFY(j["algorithms"][0]["quality"]["overlap_f"].get<double>() < 0.8);
+    QCOMPARE(j["algorithms"][1]["params"].get<std::string>(), std::string("defaults"));
+
+    r = cli({"bench", "--input", QString::fromStdString(scan), "--algorithms", "cbs", "--set", "remove_plane=false"});
+    QVERIFY(r.code > 0);
+    QVERIFY2(r.err.contains("remove_plane") && r.err.trimmed().split('\n').size() == 1, qPrintable(r.err));
+    r = cli({"bench", "--input", QString::fromStdString(scan), "--algorithms", "euclidean", "--set", "leaf_size=7"});
+    QVERIFY(r.code > 0);
+    QVERIFY2(r.err.contains("leaf_size"), qPrintable(r.err));
+  }
+
+  void scalingFitsExponentsOnTheVirtualKinect() {
+    const QString scene = QString::fromStdString(rasor::sourceDir() + "/scenes/tabletop/default.json");
+    Run r = cli({"bench", "--scaling", scene, "--algorithms", "euclidean", "--widths", "80,160,320", "--leaves", "0.02,0.01",
+                 "--scaling-scans", "1", "--repeat", "1", "--json", "-q"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const auto j = nlohmann::json::parse(r.out.toStdString());
+    QCOMPARE(j["series"].size(), std::size_t(2));
+    const auto& px = j["series"][0];
+    QCOMPARE(px["axis"].get<std::string>(), std::string("pixels"));
+    QCOMPARE(px["points"].size(), std::size_t(3));
+    QCOMPARE(px["points"][1]["setting"].get<std::string>(), std::string("160x120"));
+    // Each doubling of the width gives about four times the valid points: the same view, sampled finer.
+    for (int k = 1; k < 3; ++k) {
+      const double ratio = px["points"][k]["points"].get<double>() / px["points"][k - 1]["points"].get<double>();
+      QVERIFY2(ratio > 3.3 && ratio < 4.7, qPrintable(QString("points ratio %1").arg(ratio)));
+    }
+    QVERIFY(std::isfinite(px["exponent"].get<double>()));
+    QVERIFY(px["stage_exponents"].contains("preprocess"));
+    const auto& leaf = j["series"][1];
+    QCOMPARE(leaf["axis"].get<std::string>(), std::string("leaf"));
+    // Half the voxel edge: three to four times the voxels of a surface.
+    const double vr = leaf["points"][1]["voxels"].get<double>() / leaf["points"][0]["voxels"].get<double>();
+    QVERIFY2(vr > 2.5 && vr < 4.5, qPrintable(QString("voxel ratio %1").arg(vr)));
+    QVERIFY(finitePositive(leaf["points"][1]["median_ms"]));
+
+    r = cli({"bench", "--scaling", scene, "--algorithms", "euclidean", "--widths", "8"});
+    QVERIFY(r.code > 0);
+    QVERIFY2(r.err.contains("8") && r.err.contains("width"), qPrintable(r.err));
+    r = cli({"bench", "--scaling", scene, "--algorithms", "euclidean", "--leaves", "0.5"});
+    QVERIFY(r.code > 0);
+    QVERIFY2(r.err.contains("leaf_size"), qPrintable(r.err));
+    r = cli({"bench", "--scaling", "/nonexistent/scene.json", "--algorithms", "euclidean"});
+    QVERIFY(r.code > 0);
+    QVERIFY2(r.err.contains("/nonexistent/scene.json"), qPrintable(r.err));
+    r = cli({"bench", "--algorithms", "euclidean"});
+    QVERIFY(r.code > 0);
+    QVERIFY2(r.err.contains("--input"), qPrintable(r.err));
+  }
+
   void unknownAlgorithmAndMissingInput() {
     const std::string scan = writeSyntheticScan();
     Run r = cli({"bench", "--input", QString::fromStdString(scan), "--algorithms", "euclidean,nosuchalgo"});
