@@ -218,6 +218,8 @@ void addBenchRecognitionCommand(CLI::App& app) {
       const std::size_t n = std::min(full.size(), std::size_t(timing_descriptors) - timing.size());
       timing.views.insert(timing.views.end(), full.views.begin(), full.views.begin() + n);
       timing.histograms.insert(timing.histograms.end(), full.histograms.begin(), full.histograms.begin() + n * kVfhBins);
+      if (full.has_colour)
+        timing.colours.insert(timing.colours.end(), full.colours.begin(), full.colours.begin() + n * kColourBins);
     }
     timing.buildScanIndex();
 

@@ -129,6 +129,11 @@ Recognition recognizeDescriptor(const VfhModel& model, const ClusterDescriptor& 
     return r;
   }
   const bool use_colour = params.colour && model.has_colour;
+  // A model assembled in memory (tiled, merged) must carry one colour row per view: load() checks
+  // files, nothing else would stop a read past the rows.
+  if (use_colour && model.colours.size() != model.size() * kColourBins)
+    throw Error("recognition model", "colours",
+                std::to_string(model.colours.size() / kColourBins) + " colour rows for " + std::to_string(model.size()) + " views");
   const auto nn = nearestDescriptors(model, d.hist, params.k);
   struct Candidate {
     int view = -1;

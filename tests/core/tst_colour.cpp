@@ -226,6 +226,26 @@ class TestColour : public QObject {
     QVERIFY2(named_without_colour >= n - 1, qPrintable(QString("%1 of %2").arg(named_without_colour).arg(n)));
   }
 
+  void viewsWithoutColourRowsAreAnError() {
+    // A model extended in memory (the timing model of bench-recognition tiles its views) once kept
+    // fewer colour rows than views, and recognition read past them (ASan, make sanitize).
+    VfhModel tiled = model_;
+    tiled.views.insert(tiled.views.end(), model_.views.begin(), model_.views.end());
+    tiled.histograms.insert(tiled.histograms.end(), model_.histograms.begin(), model_.histograms.end());
+    tiled.buildScanIndex();
+    try {
+      recognizeDescriptor(tiled, box_[0], {});
+      QFAIL("no error for a model with fewer colour rows than views");
+    } catch (const Error& e) {
+      QVERIFY2(std::string(e.what()).find("colour rows") != std::string::npos, e.what());
+    }
+    RecognitionParams off;
+    off.colour = false;
+    QCOMPARE(recognizeDescriptor(tiled, box_[0], off).name, recognizeDescriptor(model_, box_[0], off).name);
+    tiled.colours.insert(tiled.colours.end(), model_.colours.begin(), model_.colours.end());
+    QCOMPARE(recognizeDescriptor(tiled, box_[0], {}).name, recognizeDescriptor(model_, box_[0], {}).name);
+  }
+
   void colourRoundTripAndFormatTwo() {
     const std::string path = test::outputPath("colour_model.vfh");
     model_.save(path);
