@@ -150,6 +150,7 @@ CloudView::CloudView(QWidget* parent) : QOpenGLWidget(parent) {
 }
 
 CloudView::~CloudView() {
+  QObject::disconnect(context_release_);
   makeCurrent();
   releaseGl();
   doneCurrent();
@@ -194,7 +195,8 @@ void CloudView::initializeGL() {
   window_->OpenGLInitContext();
   window_->GetState()->vtkglDepthFunc(GL_LEQUAL);
   ready_ = true;
-  connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
+  QObject::disconnect(context_release_);
+  context_release_ = connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
     makeCurrent();
     releaseGl();
     doneCurrent();

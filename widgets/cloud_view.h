@@ -239,6 +239,9 @@ class CloudView : public QOpenGLWidget {
   bool has_scan_ = false;
   bool showing_labels_ = false;
   bool ready_ = false;
+  /// Releases VTK's GL resources when Qt destroys the context (re-parenting); dropped first in the
+  /// destructor, because QOpenGLWidget's destructor destroys the context after this object is gone.
+  QMetaObject::Connection context_release_;
   bool finish_each_frame_ = false;
   bool in_paint_ = false;
   /// True from resetCamera() until the user moves the camera.
