@@ -97,7 +97,8 @@ double fittedExponent(const std::vector<double>& x, const std::vector<double>& y
 ScalingReport runScaling(const ScalingOptions& options, ProgressSink* progress) {
   for (int w : options.widths)
     if (w < 16 || w > 4096) throw ParameterError("bench --scaling", "widths", "image width " + std::to_string(w) + " is outside 16..4096");
-  const ParameterSpec* leaf_spec = preprocessBinding().schema().find("leaf_size");
+  const ParameterSchema preprocess_schema = preprocessBinding().schema();  // find() points into it
+  const ParameterSpec* leaf_spec = preprocess_schema.find("leaf_size");
   for (double l : options.leaves)
     if (!(l > 0) || (leaf_spec && (l < leaf_spec->min || l > leaf_spec->max)))
       throw ParameterError("bench --scaling", "leaf_size", fmt("%g m is outside the voxel size's range", l));
