@@ -45,12 +45,10 @@ void addBenchCommand(CLI::App& app) {
   const ScalingOptions scaling_defaults;
   widths = scaling_defaults.widths;
   leaves = scaling_defaults.leaves;
-  auto* input_opt = cmd->add_option("-i,--input", input, "Scan file (PCD/PLY) or folder of scans");
-  auto* scaling_opt =
-      cmd->add_option("--scaling", scaling,
-                      "Instead of --input: render this scene description with the virtual Kinect at every --widths "
-                      "image size and, at 640x480, every --leaves voxel size, and fit how each algorithm's time grows");
-  input_opt->excludes(scaling_opt);
+  cmd->add_option("-i,--input", input, "Scan file (PCD/PLY) or folder of scans");
+  cmd->add_option("--scaling", scaling,
+                  "Instead of --input: render this scene description with the virtual Kinect at every --widths "
+                  "image size and, at 640x480, every --leaves voxel size, and fit how each algorithm's time grows");
   cmd->add_option("--widths", widths, "Image widths for --scaling (4:3)")->delimiter(',')->capture_default_str();
   cmd->add_option("--leaves", leaves, "Voxel sizes (m) for --scaling at 640x480")->delimiter(',')->capture_default_str();
   cmd->add_option("--scaling-scans", scaling_scans, "Scans of the scene per --scaling setting")

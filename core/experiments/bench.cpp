@@ -34,15 +34,12 @@ double median(std::vector<double> v) {
 }
 
 
+/// The key of a "key=value" assignment.
+std::string assignmentKey(const std::string& a) { return a.substr(0, a.find('=')); }
+
 std::string scanName(const Scan& s, std::size_t index) {
   if (s.source.empty()) return "scan" + std::to_string(index);
   return fs::path(s.source).stem().string();
-}
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
 }
 
 /// "3.2 ms" style with precision that suits the magnitude.
@@ -54,11 +51,6 @@ std::string ratioText(const BenchRatio& r) {
   const std::string times = fixed(f, f < 10 ? 1 : 0) + "x";
   return r.algorithm + " vs " + r.baseline + ": " + times + (r.speedup >= 1 ? " faster" : " slower") + " (" +
          ms(r.algorithm_ms) + " ms vs " + ms(r.baseline_ms) + " ms median, " + std::to_string(r.scans) + " scan(s))";
-}
-
-std::string pad(const std::string& s, std::size_t w, bool right = false) {
-  if (s.size() >= w) return s;
-  return right ? std::string(w - s.size(), ' ') + s : s + std::string(w - s.size(), ' ');
 }
 
 }  // namespace
@@ -157,8 +149,7 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
         }
       }
       for (const std::string& a : options.assignments) {
-        const std::string key = a.substr(0, a.find('='));
-        if (job.segmenter->schema().find(key)) {
+        if (job.segmenter->schema().find(assignmentKey(a))) {
           job.params.assign(job.segmenter->schema(), a, "bench --set");
           job.params_source += " + " + a;
         }
@@ -172,7 +163,7 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
   }
 
   for (const std::string& a : options.assignments) {
-    const std::string key = a.substr(0, a.find('='));
+    const std::string key = assignmentKey(a);
     bool used = false;
     for (const auto& job : jobs) used = used || (job.segmenter && job.segmenter->schema().find(key));
     if (!used) throw ParameterError("bench --set", key, "no requested algorithm has this parameter");

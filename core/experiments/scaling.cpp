@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/common/error.h"
+#include "core/common/strings.h"
 #include "core/preprocess/preprocess.h"
 #include "core/segmentation/segmenter.h"
 #include "core/synth/scene_description.h"
@@ -34,15 +35,11 @@ synth::SceneDescription atWidth(const synth::SceneDescription& base, int width) 
   return d;
 }
 
-std::string fmt(const char* f, double v) {
+/// Shortest "%g" text of `v` with up to `digits` significant digits (setting names, assignments).
+std::string general(double v, int digits = 6) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
-}
-
-std::string padTo(std::string s, std::size_t w, bool right = false) {
-  if (s.size() >= w) return s + " ";
-  return right ? std::string(w - s.size(), ' ') + s : s + std::string(w - s.size(), ' ');
 }
 
 /// Mean valid points and voxels of `scans` preprocessed with the default crop and `leaf`.
@@ -98,10 +95,11 @@ ScalingReport runScaling(const ScalingOptions& options, ProgressSink* progress) 
   for (int w : options.widths)
     if (w < 16 || w > 4096) throw ParameterError("bench --scaling", "widths", "image width " + std::to_string(w) + " is outside 16..4096");
   const ParameterSchema preprocess_schema = preprocessBinding().schema();  // find() points into it
-  const ParameterSpec* leaf_spec = preprocess_schema.find("leaf_size");
-  for (double l : options.leaves)
-    if (!(l > 0) || (leaf_spec && (l < leaf_spec->min || l > leaf_spec->max)))
-      throw ParameterError("bench --scaling", "leaf_size", fmt("%g m is outside the voxel size's range", l));
+  for (double l : options.leaves) {
+    // Checked before minutes of rendering; 0 (no voxel grid) is no point on the voxel axis.
+    if (!(l > 0)) throw ParameterError("bench --scaling", "leaf_size", general(l) + " m: the voxel axis needs sizes above 0");
+    preprocess_schema.validate(*preprocess_schema.find("leaf_size"), l, "bench --scaling");
+  }
   if (options.scans < 1) throw ParameterError("bench --scaling", "scans", "at least one scan per setting");
   const auto names = resolveBenchAlgorithms(options.algorithms);
   const auto base = synth::loadSceneDescription(options.scene);
@@ -116,7 +114,7 @@ ScalingReport runScaling(const ScalingOptions& options, ProgressSink* progress) 
     const int h = static_cast<int>(std::lround(base->sensor.height * double(w) / base->sensor.width));
     settings.push_back({"pixels", std::to_string(w) + "x" + std::to_string(h), w, 0});
   }
-  for (double l : options.leaves) settings.push_back({"leaf", fmt("leaf %g m", l), base->sensor.width, l});
+  for (double l : options.leaves) settings.push_back({"leaf", "leaf " + general(l) + " m", base->sensor.width, l});
 
   ScalingReport report;
   report.scene = options.scene;
@@ -140,7 +138,7 @@ ScalingReport runScaling(const ScalingOptions& options, ProgressSink* progress) 
       for (const auto& n : names)
         if (SegmenterRegistry::instance().find(n)) bo.algorithms.push_back(n);
       if (bo.algorithms.empty()) continue;
-      bo.assignments.push_back("leaf_size=" + fmt("%.17g", st.leaf));
+      bo.assignments.push_back("leaf_size=" + general(st.leaf, 17));
     } else {
       bo.algorithms = names;
     }
@@ -191,22 +189,22 @@ std::string formatScalingTable(const ScalingReport& r) {
       if (s.axis != axis) continue;
       if (!header) {
         os << "\n"
-           << padTo("algorithm", 16) << padTo("setting", 16) << padTo("points", 9, true) << padTo("voxels", 9, true)
-           << padTo("median ms", 11, true) << padTo("peak MB", 9, true) << "\n";
+           << pad("algorithm", 16) << pad("setting", 16) << pad("points", 9, true) << pad("voxels", 9, true)
+           << pad("median ms", 11, true) << pad("peak MB", 9, true) << "\n";
         header = true;
       }
       for (const auto& p : s.points)
-        os << padTo(s.algorithm, 16) << padTo(p.setting, 16) << padTo(fmt("%.0f", p.points), 9, true)
-           << padTo(fmt("%.0f", p.voxels), 9, true) << padTo(fmt("%.2f", p.median_ms), 11, true)
-           << padTo(fmt("%.1f", p.peak_mb), 9, true) << "\n";
+        os << pad(s.algorithm, 16) << pad(p.setting, 16) << pad(fixed(p.points, 0), 9, true)
+           << pad(fixed(p.voxels, 0), 9, true) << pad(fixed(p.median_ms, 2), 11, true)
+           << pad(fixed(p.peak_mb, 1), 9, true) << "\n";
     }
     if (!header) continue;
     os << "\nexponents over " << (axis == std::string("pixels") ? "input points (image sizes)" : "voxels (voxel sizes)")
        << ":\n";
     for (const auto& s : r.series) {
       if (s.axis != axis) continue;
-      os << "  " << padTo(s.algorithm, 16) << "total " << fmt("%.2f", s.exponent);
-      for (const auto& [stage, b] : s.stage_exponents) os << " | " << stage << " " << fmt("%.2f", b);
+      os << "  " << pad(s.algorithm, 16) << "total " << fixed(s.exponent, 2);
+      for (const auto& [stage, b] : s.stage_exponents) os << " | " << stage << " " << fixed(b, 2);
       os << "\n";
     }
   }

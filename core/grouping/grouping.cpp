@@ -186,7 +186,7 @@ Evidence evidence(const Scan& scan, const Model& model, const ParameterSet* para
 }
 
 bool defaultPatchGraph(const ParameterSet& params) {
-  const ParameterSet defaults("grouping", groupingSchema());
+  static const ParameterSet defaults("grouping", groupingSchema());  // asked once per auto run
   for (const auto& specs : {patchSpecs(), preprocessSpecs()})
     for (const ParameterSpec& spec : specs)
       if (!(params.value(spec.key) == defaults.value(spec.key))) return false;

@@ -17,6 +17,7 @@
 
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/strings.h"
 #include "core/common/timer.h"
 #include "core/io/scene.h"
 #include "core/preprocess/preprocess.h"
@@ -384,12 +385,6 @@ class GroupingMethod : public ProtocolMethod {
 };
 #endif
 
-std::string fixed(double v, int digits = 3) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 }  // namespace
 
 std::vector<std::string> protocolMethodNames() {
@@ -670,10 +665,6 @@ nlohmann::json CrossvalReport::toJson() const {
 
 std::string CrossvalReport::table() const {
   std::ostringstream o;
-  auto pad = [](std::string s, std::size_t w) {
-    if (s.size() < w) s += std::string(w - s.size(), ' ');
-    return s;
-  };
   std::size_t mw = 13;  // method names such as auto-scene:opencv-knn are longer
   for (const auto& m : methods) mw = std::max(mw, m.method.size() + 1);
   o << pad("method", mw);
@@ -688,12 +679,12 @@ std::string CrossvalReport::table() const {
   o << "\n";
   for (const auto& m : methods) {
     o << pad(m.method, mw);
-    for (const auto& f : m.folds) o << pad(fixed(f.mean.f) + " " + fixed(f.mean.p75), 15);
-    o << pad(fixed(m.mean.f) + " " + fixed(m.mean.p75), 15);
-    if (m.has_scenes) o << fixed(m.scenes_f);
+    for (const auto& f : m.folds) o << pad(fixed(f.mean.f, 3) + " " + fixed(f.mean.p75, 3), 15);
+    o << pad(fixed(m.mean.f, 3) + " " + fixed(m.mean.p75, 3), 15);
+    if (m.has_scenes) o << fixed(m.scenes_f, 3);
     o << "\n";
   }
-  if (oracle_f > 0) o << "oracle of auto's candidates (per scan best, not a method): F " << fixed(oracle_f) << "\n";
+  if (oracle_f > 0) o << "oracle of auto's candidates (per scan best, not a method): F " << fixed(oracle_f, 3) << "\n";
   o << "\nchosen inside each fold:\n";
   for (const auto& m : methods) {
     o << "  " << pad(m.method, mw);
