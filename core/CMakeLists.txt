@@ -5,6 +5,12 @@
 include(GNUInstallDirs)
 set(RASOR_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/rasor)
 set(RASOR_INSTALL_DATADIR ${RASOR_INSTALL_DATADIR} PARENT_SCOPE)
+# Run-time plugins (widgets/charts/charts_plugin.cpp): built into one folder of the build tree,
+# installed under the library folder.
+set(RASOR_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/rasor)
+set(RASOR_INSTALL_PLUGINDIR ${RASOR_INSTALL_PLUGINDIR} PARENT_SCOPE)
+set(RASOR_BUILD_PLUGINDIR ${CMAKE_BINARY_DIR}/plugins)
+set(RASOR_BUILD_PLUGINDIR ${RASOR_BUILD_PLUGINDIR} PARENT_SCOPE)
 # The checkout's path goes into one generated file, not into every unit's command line.
 configure_file(common/build_info.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp @ONLY)
 

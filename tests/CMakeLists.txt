@@ -73,6 +73,10 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -DBINARIES=$<TARGET_FILE:rasor>\;$<TARGET_FILE:rasor-cli>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
+# rasor-cli starts without Qt (charts are a plugin) and without PCL's I/O module.
+add_test(NAME cli_libraries COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:rasor-cli> "-DFORBIDDEN=Qt"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli_libraries.cmake)
+set_tests_properties(cli_libraries PROPERTIES LABELS "cli")
 
 # The declared module graph of core/ (core/modules.txt): fails on any include in core/ that runs
 # against it (issue 15, item 4). Reads the sources only, so it needs no build.

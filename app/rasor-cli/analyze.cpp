@@ -1,6 +1,6 @@
 // rasor-cli analyze: score matrices, performance profiles, voting, generic parameter sets and the
 // combined profile of one or more sweep results folders (core/experiments/analysis.h), with CSV,
-// JSON and PNG/SVG charts (widgets/charts, rendered offscreen).
+// JSON and PNG/SVG charts (widgets/charts, rendered offscreen by the chart plugin).
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -8,7 +8,7 @@
 #include "app/rasor-cli/commands.h"
 #include "core/common/atomic_file.h"
 #include "core/experiments/analysis.h"
-#include "widgets/charts/sweep_charts.h"
+#include "app/rasor-cli/charts_loader.h"
 
 namespace rasor::cli {
 
@@ -82,8 +82,8 @@ void addAnalyzeCommand(CLI::App& app) {
                       {"max_sets", options.generic.max_sets}, {"cover_percent", options.generic.cover_percent}};
     writeFileAtomic((fs::path(out_dir) / "analysis.json").string(), all.dump(2) + "\n");
     if (!no_charts) {
-      const auto bases = charts::exportAnalysisCharts(analyses, combined.get(), options.vote, QString::fromStdString(out_dir));
-      for (const auto& b : bases) std::cout << "chart " << b.toStdString() << ".png/.svg\n";
+      const auto bases = exportAnalysisCharts(analyses, combined.get(), options.vote, out_dir);
+      for (const auto& b : bases) std::cout << "chart " << b << ".png/.svg\n";
     }
     std::cout << "analysis written to " << out_dir << "\n";
   });

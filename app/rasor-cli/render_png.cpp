@@ -1,14 +1,14 @@
 // rasor-cli render-png: one scan of a scene as a colour PNG (README pictures). Invalid depth is
-// drawn black, so the Kinect's shadows and dropouts show. Uses VTK's PNG writer (core has none).
-#include <vtkImageData.h>
-#include <vtkNew.h>
-#include <vtkPNGWriter.h>
-
+// drawn black, so the Kinect's shadows and dropouts show. libpng through core/io, so the CLI
+// loads no VTK for it.
 #include <cmath>
+#include <cstdint>
 #include <iostream>
+#include <vector>
 
 #include "app/rasor-cli/commands.h"
 #include "core/common/error.h"
+#include "core/io/label_export.h"
 #include "core/io/scene.h"
 
 namespace rasor::cli {
@@ -26,25 +26,15 @@ void addRenderPngCommand(CLI::App& app) {
     const Scan s = scene.scan(std::size_t(index));
     if (!s.organized()) throw FormatError(s.source.empty() ? scene_path : s.source, "", "scan is not organized: no image to write");
     const int w = int(s.cloud->width), h = int(s.cloud->height);
-    vtkNew<vtkImageData> img;
-    img->SetDimensions(w, h, 1);
-    img->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
-    auto* px = static_cast<unsigned char*>(img->GetScalarPointer());
-    for (int v = 0; v < h; ++v)
-      for (int u = 0; u < w; ++u) {
-        const PointT& p = (*s.cloud)[std::size_t(v) * std::size_t(w) + std::size_t(u)];
-        // VTK images start at the bottom row.
-        unsigned char* q = px + 3 * (std::size_t(h - 1 - v) * std::size_t(w) + std::size_t(u));
-        const bool ok = std::isfinite(p.z);
-        q[0] = ok ? p.r : 0;
-        q[1] = ok ? p.g : 0;
-        q[2] = ok ? p.b : 0;
-      }
-    vtkNew<vtkPNGWriter> writer;
-    writer->SetFileName(out.c_str());
-    writer->SetInputData(img);
-    writer->Write();
-    if (writer->GetErrorCode() != 0) throw IoError(out, "", "cannot write PNG");
+    std::vector<std::uint8_t> rgb(std::size_t(w) * std::size_t(h) * 3);
+    for (std::size_t i = 0; i < s.cloud->size(); ++i) {
+      const PointT& p = (*s.cloud)[i];
+      const bool ok = std::isfinite(p.z);
+      rgb[3 * i] = ok ? p.r : 0;
+      rgb[3 * i + 1] = ok ? p.g : 0;
+      rgb[3 * i + 2] = ok ? p.b : 0;
+    }
+    saveRgbPng(out, rgb, std::uint32_t(w), std::uint32_t(h));
     std::cout << out << ": " << w << "x" << h << " scan " << index << " of " << scene.name << "\n";
   });
 }

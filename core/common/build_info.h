@@ -15,4 +15,9 @@ const std::string& sourceDir();
 /// `PREFIX/bin` of an installation (the Debian package, `cmake --install`); else the source tree.
 const std::string& resourceRoot();
 
+/// Folder of the run-time plugins (the chart exporter, which needs Qt, loaded only by the
+/// commands that draw charts): `$RASOR_PLUGIN_DIR` when set; else `PREFIX/<libdir>/rasor` of an
+/// installation; else the build tree's `plugins/` folder.
+const std::string& pluginDir();
+
 }  // namespace rasor

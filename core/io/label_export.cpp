@@ -20,6 +20,25 @@ void put(std::string& out, T v) {
   out.append(b, sizeof(T));
 }
 
+/// Encodes with libpng's simplified API into memory, then writes atomically: a failed encode
+/// leaves no half-written file.
+void writePng(const std::string& path, const void* pixels, std::uint32_t width, std::uint32_t height, std::uint32_t format) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  image.width = width;
+  image.height = height;
+  image.format = format;
+  png_alloc_size_t size = 0;
+  if (!png_image_write_get_memory_size(image, size, 0, pixels, 0, nullptr))
+    throw IoError(path, "", std::string("PNG encoding failed: ") + image.message);
+  std::string bytes(size, '\0');
+  if (!png_image_write_to_memory(&image, bytes.data(), &size, 0, pixels, 0, nullptr))
+    throw IoError(path, "", std::string("PNG encoding failed: ") + image.message);
+  bytes.resize(size);
+  writeFileAtomic(path, bytes);
+}
+
 }  // namespace
 
 void saveLabelledPly(const std::string& path, const Cloud& cloud, const std::vector<LabelField>& fields) {
@@ -60,20 +79,14 @@ void saveLabelPng(const std::string& path, const std::vector<std::uint32_t>& lab
     if (labels[i] > 65535) throw Error(path, "", "label " + std::to_string(labels[i]) + " does not fit 16 bits");
     pixels[i] = static_cast<std::uint16_t>(labels[i]);
   }
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  image.width = width;
-  image.height = height;
-  image.format = PNG_FORMAT_LINEAR_Y;  // 16-bit gray, stored as is
-  png_alloc_size_t size = 0;
-  if (!png_image_write_get_memory_size(image, size, 0, pixels.data(), 0, nullptr))
-    throw IoError(path, "", std::string("PNG encoding failed: ") + image.message);
-  std::string bytes(size, '\0');
-  if (!png_image_write_to_memory(&image, bytes.data(), &size, 0, pixels.data(), 0, nullptr))
-    throw IoError(path, "", std::string("PNG encoding failed: ") + image.message);
-  bytes.resize(size);
-  writeFileAtomic(path, bytes);
+  writePng(path, pixels.data(), width, height, PNG_FORMAT_LINEAR_Y);  // 16-bit gray, stored as is
+}
+
+void saveRgbPng(const std::string& path, const std::vector<std::uint8_t>& rgb, std::uint32_t width, std::uint32_t height) {
+  if (width == 0 || height == 0 || static_cast<std::size_t>(width) * height * 3 != rgb.size())
+    throw Error(path, "", "an RGB image of " + std::to_string(width) + "x" + std::to_string(height) + " needs " +
+                              std::to_string(static_cast<std::size_t>(width) * height * 3) + " bytes, got " + std::to_string(rgb.size()));
+  writePng(path, rgb.data(), width, height, PNG_FORMAT_RGB);
 }
 
 }  // namespace rasor

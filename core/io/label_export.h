@@ -1,7 +1,9 @@
 #pragma once
 /// Segmentation results in the formats other tools read: PLY with per-vertex label fields
 /// (CloudCompare, MeshLab, Open3D) and a 16-bit label image (UOIS / mOSD style ground-truth PNGs).
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/io/scan.h"
 
@@ -17,5 +19,9 @@ void saveLabelledPly(const std::string& path, const Cloud& cloud, const std::vec
 /// cloud is not organized or an id exceeds 65535; IoError naming the file.
 void saveLabelPng(const std::string& path, const std::vector<std::uint32_t>& labels, std::uint32_t width,
                   std::uint32_t height);
+
+/// Writes an 8-bit RGB image (`rgb` row-major from the top row, 3 bytes per pixel) as PNG.
+/// Atomic; Error when the size does not match; IoError naming the file.
+void saveRgbPng(const std::string& path, const std::vector<std::uint8_t>& rgb, std::uint32_t width, std::uint32_t height);
 
 }  // namespace rasor

@@ -12,6 +12,7 @@
 
 #include "common/cli_runner.h"
 #include "common/testdata.h"
+#include "core/common/build_info.h"
 #include "core/io/scan.h"
 
 using namespace rasor;
@@ -89,6 +90,35 @@ class TestCliExport : public QObject {
       for (int x = 0; x < 640; ++x) differing += row[x] != labels[static_cast<std::size_t>(y) * 640 + x];
     }
     QCOMPARE(differing, std::size_t(0));
+  }
+
+  /// render-png writes the scan's own colours (libpng, no VTK) with invalid depth black, top row first.
+  void renderPngIsTheScanColour() {
+    const std::string scene = sourceDir() + "/scenes/tabletop/default.json";
+    const std::string png_path = dir_ + "/render.png";
+    const auto r = test::cli({"render-png", q(scene), "-o", q(png_path), "--scan", "1"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY(!fs::exists(dir_ + "/scan.pcd"));
+    // The same scan, rendered by synth into a folder.
+    const auto s = test::cli({"synth", q(scene), "-o", q(dir_ + "/synth"), "-n", "2"});
+    QVERIFY2(s.code == 0, qPrintable(s.err));
+    std::string pcd;
+    for (const auto& e : fs::directory_iterator(dir_ + "/synth"))
+      if (e.path().extension() == ".pcd" && (pcd.empty() || e.path().string() > pcd)) pcd = e.path().string();
+    QVERIFY(!pcd.empty());
+    const Scan scan = loadScan(pcd);
+    QImage png(q(png_path));
+    QCOMPARE(png.size(), QSize(int(scan.cloud->width), int(scan.cloud->height)));
+    std::size_t black = 0, wrong = 0;
+    for (std::size_t i = 0; i < scan.cloud->size(); ++i) {
+      const auto& p = (*scan.cloud)[i];
+      const QRgb c = png.pixel(int(i % scan.cloud->width), int(i / scan.cloud->width));
+      const bool valid = std::isfinite(p.z);
+      black += !valid;
+      wrong += valid ? (qRed(c) != p.r || qGreen(c) != p.g || qBlue(c) != p.b) : (c & 0xffffff) != 0;
+    }
+    QCOMPARE(wrong, std::size_t(0));
+    QVERIFY(black > 0 && black < scan.cloud->size() / 2);  // shadows and dropouts, mostly valid
   }
 
   void labelPngNeedsOrganizedCloud() {

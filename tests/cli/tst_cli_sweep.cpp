@@ -194,6 +194,23 @@ class TestCliSweep : public QObject {
     QVERIFY(q(readAll(ana + "/cbs-profiles.svg")).contains("score in % of the best set on the scene"));
   }
 
+  /// Charts come from a plugin: without it analyze names the missing file in one line and
+  /// --no-charts still writes everything else.
+  void analyzeWithoutChartPlugin() {
+    auto env = QProcessEnvironment::systemEnvironment();
+    env.insert("RASOR_PLUGIN_DIR", q(dir_ + "/no-plugins"));
+    const std::string ana = dir_ + "/analysis-noplugin";
+    Run r = cli({"analyze", q(dir_ + "/full"), "--out", q(ana)}, env);
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.find("no-plugins/librasor_charts_plugin.so") != std::string::npos &&
+                 r.err.find("chart plugin not found") != std::string::npos, r.err.c_str());
+    QCOMPARE(std::count(r.err.begin(), r.err.end(), '\n'), 1L);
+    r = cli({"analyze", q(dir_ + "/full"), "--out", q(ana), "--no-charts"}, env);
+    QVERIFY2(r.code == 0, r.err.c_str());
+    QVERIFY(fs::exists(ana + "/analysis.json"));
+    QVERIFY(!fs::exists(ana + "/cbs-heatmap.png"));
+  }
+
   /// The selector from the same two folders: leave-one-out figures, the file, and its use by
   /// `select` and `segment --selector`.
   void selectorEndToEnd() {
