@@ -12,6 +12,6 @@ target_link_libraries(rasor-cli PRIVATE rasor_core CLI11::CLI11 ${CMAKE_DL_LIBS}
 target_link_options(rasor-cli PRIVATE LINKER:--as-needed
   "LINKER:--export-dynamic-symbol=_ZN5rasor*" "LINKER:--export-dynamic-symbol=_ZNK5rasor*"
   "LINKER:--export-dynamic-symbol=_ZT?N5rasor*")
-add_dependencies(rasor-cli rasor_charts_plugin)
+add_dependencies(rasor-cli rasor_charts_plugin rasor_pcl_baselines)
 target_compile_options(rasor PRIVATE ${RASOR_WARNING_FLAGS})
 target_compile_options(rasor-cli PRIVATE ${RASOR_WARNING_FLAGS})

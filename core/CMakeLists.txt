@@ -39,6 +39,7 @@ set(RASOR_MODULES ${RASOR_MODULES} PARENT_SCOPE)  # for the ctest module_links (
 foreach(module IN LISTS RASOR_MODULES)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.h)
+  list(FILTER sources EXCLUDE REGEX "/experiments/pcl_baselines\\.cpp$")  # a plugin, below
   add_library(rasor_${module} STATIC ${sources})
   target_compile_options(rasor_${module} PRIVATE ${RASOR_WARNING_FLAGS})
   foreach(dep IN LISTS RASOR_MODULE_DEPS_${module})
@@ -74,8 +75,20 @@ target_link_libraries(rasor_sensors PRIVATE ${PCL_IO_LIBRARIES})
 target_link_libraries(rasor_segmentation PRIVATE ${PCL_SEGMENTATION_LIBRARIES} ${PCL_OCTREE_LIBRARIES})
 target_link_libraries(rasor_recognition PRIVATE ${PCL_FEATURES_LIBRARIES} ${PCL_SEARCH_LIBRARIES})
 target_link_libraries(rasor_experiments PRIVATE ${PCL_FILTERS_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
-  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SURFACE_LIBRARIES}
-  SQLite::SQLite3)
+  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} SQLite::SQLite3)
+target_link_libraries(rasor_common PUBLIC ${CMAKE_DL_LIBS})  # common/plugin.cpp
+
+# The PCL baselines of `bench` (experiments/baselines.h) are a plugin: PCL's surface module links
+# VTK, and only `bench` needs it. Like the chart plugin it links no core library; the core
+# functions it calls resolve against the program that loads it (rasor-cli exports them).
+add_library(rasor_pcl_baselines MODULE experiments/pcl_baselines.cpp)
+target_compile_options(rasor_pcl_baselines PRIVATE ${RASOR_WARNING_FLAGS})
+target_include_directories(rasor_pcl_baselines PRIVATE $<TARGET_PROPERTY:rasor_common,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(rasor_pcl_baselines PRIVATE $<TARGET_PROPERTY:rasor_common,INTERFACE_COMPILE_DEFINITIONS>)
+target_link_libraries(rasor_pcl_baselines PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+  ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SURFACE_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_COMMON_LIBRARIES})
+set_target_properties(rasor_pcl_baselines PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RASOR_BUILD_PLUGINDIR})
 target_link_libraries(rasor_ml PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${XGBOOST_LIBRARY})
 # core/ml/opencv_ml.h includes OpenCV: its users link OpenCV themselves, and get its headers on
 # their units only (a flag on every unit would change every unit's command line and miss every
