@@ -7,7 +7,7 @@
 include(GNUInstallDirs)
 
 install(TARGETS rasor rasor-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS rasor_charts_plugin rasor_pcl_baselines LIBRARY DESTINATION ${RASOR_INSTALL_PLUGINDIR})
+install(TARGETS rasor_charts_plugin rasor_pcl_baselines rasor_pcl_stages LIBRARY DESTINATION ${RASOR_INSTALL_PLUGINDIR})
 # The README pictures are documentation of the repository, not run-time data.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/resources ${PROJECT_SOURCE_DIR}/scenes
         DESTINATION ${RASOR_INSTALL_DATADIR}

@@ -39,7 +39,7 @@ set(RASOR_MODULES ${RASOR_MODULES} PARENT_SCOPE)  # for the ctest module_links (
 foreach(module IN LISTS RASOR_MODULES)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.h)
-  list(FILTER sources EXCLUDE REGEX "/experiments/pcl_baselines\\.cpp$")  # a plugin, below
+  list(FILTER sources EXCLUDE REGEX "/(experiments/pcl_baselines|geometry/pcl_stages_plugin)\\.cpp$")  # plugins, below
   add_library(rasor_${module} STATIC ${sources})
   target_compile_options(rasor_${module} PRIVATE ${RASOR_WARNING_FLAGS})
   foreach(dep IN LISTS RASOR_MODULE_DEPS_${module})
@@ -72,8 +72,8 @@ target_link_libraries(rasor_common PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 target_link_libraries(rasor_io PUBLIC ${PCL_IO_LIBRARIES} PRIVATE PNG::PNG)
 target_link_libraries(rasor_scoring PRIVATE ${PCL_IO_LIBRARIES})
 target_link_libraries(rasor_sensors PRIVATE ${PCL_IO_LIBRARIES})
-target_link_libraries(rasor_segmentation PRIVATE ${PCL_SEGMENTATION_LIBRARIES} ${PCL_OCTREE_LIBRARIES})
-target_link_libraries(rasor_recognition PRIVATE ${PCL_FEATURES_LIBRARIES} ${PCL_SEARCH_LIBRARIES})
+target_link_libraries(rasor_segmentation PRIVATE ${PCL_OCTREE_LIBRARIES})
+target_link_libraries(rasor_recognition PRIVATE ${PCL_SEARCH_LIBRARIES})
 target_link_libraries(rasor_experiments PRIVATE ${PCL_FILTERS_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
   ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} SQLite::SQLite3)
 target_link_libraries(rasor_common PUBLIC ${CMAKE_DL_LIBS})  # common/plugin.cpp
@@ -89,6 +89,18 @@ target_link_libraries(rasor_pcl_baselines PRIVATE Eigen3::Eigen nlohmann_json::n
   ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SURFACE_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
   ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_COMMON_LIBRARIES})
 set_target_properties(rasor_pcl_baselines PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RASOR_BUILD_PLUGINDIR})
+
+# PCL's supervoxels + LCCP and VFH (geometry/pcl_stages.h) are a plugin too: pcl_segmentation and
+# pcl_features cost about 60 ms of relocations at every process start. It uses PCL only, so every
+# program (tests, GUI) can load it; anything that uses core/geometry waits for it to be built.
+add_library(rasor_pcl_stages MODULE geometry/pcl_stages_plugin.cpp)
+target_compile_options(rasor_pcl_stages PRIVATE ${RASOR_WARNING_FLAGS})
+target_include_directories(rasor_pcl_stages PRIVATE $<TARGET_PROPERTY:rasor_common,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(rasor_pcl_stages PRIVATE $<TARGET_PROPERTY:rasor_common,INTERFACE_COMPILE_DEFINITIONS>)
+target_link_libraries(rasor_pcl_stages PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX ${PCL_SEGMENTATION_LIBRARIES}
+  ${PCL_FEATURES_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_OCTREE_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_COMMON_LIBRARIES})
+set_target_properties(rasor_pcl_stages PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RASOR_BUILD_PLUGINDIR})
+add_dependencies(rasor_geometry rasor_pcl_stages)
 target_link_libraries(rasor_ml PRIVATE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY} ${XGBOOST_LIBRARY})
 # core/ml/opencv_ml.h includes OpenCV: its users link OpenCV themselves, and get its headers on
 # their units only (a flag on every unit would change every unit's command line and miss every

@@ -26,7 +26,7 @@ foreach(f bin/rasor bin/rasor-cli share/applications/rasor.desktop share/icons/h
           share/rasor/resources/parameter-sets/cbs-generic-1.json)
   require_file(${prefix}/${f})
 endforeach()
-foreach(plugin librasor_charts_plugin.so librasor_pcl_baselines.so)
+foreach(plugin librasor_charts_plugin.so librasor_pcl_baselines.so librasor_pcl_stages.so)
   file(GLOB_RECURSE found ${prefix}/*/rasor/${plugin})
   if(NOT found)
     message(FATAL_ERROR "not installed: the plugin ${plugin} under ${prefix}/<libdir>/rasor")
@@ -44,6 +44,8 @@ if(NOT out MATCHES "resources: ${prefix}/share/rasor")
 endif()
 run(${prefix}/bin/rasor-cli info ${prefix}/share/rasor/scenes/tabletop/default.json)
 run(${prefix}/bin/rasor-cli segment -a cbs -i ${prefix}/share/rasor/scenes/tabletop/default.json -o seg.pcd)
+# lccp's supervoxels come from the installed PCL stage plugin.
+run(${prefix}/bin/rasor-cli segment -a lccp -i ${prefix}/share/rasor/scenes/tabletop/default.json -o lccp.pcd)
 require_file(${WORK_DIR}/cwd/seg.pcd)
 # A baseline comes from the installed PCL baseline plugin.
 run(${prefix}/bin/rasor-cli bench -i seg.pcd -a pcl-euclidean -r 1 -q)

@@ -1,13 +1,11 @@
 #include "core/recognition/vfh.h"
 
-#include <pcl/features/vfh.h>
-#include <pcl/search/brute_force.h>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "core/geometry/normals.h"
+#include "core/geometry/pcl_stages.h"
 #include "core/recognition/chi_block.h"
 #include "core/preprocess/preprocess.h"
 
@@ -54,46 +52,21 @@ ClusterDescriptor describeCluster(const Cloud& cloud, const std::vector<int>& in
   const auto normals = estimateNormalsKnn(v, params.normal_k, params.normal_cell);
 
   // VFH bins NaN normals into arbitrary bins, so only voxels with a normal enter.
-  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
-  pcl::PointCloud<pcl::Normal>::Ptr nrm(new pcl::PointCloud<pcl::Normal>);
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-  std::vector<Eigen::Vector3f> used;
+  std::vector<Eigen::Vector3f> used, used_normals;
   used.reserve(v.size());
+  used_normals.reserve(v.size());
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (!normals[i].allFinite()) continue;
-    xyz->push_back(pcl::PointXYZ(v.points[i].x, v.points[i].y, v.points[i].z));
-    pcl::Normal n;
-    n.normal_x = normals[i].x();
-    n.normal_y = normals[i].y();
-    n.normal_z = normals[i].z();
-    n.curvature = 0.f;
-    nrm->push_back(n);
-    sum += v.points[i].getVector3fMap();
     used.push_back(v.points[i].getVector3fMap());
+    used_normals.push_back(normals[i]);
+    sum += v.points[i].getVector3fMap();
   }
-  if (static_cast<int>(xyz->size()) < params.min_points) return out;
-  xyz->width = nrm->width = static_cast<std::uint32_t>(xyz->size());
-  xyz->height = nrm->height = 1;
-  xyz->is_dense = nrm->is_dense = true;
-
-  pcl::VFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::VFHSignature308> vfh;
-  vfh.setInputCloud(xyz);
-  vfh.setInputNormals(nrm);
-  // VFH itself uses no neighbourhoods, but PCL's Feature insists on a search object; brute force
-  // costs nothing to set up (a k-d tree would be built for nothing: 0.1 ms per segment).
-  vfh.setSearchMethod(pcl::search::BruteForce<pcl::PointXYZ>::Ptr(new pcl::search::BruteForce<pcl::PointXYZ>(false)));
-  vfh.setViewPoint(0.f, 0.f, 0.f);
-  vfh.setFillSizeComponent(params.size_component);
-  vfh.setNormalizeBins(true);
-  vfh.setNormalizeDistance(false);  // with the size component on: absolute distances (cm bins)
-  pcl::PointCloud<pcl::VFHSignature308> sig;
-  vfh.compute(sig);
-  if (sig.size() != 1) return out;
-  for (int b = 0; b < kVfhBins; ++b) {
-    const float h = sig.points[0].histogram[b];
-    out.hist[b] = std::isfinite(h) ? h : 0.f;
-  }
-  out.voxels = static_cast<int>(xyz->size());
+  if (static_cast<int>(used.size()) < params.min_points) return out;
+  std::array<float, kVfhBins> hist{};
+  if (!vfhSignature(used, used_normals, params.size_component, hist)) return out;
+  for (int b = 0; b < kVfhBins; ++b) out.hist[b] = std::isfinite(hist[b]) ? hist[b] : 0.f;
+  out.voxels = static_cast<int>(used.size());
   out.centroid = sum / static_cast<float>(out.voxels);
   out.extent = principalExtent(used);
   // Colour from every input point, not the voxel means: averaging a printed surface's colours

@@ -1,7 +1,5 @@
 #include "core/segmentation/lccp.h"
 
-#include <pcl/segmentation/lccp_segmentation.h>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -10,6 +8,7 @@
 
 #include "core/geometry/clustering.h"
 #include "core/geometry/moments.h"
+#include "core/geometry/pcl_stages.h"
 #include "core/segmentation/factories.h"
 
 namespace rasor {
@@ -211,47 +210,31 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
   // Fewer voxels than a supervoxel needs to estimate a normal: nothing to segment.
   if (nvox < 4) return {};
 
-  pcl::SupervoxelClustering<PointT> supervoxels(c.voxel_resolution, c.seed_resolution);
-  // The voxel cloud is unorganized; the single-camera depth compression is for raw organized frames.
-  supervoxels.setUseSingleCameraTransform(false);
-  supervoxels.setInputCloud(cloud);
-  supervoxels.setColorImportance(c.colour_importance);
-  supervoxels.setSpatialImportance(c.spatial_importance);
-  supervoxels.setNormalImportance(c.normal_importance);
-  std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> clusters;
-  supervoxels.extract(clusters);
-  if (c.refine_iterations > 0 && !clusters.empty()) supervoxels.refineSupervoxels(c.refine_iterations, clusters);
-  std::multimap<std::uint32_t, std::uint32_t> adjacency;
-  supervoxels.getSupervoxelAdjacency(adjacency);
-  frame.stage("supervoxels", 0.4);
-  if (clusters.empty()) return {};
+  SupervoxelLccpSettings settings;
+  settings.voxel_resolution = c.voxel_resolution;
+  settings.seed_resolution = c.seed_resolution;
+  settings.colour_importance = c.colour_importance;
+  settings.spatial_importance = c.spatial_importance;
+  settings.normal_importance = c.normal_importance;
+  settings.refine_iterations = c.refine_iterations;
+  settings.concavity_tolerance = c.concavity_tolerance;
+  settings.sanity_check = c.sanity_check;
+  settings.smoothness_check = c.smoothness_check;
+  settings.smoothness_threshold = c.smoothness_threshold;
+  settings.k_factor = c.extended_convexity ? static_cast<std::uint32_t>(c.k_factor) : 0u;
+  settings.min_segment_size = static_cast<std::uint32_t>(c.min_segment_size);
+  const SupervoxelLccpResult sv =
+      supervoxelLccp(cloud, settings, [&frame](const char* name, double fraction) { frame.stage(name, fraction); });
+  if (sv.supervoxels == 0) return {};
 
-  pcl::LCCPSegmentation<PointT> lccp;
-  lccp.setConcavityToleranceThreshold(c.concavity_tolerance);
-  lccp.setSanityCheck(c.sanity_check);
-  lccp.setSmoothnessCheck(c.smoothness_check, c.voxel_resolution, c.seed_resolution, c.smoothness_threshold);
-  lccp.setKFactor(c.extended_convexity ? static_cast<std::uint32_t>(c.k_factor) : 0u);
-  lccp.setMinSegmentSize(static_cast<std::uint32_t>(c.min_segment_size));
-  lccp.setInputSupervoxels(clusters, adjacency);
-  lccp.segment();
-  std::map<std::uint32_t, std::uint32_t> sv_to_segment;
-  lccp.getSupervoxelToSegmentMap(sv_to_segment);
-  frame.stage("lccp", 0.7);
-
-  // Supervoxel label of every voxel: getLabeledCloud walks our voxel cloud in order, one entry per
-  // point, so index i is voxel i. Voxels no supervoxel reached (isolated specks) take the segment of
-  // the nearest labelled voxel within two octree cells, else stay unlabelled.
-  const auto labelled = supervoxels.getLabeledCloud();
-  std::vector<std::uint32_t> voxel_segment(nvox, 0);
+  // Voxels no supervoxel reached (isolated specks) take the segment of the nearest labelled voxel
+  // within two octree cells, else stay unlabelled.
+  std::vector<std::uint32_t> voxel_segment = sv.segment;
+  voxel_segment.resize(nvox, 0);
   std::vector<int> have, missing;
-  for (std::size_t v = 0; v < nvox && v < labelled->size(); ++v) {
-    const auto it = sv_to_segment.find(labelled->points[v].label);
-    if (labelled->points[v].label != 0 && it != sv_to_segment.end()) {
-      voxel_segment[v] = it->second + 1;  // LCCP may use segment id 0
-      have.push_back(static_cast<int>(v));
-    } else {
-      missing.push_back(static_cast<int>(v));
-    }
+  for (std::size_t v = 0; v < nvox && v < sv.labelled; ++v) {
+    if (voxel_segment[v] != 0) have.push_back(static_cast<int>(v));
+    else missing.push_back(static_cast<int>(v));
   }
   if (!missing.empty() && !have.empty()) {
     const RadiusGrid grid(*cloud, have, 2.f * std::max(c.voxel_resolution, 1e-3f));
@@ -300,7 +283,7 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
     objects += kind[s] == SegmentKind::Object ? 1 : 0;
     out.push_back({std::move(voxel_sets[s]), kind[s]});
   }
-  frame.diagnostics.notes.push_back(std::to_string(clusters.size()) + " supervoxels, " +
+  frame.diagnostics.notes.push_back(std::to_string(sv.supervoxels) + " supervoxels, " +
                                     std::to_string(lccp_segments) + " LCCP segments, " +
                                     std::to_string(support_planes.size()) + " support planes, " +
                                     std::to_string(objects) + " object candidates");
