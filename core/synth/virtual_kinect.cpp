@@ -15,6 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <new>
+#include <type_traits>
 
 #include "core/synth/random.h"
 #include "core/synth/scene_description.h"
@@ -204,7 +207,13 @@ Scan renderScan(const SceneDescription& d, int scan_index, std::uint32_t seed) {
   scan.cloud->is_dense = false;
   scan.cloud->points.resize(npix);
   scan.gt_labels.assign(npix, 0u);
-  std::vector<PixelSample> px(npix);
+  // Constructed by pass 1's threads, each on its own rows: a serial value-initialisation of these
+  // 10 MB (and its page faults) was a tenth of a scan's time.
+  static_assert(std::is_trivially_destructible_v<PixelSample>);
+  const std::unique_ptr<PixelSample[], void (*)(PixelSample*)> storage(
+      static_cast<PixelSample*>(::operator new[](npix * sizeof(PixelSample), std::align_val_t(alignof(PixelSample)))),
+      [](PixelSample* p) { ::operator delete[](p, std::align_val_t(alignof(PixelSample))); });
+  PixelSample* const px = storage.get();
 
   // ---- pass 1: colour rays through the pixel centres ----
   // Camera rays have sensor-frame z = 1, so the ray parameter t is the depth z.
@@ -215,7 +224,7 @@ Scan renderScan(const SceneDescription& d, int scan_index, std::uint32_t seed) {
       const Eigen::Vector3f dir = pixelRay(static_cast<float>(u), static_cast<float>(v));
       const Cast c = castRay(d, camera_tiles.at(static_cast<float>(u), static_cast<float>(v)), C, dir, 1e-4f, inf);
       Rgb colour = d.background;
-      PixelSample& cs = px[idx];
+      PixelSample& cs = *new (&px[idx]) PixelSample();
       if (c.prim >= 0) {
         const Primitive& p = d.primitives[static_cast<std::size_t>(c.prim)];
         const Eigen::Vector3f view = dir.normalized();
