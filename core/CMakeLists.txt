@@ -69,8 +69,17 @@ target_link_libraries(rasor_common PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 
 # --- External libraries, linked where they are used -------------------------------------------
 # PCL by component, as each module's own code uses it.
-target_link_libraries(rasor_io PUBLIC ${PCL_IO_LIBRARIES} PRIVATE PNG::PNG)
-target_link_libraries(rasor_scoring PRIVATE ${PCL_IO_LIBRARIES})
+# PCD/PLY reading and writing is RASOR's own (io/pcd_codec.cpp, io/ply_codec.cpp): only the
+# sensors (PCL's OpenNI2 grabber) link pcl_io. binary_compressed PCD is LZF, from Debian's
+# liblzf, whose header goes to the one unit that uses it.
+find_path(LZF_INCLUDE_DIR lzf.h PATH_SUFFIXES liblzf)
+find_library(LZF_LIBRARY lzf)
+if(NOT LZF_INCLUDE_DIR OR NOT LZF_LIBRARY)
+  message(FATAL_ERROR "liblzf not found (lzf.h / liblzf.so): PCD binary_compressed needs it; "
+    "install the Debian package liblzf-dev (scripts/install-deps.sh does)")
+endif()
+set_source_files_properties(io/pcd_codec.cpp PROPERTIES INCLUDE_DIRECTORIES "${LZF_INCLUDE_DIR}")
+target_link_libraries(rasor_io PRIVATE PNG::PNG ${LZF_LIBRARY})
 target_link_libraries(rasor_sensors PRIVATE ${PCL_IO_LIBRARIES})
 target_link_libraries(rasor_segmentation PRIVATE ${PCL_OCTREE_LIBRARIES})
 target_link_libraries(rasor_recognition PRIVATE ${PCL_SEARCH_LIBRARIES})

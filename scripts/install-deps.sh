@@ -5,7 +5,7 @@ PKGS=(
   build-essential cmake ninja-build ccache pkg-config
   libpcl-dev libvtk9-dev libeigen3-dev libopenni2-dev
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-charts-dev qt6-svg-dev
-  nlohmann-json3-dev libcli11-dev libspectra-dev libsqlite3-dev libtbb-dev libpng-dev
+  nlohmann-json3-dev libcli11-dev libspectra-dev libsqlite3-dev libtbb-dev libpng-dev liblzf-dev
   libopencv-ml-dev libxgboost-dev
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   help2man dpkg-dev file libopenmpi-dev openmpi-bin

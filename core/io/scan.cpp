@@ -1,16 +1,12 @@
 #include "core/io/scan.h"
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
-
 #include <pcl/console/print.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -24,6 +20,7 @@
 #include "core/common/strings.h"
 #include "core/common/error.h"
 #include "core/common/input_file.h"
+#include "core/io/pcd_codec.h"
 #include "core/io/scan_check.h"
 
 namespace fs = std::filesystem;
@@ -129,7 +126,7 @@ const char* typeName(char type, long long size) {
 /// Checks a PCD header against the bytes that follow it, so PCL never reads past the end of a
 /// truncated file, trusts a lying POINTS count, allocates what the file cannot hold, or turns
 /// garbage into points. All header arithmetic is 64-bit and overflow-checked.
-void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_t max_points) {
+PcdHeader validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_t max_points) {
   const long long file_size = static_cast<long long>(file_size_u);
   if (file_size == 0) throw FormatError(path, "", "file is empty");
   std::ifstream in(path, std::ios::binary);
@@ -218,6 +215,24 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
 
   // Where the header ends: DATA is the last header line.
   const long long header_end = static_cast<long long>(pos);
+  // The header as the decoder needs it (all checked above; the body checks follow).
+  PcdHeader header;
+  header.width = static_cast<std::uint32_t>(width);
+  header.height = static_cast<std::uint32_t>(height);
+  header.points = static_cast<std::size_t>(points);
+  header.point_size = static_cast<std::size_t>(point_size);
+  header.data_offset = static_cast<std::size_t>(header_end);
+  header.encoding = data == "ascii" ? PcdHeader::Encoding::Ascii : data == "binary" ? PcdHeader::Encoding::Binary : PcdHeader::Encoding::BinaryCompressed;
+  for (std::size_t i = 0, offset = 0; i < fields.size(); ++i) {
+    PcdField f;
+    f.name = fields[i];
+    f.type = types[i][0];
+    f.size = static_cast<std::uint32_t>(sizes[i]);
+    f.count = static_cast<std::uint32_t>(counts[i]);
+    f.offset = offset;
+    offset += f.bytes();
+    header.fields.push_back(std::move(f));
+  }
   const long long remaining = file_size - header_end;
   if (data == "binary") {
     const long long need = mulChecked(path, "POINTS", points, point_size);
@@ -290,11 +305,12 @@ void validatePcd(const std::string& path, std::uintmax_t file_size_u, std::size_
   } else {
     throw FormatError(path, "DATA", "unknown encoding '" + printable(data, 30) + "' (expected ascii, binary or binary_compressed)");
   }
+  return header;
 }
 
 /// Checks a PLY header against the data that follows: x, y, z float vertices, element counts
 /// bounded by the points ceiling and by what the file can hold.
-void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_t max_points) {
+PlyHeader validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_t max_points) {
   const long long file_size = static_cast<long long>(file_size_u);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "", "cannot open file");
@@ -308,6 +324,7 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
   long long element_count = 0, element_size = 0;
   bool others_after = false, others_before = false;
   std::map<std::string, std::string> xyz_type;
+  PlyHeader header;  // what the decoder needs, recorded as the lines are checked
   int lines = 0;
   auto type_size = [&](const std::string& t) -> long long {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -332,6 +349,7 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
       element = t[1];
       element_count = toInt(path, "element " + printable(t[1], 20), t[2]);
       element_size = 0;
+      header.elements.push_back({element, static_cast<std::size_t>(std::max(0LL, element_count)), {}});
       if (element_count < 0) throw FormatError(path, "element " + printable(element, 20), "negative count");
       if (element_count > static_cast<long long>(max_points))
         throw FormatError(path, "element " + printable(element, 20), std::to_string(element_count) + " entries, more than the " +
@@ -348,10 +366,12 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
         if (t.size() < 5) throw FormatError(path, "property", "malformed line '" + printable(line, 60) + "'");
         element_size += type_size(t[2]);
         (void)type_size(t[3]);
+        header.elements.back().properties.push_back({t[4], t[3], t[2]});
         continue;
       }
       if (t.size() < 3) throw FormatError(path, "property", "malformed line '" + printable(line, 60) + "'");
       const long long sz = type_size(t[1]);
+      header.elements.back().properties.push_back({t[2], t[1], ""});
       if (element == "vertex") {
         vertex_size += sz;
         if (t[2] == "x" || t[2] == "y" || t[2] == "z") {
@@ -376,6 +396,8 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
       throw FormatError(path, std::string("property ") + c, "coordinate must be float (float32), not '" + it->second + "'");
   }
   const long long remaining = file_size - static_cast<long long>(pos);
+  header.data_offset = pos;
+  header.format = format == "ascii" ? PlyHeader::Format::Ascii : format == "binary_big_endian" ? PlyHeader::Format::BinaryBigEndian : PlyHeader::Format::BinaryLittleEndian;
   if (format == "binary_little_endian" || format == "binary_big_endian") {
     const long long need = mulChecked(path, "element vertex", vertices, vertex_size);
     if (remaining < need)
@@ -402,6 +424,7 @@ void validatePly(const std::string& path, std::uintmax_t file_size_u, std::size_
   } else {
     throw FormatError(path, "format", "unknown PLY format '" + printable(format, 30) + "'");
   }
+  return header;
 }
 
 }  // namespace
@@ -419,11 +442,6 @@ std::size_t maxScanPoints() {
   return limit;
 }
 
-void silencePclConsole() {
-  static std::once_flag once;
-  std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
-}
-
 void checkScanFile(const std::string& path) {
   const std::uintmax_t file_size = requireRegularFile(path);
   const std::string ext = lower(fs::path(path).extension().string());
@@ -432,114 +450,149 @@ void checkScanFile(const std::string& path) {
   else throw FormatError(path, "", "unsupported extension '" + ext + "' (expected .pcd or .ply)");
 }
 
+namespace {
+
+/// A raw label value (bits zero-extended from a field of `type` / `size`) as a ground-truth
+/// label; the accepted types are those the PCL-based reader accepted: U4, I4, U2, F4.
+std::uint32_t labelValue(const std::string& path, char type, std::uint32_t size, std::uint32_t bits, std::size_t point) {
+  if (type == 'U' && size == 2) return bits & 0xffffu;
+  if (type == 'F' && size == 4) {
+    float v; std::memcpy(&v, &bits, 4);
+    return std::isfinite(v) && v > 0 ? static_cast<std::uint32_t>(v) : 0;
+  }
+  if (type == 'I' && size == 4 && static_cast<std::int32_t>(bits) < 0)
+    throw FormatError(path, "label", "point " + std::to_string(point) + " has the negative label " + std::to_string(static_cast<std::int32_t>(bits)));
+  return bits;
+}
+
+bool labelTypeOk(char type, std::uint32_t size, std::uint32_t count) {
+  return count == 1 && ((size == 4 && (type == 'U' || type == 'I' || type == 'F')) || (size == 2 && type == 'U'));
+}
+
+Scan scanFromPcd(const std::string& path, const PcdHeader& h) {
+  if (h.points == 0) throw FormatError(path, "POINTS", "cloud has no points");
+  const PcdBody body = decodePcdBody(path, h);
+  Scan scan;
+  scan.source = path;
+  // The fields PCL's fromPCLPointCloud2 maps into PointXYZRGBA: the first x, y, z that are
+  // one float32 (the validation makes them so), and for the colour slot the first "rgb" (F or U)
+  // or "rgba" (U only) of 4 bytes; anything else is left as PointXYZRGBA's default.
+  const int ix = h.index("x"), iy = h.index("y"), iz = h.index("z");
+  int icol = -1;
+  bool has_colour = false;
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    const PcdField& f = h.fields[i];
+    scan.fields.push_back(f.name);
+    has_colour |= f.name == "rgb" || f.name == "rgba";
+    if (icol < 0 && f.count == 1 && f.size == 4 && ((f.name == "rgb" && f.type != 'I') || (f.name == "rgba" && f.type == 'U')))
+      icol = static_cast<int>(i);
+  }
+  const PcdFieldView vx = body.views[ix], vy = body.views[iy], vz = body.views[iz];
+  const PcdFieldView vc = icol >= 0 ? body.views[icol] : PcdFieldView{};
+  auto& pts = scan.cloud->points;
+  pts.reserve(h.points);
+  for (std::size_t i = 0; i < h.points; ++i) {
+    pcl::PointXYZRGBA p;  // PCL's defaults: 0 0 0, opaque black
+    std::memcpy(&p.x, vx.at(i), 4);
+    std::memcpy(&p.y, vy.at(i), 4);
+    std::memcpy(&p.z, vz.at(i), 4);
+    if (icol >= 0) std::memcpy(&p.rgba, vc.at(i), 4);
+    else if (!has_colour) { p.r = p.g = p.b = 128; p.a = 255; }  // mid grey: colour-based algorithms degrade gracefully
+    pts.push_back(p);
+  }
+  scan.cloud->width = h.width;
+  scan.cloud->height = h.height;
+  scan.cloud->is_dense = body.dense;
+  for (std::size_t fi = 0; fi < h.fields.size(); ++fi) {
+    const PcdField& f = h.fields[fi];
+    if (f.name != "label") continue;
+    if (!labelTypeOk(f.type, f.size, f.count)) throw FormatError(path, "label", "label field must be one 32-bit integer per point");
+    scan.gt_labels.resize(h.points);
+    const PcdFieldView v = body.views[fi];
+    for (std::size_t i = 0; i < h.points; ++i) {
+      std::uint32_t bits = 0;
+      std::memcpy(&bits, v.at(i), f.size);  // little-endian host: a U2 lands in the low bytes
+      scan.gt_labels[i] = labelValue(path, f.type, f.size, bits, i);
+    }
+  }
+  return scan;
+}
+
+Scan scanFromPly(const std::string& path, const PlyHeader& h) {
+  PlyVertices v = decodePlyVertices(path, h);
+  if (v.count == 0) throw FormatError(path, "POINTS", "cloud has no points");
+  Scan scan;
+  scan.source = path;
+  scan.fields = {"x", "y", "z"};
+  for (const auto& f : v.fields)
+    if (f != "x" && f != "y" && f != "z") scan.fields.push_back(f);
+  auto& pts = scan.cloud->points;
+  pts.reserve(v.count);
+  for (std::size_t i = 0; i < v.count; ++i) {
+    pcl::PointXYZRGBA p;
+    p.x = v.xyz[3 * i];
+    p.y = v.xyz[3 * i + 1];
+    p.z = v.xyz[3 * i + 2];
+    if (v.has_colour) p.rgba = v.rgba[i];
+    else { p.r = p.g = p.b = 128; p.a = 255; }
+    pts.push_back(p);
+  }
+  scan.cloud->width = v.width;
+  scan.cloud->height = v.height;
+  scan.cloud->is_dense = v.dense;
+  if (v.has_label) {
+    if (!labelTypeOk(v.label_type, v.label_size, 1)) throw FormatError(path, "label", "label field must be one 32-bit integer per point");
+    scan.gt_labels.resize(v.count);
+    for (std::size_t i = 0; i < v.count; ++i) scan.gt_labels[i] = labelValue(path, v.label_type, v.label_size, v.label_bits[i], i);
+  }
+  return scan;
+}
+
+}  // namespace
+
+void silencePclConsole() {
+  // Loading a scan used to go through PCL's readers, which also silenced PCL's console for the
+  // algorithms that run afterwards; kept so their output stays as it was.
+  static std::once_flag once;
+  std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
+}
+
+PcdHeader checkPcdHeader(const std::string& path) {
+  const std::uintmax_t file_size = requireRegularFile(path);
+  return validatePcd(path, file_size, maxScanPoints());
+}
+
 Scan loadScan(const std::string& path) {
   const std::uintmax_t file_size = requireRegularFile(path);
   silencePclConsole();
   const std::string ext = lower(fs::path(path).extension().string());
-  pcl::PCLPointCloud2 blob;
-  // Validation above is meant to leave PCL nothing to fail on; should it still throw, the
-  // message is folded into one line naming the file.
+  Scan scan;
   try {
-    if (ext == ".pcd") {
-      validatePcd(path, file_size, maxScanPoints());
-      pcl::PCDReader reader;
-      Eigen::Vector4f origin;
-      Eigen::Quaternionf orientation;
-      int version = 0;
-      if (reader.read(path, blob, origin, orientation, version) < 0) throw FormatError(path, "", "PCL could not parse the file");
-    } else if (ext == ".ply") {
-      validatePly(path, file_size, maxScanPoints());
-      pcl::PLYReader reader;
-      if (reader.read(path, blob) < 0) throw FormatError(path, "", "PCL could not parse the file");
-    } else {
-      throw FormatError(path, "", "unsupported extension '" + ext + "' (expected .pcd or .ply)");
-    }
-  } catch (const Error&) {
-    throw;
+    if (ext == ".pcd") scan = scanFromPcd(path, validatePcd(path, file_size, maxScanPoints()));
+    else if (ext == ".ply") scan = scanFromPly(path, validatePly(path, file_size, maxScanPoints()));
+    else throw FormatError(path, "", "unsupported extension '" + ext + "' (expected .pcd or .ply)");
   } catch (const std::bad_alloc&) {
     throw FormatError(path, "", "out of memory while reading the file");
-  } catch (const std::exception& e) {
-    throw FormatError(path, "", std::string("PCL could not parse the file: ") + e.what());
-  }
-  if (blob.width * blob.height == 0) throw FormatError(path, "POINTS", "cloud has no points");
-  if (static_cast<std::size_t>(blob.row_step) * blob.height > blob.data.size())
-    throw FormatError(path, "DATA", "data block shorter than the header declares");
-
-  Scan scan;
-  scan.source = path;
-  bool has_colour = false;
-  for (const auto& f : blob.fields) {
-    has_colour |= (f.name == "rgb" || f.name == "rgba");
-    scan.fields.push_back(f.name);
-  }
-  pcl::fromPCLPointCloud2(blob, *scan.cloud);
-  if (!has_colour)  // no colour: mid grey so colour-based algorithms degrade gracefully
-    for (auto& p : scan.cloud->points) { p.r = p.g = p.b = 128; p.a = 255; }
-  for (const auto& f : blob.fields) {
-    if (f.name != "label") continue;
-    if (f.count != 1 || (f.datatype != pcl::PCLPointField::UINT32 && f.datatype != pcl::PCLPointField::INT32 &&
-                         f.datatype != pcl::PCLPointField::UINT16 && f.datatype != pcl::PCLPointField::FLOAT32))
-      throw FormatError(path, "label", "label field must be one 32-bit integer per point");
-    const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
-    scan.gt_labels.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto* ptr = blob.data.data() + (i / blob.width) * blob.row_step + (i % blob.width) * blob.point_step + f.offset;
-      if (f.datatype == pcl::PCLPointField::UINT16) {
-        std::uint16_t v; std::memcpy(&v, ptr, 2); scan.gt_labels[i] = v;
-      } else if (f.datatype == pcl::PCLPointField::FLOAT32) {
-        float v; std::memcpy(&v, ptr, 4); scan.gt_labels[i] = std::isfinite(v) && v > 0 ? static_cast<std::uint32_t>(v) : 0;
-      } else {
-        std::uint32_t v; std::memcpy(&v, ptr, 4);
-        if (f.datatype == pcl::PCLPointField::INT32 && static_cast<std::int32_t>(v) < 0)
-          throw FormatError(path, "label", "point " + std::to_string(i) + " has the negative label " + std::to_string(static_cast<std::int32_t>(v)));
-        scan.gt_labels[i] = v;
-      }
-    }
   }
   if (scan.validCount() == 0) throw FormatError(path, "x y z", "cloud has no finite point (all NaN)");
   return scan;
 }
 
 void saveLabelledPcd(const std::string& path, const Cloud& cloud, const std::vector<LabelField>& fields) {
-  pcl::PCLPointCloud2 blob;
-  blob.width = cloud.width;
-  blob.height = cloud.height;
-  blob.is_dense = cloud.is_dense;
-  std::uint32_t offset = 0;
-  auto add = [&](const std::string& name, std::uint8_t type) {
-    pcl::PCLPointField f;
-    f.name = name; f.offset = offset; f.datatype = type; f.count = 1;
-    blob.fields.push_back(f);
-    offset += 4;
-  };
-  add("x", pcl::PCLPointField::FLOAT32);
-  add("y", pcl::PCLPointField::FLOAT32);
-  add("z", pcl::PCLPointField::FLOAT32);
-  add("rgba", pcl::PCLPointField::UINT32);
+  std::vector<std::string> names;
+  std::vector<const std::uint32_t*> columns;
   for (const auto& lf : fields) {
     if (!lf.values || lf.values->size() != cloud.size())
       throw Error(path, lf.name, "field has " + std::to_string(lf.values ? lf.values->size() : 0) + " values for " + std::to_string(cloud.size()) + " points");
-    add(lf.name, pcl::PCLPointField::UINT32);
+    names.push_back(lf.name);
+    columns.push_back(lf.values->data());
   }
-  blob.point_step = offset;
-  blob.row_step = offset * blob.width;
-  blob.data.resize(static_cast<std::size_t>(blob.row_step) * blob.height);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    auto* dst = blob.data.data() + i * offset;
-    const auto& p = cloud.points[i];
-    std::memcpy(dst, &p.x, 4);
-    std::memcpy(dst + 4, &p.y, 4);
-    std::memcpy(dst + 8, &p.z, 4);
-    const std::uint32_t rgba = p.rgba;
-    std::memcpy(dst + 12, &rgba, 4);
-    for (std::size_t k = 0; k < fields.size(); ++k) std::memcpy(dst + 16 + 4 * k, &(*fields[k].values)[i], 4);
-  }
-  // PCL's file writer memory-maps its output and dies with SIGBUS on a full disk; its stream
-  // writer plus writeFileAtomic checks every step instead.
-  std::ostringstream os;
-  pcl::PCDWriter writer;
-  if (writer.writeBinaryCompressed(os, blob) < 0 || !os) throw IoError(path, "", "cannot encode the point cloud");
-  writeFileAtomic(path, os.str());
+  static_assert(offsetof(pcl::PointXYZRGBA, rgba) == 16, "encodeLabelledPcd expects PCL's PointXYZRGBA layout");
+  // The width x height the cloud claims must be its size, as PCL's writer required.
+  if (static_cast<std::size_t>(cloud.width) * cloud.height != cloud.size())
+    throw IoError(path, "", "cannot encode the point cloud: " + std::to_string(cloud.width) + " x " + std::to_string(cloud.height) +
+                                " disagrees with " + std::to_string(cloud.size()) + " points");
+  writeFileAtomic(path, encodeLabelledPcd(path, cloud.width, cloud.height, cloud.points.data(), sizeof(pcl::PointXYZRGBA), names, columns));
 }
 
 }  // namespace rasor

@@ -3,6 +3,8 @@
 #include <cstddef>
 #include <string>
 
+#include "core/io/pcd_codec.h"
+
 namespace rasor {
 
 /// Default ceiling on the points of one scan: 50 million, 160 times a Kinect v1 frame and well
@@ -20,5 +22,9 @@ std::size_t maxScanPoints();
 /// value a number of its field's type. Cheap for binary files, so a batch (a sweep) can refuse a
 /// bad scan before it creates anything. Throws what loadScan would (IoError / FormatError).
 void checkScanFile(const std::string& path);
+
+/// checkScanFile for a PCD file, returning the header it validated (for readers of fields
+/// loadScan does not keep, such as a prediction's segment ids).
+PcdHeader checkPcdHeader(const std::string& path);
 
 }  // namespace rasor

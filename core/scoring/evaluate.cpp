@@ -1,7 +1,5 @@
 #include "core/scoring/evaluate.h"
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
 
 #include <algorithm>
 #include <cctype>
@@ -15,6 +13,7 @@
 #include "core/common/strings.h"
 #include "core/common/error.h"
 #include "core/io/scan.h"
+#include "core/io/scan_check.h"
 
 namespace fs = std::filesystem;
 
@@ -152,25 +151,24 @@ std::vector<std::uint32_t> loadPredictionField(const std::string& path, const st
   }
   if (lower(fs::path(path).extension().string()) != ".pcd")
     throw FormatError(path, field, "prediction fields other than 'label' can only be read from PCD files");
-  pcl::PCLPointCloud2 blob;
-  pcl::PCDReader reader;
-  if (reader.read(path, blob) < 0) throw FormatError(path, "", "PCL could not parse the file");
-  const auto it = std::find_if(blob.fields.begin(), blob.fields.end(), [&](const pcl::PCLPointField& f) { return f.name == field; });
-  if (it == blob.fields.end()) throw FormatError(path, field, "prediction has no such field");
-  const auto& f = *it;
-  if (f.count != 1 || (f.datatype != pcl::PCLPointField::UINT32 && f.datatype != pcl::PCLPointField::INT32 &&
-                       f.datatype != pcl::PCLPointField::UINT16 && f.datatype != pcl::PCLPointField::FLOAT32))
+  const PcdHeader header = checkPcdHeader(path);
+  const int fi = header.index(field);
+  if (fi < 0) throw FormatError(path, field, "prediction has no such field");
+  const PcdField& f = header.fields[static_cast<std::size_t>(fi)];
+  if (f.count != 1 || !((f.size == 4 && (f.type == 'U' || f.type == 'I' || f.type == 'F')) || (f.size == 2 && f.type == 'U')))
     throw FormatError(path, field, "field must hold one integer per point");
-  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  const PcdBody body = decodePcdBody(path, header);
+  const PcdFieldView v = body.views[static_cast<std::size_t>(fi)];
+  const std::size_t n = header.points;
   std::vector<std::uint32_t> out(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto* ptr = blob.data.data() + (i / blob.width) * blob.row_step + (i % blob.width) * blob.point_step + f.offset;
-    if (f.datatype == pcl::PCLPointField::UINT16) {
-      std::uint16_t v; std::memcpy(&v, ptr, 2); out[i] = v;
-    } else if (f.datatype == pcl::PCLPointField::FLOAT32) {
-      float v; std::memcpy(&v, ptr, 4); out[i] = std::isfinite(v) && v > 0 ? static_cast<std::uint32_t>(v) : 0;
-    } else if (f.datatype == pcl::PCLPointField::INT32) {
-      std::int32_t v; std::memcpy(&v, ptr, 4); out[i] = v > 0 ? static_cast<std::uint32_t>(v) : 0;
+    const auto* ptr = v.at(i);
+    if (f.size == 2) {
+      std::uint16_t u; std::memcpy(&u, ptr, 2); out[i] = u;
+    } else if (f.type == 'F') {
+      float u; std::memcpy(&u, ptr, 4); out[i] = std::isfinite(u) && u > 0 ? static_cast<std::uint32_t>(u) : 0;
+    } else if (f.type == 'I') {
+      std::int32_t u; std::memcpy(&u, ptr, 4); out[i] = u > 0 ? static_cast<std::uint32_t>(u) : 0;
     } else {
       std::memcpy(&out[i], ptr, 4);
     }
