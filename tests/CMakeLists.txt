@@ -65,6 +65,11 @@ rasor_add_tests(render "render")
 set_tests_properties(cli_tst_cli_sweep_mpi PROPERTIES LABELS "cli;mpi" RUN_SERIAL TRUE)
 # Reads the 16-bit label PNG back with QImage.
 target_link_libraries(cli_tst_cli_export PRIVATE Qt6::Gui)
+# These compare RASOR's PCD/PLY codec with PCL's readers and writers: the tests link pcl_io,
+# the library does not.
+target_link_libraries(core_tst_io PRIVATE ${PCL_IO_LIBRARIES})
+target_link_libraries(core_tst_pcd_codec PRIVATE ${PCL_IO_LIBRARIES})
+target_link_libraries(cli_tst_cli PRIVATE ${PCL_IO_LIBRARIES})
 
 # The 3-D view must never link Qt 5 (Debian's VTK Qt module is built for it): check both the
 # binaries and the generated build files, since --as-needed can hide a listed library from ldd.
