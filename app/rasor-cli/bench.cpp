@@ -96,16 +96,21 @@ void addBenchCommand(CLI::App& app) {
     const auto files = listScanFiles(input);
     Stopwatch load;
     std::vector<Scan> scans;
+    std::vector<double> scan_load_ms;
     scans.reserve(files.size());
     for (std::size_t i = 0; i < files.size(); ++i) {
       if (!quiet && files.size() > 1 && (i == 0 || i + 1 == files.size() || i % 10 == 0))
         std::cerr << "bench: loading " << i + 1 << "/" << files.size() << " " << files[i] << "\n";
+      Stopwatch one;
       scans.push_back(loadScan(files[i]));
+      scan_load_ms.push_back(one.ms());
     }
     const double load_ms = load.ms();
+    const IoBench io = measureIo(scans, scan_load_ms);
     StderrProgress progress;
     BenchReport report = runBench(scans, options, quiet ? nullptr : &progress);
     report.load_ms = load_ms;
+    report.io = io;
     if (as_json)
       std::cout << toJson(report).dump(2) << "\n";
     else

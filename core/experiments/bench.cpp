@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/common/error.h"
 #include "core/common/memory.h"
 #include "core/common/timer.h"
 #include "core/experiments/baselines.h"
+#include "core/io/scan.h"
 #include "core/scoring/evaluate.h"
 #include "core/segmentation/segmenter.h"
 
@@ -296,6 +298,39 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
   return report;
 }
 
+IoBench measureIo(const std::vector<Scan>& scans, const std::vector<double>& load_ms) {
+  IoBench io;
+  io.scans = load_ms.size();
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  io.load_median_ms = median(load_ms);
+  std::vector<std::size_t> sizes;
+  for (const auto& s : scans) sizes.push_back(s.size());
+  if (!sizes.empty()) {
+    std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
+    io.median_points = sizes[sizes.size() / 2];
+  }
+  const std::string tmp = (std::filesystem::temp_directory_path() /
+                           ("rasor-bench-io-" + std::to_string(::getpid()) + ".pcd")).string();
+  std::vector<double> save_ms;
+  for (std::size_t i = 0; i < scans.size() && i < kIoBenchSaves; ++i) {
+    const Scan& s = scans[i];
+    std::vector<LabelField> fields;
+    if (s.hasGroundTruth()) fields.push_back({"label", &s.gt_labels});
+    Stopwatch watch;
+    saveLabelledPcd(tmp, *s.cloud, fields);
+    save_ms.push_back(watch.ms());
+  }
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  io.saves = save_ms.size();
+  io.save_median_ms = median(save_ms);
+  return io;
+}
+
 std::string formatBenchTable(const BenchReport& r) {
   std::ostringstream os;
   os << "bench: " << r.inputs.size() << " scan(s), " << r.repeat << " run(s) per scan and algorithm";
@@ -319,6 +354,11 @@ std::string formatBenchTable(const BenchReport& r) {
     os << "\nspeed, median vs median on the same scans:\n";
     for (const auto& x : r.ratios) os << "  " << ratioText(x) << "\n";
   }
+
+  if (r.io.scans > 0)
+    os << "\nio, median per scan (" << r.io.median_points << " points): loadScan " << ms(r.io.load_median_ms) << " ms ("
+       << r.io.scans << " scans), saveLabelledPcd " << ms(r.io.save_median_ms) << " ms (" << r.io.saves
+       << " scans, binary_compressed, fsync included)\n";
 
   os << "\nper-stage medians (ms):\n";
   for (const auto& a : r.algorithms) {
@@ -405,6 +445,11 @@ nlohmann::json toJson(const BenchReport& r) {
           {"repeat", r.repeat},
           {"baseline_limit", r.baseline_limit},
           {"load_ms", r.load_ms},
+          {"io", {{"scans", r.io.scans},
+                  {"saves", r.io.saves},
+                  {"median_points", r.io.median_points},
+                  {"load_median_ms", r.io.load_median_ms},
+                  {"save_median_ms", r.io.save_median_ms}}},
           {"baselines", baselines},
           {"algorithms", algorithms},
           {"ratios", ratios}};

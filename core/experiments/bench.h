@@ -71,11 +71,31 @@ struct BenchRatio {
   double speedup = 0;  ///< baseline_ms / algorithm_ms (> 1: the RASOR algorithm is faster)
 };
 
+/// Scan reading and writing per scan, over the bench's own inputs: how long loadScan took for
+/// each file (median), and saveLabelledPcd (binary_compressed with the scan's labels, through
+/// writeFileAtomic: fsync included) into a temporary file.
+struct IoBench {
+  std::size_t scans = 0;        ///< scans loaded (and as many saved, at most kIoBenchSaves)
+  std::size_t saves = 0;        ///< scans saved
+  double load_median_ms = 0;    ///< loadScan, median over the scans
+  double save_median_ms = 0;    ///< saveLabelledPcd, median over the saved scans
+  std::size_t median_points = 0;  ///< points of a median-sized scan (a 640x480 frame: 307200)
+};
+
+/// At most this many scans are saved for IoBench: enough for a stable median, and the bench's
+/// inputs may be hundreds of scans.
+constexpr std::size_t kIoBenchSaves = 10;
+
+/// Fills IoBench from the per-file load times and the loaded scans (saves into the system's
+/// temporary folder, removed again). Throws IoError when the temporary file cannot be written.
+IoBench measureIo(const std::vector<Scan>& scans, const std::vector<double>& load_ms);
+
 struct BenchReport {
   std::vector<std::string> inputs;  ///< file paths of the scans
   int repeat = 1;
   int baseline_limit = 0;
   double load_ms = 0;  ///< time spent loading the scans (not part of any measurement)
+  IoBench io;          ///< loadScan / saveLabelledPcd per scan
   std::vector<AlgorithmBench> algorithms;
   std::vector<BenchRatio> ratios;
 };

@@ -68,6 +68,12 @@ class TestBench : public QObject {
     const auto j = nlohmann::json::parse(r.out.toStdString());
     QCOMPARE(j["repeat"].get<int>(), 2);
     QCOMPARE(j["inputs"].size(), std::size_t(1));
+    // The io section: loadScan and saveLabelledPcd per scan.
+    QCOMPARE(j["io"]["scans"].get<std::size_t>(), std::size_t(1));
+    QCOMPARE(j["io"]["saves"].get<std::size_t>(), std::size_t(1));
+    QVERIFY(finitePositive(j["io"]["load_median_ms"]));
+    QVERIFY(finitePositive(j["io"]["save_median_ms"]));
+    QVERIFY(j["io"]["median_points"].get<std::size_t>() > 0);
 
     // The registry's algorithms (as `rasor-cli algorithms` lists them) plus the four baselines.
     const Run list = cli({"algorithms"});
@@ -131,6 +137,7 @@ class TestBench : public QObject {
     QVERIFY2(r.err.isEmpty(), qPrintable(r.err));  // --quiet
     QVERIFY(r.out.contains("euclidean vs pcl-euclidean:"));
     QVERIFY(r.out.contains("per-stage medians"));
+    QVERIFY(r.out.contains("io, median per scan"));
     QVERIFY(r.out.contains("boxes"));  // learn0 is in the mOSD "boxes" category
     QVERIFY(!r.out.contains("pcl-rgrgb"));  // only what was asked for
   }
