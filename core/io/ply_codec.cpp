@@ -158,8 +158,14 @@ PlyVertices decodePlyVertices(const std::string& path, const PlyHeader& h) {
   PlyVertices out;
   long long cam_w = -1, cam_h = -1;
   bool seen_vertex = false;
+  const std::size_t data_size = size - h.data_offset;
   for (const PlyElement& el : h.elements) {
     const std::string what_el = "element " + el.name;
+    // Every ascii value takes at least one byte: a count the data cannot hold is refused before
+    // anything is allocated for it (the validation reads ascii vertex rows only when no other
+    // element precedes them).
+    if (cur.ascii() && el.count > 0 && el.count > data_size / std::max<std::size_t>(1, el.properties.size()))
+      throw FormatError(path, what_el, "truncated: " + std::to_string(el.count) + " entries cannot fit in " + std::to_string(data_size) + " bytes");
     if (el.name == "vertex") {
       seen_vertex = true;
       // What each property is to the scan, as PCL's PLYReader sees them: red / diffuse_red
