@@ -152,7 +152,13 @@ PcdHeader validatePcd(const std::string& path, std::uintmax_t file_size_u, std::
     // PCL's reader keeps state from the first of two FIELDS / SIZE / ... lines and reads past the
     // second's (found by fuzz_pcd): a key may appear once.
     if (!seen_keys.insert(key).second) throw FormatError(path, key, "appears twice in the header");
-    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "VERSION") continue;
+    if (key == "VIEWPOINT") {
+      // RASOR's decoder ignores the viewpoint; PCL's reader refused fewer than 7 values (and
+      // read unparsable ones as they came), so files stay accepted or refused as before.
+      if (t.size() < 7) throw FormatError(path, "VIEWPOINT", "needs 7 values (tx ty tz qw qx qy qz), has " + std::to_string(t.size()));
+      continue;
+    }
     if (key == "FIELDS") fields = t;
     else if (key == "TYPE") types = t;
     else if (key == "SIZE") { sizes.clear(); for (auto& s : t) sizes.push_back(toInt(path, "SIZE", s)); }

@@ -252,6 +252,14 @@ class TestPcdCodec : public QObject {
     QCOMPARE(expectFormatError(cam, "viewport"), QString());
   }
 
+  void garbledViewpointIsRefused() {
+    // PCL's reader refused it; the codec ignores the viewpoint, so the validation must.
+    const auto path = tmpFile("viewpoint.pcd");
+    writeBytes(path, "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                     "VIEWPOINT a b\nPOINTS 1\nDATA ascii\n1 2 3\n");
+    QCOMPARE(expectFormatError(path, "VIEWPOINT"), QString());
+  }
+
   void savedPcdReadsBackInPcl() {
     const Cloud c = syntheticCloud(16, 9);
     std::vector<std::uint32_t> labels(c.size()), seg(c.size());
