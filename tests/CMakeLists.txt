@@ -78,8 +78,9 @@ add_test(NAME build_no_qt5 COMMAND ${CMAKE_COMMAND}
   -DBINARIES=$<TARGET_FILE:rasor>\;$<TARGET_FILE:rasor-cli>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.cmake)
 set_tests_properties(build_no_qt5 PROPERTIES LABELS "core")
-# rasor-cli starts without Qt (charts are a plugin) and without PCL's I/O module.
-add_test(NAME cli_libraries COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:rasor-cli> "-DFORBIDDEN=Qt"
+# rasor-cli starts without Qt and VTK, and without PCL's heavy modules: charts, the PCL baselines and
+# PCL's supervoxels/LCCP/VFH are plugins loaded on first use; PCD/PLY are RASOR's own codec.
+add_test(NAME cli_libraries COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:rasor-cli> "-DFORBIDDEN=Qt\;vtk\;pcl_io\;pcl_features\;pcl_segmentation\;pcl_surface\;OpenNI"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli_libraries.cmake)
 set_tests_properties(cli_libraries PROPERTIES LABELS "cli")
 

@@ -1,6 +1,6 @@
-# Fails when rasor-cli loads a library family that only some of its commands need (issue 13: a
-# quick CLI): Qt comes from the chart plugin, which `analyze` loads on demand. ldd lists what the
-# dynamic loader maps at every start, transitive dependencies included.
+# Fails when rasor-cli loads, at every start, a library family that only some of its commands
+# need (issue 13: a quick CLI). Qt, VTK and PCL's heavy modules come from plugins loaded on demand
+# (core/common/plugin.h). ldd lists what the dynamic loader maps, transitive dependencies included.
 execute_process(COMMAND ldd ${CLI} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "ldd failed on ${CLI}")
