@@ -13,6 +13,7 @@ void addTrainGroupingCommand(CLI::App& app);
 }
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/memory.h"
 
 namespace {
 // Exit codes (README "Exit codes and bad input"); every failure is also one stderr line.
@@ -25,6 +26,7 @@ constexpr int kExitIo = 3;
 }  // namespace
 
 int main(int argc, char** argv) {
+  rasor::preferHugePagesForLargeBuffers();
   CLI::App app{"RASOR - Recurring Adaptive Segmentation and Object Recognition (version " RASOR_VERSION ")"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("rasor-cli " RASOR_VERSION " (resources: ") + rasor::resourceRoot() + ")");

@@ -1,6 +1,10 @@
 #include "core/common/memory.h"
 
 #include <malloc.h>
+#include <sys/mman.h>
+
+#include <cstdint>
+#include <cstdlib>
 
 #include <fstream>
 #include <string>
@@ -34,6 +38,26 @@ bool resetPeakRss() {
   out << "5";
   out.flush();
   return static_cast<bool>(out);
+}
+
+bool preferHugePagesForLargeBuffers(std::size_t reserve_bytes) {
+#if defined(__linux__) && defined(M_MMAP_THRESHOLD) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  if (mallopt(M_MMAP_THRESHOLD, 256 << 20) == 0) return false;
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  // Grow the heap once, mark the grown part, and hand it back to malloc, which keeps it (trim
+  // threshold) and serves the large blocks from it.
+  void* block = std::malloc(reserve_bytes);
+  if (!block) return false;
+  const auto at = reinterpret_cast<std::uintptr_t>(block);
+  const std::uintptr_t begin = (at + kHuge - 1) & ~(kHuge - 1), end = (at + reserve_bytes) & ~(kHuge - 1);
+  const bool marked = end > begin && madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE) == 0;
+  std::free(block);
+  return marked;
+#else
+  (void)reserve_bytes;
+  return false;
+#endif
 }
 
 }  // namespace rasor

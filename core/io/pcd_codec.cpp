@@ -236,16 +236,19 @@ std::string encodeLabelledPcd(const std::string& path, std::uint32_t width, std:
   for (std::size_t k = 0; k < columns.size(); ++k) std::memcpy(soa.get() + (4 + k) * 4 * n, columns[k], 4 * n);
   // LZF grows incompressible data by at most 1/32 plus a byte.
   const std::size_t bound = raw + raw / 16 + 64;
-  std::string out;
-  out.resize(header.size() + 8 + bound);
-  std::memcpy(&out[0], header.data(), header.size());
+  // Compressed into an uninitialised buffer: LZF touches only the bytes it writes (a fraction of
+  // the bound), where a zero-filled string of the bound cost a memset and its page faults.
+  std::unique_ptr<unsigned char[]> packed(new unsigned char[std::max<std::size_t>(1, bound)]);
   std::uint32_t sizes[2] = {0, static_cast<std::uint32_t>(raw)};
   if (raw > 0) {
-    sizes[0] = lzf_compress(soa.get(), static_cast<unsigned int>(raw), &out[header.size() + 8], static_cast<unsigned int>(bound));
+    sizes[0] = lzf_compress(soa.get(), static_cast<unsigned int>(raw), packed.get(), static_cast<unsigned int>(bound));
     if (sizes[0] == 0) throw IoError(path, "", "cannot encode the point cloud (LZF compression failed)");
   }
-  std::memcpy(&out[header.size()], sizes, 8);
-  out.resize(header.size() + 8 + sizes[0]);
+  std::string out;
+  out.reserve(header.size() + 8 + sizes[0]);
+  out.append(header);
+  out.append(reinterpret_cast<const char*>(sizes), 8);
+  out.append(reinterpret_cast<const char*>(packed.get()), sizes[0]);
   return out;
 }
 
