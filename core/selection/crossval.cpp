@@ -575,8 +575,11 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
   }
   if (!learn.auto_candidates.empty()) {
     for (std::size_t i = 0; i < learn.scans.size(); ++i) {
+      // The held-out fold's context: the grouping candidate scores with the model of its fold
+      // (learn.scores holds nothing for grouping sets).
+      const unsigned ctx = learn.contextFor(all_categories & ~categoryBit(learn.scans[i].category), i);
       double best = 0;
-      for (std::size_t c : learn.auto_candidates) best = std::max(best, learn.scores[c][i].f);
+      for (std::size_t c : learn.auto_candidates) best = std::max(best, learn.score(c, i, ctx).f);
       report.oracle_f += best / learn.scans.size();
     }
   }
@@ -587,8 +590,16 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
     for (std::size_t c : learn.auto_candidates) f.push_back(learn.score(c, i, ctx).f);
     const auto it = learn.features[i].find(ctx);
     if (it != learn.features[i].end()) rows = it->second;
+    // Every context the scan was computed in (the held-out one above, and the training contexts
+    // of the other folds), so that choosers can be prototyped outside RASOR under the protocol.
+    nlohmann::json contexts = nlohmann::json::array();
+    for (const auto& [c, frows] : learn.features[i]) {
+      nlohmann::json cf = nlohmann::json::array();
+      for (std::size_t k : learn.auto_candidates) cf.push_back(learn.score(k, i, c).f);
+      contexts.push_back({{"context", c}, {"candidate_f", cf}, {"features", frows}});
+    }
     report.scans.push_back({{"name", learn.scans[i].name}, {"category", learn.scans[i].category}, {"candidate_f", f},
-                            {"features", rows}, {"scene", learn.scene[i]}});
+                            {"features", rows}, {"scene", learn.scene[i]}, {"contexts", contexts}});
   }
   std::vector<std::size_t> all(learn.scans.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
@@ -623,6 +634,15 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
     computeProtocolData(scenes, options.jobs, progress);
     report.scene_count = scene_files.size();
     report.scene_scans = scenes.scans.size();
+    for (std::size_t i = 0; i < scenes.scans.size(); ++i) {
+      const unsigned ctx = scenes.contextFor(all_categories, i);
+      nlohmann::json f = nlohmann::json::array(), rows = nlohmann::json::array();
+      for (std::size_t c : scenes.auto_candidates) f.push_back(scenes.score(c, i, ctx).f);
+      const auto it = scenes.features[i].find(ctx);
+      if (it != scenes.features[i].end()) rows = it->second;
+      report.generated.push_back({{"name", scenes.scans[i].name}, {"scene", scenes.scans[i].category}, {"candidate_f", f},
+                                  {"features", rows}, {"context", ctx}});
+    }
     for (std::size_t m = 0; m < methods.size(); ++m) {
       const auto fitted = methods[m]->fit(all_learn);
       std::map<std::string, std::pair<double, int>> per_scene;
@@ -660,7 +680,8 @@ nlohmann::json CrossvalReport::toJson() const {
           {"oracle_auto_candidates_f", oracle_f},
           {"seconds", seconds},
           {"methods", ms},
-          {"scans", scans}};
+          {"scans", scans},
+          {"generated_scans", generated}};
 }
 
 std::string CrossvalReport::table() const {

@@ -181,9 +181,13 @@ struct CrossvalReport {
   std::size_t learn_scans = 0, scene_count = 0, scene_scans = 0;
   double oracle_f = 0;  ///< per scan the best of auto's candidates (no method: for reference)
   double seconds = 0;
-  /// Per learn scan: auto's candidates' true F and features (context of the held-out fold), for
-  /// analysing choosers outside RASOR; in the JSON report as "scans".
+  /// Per learn scan: auto's candidates' true F and features (context of the held-out fold), and
+  /// the same in every grouping-model context the scan was computed in ("contexts": {"context":
+  /// category bitmask of the model's training categories, "candidate_f", "features"}), for
+  /// analysing choosers outside RASOR under the protocol; in the JSON report as "scans".
   nlohmann::json scans = nlohmann::json::array();
+  /// The same per generated scan (with --scenes; context: the model of all learn), as "generated_scans".
+  nlohmann::json generated = nlohmann::json::array();
   nlohmann::json toJson() const;
   std::string table() const;
 };
