@@ -90,7 +90,6 @@ const std::vector<std::string>& candidateFeatureNames() {
       "consensus_min_f",     // worst overlap F with another candidate
       "objects_vs_median",   // log((1 + objects) / (1 + median objects of the candidates))
       "log_objects",         // log(1 + objects)
-      "coverage",            // object points / valid points
       "fragment_share",      // objects below kFragmentPoints / objects
       "largest_share",       // largest object's points / object points
       "grouping_agreement",  // grouping::agreement with the learned pair model (0.5 = none)
@@ -99,7 +98,7 @@ const std::vector<std::string>& candidateFeatureNames() {
 }
 
 std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::vector<std::uint32_t>*>& labels,
-                                                   std::size_t valid, const std::vector<double>& agreement) {
+                                                   const std::vector<double>& agreement) {
   const std::size_t n = labels.size();
   if (!agreement.empty() && agreement.size() != n)
     throw Error("", "agreement", "candidateFeatures: one agreement per candidate needed");
@@ -140,7 +139,6 @@ std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::
               mn,
               std::log((1 + objects[c]) / (1 + median)),
               std::log1p(objects[c]),
-              valid ? double(covered) / double(valid) : 0.0,
               sizes[c].empty() ? 0.0 : double(fragments) / double(sizes[c].size()),
               covered ? double(largest) / double(covered) : 0.0,
               agreement.empty() ? 0.5 : agreement[c]};
@@ -153,9 +151,99 @@ const std::vector<std::string>& AutoChooser::kinds() {
   return k;
 }
 
+namespace {
+
+double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
+
+/// The candidate that is most often within kVoteShare of the scan's best F (the votes of
+/// `analyze`); lowest index among ties. Robust where the mean is not: a candidate that fails
+/// badly on a few training scans (a grouping model trained on two categories on a third) keeps
+/// the votes of the scans it gets right.
+constexpr double kVoteShare = 0.99;
+int voteWinner(const std::vector<const ChooserSample*>& samples, std::size_t nc) {
+  std::vector<int> votes(nc, 0);
+  for (const ChooserSample* s : samples) {
+    double best = 0;
+    for (std::size_t c = 0; c < nc; ++c) best = std::max(best, finiteOr0(s->truth_f[c]));
+    for (std::size_t c = 0; c < nc; ++c) votes[c] += finiteOr0(s->truth_f[c]) >= kVoteShare * best ? 1 : 0;
+  }
+  return static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+}
+
+/// Per-feature mean and standard deviation over every (scan, candidate) row.
+void standardisation(const std::vector<const ChooserSample*>& samples, std::size_t nf, std::vector<double>& mean,
+                     std::vector<double>& scale) {
+  std::size_t rows = 0;
+  for (const ChooserSample* s : samples) rows += s->features.size();
+  mean.assign(nf, 0.0);
+  scale.assign(nf, 1.0);
+  if (rows == 0) return;
+  for (const ChooserSample* s : samples)
+    for (const auto& f : s->features)
+      for (std::size_t j = 0; j < nf; ++j) mean[j] += f[j] / double(rows);
+  for (std::size_t j = 0; j < nf; ++j) {
+    double var = 0;
+    for (const ChooserSample* s : samples)
+      for (const auto& f : s->features) var += (f[j] - mean[j]) * (f[j] - mean[j]) / double(rows);
+    scale[j] = var > 1e-12 ? std::sqrt(var) : 1.0;
+  }
+}
+
+/// Ridge regression without intercept of each candidate's gain over the default (true F
+/// difference, clipped to +-kGainClip so that the few catastrophic failures do not dominate) on
+/// the difference of their standardised features.
+constexpr double kGainClip = 0.1;
+std::vector<double> fitGain(const std::vector<const ChooserSample*>& samples, int d, double ridge,
+                            const std::vector<double>& scale) {
+  const std::size_t nf = scale.size();
+  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(nf, nf);
+  Eigen::VectorXd atb = Eigen::VectorXd::Zero(nf);
+  for (const ChooserSample* s : samples)
+    for (std::size_t c = 0; c < s->features.size(); ++c) {
+      if (static_cast<int>(c) == d) continue;
+      Eigen::VectorXd x(nf);
+      for (std::size_t j = 0; j < nf; ++j) x(j) = (s->features[c][j] - s->features[d][j]) / scale[j];
+      const double y = std::clamp(finiteOr0(s->truth_f[c]) - finiteOr0(s->truth_f[d]), -kGainClip, kGainClip);
+      ata += x * x.transpose();
+      atb += y * x;
+    }
+  for (std::size_t j = 0; j < nf; ++j) ata(j, j) += ridge;
+  const Eigen::VectorXd w = ata.ldlt().solve(atb);
+  return std::vector<double>(w.data(), w.data() + nf);
+}
+
+/// Predicted gain of every candidate over the default `d` (0 for d).
+std::vector<double> gains(const std::vector<std::vector<double>>& features, int d, const std::vector<double>& weights,
+                          const std::vector<double>& scale) {
+  std::vector<double> g(features.size(), 0.0);
+  for (std::size_t c = 0; c < features.size(); ++c) {
+    if (static_cast<int>(c) == d) continue;
+    for (std::size_t j = 0; j < weights.size(); ++j) g[c] += weights[j] * (features[c][j] - features[d][j]) / scale[j];
+  }
+  return g;
+}
+
+/// The default unless some candidate's predicted gain exceeds the margin; then the best one.
+int switchChoice(const std::vector<double>& g, int d, double margin) {
+  const int best = static_cast<int>(std::max_element(g.begin(), g.end()) - g.begin());
+  return g[best] > margin ? best : d;
+}
+
+}  // namespace
+
+const std::vector<double>& AutoChooser::ridgeGrid() {
+  static const std::vector<double> g = {0.3, 1, 3, 10, 30, 100};
+  return g;
+}
+
+const std::vector<double>& AutoChooser::marginGrid() {
+  static const std::vector<double> g = {0, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, kNeverSwitch};
+  return g;
+}
+
 AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
-                             const std::vector<ChooserSample>& samples, double ridge, int k,
-                             const std::string& scene_kind, std::uint64_t seed) {
+                             const std::vector<ChooserSample>& samples, int k, const std::string& scene_kind,
+                             std::uint64_t seed) {
   const std::size_t nc = candidates.size(), nf = candidateFeatureNames().size();
   if (nc == 0) throw ParameterError("", "candidates", "auto chooser: no candidate");
   if (labels.size() != nc) throw ParameterError("", "labels", "auto chooser: one label per candidate needed");
@@ -169,51 +257,56 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   AutoChooser out;
   out.candidates_ = candidates;
   out.labels_ = labels;
-  out.ridge_ = ridge;
+  std::vector<const ChooserSample*> all;
+  for (const auto& s : samples) all.push_back(&s);
 
-  // Standardisation over every (scan, candidate) row of the training data only.
-  const std::size_t rows = samples.size() * nc;
-  out.mean_.assign(nf, 0.0);
-  out.scale_.assign(nf, 1.0);
+  // Consensus: the default candidate, and when to leave it. Ridge and margin by an inner
+  // leave-one-group-out over the training scans' groups (categories): every (ridge, margin) of
+  // the grids is scored by the mean true F its choices reach on each group, fitted on the others
+  // (default, scaling and weights included); ties go to the later, i.e. more regularised and more
+  // conservative, entry. One group only: ridge 1, margin 0.
+  out.default_ = voteWinner(all, nc);
+  std::vector<double> mean;
+  standardisation(all, nf, mean, out.scale_);
+  std::vector<std::string> groups;
   for (const auto& s : samples)
-    for (const auto& f : s.features)
-      for (std::size_t j = 0; j < nf; ++j) out.mean_[j] += f[j] / double(rows);
-  for (std::size_t j = 0; j < nf; ++j) {
-    double var = 0;
-    for (const auto& s : samples)
-      for (const auto& f : s.features) var += (f[j] - out.mean_[j]) * (f[j] - out.mean_[j]) / double(rows);
-    out.scale_[j] = var > 1e-12 ? std::sqrt(var) : 1.0;
-  }
-  // Ridge regression: [one-hot candidate | standardised features] -> true F; the candidate
-  // biases are not penalised (they are the per-candidate mean), the feature weights are.
-  const std::size_t p = nc + nf;
-  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(p, p);
-  Eigen::VectorXd atb = Eigen::VectorXd::Zero(p);
-  // The target is each candidate's F relative to the scan's mean over candidates: only the
-  // order within a scan matters for the choice, and hard scans (every candidate low) would
-  // otherwise dominate the fit.
-  for (const auto& s : samples) {
-    double scan_mean = 0;
-    for (std::size_t c = 0; c < nc; ++c) scan_mean += (std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0) / nc;
-    for (std::size_t c = 0; c < nc; ++c) {
-      Eigen::VectorXd x = Eigen::VectorXd::Zero(p);
-      x(c) = 1;
-      for (std::size_t j = 0; j < nf; ++j) x(nc + j) = (s.features[c][j] - out.mean_[j]) / out.scale_[j];
-      const double y = (std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0) - scan_mean;
-      ata += x * x.transpose();
-      atb += y * x;
+    if (std::find(groups.begin(), groups.end(), s.group) == groups.end()) groups.push_back(s.group);
+  out.ridge_ = 1.0;
+  out.margin_ = 0.0;
+  if (groups.size() >= 2) {
+    double best = -1;
+    for (double ridge : ridgeGrid()) {
+      // Per held-out group: the inner fit's default and gains of its scans.
+      std::vector<std::pair<int, std::vector<double>>> pred(samples.size());
+      for (const std::string& g : groups) {
+        std::vector<const ChooserSample*> train;
+        for (const auto& s : samples)
+          if (s.group != g) train.push_back(&s);
+        const int d = voteWinner(train, nc);
+        std::vector<double> m, sc;
+        standardisation(train, nf, m, sc);
+        const std::vector<double> w = fitGain(train, d, ridge, sc);
+        for (std::size_t i = 0; i < samples.size(); ++i)
+          if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc)};
+      }
+      for (double margin : marginGrid()) {
+        double total = 0;
+        for (std::size_t i = 0; i < samples.size(); ++i)
+          total += finiteOr0(samples[i].truth_f[switchChoice(pred[i].second, pred[i].first, margin)]);
+        if (total >= best) {
+          best = total;
+          out.ridge_ = ridge;
+          out.margin_ = margin;
+        }
+      }
     }
   }
-  for (std::size_t j = 0; j < nf; ++j) ata(nc + j, nc + j) += ridge;
-  for (std::size_t c = 0; c < nc; ++c) ata(c, c) += 1e-9;
-  const Eigen::VectorXd beta = ata.ldlt().solve(atb);
-  out.bias_.assign(beta.data(), beta.data() + nc);
-  out.weights_.assign(beta.data() + nc, beta.data() + p);
+  out.weights_ = fitGain(all, out.default_, out.ridge_, out.scale_);
 
   // Single: best mean F (lowest index among ties).
   std::vector<double> mean_f(nc, 0.0);
   for (const auto& s : samples)
-    for (std::size_t c = 0; c < nc; ++c) mean_f[c] += (std::isfinite(s.truth_f[c]) ? s.truth_f[c] : 0.0);
+    for (std::size_t c = 0; c < nc; ++c) mean_f[c] += finiteOr0(s.truth_f[c]);
   out.single_ = static_cast<int>(std::max_element(mean_f.begin(), mean_f.end()) - mean_f.begin());
 
   // Scene description classifier.
@@ -227,17 +320,12 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   return out;
 }
 
-std::vector<double> AutoChooser::predictedF(const std::vector<std::vector<double>>& features) const {
+std::vector<double> AutoChooser::predictedGain(const std::vector<std::vector<double>>& features) const {
   const std::size_t nc = candidates_.size(), nf = weights_.size();
   if (features.size() != nc) throw ParameterError("", "features", "auto chooser: wrong number of candidates");
-  std::vector<double> out(nc);
-  for (std::size_t c = 0; c < nc; ++c) {
-    if (features[c].size() != nf) throw ParameterError("", "features", "auto chooser: wrong number of features");
-    double v = bias_[c];
-    for (std::size_t j = 0; j < nf; ++j) v += weights_[j] * (features[c][j] - mean_[j]) / scale_[j];
-    out[c] = v;
-  }
-  return out;
+  for (const auto& f : features)
+    if (f.size() != nf) throw ParameterError("", "features", "auto chooser: wrong number of features");
+  return gains(features, default_, weights_, scale_);
 }
 
 int AutoChooser::choose(const std::string& kind, const std::vector<std::vector<double>>& features,
@@ -245,19 +333,19 @@ int AutoChooser::choose(const std::string& kind, const std::vector<std::vector<d
   if (kind == "single") return single_;
   if (kind == "scene") return scene_->predict(scene);
   if (kind != "consensus") throw ParameterError("", "chooser", "unknown chooser '" + kind + "'; known: consensus, scene, single");
-  const std::vector<double> f = predictedF(features);
-  return static_cast<int>(std::max_element(f.begin(), f.end()) - f.begin());
+  return switchChoice(predictedGain(features), default_, margin_);
 }
 
 nlohmann::json AutoChooser::toJson() const {
   nlohmann::json cands = nlohmann::json::array();
   for (std::size_t c = 0; c < candidates_.size(); ++c) cands.push_back({{"label", labels_[c]}, {"set", candidates_[c].toJson()}});
   return {{"format", "rasor-auto-chooser"},
-          {"version", 1},
+          {"version", kVersion},
           {"trained_on", trained_on},
           {"candidates", cands},
           {"features", candidateFeatureNames()},
-          {"consensus", {{"mean", mean_}, {"scale", scale_}, {"weights", weights_}, {"bias", bias_}, {"ridge", ridge_}}},
+          {"consensus",
+           {{"default", default_}, {"scale", scale_}, {"weights", weights_}, {"margin", margin_}, {"ridge", ridge_}}},
           {"scene", scene_ ? scene_->toJson() : nlohmann::json()},
           {"single", single_}};
 }
@@ -271,7 +359,9 @@ AutoChooser AutoChooser::load(const std::string& path) {
     return j[field];
   };
   if (need("format") != "rasor-auto-chooser") throw FormatError(path, "format", "not an auto chooser file");
-  if (need("version") != 1) throw FormatError(path, "version", "unsupported auto chooser version (this build reads 1)");
+  if (need("version") != kVersion)
+    throw FormatError(path, "version",
+                      "unsupported auto chooser version (this build reads " + std::to_string(kVersion) + "; rebuild it with make auto-chooser)");
   if (need("features") != nlohmann::json(candidateFeatureNames()))
     throw FormatError(path, "features", "the file's features differ from this build's; rebuild it (make auto-chooser)");
   AutoChooser out;
@@ -283,21 +373,30 @@ AutoChooser AutoChooser::load(const std::string& path) {
       out.candidates_.push_back(ParameterSet::fromJson(set, s.name(), s.schema(), path));
       out.labels_.push_back(c.at("label").get<std::string>());
     }
-    const auto& cons = need("consensus");
-    out.mean_ = cons.at("mean").get<std::vector<double>>();
-    out.scale_ = cons.at("scale").get<std::vector<double>>();
-    out.weights_ = cons.at("weights").get<std::vector<double>>();
-    out.bias_ = cons.at("bias").get<std::vector<double>>();
-    out.ridge_ = cons.at("ridge").get<double>();
-    out.single_ = need("single").get<int>();
   } catch (const nlohmann::json::exception& e) {
     throw FormatError(path, "candidates", std::string("malformed auto chooser: ") + e.what());
   }
+  try {
+    const auto& cons = need("consensus");
+    out.default_ = cons.at("default").get<int>();
+    out.scale_ = cons.at("scale").get<std::vector<double>>();
+    out.weights_ = cons.at("weights").get<std::vector<double>>();
+    out.margin_ = cons.at("margin").get<double>();
+    out.ridge_ = cons.at("ridge").get<double>();
+    out.single_ = need("single").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(path, "consensus", std::string("malformed auto chooser: ") + e.what());
+  }
   const std::size_t nc = out.candidates_.size(), nf = candidateFeatureNames().size();
   if (nc == 0) throw FormatError(path, "candidates", "no candidate");
-  if (out.mean_.size() != nf || out.scale_.size() != nf || out.weights_.size() != nf)
+  if (out.scale_.size() != nf || out.weights_.size() != nf)
     throw FormatError(path, "consensus", "weights do not match the features");
-  if (out.bias_.size() != nc) throw FormatError(path, "consensus.bias", "one bias per candidate needed");
+  for (double v : out.scale_)
+    if (!std::isfinite(v) || v <= 0) throw FormatError(path, "consensus.scale", "scales must be finite and positive");
+  for (double v : out.weights_)
+    if (!std::isfinite(v)) throw FormatError(path, "consensus.weights", "weights must be finite");
+  if (!std::isfinite(out.margin_) || out.margin_ < 0) throw FormatError(path, "consensus.margin", "margin must be finite and >= 0");
+  if (out.default_ < 0 || out.default_ >= static_cast<int>(nc)) throw FormatError(path, "consensus.default", "no such candidate");
   if (out.single_ < 0 || out.single_ >= static_cast<int>(nc)) throw FormatError(path, "single", "no such candidate");
   const auto& scene = need("scene");
   if (!scene.is_object() || !scene.contains("kind")) throw FormatError(path, "scene", "missing classifier");

@@ -7,8 +7,8 @@
 ///  - consensus: the overlap F (UOIS definition, Hungarian-matched objects) of the candidate's
 ///    objects with every other candidate's; heterogeneous algorithms fail in different ways, so the
 ///    candidate that the others agree with is rarely the broken one;
-///  - plausibility of its segments: object count relative to the candidates' median, coverage of
-///    the valid points, share of tiny fragments, share of the largest object (under-segmentation);
+///  - plausibility of its segments: object count relative to the candidates' median, share of
+///    tiny fragments, share of the largest object (under-segmentation);
 ///  - the learned grouping model's agreement with the candidate's objects and boundaries
 ///    (grouping::agreement: P(same object) of the patch pairs it joins, 1 - P of those it cuts);
 ///  - the scene description of core/selection (scene_features.h) for the "scene" chooser.
@@ -16,15 +16,19 @@
 /// The chooser's weights are fitted on labelled scans (the leave-one-category-out protocol fits
 /// them per fold on the training categories; `make auto-chooser` fits the shipped file on all 45
 /// mOSD learn scans). Chooser kinds, exchangeable in one file:
-///  - "consensus": ridge regression of each candidate's true overlap F on its standardised
-///    features plus one bias per candidate; the candidate with the highest predicted F wins;
+///  - "consensus": a default candidate (the one most often within 99 % of a training scan's best
+///    F) that is left only when another candidate's predicted gain over it exceeds a margin; the
+///    gain is a ridge regression (no intercept, so no candidate is favoured by its identity) of
+///    the clipped true F difference on the difference of the standardised features; ridge and
+///    margin are chosen by leave-one-category-out inside the training scans;
 ///  - "scene": the scene-description classifier of selector.h (k nearest scenes' candidate
 ///    scores, classifier.h) - the thesis' selector, kept as one exchangeable chooser;
 ///  - "single": always the candidate with the best mean F in training.
 ///
-/// File (JSON, written atomically): {"format": "rasor-auto-chooser", "version": 1,
-/// "candidates": [{"label", "set"}], "features": [names], "consensus": {"mean", "scale",
-/// "weights", "bias", "ridge"}, "scene": classifier JSON, "single": index, "trained_on": text}.
+/// File (JSON, written atomically): {"format": "rasor-auto-chooser", "version": 2,
+/// "candidates": [{"label", "set"}], "features": [names], "consensus": {"default", "scale",
+/// "weights", "margin", "ridge"}, "scene": classifier JSON, "single": index, "trained_on": text}.
+/// Version 1 (per-candidate biases, mean relative F) is refused with a FormatError.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -56,17 +60,18 @@ double overlapF(const std::vector<std::uint32_t>& a, const std::vector<std::uint
 const std::vector<std::string>& candidateFeatureNames();
 
 /// Per candidate, its feature row (candidateFeatureNames) from the object-label images of every
-/// candidate segmentation of one scan (`labels[c]`, all of the scan's size). `valid` = number of
-/// finite points of the scan; `agreement` (empty, or one per candidate) the grouping model's
-/// agreement with each candidate (grouping::agreement), 0.5 (no evidence) when empty.
+/// candidate segmentation of one scan (`labels[c]`, all of the scan's size); `agreement` (empty,
+/// or one per candidate) the grouping model's agreement with each candidate
+/// (grouping::agreement), 0.5 (no evidence) when empty.
 std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::vector<std::uint32_t>*>& labels,
-                                                   std::size_t valid, const std::vector<double>& agreement = {});
+                                                   const std::vector<double>& agreement = {});
 
 /// One labelled training scan for the chooser.
 struct ChooserSample {
   std::vector<std::vector<double>> features;  ///< per candidate (candidateFeatures)
   std::vector<double> scene;                  ///< describeScene(scan).values
   std::vector<double> truth_f;                ///< per candidate: true overlap F against ground truth
+  std::string group;  ///< e.g. the mOSD category: the folds of the consensus chooser's inner cross-validation
 };
 
 class AutoChooser {
@@ -74,19 +79,32 @@ class AutoChooser {
   /// Chooser kinds, in listing order ("consensus" is the default).
   static const std::vector<std::string>& kinds();
 
+  /// File format version this build reads and writes.
+  static constexpr int kVersion = 2;
+  /// Margin that the consensus chooser never exceeds: always the default candidate.
+  static constexpr double kNeverSwitch = 1e9;
+  /// The ridge strengths and switching margins the consensus fit chooses among.
+  static const std::vector<double>& ridgeGrid();
+  static const std::vector<double>& marginGrid();
+
   /// Fits every kind on `samples` for `candidates` (labels name them in reports). ParameterError
-  /// when there is no sample, no candidate or a sample of the wrong shape. The scene chooser uses
-  /// the scene classifier `scene_kind` (classifierKinds(), with `k` and `seed`).
+  /// when there is no sample, no candidate or a sample of the wrong shape. The consensus chooser
+  /// picks its ridge and margin by leave-one-group-out over the samples' groups (ridge 1,
+  /// margin 0 with one group). The scene chooser uses the scene classifier `scene_kind`
+  /// (classifierKinds(), with `k` and `seed`).
   static AutoChooser fit(const std::vector<ParameterSet>& candidates, const std::vector<std::string>& labels,
-                         const std::vector<ChooserSample>& samples, double ridge = 1.0, int k = 5,
-                         const std::string& scene_kind = "knn", std::uint64_t seed = 1);
+                         const std::vector<ChooserSample>& samples, int k = 5, const std::string& scene_kind = "knn",
+                         std::uint64_t seed = 1);
 
   /// Index of the chosen candidate for one scan, by chooser `kind`. ParameterError for an
   /// unknown kind or features of the wrong shape.
   int choose(const std::string& kind, const std::vector<std::vector<double>>& features,
              const std::vector<double>& scene) const;
-  /// The consensus chooser's predicted F of each candidate relative to the scan's mean over candidates.
-  std::vector<double> predictedF(const std::vector<std::vector<double>>& features) const;
+  /// The consensus chooser's predicted F gain of each candidate over its default (0 for it).
+  std::vector<double> predictedGain(const std::vector<std::vector<double>>& features) const;
+  int defaultCandidate() const { return default_; }
+  double margin() const { return margin_; }
+  double ridge() const { return ridge_; }
 
   const std::vector<ParameterSet>& candidates() const { return candidates_; }
   const std::vector<std::string>& labels() const { return labels_; }
@@ -104,8 +122,9 @@ class AutoChooser {
  private:
   std::vector<ParameterSet> candidates_;
   std::vector<std::string> labels_;
-  std::vector<double> mean_, scale_, weights_, bias_;
-  double ridge_ = 1.0;
+  int default_ = 0;
+  std::vector<double> scale_, weights_;
+  double margin_ = 0.0, ridge_ = 1.0;
   int single_ = 0;
   std::shared_ptr<SceneClassifier> scene_;
 };

@@ -129,7 +129,7 @@ CandidateRun runCandidates(const Scan& scan, const std::vector<ParameterSet>& se
   if (with_evidence)
     for (const auto& s : run.segmentations) agreement.push_back(grouping::agreement(ev, s));
 #endif
-  run.features = candidateFeatures(labels, scan.validCount(), agreement);
+  run.features = candidateFeatures(labels, agreement);
   run.features_ms = sw.lap();
   return run;
 }

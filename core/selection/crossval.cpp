@@ -178,7 +178,7 @@ void computeProtocolData(ProtocolData& data, int jobs, ProgressSink* progress) {
 #endif
           for (std::size_t c : data.auto_candidates)
             labels.push_back(fixed_index[c] == SIZE_MAX ? &grouped.labels : &run.segmentations[fixed_index[c]].labels);
-          if (!labels.empty()) features[ctx] = candidateFeatures(labels, scan.validCount(), agreement);
+          if (!labels.empty()) features[ctx] = candidateFeatures(labels, agreement);
         }
         auto scene = describeScene(scan).values;
         std::lock_guard<std::mutex> lock(mutex);
@@ -286,7 +286,12 @@ class FittedAuto : public FittedMethod {
   FittedAuto(std::shared_ptr<const AutoChooser> chooser, std::string kind, unsigned categories,
              std::shared_ptr<const grouping::Model> model)
       : chooser_(std::move(chooser)), kind_(std::move(kind)), categories_(categories), model_(std::move(model)) {}
-  std::string choice() const override { return kind_ + " chooser"; }
+  std::string choice() const override {
+    if (kind_ != "consensus") return kind_ + " chooser";
+    const double m = chooser_->margin();
+    return "consensus (default " + chooser_->labels().at(chooser_->defaultCandidate()) + ", margin " +
+           (m >= AutoChooser::kNeverSwitch ? std::string("never") : fixed(m, 3)) + ", ridge " + fixed(chooser_->ridge(), 1) + ")";
+  }
   ScanScore score(const ProtocolData& data, std::size_t i) const override {
     const unsigned ctx = data.contextFor(categories_, i);
     const auto it = data.features.at(i).find(ctx);
@@ -330,10 +335,11 @@ std::shared_ptr<const AutoChooser> fitChooser(const FoldTraining& t, const std::
     ChooserSample s;
     s.features = t.features(i);
     s.scene = t.scene(i);
+    s.group = t.scan(i).category;
     for (std::size_t c : d.auto_candidates) s.truth_f.push_back(t.score(c, i).f);
     samples.push_back(std::move(s));
   }
-  auto chooser = std::make_shared<AutoChooser>(AutoChooser::fit(sets, labels, samples, 1.0, 5, scene_kind, 1));
+  auto chooser = std::make_shared<AutoChooser>(AutoChooser::fit(sets, labels, samples, 5, scene_kind, 1));
   chooser->trained_on = std::to_string(samples.size()) + " labelled scans";
   return chooser;
 }

@@ -195,12 +195,78 @@ class TestCrossval : public QObject {
     } catch (const FormatError& e) {
       QVERIFY2(std::string(e.what()).find(broken) != std::string::npos, e.what());
     }
-    {
-      nlohmann::json j = ch.toJson();
-      j["version"] = 99;
+    // Wrong versions (1: the per-candidate-bias format before the default + margin rule) and
+    // impossible consensus fields are FormatErrors naming the field.
+    auto refused = [&](nlohmann::json j, const char* field) {
       std::ofstream(broken) << j.dump();
+      try {
+        AutoChooser::load(broken);
+        QFAIL(qPrintable(QString("accepted a chooser with a bad ") + field));
+      } catch (const FormatError& e) {
+        QVERIFY2(std::string(e.what()).find(broken) != std::string::npos, e.what());
+        QVERIFY2(QString::fromStdString(e.field()).startsWith(field), e.what());
+      }
+    };
+    for (int v : {1, 99}) {
+      nlohmann::json j = ch.toJson();
+      j["version"] = v;
+      refused(j, "version");
     }
-    QVERIFY_THROWS_EXCEPTION(FormatError, AutoChooser::load(broken));
+    nlohmann::json j = ch.toJson();
+    j["consensus"]["default"] = 7;
+    refused(j, "consensus.default");
+    j = ch.toJson();
+    j["consensus"]["margin"] = -0.1;
+    refused(j, "consensus.margin");
+    j = ch.toJson();
+    j["consensus"]["scale"][0] = 0.0;
+    refused(j, "consensus.scale");
+    j = ch.toJson();
+    j["consensus"].erase("default");
+    refused(j, "consensus");
+  }
+
+  /// The consensus chooser keeps the candidate that is most often (near) best and leaves it only
+  /// where another candidate's predicted gain is clear; ridge and margin come from the inner
+  /// leave-one-group-out.
+  void consensusKeepsTheDefaultUnlessTheGainIsClear() {
+    const std::size_t nf = candidateFeatureNames().size();
+    std::vector<ChooserSample> samples;
+    for (int i = 0; i < 30; ++i) {
+      ChooserSample s;
+      const bool rescue = i % 5 == 0;  // candidate 0 fails, and the consensus feature shows it
+      std::vector<double> a(nf, 0.5), b(nf, 0.5);
+      a[0] = rescue ? 0.40 : 0.90 + 0.001 * (i % 7);
+      b[0] = rescue ? 0.95 : 0.85 + 0.001 * (i % 3);
+      s.features = {a, b};
+      s.truth_f = rescue ? std::vector<double>{0.30, 0.95} : std::vector<double>{0.95, 0.90};
+      s.scene = {double(i % 4), 1.0};
+      s.group = std::string(1, char('a' + i % 3));
+      samples.push_back(s);
+    }
+    const Segmenter& cbs = SegmenterRegistry::instance().get("cbs");
+    const Segmenter& sci = SegmenterRegistry::instance().get("sci");
+    const AutoChooser ch = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
+    QCOMPARE(ch.defaultCandidate(), 0);  // 24 of 30 votes, although candidate 1 has the better mean
+    QCOMPARE(ch.choose("single", samples[0].features, samples[0].scene), 1);
+    const auto& rg = AutoChooser::ridgeGrid();
+    const auto& mg = AutoChooser::marginGrid();
+    QVERIFY(std::find(rg.begin(), rg.end(), ch.ridge()) != rg.end());
+    QVERIFY(std::find(mg.begin(), mg.end(), ch.margin()) != mg.end());
+    QVERIFY(ch.margin() < AutoChooser::kNeverSwitch);
+    for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), s.truth_f[0] > s.truth_f[1] ? 0 : 1);
+    const std::vector<double> g = ch.predictedGain(samples[0].features);
+    QCOMPARE(g[0], 0.0);  // the default's own gain
+    QVERIFY(g[1] > ch.predictedGain(samples[1].features)[1]);  // scan 0 is a rescue, scan 1 is not
+
+    // Features that tell nothing: every margin ties, and the most conservative (never switch) wins.
+    for (auto& s : samples) s.features = {std::vector<double>(nf, 0.5), std::vector<double>(nf, 0.5)};
+    const AutoChooser flat = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
+    QCOMPARE(flat.margin(), AutoChooser::kNeverSwitch);
+    QCOMPARE(flat.ridge(), rg.back());
+    for (const auto& s : samples) QCOMPARE(flat.choose("consensus", s.features, s.scene), 0);
+    // Deterministic: the same data give the same file.
+    QCOMPARE(AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples).toJson().dump(), flat.toJson().dump());
   }
 
   /// auto with a given chooser returns exactly one of its candidates' segmentations, and the
