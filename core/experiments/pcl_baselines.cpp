@@ -3,7 +3,9 @@
 // loads them only when it runs a baseline.
 #include "core/experiments/baselines.h"
 #include "core/experiments/baseline_plugin.h"
+#include "core/geometry/pcl_stages.h"
 
+#include <pcl/common/io.h>
 #include <pcl/filters/crop_box.h>
 #include <pcl/filters/filter.h>
 #include <pcl/filters/project_inliers.h>
@@ -13,7 +15,6 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/extract_polygonal_prism_data.h>
-#include <pcl/segmentation/lccp_segmentation.h>
 #include <pcl/segmentation/region_growing_rgb.h>
 #include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
@@ -287,43 +288,28 @@ Segmentation runPclLccp(const Scan& scan, const BaselineParams& p) {
   out.addTiming("plane", sw.lap());
 
   if (objects->size() >= 4) {
-    pcl::SupervoxelClustering<PointT> supervoxels(p.sv_voxel_resolution, p.sv_seed_resolution);
-    supervoxels.setUseSingleCameraTransform(false);
-    supervoxels.setInputCloud(objects);
-    supervoxels.setColorImportance(p.sv_colour_importance);
-    supervoxels.setSpatialImportance(p.sv_spatial_importance);
-    supervoxels.setNormalImportance(p.sv_normal_importance);
-    std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> clusters;
-    supervoxels.extract(clusters);
-    std::multimap<std::uint32_t, std::uint32_t> adjacency;
-    supervoxels.getSupervoxelAdjacency(adjacency);
-    out.addTiming("supervoxels", sw.lap());
-    if (!clusters.empty()) {
-      pcl::LCCPSegmentation<PointT> lccp;
-      lccp.setConcavityToleranceThreshold(p.lccp_concavity_tolerance);
-      lccp.setSanityCheck(false);
-      lccp.setSmoothnessCheck(true, p.sv_voxel_resolution, p.sv_seed_resolution, p.lccp_smoothness_threshold);
-      lccp.setKFactor(0);
-      lccp.setMinSegmentSize(0);
-      lccp.setInputSupervoxels(clusters, adjacency);
-      lccp.segment();
-      std::map<std::uint32_t, std::uint32_t> sv_to_segment;
-      lccp.getSupervoxelToSegmentMap(sv_to_segment);
-      // getLabeledCloud has one entry per input point, in order; label 0 = no supervoxel.
-      const auto labelled = supervoxels.getLabeledCloud();
-      std::map<std::uint32_t, std::size_t> slot;
-      for (std::size_t k = 0; k < rest->size() && k < labelled->size(); ++k) {
-        const std::uint32_t sv = labelled->points[k].label;
-        const auto it = sv_to_segment.find(sv);
-        if (sv == 0 || it == sv_to_segment.end()) continue;
-        const auto [s, fresh] = slot.try_emplace(it->second, sets.size());
-        if (fresh) {
-          sets.emplace_back();
-          kinds.push_back(SegmentKind::Object);
-        }
-        sets[s->second].push_back((*rest)[k]);
+    // The same PCL classes RASOR's lccp calls (core/geometry/pcl_stages.h), with the example's values.
+    SupervoxelLccpSettings settings;
+    settings.voxel_resolution = p.sv_voxel_resolution;
+    settings.seed_resolution = p.sv_seed_resolution;
+    settings.colour_importance = p.sv_colour_importance;
+    settings.spatial_importance = p.sv_spatial_importance;
+    settings.normal_importance = p.sv_normal_importance;
+    settings.concavity_tolerance = p.lccp_concavity_tolerance;
+    settings.sanity_check = false;
+    settings.smoothness_check = true;
+    settings.smoothness_threshold = p.lccp_smoothness_threshold;
+    const SupervoxelLccpResult sv =
+        supervoxelLccp(objects, settings, [&](const char* stage, double) { out.addTiming(stage, sw.lap()); });
+    std::map<std::uint32_t, std::size_t> slot;
+    for (std::size_t k = 0; k < rest->size() && k < sv.labelled; ++k) {
+      if (sv.segment[k] == 0) continue;
+      const auto [it, fresh] = slot.try_emplace(sv.segment[k], sets.size());
+      if (fresh) {
+        sets.emplace_back();
+        kinds.push_back(SegmentKind::Object);
       }
-      out.addTiming("lccp", sw.lap());
+      sets[it->second].push_back((*rest)[k]);
     }
   }
   finish(scan, f, sets, kinds, out);

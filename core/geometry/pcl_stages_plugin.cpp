@@ -13,13 +13,30 @@
 
 using rasor::PointT;
 
-extern "C" __attribute__((visibility("default"))) bool rasor_pcl_supervoxel_lccp_v1(rasor::SupervoxelLccpCall* call) {
+namespace {
+
+/// Runs `body` for a call of this interface version; exceptions come back as the call's error.
+template <typename Call, typename Body>
+bool guarded(Call* call, Body&& body) {
   if (!call) return false;
   if (call->abi != rasor::kPclStagesAbi) {
     call->error = "plugin interface " + std::to_string(rasor::kPclStagesAbi) + ", caller " + std::to_string(call->abi);
     return false;
   }
   try {
+    return body();
+  } catch (const std::exception& e) {
+    call->error = e.what();
+  } catch (...) {
+    call->error = "unknown exception";
+  }
+  return false;
+}
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) bool rasor_pcl_supervoxel_lccp_v1(rasor::SupervoxelLccpCall* call) {
+  return guarded(call, [call] {
     const rasor::SupervoxelLccpSettings& c = *call->settings;
     const auto& cloud = *call->cloud;
     pcl::SupervoxelClustering<PointT> supervoxels(c.voxel_resolution, c.seed_resolution);
@@ -61,21 +78,11 @@ extern "C" __attribute__((visibility("default"))) bool rasor_pcl_supervoxel_lccp
       if (sv != 0 && it != sv_to_segment.end()) call->result.segment[v] = it->second + 1;  // LCCP may use id 0
     }
     return true;
-  } catch (const std::exception& e) {
-    call->error = e.what();
-  } catch (...) {
-    call->error = "unknown exception";
-  }
-  return false;
+  });
 }
 
 extern "C" __attribute__((visibility("default"))) bool rasor_pcl_vfh_v1(rasor::VfhCall* call) {
-  if (!call) return false;
-  if (call->abi != rasor::kPclStagesAbi) {
-    call->error = "plugin interface " + std::to_string(rasor::kPclStagesAbi) + ", caller " + std::to_string(call->abi);
-    return false;
-  }
-  try {
+  return guarded(call, [call] {
     pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
     pcl::PointCloud<pcl::Normal>::Ptr nrm(new pcl::PointCloud<pcl::Normal>);
     const auto& points = *call->points;
@@ -111,10 +118,5 @@ extern "C" __attribute__((visibility("default"))) bool rasor_pcl_vfh_v1(rasor::V
     if (call->found)
       for (std::size_t b = 0; b < call->histogram.size(); ++b) call->histogram[b] = sig.points[0].histogram[b];
     return true;
-  } catch (const std::exception& e) {
-    call->error = e.what();
-  } catch (...) {
-    call->error = "unknown exception";
-  }
-  return false;
+  });
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "common/load_error.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
 #include "core/io/scan.h"
@@ -45,20 +46,6 @@ Cloud organizedCloud(int w, int h) {
   return c;
 }
 
-template <typename E>
-QString expectError(const std::string& path, const char* needle) {
-  try {
-    loadScan(path);
-  } catch (const E& e) {
-    const QString msg = QString::fromStdString(e.what());
-    if (!msg.contains(QString::fromStdString(path))) return "message lacks file name: " + msg;
-    if (!msg.contains(needle, Qt::CaseInsensitive)) return "message lacks '" + QString(needle) + "': " + msg;
-    return "";
-  } catch (const std::exception& e) {
-    return QString("wrong exception type: ") + e.what();
-  }
-  return "no exception";
-}
 }  // namespace
 
 class TestIo : public QObject {
@@ -89,7 +76,7 @@ class TestIo : public QObject {
     QCOMPARE(s.groundTruthObjects(), (std::vector<std::uint32_t>{0, 0, 0, 0, 1, 1, 1, 2, 3}));
   }
 
-  void missingFile() { QCOMPARE(expectError<IoError>(tmpFile("nope.pcd"), "does not exist"), QString()); }
+  void missingFile() { QCOMPARE(test::expectLoadError<IoError>(tmpFile("nope.pcd"), "does not exist"), QString()); }
 
   void truncatedBinaryPcd() {
     Cloud c = organizedCloud(20, 10);
@@ -100,7 +87,7 @@ class TestIo : public QObject {
     const auto bad = tmpFile("truncated_binary.pcd");
     std::filesystem::copy_file(good, bad, std::filesystem::copy_options::overwrite_existing);
     std::filesystem::resize_file(bad, size - 300);
-    QCOMPARE(expectError<FormatError>(bad, "truncated"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(bad, "truncated"), QString());
   }
 
   void truncatedCompressedPcd() {
@@ -116,7 +103,7 @@ class TestIo : public QObject {
     std::uint32_t compressed = 0;
     std::memcpy(&compressed, bytes.data() + start, 4);
     std::filesystem::resize_file(path, start + 8 + compressed / 2);
-    QCOMPARE(expectError<FormatError>(path, "truncated"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "truncated"), QString());
   }
 
   void lyingPointsCount() {
@@ -124,23 +111,23 @@ class TestIo : public QObject {
     writeText(path,
               "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
               "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000\nDATA ascii\n1 2 3\n4 5 6\n7 8 9\n");
-    QCOMPARE(expectError<FormatError>(path, "POINTS"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "POINTS"), QString());
   }
 
   void asciiRowsMissing() {
     const auto path = tmpFile("short_ascii.pcd");
     writeText(path,
               "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA ascii\n1 2 3\n4 5 6\n");
-    QCOMPARE(expectError<FormatError>(path, "truncated"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "truncated"), QString());
   }
 
   void malformedHeader() {
     const auto path = tmpFile("garbage.pcd");
     writeText(path, "this is not a point cloud\nat all\n");
-    QCOMPARE(expectError<FormatError>(path, "header"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "header"), QString());
     const auto nofields = tmpFile("noxyz.pcd");
     writeText(nofields, "VERSION 0.7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2\n");
-    QCOMPARE(expectError<FormatError>(nofields, "x, y and z"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(nofields, "x, y and z"), QString());
   }
 
   void nanOnlyCloud() {
@@ -148,7 +135,7 @@ class TestIo : public QObject {
     for (auto& p : c.points) p.x = p.y = p.z = NAN;
     const auto path = tmpFile("nan_only.pcd");
     saveLabelledPcd(path, c, {});
-    QCOMPARE(expectError<FormatError>(path, "NaN"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "NaN"), QString());
   }
 
   void plyAsciiAndTruncated() {
@@ -164,16 +151,16 @@ class TestIo : public QObject {
     writeText(bad,
               "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\n"
               "property float z\nend_header\n0123456789");
-    QCOMPARE(expectError<FormatError>(bad, "truncated"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(bad, "truncated"), QString());
     const auto notply = tmpFile("not.ply");
     writeText(notply, "hello\n");
-    QCOMPARE(expectError<FormatError>(notply, "ply"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(notply, "ply"), QString());
   }
 
   void unsupportedExtension() {
     const auto path = tmpFile("cloud.xyz");
     writeText(path, "1 2 3\n");
-    QCOMPARE(expectError<FormatError>(path, "extension"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "extension"), QString());
   }
 
   void sceneFolderWithSceneJson() {

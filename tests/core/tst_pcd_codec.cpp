@@ -17,6 +17,7 @@
 #include <iterator>
 #include <limits>
 
+#include "common/load_error.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
 #include "core/io/scan.h"
@@ -123,19 +124,6 @@ double medianMs(int runs, F&& f) {
   return t[t.size() / 2];
 }
 
-QString expectFormatError(const std::string& path, const char* needle) {
-  try {
-    loadScan(path);
-  } catch (const FormatError& e) {
-    const QString msg = QString::fromStdString(e.what());
-    if (!msg.contains(QString::fromStdString(path))) return "message lacks file name: " + msg;
-    if (!msg.contains(needle, Qt::CaseInsensitive)) return "message lacks '" + QString(needle) + "': " + msg;
-    return "";
-  } catch (const std::exception& e) {
-    return QString("wrong exception type: ") + e.what();
-  }
-  return "no exception";
-}
 }  // namespace
 
 class TestPcdCodec : public QObject {
@@ -241,15 +229,15 @@ class TestPcdCodec : public QObject {
     const auto shortRow = tmpFile("short_row.ply");
     writeBytes(shortRow, "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nelement vertex 2\n"
                          "property float x\nproperty float y\nproperty float z\nend_header\n3 0 1 1\n1 2 3\n4 5\n");
-    QCOMPARE(expectFormatError(shortRow, "too short"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(shortRow, "too short"), QString());
     const auto badList = tmpFile("bad_list.ply");
     writeBytes(badList, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
                         "element face 1\nproperty list uchar int vertex_indices\nend_header\n1 2 3\n9 0 1\n");
-    QCOMPARE(expectFormatError(badList, "face"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(badList, "face"), QString());
     const auto cam = tmpFile("camera_mismatch.ply");
     writeBytes(cam, "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement camera 1\n"
                     "property int viewportx\nproperty int viewporty\nend_header\n1 2 3\n4 5 6\n1 2 3\n4 5 6\n3 2\n");
-    QCOMPARE(expectFormatError(cam, "viewport"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(cam, "viewport"), QString());
   }
 
   void garbledViewpointIsRefused() {
@@ -257,7 +245,7 @@ class TestPcdCodec : public QObject {
     const auto path = tmpFile("viewpoint.pcd");
     writeBytes(path, "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
                      "VIEWPOINT a b\nPOINTS 1\nDATA ascii\n1 2 3\n");
-    QCOMPARE(expectFormatError(path, "VIEWPOINT"), QString());
+    QCOMPARE(test::expectLoadError<FormatError>(path, "VIEWPOINT"), QString());
   }
 
   void savedPcdReadsBackInPcl() {
@@ -307,7 +295,7 @@ class TestPcdCodec : public QObject {
       std::memcpy(&b[start], &shorter, 4);
       const auto path = tmpFile("short_block.pcd");
       writeBytes(path, b);
-      QCOMPARE(expectFormatError(path, "compressed block"), QString());
+      QCOMPARE(test::expectLoadError<FormatError>(path, "compressed block"), QString());
     }
     // A back reference pointing before the start of the output.
     {
@@ -322,7 +310,7 @@ class TestPcdCodec : public QObject {
       b += block;
       const auto path = tmpFile("bad_reference.pcd");
       writeBytes(path, b);
-      QCOMPARE(expectFormatError(path, "corrupt"), QString());
+      QCOMPARE(test::expectLoadError<FormatError>(path, "corrupt"), QString());
     }
     // Garbage in the middle of the block.
     {
@@ -330,7 +318,7 @@ class TestPcdCodec : public QObject {
       for (std::size_t k = start + 8 + sz[0] / 3; k < start + 8 + sz[0] / 3 + 40; ++k) b[k] = static_cast<char>(0xff);
       const auto path = tmpFile("garbage_block.pcd");
       writeBytes(path, b);
-      QCOMPARE(expectFormatError(path, "compressed block"), QString());
+      QCOMPARE(test::expectLoadError<FormatError>(path, "compressed block"), QString());
     }
   }
 
