@@ -5,9 +5,14 @@
 include(GNUInstallDirs)
 set(RASOR_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/rasor)
 set(RASOR_INSTALL_DATADIR ${RASOR_INSTALL_DATADIR} PARENT_SCOPE)
-# Run-time plugins (widgets/charts/charts_plugin.cpp): built into one folder of the build tree,
-# installed under the library folder.
-set(RASOR_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/rasor)
+# Run-time plugins (core/common/plugin.h): built into one folder of the build tree and
+# installed under the multiarch library folder where there is one (Debian: lib/x86_64-linux-gnu/rasor,
+# private libraries that need no ldconfig).
+if(CMAKE_LIBRARY_ARCHITECTURE)
+  set(RASOR_INSTALL_PLUGINDIR lib/${CMAKE_LIBRARY_ARCHITECTURE}/rasor)
+else()
+  set(RASOR_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/rasor)
+endif()
 set(RASOR_INSTALL_PLUGINDIR ${RASOR_INSTALL_PLUGINDIR} PARENT_SCOPE)
 set(RASOR_BUILD_PLUGINDIR ${CMAKE_BINARY_DIR}/plugins)
 set(RASOR_BUILD_PLUGINDIR ${RASOR_BUILD_PLUGINDIR} PARENT_SCOPE)
