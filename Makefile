@@ -52,7 +52,7 @@ grouping-model: build
 	  --out resources/models/grouping-default.rgm
 
 bench: build
-	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3
+	$(BUILD_DIR)/app/rasor-cli bench --input $(RASOR_DATA)/mosd/learn --repeat 3 --model $(MODEL)
 
 # How each algorithm's time grows with the input (README "Costs that scale"): the default tabletop
 # scene from the virtual Kinect at 160x120 .. 1280x960 and, at 640x480, voxel sizes 2 cm .. 5 mm.

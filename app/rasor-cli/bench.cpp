@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/rasor-cli/commands.h"
+#include "core/recognition/model.h"
 #include "core/common/error.h"
 #include "core/common/timer.h"
 #include "core/experiments/bench.h"
@@ -65,13 +66,18 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--baseline-limit", baseline_limit, "Run the PCL baselines on the first N scans only (0 = all)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  static std::string model;
+  cmd->add_option("--model", model,
+                  "Also recognise every object candidate of each RASOR algorithm's result with this VFH model "
+                  "(rasor-cli train; e.g. resources/models/default.vfh) and report segment + recognise, the live pipeline")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--json", as_json, "Print the full report as JSON");
   cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
   cmd->callback([] {
     if (input.empty() == scaling.empty()) throw ParameterError("bench", "--input/--scaling", "give exactly one of them");
     if (!scaling.empty()) {
-      if (!params_dir.empty() || !assignments.empty())
-        throw ParameterError("bench", "--scaling", "runs every algorithm with its defaults; --params-dir and --set do not apply");
+      if (!params_dir.empty() || !assignments.empty() || !model.empty())
+        throw ParameterError("bench", "--scaling", "runs every algorithm with its defaults; --params-dir, --set and --model do not apply");
       ScalingOptions so;
       so.scene = scaling;
       so.algorithms = resolveBenchAlgorithms(algorithms);
@@ -93,6 +99,7 @@ void addBenchCommand(CLI::App& app) {
     options.params_dir = params_dir;
     options.baseline_limit = baseline_limit;
     options.assignments = assignments;
+    if (!model.empty()) options.model = std::make_shared<const VfhModel>(VfhModel::load(model));  // fails before loading scans
     const auto files = listScanFiles(input);
     Stopwatch load;
     std::vector<Scan> scans;

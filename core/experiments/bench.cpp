@@ -17,6 +17,8 @@
 #include "core/common/timer.h"
 #include "core/experiments/baselines.h"
 #include "core/io/scan.h"
+#include "core/recognition/model.h"
+#include "core/recognition/recognizer.h"
 #include "core/scoring/evaluate.h"
 #include "core/segmentation/segmenter.h"
 
@@ -189,7 +191,8 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
     a.params = a.baseline ? "built-in" : job.params_source;
     const std::size_t n = job.scans;
     // samples[scan][repeat] wall ms; stage samples by name.
-    std::vector<std::vector<double>> samples(n);
+    std::vector<std::vector<double>> samples(n), recognition_samples(n), pipeline_samples(n), candidate_samples(n);
+    const bool recognise = options.model && !a.baseline;
     std::vector<std::string> stage_order;
     std::map<std::string, std::vector<std::vector<double>>> stage_samples;
     a.scan_quality.resize(n);
@@ -207,6 +210,14 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
         const Segmentation seg = a.baseline ? runBaseline(job.name, scans[i]) : job.segmenter->segment(scans[i], job.params, nullptr);
         const double wall = sw.ms();
         samples[i].push_back(wall);
+        if (recognise) {
+          Stopwatch rw;
+          const auto recognitions = recognizeSegmentation(scans[i], seg, *options.model);
+          const double rec = rw.ms();
+          recognition_samples[i].push_back(rec);
+          pipeline_samples[i].push_back(wall + rec);
+          candidate_samples[i].push_back(static_cast<double>(recognitions.size()));
+        }
         for (const auto& t : seg.timings) {
           auto& per_scan = stage_samples[t.stage];
           if (per_scan.empty()) {
@@ -235,6 +246,17 @@ BenchReport runBench(const std::vector<Scan>& scans, const BenchOptions& options
     }
     if (n == 0) a.min_ms = 0;
     a.median_ms = median(a.scan_median_ms);
+    if (recognise && n > 0) {
+      std::vector<double> rec, pipe, cand;
+      for (std::size_t i = 0; i < n; ++i) {
+        rec.push_back(median(recognition_samples[i]));
+        pipe.push_back(median(pipeline_samples[i]));
+        cand.push_back(median(candidate_samples[i]));
+      }
+      a.recognition_median_ms = median(rec);
+      a.pipeline_median_ms = median(pipe);
+      a.candidates_median = median(cand);
+    }
     for (double v : a.scan_median_ms) a.mean_ms += v / static_cast<double>(std::max<std::size_t>(1, n));
     for (const auto& st : stage_order) {
       std::vector<double> per_scan_median;
@@ -360,6 +382,16 @@ std::string formatBenchTable(const BenchReport& r) {
        << r.io.scans << " scans), saveLabelledPcd " << ms(r.io.save_median_ms) << " ms (" << r.io.saves
        << " scans, binary_compressed, fsync included)\n";
 
+  bool live = false;
+  for (const auto& a : r.algorithms) live |= a.pipeline_median_ms >= 0;
+  if (live) {
+    os << "\nlive pipeline, median per scan: segment + recognise every object candidate (ms):\n";
+    for (const auto& a : r.algorithms)
+      if (a.pipeline_median_ms >= 0)
+        os << "  " << pad(a.name, 15) << ms(a.median_ms) << " + " << ms(a.recognition_median_ms) << " = "
+           << ms(a.pipeline_median_ms) << "  (" << a.candidates_median << " candidates)\n";
+  }
+
   os << "\nper-stage medians (ms):\n";
   for (const auto& a : r.algorithms) {
     os << "  " << pad(a.name, 15);
@@ -427,6 +459,10 @@ nlohmann::json toJson(const BenchReport& r) {
               {"quality", a.quality_scans ? toJson(a.quality) : json(nullptr)},
               {"categories", categories},
               {"per_scan", per_scan}};
+    if (a.pipeline_median_ms >= 0)
+      j["live_pipeline"] = {{"recognition_median_ms", a.recognition_median_ms},
+                            {"pipeline_median_ms", a.pipeline_median_ms},
+                            {"candidates_median", a.candidates_median}};
     algorithms.push_back(j);
   }
   json ratios = json::array();

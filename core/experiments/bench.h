@@ -6,6 +6,8 @@
 /// learn scans, and the speed ratio of every RASOR algorithm to every baseline on the same scans.
 #include <nlohmann/json.hpp>
 
+#include <memory>
+
 #include <string>
 #include <vector>
 
@@ -14,6 +16,8 @@
 #include "core/scoring/metrics.h"
 
 namespace rasor {
+
+struct VfhModel;
 
 struct BenchOptions {
   /// Registry names and/or baseline names; empty = every registered algorithm, then every baseline.
@@ -26,6 +30,10 @@ struct BenchOptions {
   /// "key=value" assignments (as `--set`), applied after the parameter-set file to every RASOR
   /// algorithm whose schema has the key; ParameterError when no requested algorithm has it.
   std::vector<std::string> assignments;
+  /// When set, every RASOR algorithm's result is also recognised with this model (every object
+  /// candidate, as the window does with each live frame), timed separately and together with the
+  /// segmentation: the live pipeline's cost. Baselines are not recognised.
+  std::shared_ptr<const VfhModel> model;
 };
 
 /// Median and minimum of one stage (ms). Median over scans of the per-scan median over repeats.
@@ -61,6 +69,10 @@ struct AlgorithmBench {
   SegmentationMetrics quality;     ///< plain mean over quality_scans (valid when quality_scans > 0)
   std::vector<SegmentationMetrics> scan_quality;  ///< per scan (empty entries when no ground truth)
   std::vector<CategoryStats> categories;          ///< mOSD categories present, in report order
+  /// With BenchOptions::model (else negative): medians over scans of the per-scan medians over
+  /// repeats of recognising the result (ms), of segmenting + recognising it (the live pipeline),
+  /// and of the object candidates recognised per scan.
+  double recognition_median_ms = -1, pipeline_median_ms = -1, candidates_median = 0;
 };
 
 /// RASOR algorithm vs baseline: medians over the scans both ran on.

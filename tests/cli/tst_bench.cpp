@@ -10,6 +10,7 @@
 
 #include "common/cli_runner.h"
 #include "common/testdata.h"
+#include "core/common/build_info.h"
 #include "core/io/scan.h"
 
 namespace {
@@ -140,6 +141,33 @@ class TestBench : public QObject {
     QVERIFY(r.out.contains("io, median per scan"));
     QVERIFY(r.out.contains("boxes"));  // learn0 is in the mOSD "boxes" category
     QVERIFY(!r.out.contains("pcl-rgrgb"));  // only what was asked for
+  }
+
+  /// --model: each RASOR algorithm's result is recognised too (the live pipeline); baselines are not.
+  void livePipelineWithModel() {
+    const std::string scan = writeSyntheticScan();
+    const QString model = QString::fromStdString(rasor::sourceDir() + "/resources/models/default.vfh");
+    const Run r = cli({"bench", "--input", QString::fromStdString(scan), "-a", "cbs,pcl-euclidean", "--repeat", "1", "-q",
+                       "--model", model, "--json"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const auto j = nlohmann::json::parse(r.out.toStdString());
+    for (const auto& a : j["algorithms"]) {
+      if (a["name"] == "pcl-euclidean") {
+        QVERIFY(!a.contains("live_pipeline"));
+        continue;
+      }
+      QVERIFY(a.contains("live_pipeline"));
+      const auto& live = a["live_pipeline"];
+      QVERIFY(finitePositive(live["recognition_median_ms"]));
+      // One scan, one run: the pipeline is that run's segmentation plus its recognition.
+      QCOMPARE(live["pipeline_median_ms"].get<double>(), a["median_ms"].get<double>() + live["recognition_median_ms"].get<double>());
+      QCOMPARE(live["candidates_median"].get<double>(), 2.0);  // the two boxes
+    }
+    const Run table = cli({"bench", "--input", QString::fromStdString(scan), "-a", "cbs", "-r", "1", "-q", "--model", model});
+    QVERIFY2(table.code == 0 && table.out.contains("live pipeline") && table.out.contains("candidates)"), qPrintable(table.out));
+    const Run missing = cli({"bench", "--input", QString::fromStdString(scan), "-a", "cbs", "--model", "/nonexistent/m.vfh"});
+    QCOMPARE(missing.code, 1);
+    QVERIFY2(missing.err.contains("/nonexistent/m.vfh"), qPrintable(missing.err));
   }
 
   void paramsDirIsUsedAndValidated() {
