@@ -86,10 +86,7 @@ endif()
 set_source_files_properties(io/pcd_codec.cpp PROPERTIES INCLUDE_DIRECTORIES "${LZF_INCLUDE_DIR}")
 target_link_libraries(rasor_io PRIVATE PNG::PNG ${LZF_LIBRARY})
 target_link_libraries(rasor_sensors PRIVATE ${PCL_IO_LIBRARIES})
-target_link_libraries(rasor_segmentation PRIVATE ${PCL_OCTREE_LIBRARIES})
-target_link_libraries(rasor_recognition PRIVATE ${PCL_SEARCH_LIBRARIES})
-target_link_libraries(rasor_experiments PRIVATE ${PCL_FILTERS_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
-  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} SQLite::SQLite3)
+target_link_libraries(rasor_experiments PRIVATE SQLite::SQLite3)
 target_link_libraries(rasor_common PUBLIC ${CMAKE_DL_LIBS})  # common/plugin.cpp
 
 # The PCL baselines of `bench` (experiments/baselines.h) are a plugin: PCL's surface module links

@@ -6,6 +6,7 @@
 #include "core/geometry/pcl_stages.h"
 
 #include <pcl/common/io.h>
+#include <pcl/console/print.h>
 #include <pcl/filters/crop_box.h>
 #include <pcl/filters/filter.h>
 #include <pcl/filters/project_inliers.h>
@@ -340,6 +341,9 @@ extern "C" __attribute__((visibility("default"))) bool rasor_pcl_baselines_run_v
     call->error_message = "baseline plugin of RASOR " RASOR_VERSION " called by RASOR " + call->version + ": install matching versions";
     return false;
   }
+  // PCL reports on its console; RASOR reports through its errors, one line each.
+  static const bool quiet = (pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS), true);
+  (void)quiet;
   try {
     call->result = rasor::runNamed(*call->name, *call->scan, *call->params);
     return true;

@@ -1,6 +1,7 @@
 // The PCL stage plugin (librasor_pcl_stages.so): PCL's supervoxels + LCCP and VFH behind the C
 // entry points of pcl_stages_abi.h. Only PCL and the standard library in here: the plugin must
 // load into any RASOR program, whether or not it exports RASOR's own symbols.
+#include <pcl/console/print.h>
 #include <pcl/features/vfh.h>
 #include <pcl/search/brute_force.h>
 #include <pcl/segmentation/lccp_segmentation.h>
@@ -23,6 +24,9 @@ bool guarded(Call* call, Body&& body) {
     call->error = "plugin interface " + std::to_string(rasor::kPclStagesAbi) + ", caller " + std::to_string(call->abi);
     return false;
   }
+  // PCL reports on its console; RASOR reports through its errors, one line each.
+  static const bool quiet = (pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS), true);
+  (void)quiet;
   try {
     return body();
   } catch (const std::exception& e) {

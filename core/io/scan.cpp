@@ -1,6 +1,5 @@
 #include "core/io/scan.h"
 
-#include <pcl/console/print.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -556,13 +555,6 @@ Scan scanFromPly(const std::string& path, const PlyHeader& h) {
 
 }  // namespace
 
-void silencePclConsole() {
-  // Loading a scan used to go through PCL's readers, which also silenced PCL's console for the
-  // algorithms that run afterwards; kept so their output stays as it was.
-  static std::once_flag once;
-  std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
-}
-
 PcdHeader checkPcdHeader(const std::string& path) {
   const std::uintmax_t file_size = requireRegularFile(path);
   return validatePcd(path, file_size, maxScanPoints());
@@ -570,7 +562,6 @@ PcdHeader checkPcdHeader(const std::string& path) {
 
 Scan loadScan(const std::string& path) {
   const std::uintmax_t file_size = requireRegularFile(path);
-  silencePclConsole();
   const std::string ext = lower(fs::path(path).extension().string());
   Scan scan;
   try {
