@@ -494,19 +494,27 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
 double agreement(const Evidence& e, const Segmentation& segmentation) {
   const PatchGraph& g = e.graph;
   const std::size_t m = g.patches.size();
-  std::vector<std::map<std::uint32_t, int>> votes(m);
+  // Per patch, the label most of its points carry (the smallest among ties). A patch holds one
+  // or a few labels, so a short list per patch beats a map per point (auto calls this for every
+  // candidate of every scan).
+  std::vector<std::vector<std::pair<std::uint32_t, int>>> votes(m);
   const auto& labels = segmentation.labels;
   for (std::size_t i = 0; i < labels.size() && i < g.pre.point_to_voxel.size(); ++i) {
     const int v = g.pre.point_to_voxel[i];
     if (v < 0) continue;
     const int p = g.voxel_patch[v];
-    if (p >= 0) ++votes[p][labels[i]];
+    if (p < 0) continue;
+    auto& list = votes[p];
+    const std::uint32_t l = labels[i];
+    auto it = std::find_if(list.begin(), list.end(), [l](const auto& e) { return e.first == l; });
+    if (it == list.end()) list.emplace_back(l, 1);
+    else ++it->second;
   }
   std::vector<std::uint32_t> label(m, 0);
   for (std::size_t p = 0; p < m; ++p) {
     int best = 0;
     for (const auto& [l, c] : votes[p])
-      if (c > best) {
+      if (c > best || (c == best && best > 0 && l < label[p])) {
         best = c;
         label[p] = l;
       }

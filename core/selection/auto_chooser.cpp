@@ -40,47 +40,85 @@ ParameterSet candidateSet(const std::string& label) {
   return set;
 }
 
-double overlapF(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
-  if (a.size() != b.size()) throw Error("", "labels", "overlapF: label images differ in size");
-  // Dense relabelling: ids need not be consecutive.
-  std::unordered_map<std::uint32_t, int> ia, ib;
-  std::vector<std::size_t> na, nb;
-  std::unordered_map<std::uint64_t, std::size_t> inter;
-  std::size_t total_a = 0, total_b = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    int x = -1, y = -1;
-    if (a[i]) {
-      auto [it, fresh] = ia.emplace(a[i], static_cast<int>(na.size()));
-      if (fresh) na.push_back(0);
-      x = it->second;
-      ++na[x];
-      ++total_a;
+namespace {
+
+/// One label image with its object ids renumbered 0, 1, ... in order of first appearance (-1 =
+/// no object) and the points per object. The consensus features compare every pair of
+/// candidates, so each image is renumbered once instead of once per pair.
+struct DenseLabels {
+  std::vector<int> id;
+  std::vector<std::size_t> count;
+  std::size_t total = 0;
+};
+
+DenseLabels denseLabels(const std::vector<std::uint32_t>& labels) {
+  DenseLabels d;
+  d.id.resize(labels.size());
+  // Segmentations number their objects 1..K: a table indexed by label is far cheaper than a hash
+  // map per point. Arbitrary ids (other label sources) fall back to the map.
+  std::uint32_t max_label = 0;
+  for (auto l : labels) max_label = std::max(max_label, l);
+  if (max_label < (1u << 20)) {
+    std::vector<int> table(std::size_t(max_label) + 1, -1);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      const std::uint32_t l = labels[i];
+      if (!l) {
+        d.id[i] = -1;
+        continue;
+      }
+      int& t = table[l];
+      if (t < 0) {
+        t = static_cast<int>(d.count.size());
+        d.count.push_back(0);
+      }
+      d.id[i] = t;
+      ++d.count[t];
     }
-    if (b[i]) {
-      auto [it, fresh] = ib.emplace(b[i], static_cast<int>(nb.size()));
-      if (fresh) nb.push_back(0);
-      y = it->second;
-      ++nb[y];
-      ++total_b;
+  } else {
+    std::unordered_map<std::uint32_t, int> table;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      const std::uint32_t l = labels[i];
+      if (!l) {
+        d.id[i] = -1;
+        continue;
+      }
+      auto [it, fresh] = table.emplace(l, static_cast<int>(d.count.size()));
+      if (fresh) d.count.push_back(0);
+      d.id[i] = it->second;
+      ++d.count[it->second];
     }
-    if (x >= 0 && y >= 0) ++inter[(std::uint64_t(x) << 32) | std::uint64_t(y)];
   }
-  if (total_a == 0 && total_b == 0) return 1.0;
-  if (total_a == 0 || total_b == 0) return 0.0;
-  const std::size_t rows = na.size(), cols = nb.size();
-  std::vector<double> w(rows * cols, 0.0);
+  for (auto k : d.count) d.total += k;
+  return d;
+}
+
+double overlapF(const DenseLabels& a, const DenseLabels& b) {
+  if (a.total == 0 && b.total == 0) return 1.0;
+  if (a.total == 0 || b.total == 0) return 0.0;
+  const std::size_t rows = a.count.size(), cols = b.count.size();
   std::vector<std::size_t> tp(rows * cols, 0);
-  for (const auto& [key, n] : inter) {
-    const std::size_t r = key >> 32, c = key & 0xffffffffu;
-    w[r * cols + c] = 2.0 * n / double(na[r] + nb[c]);
-    tp[r * cols + c] = n;
+  const std::size_t n = std::min(a.id.size(), b.id.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const int x = a.id[i], y = b.id[i];
+    if (x >= 0 && y >= 0) ++tp[std::size_t(x) * cols + std::size_t(y)];
   }
+  std::vector<double> w(rows * cols, 0.0);
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c < cols; ++c)
+      if (const std::size_t k = tp[r * cols + c]) w[r * cols + c] = 2.0 * k / double(a.count[r] + b.count[c]);
   const std::vector<int> match = maxWeightAssignment(w, rows, cols);
   std::size_t matched = 0;
   for (std::size_t r = 0; r < rows; ++r)
     if (match[r] >= 0) matched += tp[r * cols + match[r]];
-  const double p = double(matched) / total_b, rc = double(matched) / total_a;
+  const double p = double(matched) / b.total, rc = double(matched) / a.total;
   return p + rc > 0 ? 2 * p * rc / (p + rc) : 0.0;
+}
+
+}  // namespace
+
+double overlapF(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  if (a.size() != b.size()) throw Error("", "labels", "overlapF: label images differ in size");
+  return overlapF(denseLabels(a), denseLabels(b));
 }
 
 const std::vector<std::string>& candidateFeatureNames() {
@@ -102,18 +140,27 @@ std::vector<std::vector<double>> candidateFeatures(const std::vector<const std::
   const std::size_t n = labels.size();
   if (!agreement.empty() && agreement.size() != n)
     throw Error("", "agreement", "candidateFeatures: one agreement per candidate needed");
+  for (std::size_t c = 1; c < n; ++c)
+    if (labels[c]->size() != labels[0]->size())
+      throw Error("", "labels", "candidateFeatures: label images differ in size");
+  std::vector<DenseLabels> dense(n);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int c = 0; c < static_cast<int>(n); ++c) dense[c] = denseLabels(*labels[c]);
   std::vector<std::vector<double>> pair(n, std::vector<double>(n, 1.0));
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) pair[i][j] = pair[j][i] = overlapF(*labels[i], *labels[j]);
+    for (std::size_t j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int k = 0; k < static_cast<int>(pairs.size()); ++k) {
+    const auto [i, j] = pairs[k];
+    pair[i][j] = pair[j][i] = overlapF(dense[i], dense[j]);
+  }
   std::vector<double> objects(n, 0);
   std::vector<std::vector<double>> out(n);
   std::vector<std::vector<std::size_t>> sizes(n);
   for (std::size_t c = 0; c < n; ++c) {
-    std::unordered_map<std::uint32_t, std::size_t> count;
-    for (auto l : *labels[c])
-      if (l) ++count[l];
-    for (const auto& [id, k] : count) sizes[c].push_back(k);
-    objects[c] = double(count.size());
+    sizes[c] = dense[c].count;
+    objects[c] = double(sizes[c].size());
   }
   std::vector<double> sorted = objects;
   std::sort(sorted.begin(), sorted.end());
