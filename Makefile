@@ -75,7 +75,7 @@ bench-live: build
 # same run prints the leave-one-category-out protocol of auto (a few minutes on 2 cores).
 auto-chooser: build
 	$(BUILD_DIR)/app/rasor-cli crossval --input $(RASOR_DATA)/mosd/learn --methods auto \
-	  --candidates lccp,grouping,cbs,sci-generic-1 --write-chooser resources/auto/chooser.json
+	  --write-chooser resources/auto/chooser.json
 
 # The protocol table of the README: every method, per fold, plus the generated scenes.
 crossval: build

@@ -24,9 +24,10 @@ constexpr std::size_t kFragmentPoints = 400;
 
 }  // namespace
 
-const std::vector<std::string>& defaultAutoCandidateLabels() {
-  static const std::vector<std::string> labels = {"lccp", "cbs", "sci", "cbs-generic-1", "sci-generic-1"};
-  return labels;
+const std::vector<std::string>& defaultAutoCandidateLabels(bool grouping) {
+  static const std::vector<std::string> with_grouping = {"lccp", "grouping", "cbs", "sci-generic-1"};
+  static const std::vector<std::string> without = {"lccp", "cbs", "sci", "cbs-generic-1", "sci-generic-1"};
+  return grouping ? with_grouping : without;
 }
 
 ParameterSet candidateSet(const std::string& label) {

@@ -44,8 +44,10 @@ namespace rasor {
 
 /// Labels of auto's default candidates (chosen by design for complementary failure modes, never
 /// per scan): an algorithm name stands for its schema defaults, anything else for
-/// resources/parameter-sets/<label>.json.
-const std::vector<std::string>& defaultAutoCandidateLabels();
+/// resources/parameter-sets/<label>.json. With `grouping` these are the candidates of the shipped
+/// chooser (resources/auto/chooser.json, `make auto-chooser`); without, those of a build or a
+/// protocol run that has no grouping model.
+const std::vector<std::string>& defaultAutoCandidateLabels(bool grouping = true);
 /// The parameter set a candidate label stands for (see above). IoError naming the file when a
 /// set file is missing, AlgorithmError for an unknown algorithm.
 ParameterSet candidateSet(const std::string& label);

@@ -478,7 +478,7 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
       throw IoError(options.learn_dir, "--input", "no mOSD learn scan of category '" + cat + "' (learn0.pcd ... learn44.pcd)");
 
   const std::vector<std::string> candidates =
-      options.candidates.empty() ? defaultAutoCandidateLabels() : options.candidates;
+      options.candidates.empty() ? defaultAutoCandidateLabels(options.grouping && RASOR_HAVE_GROUPING) : options.candidates;
   buildPool(learn, algorithms, any_auto || !chooser_out.empty() ? candidates : std::vector<std::string>{});
   if (progress) progress->report(0, "segmenting " + std::to_string(learn.scans.size()) + " learn scans with " +
                                         std::to_string(learn.pool.size()) + " parameter sets");

@@ -150,7 +150,7 @@ std::vector<std::vector<std::size_t>> foldsByCategory(const std::vector<Protocol
 struct CrossvalOptions {
   std::string learn_dir;               ///< folder holding learn0.pcd ... learn44.pcd
   std::vector<std::string> methods;    ///< empty = all of protocolMethodNames()
-  std::vector<std::string> candidates; ///< auto's candidates; empty = defaultAutoCandidateLabels()
+  std::vector<std::string> candidates; ///< auto's candidates; empty = defaultAutoCandidateLabels(grouping)
   int per_category = 0;                ///< > 0: only the first N scans of each category (quick runs)
   bool scenes = false;                 ///< also score on the generated scenes
   std::string scenes_dir;              ///< folder of scene descriptions (scenes/<group>/*.json)

@@ -4,6 +4,7 @@
 #include <QtTest>
 
 #include "common/testdata.h"
+#include "core/selection/auto_chooser.h"
 #include "core/selection/crossval.h"
 #include "core/io/scan.h"
 #include "core/scoring/evaluate.h"
@@ -38,6 +39,13 @@ class TestAutoReal : public QObject {
       sum += f;
     }
     QVERIFY2(sum / 4 >= 0.90, qPrintable(QString::number(sum / 4)));
+  }
+
+  // `make auto-chooser` and `make crossval` run the default candidates; the shipped file must be
+  // fitted on those, or the protocol table would describe another auto than `segment -a auto`.
+  void shippedChooserRunsTheDefaultCandidates() {
+    std::vector<std::string> shipped = AutoChooser::shipped().labels();
+    QCOMPARE(shipped, defaultAutoCandidateLabels(true));
   }
 
   void protocolFigureIsTheRealSegmentation() {
