@@ -219,6 +219,9 @@ class RecursiveNcut {
       for (int i = 0; i < n; ++i) (i < best_pos ? p : q).push_back(pts[order[i]]);
       std::sort(p.begin(), p.end());
       std::sort(q.begin(), q.end());
+      // The side holding the lowest point goes first: the order of the parts (their seeds and
+      // label order) must not depend on the arbitrary sign the eigensolver gives the vector.
+      if (q.front() < p.front()) p.swap(q);
       split(p, depth + 1);
       split(q, depth + 1);
     }
