@@ -5,6 +5,7 @@
 #include <Eigen/SparseCore>
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
+#include <Spectra/SymEigsSolver.h>
 #include <Spectra/SymGEigsSolver.h>
 #include <algorithm>
 #include <cmath>
@@ -201,6 +202,52 @@ class ScaledCholesky {
   const Eigen::VectorXd& s_;
 };
 
+/// y = F^T F x for the Cholesky factor F = D^-1/2 P^T L of Abar = F F^T (no ridge). When a
+/// block has no points besides its samples (B empty), the pencil operator L^-1 (Abar^2) L^-T of
+/// the plain Lanczos path is F^-1 F F^T F F^T F^-T = F^T F: two products with the factor instead
+/// of two triangular solves and two products with Abar, the same operator up to rounding.
+class FactorGram {
+ public:
+  using Scalar = double;
+  /// @param l lower factor L of P A P^T; @param w P D^-1 (the squared scaling, permuted like L)
+  FactorGram(const SpMat& l, const Eigen::VectorXd& w) : l_(l), w_(w), t_(w.size()) {}
+  Eigen::Index rows() const { return l_.rows(); }
+  Eigen::Index cols() const { return l_.cols(); }
+  void perform_op(const Scalar* x_in, Scalar* y_out) const {
+    Eigen::Map<const Eigen::VectorXd> x(x_in, l_.rows());
+    Eigen::Map<Eigen::VectorXd> y(y_out, l_.rows());
+    t_.noalias() = l_ * x;
+    t_.array() *= w_.array();
+    y.noalias() = l_.transpose() * t_;
+  }
+
+ private:
+  const SpMat& l_;
+  const Eigen::VectorXd& w_;
+  mutable Eigen::VectorXd t_;
+};
+
+/// y = C x - y1 (y1 . x): the operator C with its eigenpair (1, y1) moved to 0.
+template <typename Op>
+class Deflated {
+ public:
+  using Scalar = double;
+  Deflated(const Op& op, const Eigen::VectorXd& y1) : op_(op), y1_(y1) {}
+  Eigen::Index rows() const { return y1_.size(); }
+  Eigen::Index cols() const { return y1_.size(); }
+  void perform_op(const Scalar* x_in, Scalar* y_out) const {
+    Eigen::Map<const Eigen::VectorXd> x(x_in, y1_.size());
+    Eigen::Map<Eigen::VectorXd> y(y_out, y1_.size());
+    const double c = y1_.dot(x);
+    op_.perform_op(x_in, y_out);
+    y -= c * y1_;
+  }
+
+ private:
+  const Op& op_;
+  const Eigen::VectorXd& y1_;
+};
+
 /// Runs a Spectra solver; false when it throws (a NaN in its tridiagonal step after a bad
 /// factorisation), does not converge, or returns non-finite values.
 template <typename Solver>
@@ -387,25 +434,91 @@ class NystromBlock : public Block {
     // row, the usual Nystrom case) M = A^2 + B B^T is still sparse, and shift-invert about
     // 1 + 1e-3 separates the eigenvalues crowding below 1 in a few dozen steps. When they lie
     // densely (m close to n on a small cloud), factorising M fills in badly; then plain Lanczos
-    // on L^-1 M L^-T with A's Cholesky factor (already there for the degrees), M only applied.
+    // on C = L^-1 M L^-T with A's Cholesky factor (already there for the degrees), M only applied.
     if (!factor_ok_) return false;
     const double per_row = static_cast<double>(a_.nonZeros()) / m_;
     if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
-    {
-      PencilProduct op(abar_, bbar_);
-      ScaledCholesky bop(llt_, s_samples_);
-      Spectra::SymGEigsSolver<PencilProduct, ScaledCholesky, Spectra::GEigsMode::Cholesky> solver(op, bop, k, ncv);
+    const ScaledCholesky bop(llt_, s_samples_);
+    PencilProduct pencil(abar_, bbar_);
+    Spectra::SymGEigsCholeskyOp<PencilProduct, ScaledCholesky> cop(pencil, bop);
+    // Without points beyond the samples (B empty) and without a ridge, C = F^-1 F F^T F F^T F^-T
+    // = F^T F for Abar = F F^T: two products with the factor instead of two triangular solves and
+    // two products with Abar.
+    const bool gram = ridge_ == 0 && bbar_.cols() == 0;
+    const Eigen::VectorXd w = gram ? Eigen::VectorXd(llt_.permutationP() * s_samples_.cwiseAbs2()) : Eigen::VectorXd();
+    FactorGram gop(llt_.matrixL().nestedExpression(), w);
+    // When the degrees are W-hat's own (no ridge, none clamped) the trivial eigenpair is exact:
+    // v1 = D^1/2 1 / |D^1/2 1| with eigenvalue 1, in C's coordinates y1 = F^-1 v1 (samples' rows;
+    // Abar F^-T = F). Lanczos then runs on C - y1 y1^T for the other count - 1 pairs: the nearly
+    // double eigenvalue 1 of a nearly disconnected block, on which plain Lanczos crawls, is gone.
+    if (ridge_ == 0 && clamped_ == 0 && k >= 2) {
+      const Spectrum trivial = trivialSpectrum(degrees_);
+      const Eigen::VectorXd v1 = trivial.vectors.col(0).head(m_);
+      Eigen::VectorXd y1(m_);
+      bop.lower_triangular_solve(v1.data(), y1.data());
+      const double len = y1.norm();
+      if (len > 0 && std::isfinite(len)) {
+        y1 /= len;
+        const int kd = k - 1;
+        const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
+        Spectrum rest;
+        const bool ok = gram ? deflatedLanczos(gop, y1, kd, ncvd, rest) : deflatedLanczos(cop, y1, kd, ncvd, rest);
+        // The trivial pair must be the largest; otherwise (an indefinite approximation) solve as is.
+        if (ok && rest.values[0] < 1.0) {
+          out.values.resize(k);
+          out.values[0] = 1.0;
+          out.values.tail(kd) = rest.values;
+          out.vectors.resize(static_cast<Eigen::Index>(points_.size()), k);
+          out.vectors.col(0) = trivial.vectors.col(0);
+          out.vectors.rightCols(kd) = rest.vectors;
+          note_ = "lanczos m=" + std::to_string(m_) + " nnz/row=" + std::to_string(static_cast<int>(per_row)) + " deflated" + (gram ? " gram" : "") + note_;
+          return true;
+        }
+      }
+    }
+    if (gram) {
+      Spectra::SymEigsSolver<FactorGram> solver(gop, k, ncv);
+      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
+        finishPlain(solver, out);
+        note_ = "lanczos m=" + std::to_string(m_) + " nnz/row=" + std::to_string(static_cast<int>(per_row)) + " gram ops=" + std::to_string(solver.num_operations());
+        return true;
+      }
+    } else {
+      Spectra::SymEigsSolver<Spectra::SymGEigsCholeskyOp<PencilProduct, ScaledCholesky>> solver(cop, k, ncv);
       // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
       // crawls; a few restarts decide, then shift-invert takes over.
       if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
-        out.values = solver.eigenvalues();
-        // x = A^-1/2 u_S is A-orthonormal (x^T A x = 1), so V = [A x; B^T x] L^-1/2.
-        out.vectors = embed(solver.eigenvectors(), out.values);
+        finishPlain(solver, out);
         note_ = "lanczos m=" + std::to_string(m_) + " nnz/row=" + std::to_string(static_cast<int>(per_row)) + " ops=" + std::to_string(solver.num_operations());
         return true;
       }
     }
     return per_row > kShiftInvertMaxPerRow && shiftInvert(k, ncv, out);
+  }
+
+  /// Plain Lanczos on C - y1 y1^T (C = `op`, y1 its unit eigenvector of eigenvalue 1).
+  template <typename Op>
+  bool deflatedLanczos(const Op& op, const Eigen::VectorXd& y1, int k, int ncv, Spectrum& out) const {
+    Deflated<Op> dop(op, y1);
+    Spectra::SymEigsSolver<Deflated<Op>> solver(dop, k, ncv);
+    if (!runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) return false;
+    finishPlain(solver, out);
+    note_ = " ops=" + std::to_string(solver.num_operations());
+    return true;
+  }
+
+  /// Eigenpairs of a converged solver on C: x = F^-T y is A-orthonormal, V = [A x; B^T x] L^-1/2.
+  template <typename Solver>
+  void finishPlain(const Solver& solver, Spectrum& out) const {
+    const ScaledCholesky bop(llt_, s_samples_);
+    out.values = solver.eigenvalues();
+    Eigen::MatrixXd x = solver.eigenvectors();
+    Eigen::VectorXd tmp(x.rows());
+    for (Eigen::Index j = 0; j < x.cols(); ++j) {
+      bop.upper_triangular_solve(x.col(j).data(), tmp.data());
+      x.col(j) = tmp;
+    }
+    out.vectors = embed(x, out.values);
   }
 
   bool shiftInvert(int k, int ncv, Spectrum& out) const {
