@@ -6,7 +6,6 @@
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
 #include <Spectra/SymEigsSolver.h>
-#include <Spectra/SymGEigsSolver.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -155,26 +154,6 @@ class PencilShiftInvert {
   bool ok_ = false;
 };
 
-/// y = M x for M = Abar^2 + Bbar Bbar^T without forming M (its pattern reaches twice as far as
-/// A's, which makes factorising anything with it expensive).
-class PencilProduct {
- public:
-  using Scalar = double;
-  PencilProduct(const SpMat& abar, const SpMat& bbar) : a_(abar), b_(bbar) {}
-  Eigen::Index rows() const { return a_.rows(); }
-  Eigen::Index cols() const { return a_.cols(); }
-  void perform_op(const Scalar* x_in, Scalar* y_out) const {
-    Eigen::Map<const Eigen::VectorXd> x(x_in, a_.rows());
-    Eigen::Map<Eigen::VectorXd> y(y_out, a_.rows());
-    y = a_ * (a_ * x);
-    if (b_.cols() > 0) y += b_ * (b_.transpose() * x);
-  }
-
- private:
-  const SpMat& a_;
-  const SpMat& b_;
-};
-
 /// The Cholesky factor of Abar_reg = D^-1/2 (A + r I) D^-1/2 taken from the factor
 /// P^T L L^T P of A + r I, which is already there for the degrees: Abar_reg = F F^T with
 /// F = D^-1/2 P^T L. Spectra only needs F^-1 x and F^-T x.
@@ -225,6 +204,32 @@ class FactorGram {
   const SpMat& l_;
   const Eigen::VectorXd& w_;
   mutable Eigen::VectorXd t_;
+};
+
+/// y = C x = L^-1 Q Q^T L^-T x for Q = P D^1/2 [Abar Bbar] (m x n): the pencil operator
+/// F^-1 (Abar^2 + Bbar Bbar^T) F^-T of the plain Lanczos path, Abar = F F^T, F = D^-1/2 P^T L.
+/// The permutation and the scaling are folded into Q once, so an application is two triangular
+/// solves and two passes over one sparse matrix.
+class FactoredPencil {
+ public:
+  using Scalar = double;
+  FactoredPencil(const SpMat& l, const SpMat& q) : l_(l), q_(q), v_(q.cols()) {}
+  Eigen::Index rows() const { return l_.rows(); }
+  Eigen::Index cols() const { return l_.cols(); }
+  void perform_op(const Scalar* x_in, Scalar* y_out) const {
+    Eigen::Map<const Eigen::VectorXd> x(x_in, l_.rows());
+    Eigen::Map<Eigen::VectorXd> y(y_out, l_.rows());
+    y = x;
+    l_.adjoint().triangularView<Eigen::Upper>().solveInPlace(y);
+    v_.noalias() = q_.transpose() * y;
+    y.noalias() = q_ * v_;
+    l_.triangularView<Eigen::Lower>().solveInPlace(y);
+  }
+
+ private:
+  const SpMat& l_;
+  const SpMat& q_;
+  mutable Eigen::VectorXd v_;
 };
 
 /// y = C x - y1 (y1 . x): the operator C with its eigenpair (1, y1) moved to 0.
@@ -331,7 +336,11 @@ class NystromBlock : public Block {
     const SerialEigenScope serial;
     std::vector<double> out;
     out.reserve(positions.size());
+    // With the factor P^T L L^T P of A: vol(P) = gp^T A^-1 g = gp . z for z = A^-1 g (once), and
+    // cut = vol(P) - gp^T A^-1 gp = vol(P) - |L^-1 P gp|^2, one triangular solve per position.
     Eigen::VectorXd gp = Eigen::VectorXd::Zero(m_);
+    const Eigen::VectorXd z = factor_ok_ ? solveA(g_total_) : Eigen::VectorXd();
+    Eigen::VectorXd t(m_);
     std::size_t done = 0;
     for (int pos : positions) {
       for (; done < static_cast<std::size_t>(pos); ++done) {
@@ -339,9 +348,17 @@ class NystromBlock : public Block {
         if (p < m_) gp += a_.col(p);
         else gp += b_.col(p - m_);
       }
-      const Eigen::VectorXd y = solveA(gp);
-      const double cut = y.dot(g_total_ - gp);
-      const double vp = y.dot(g_total_);
+      double cut, vp;
+      if (factor_ok_) {
+        t.noalias() = llt_.permutationP() * gp;
+        llt_.matrixL().solveInPlace(t);
+        vp = gp.dot(z);
+        cut = vp - t.squaredNorm();
+      } else {
+        const Eigen::VectorXd y = solveA(gp);
+        cut = y.dot(g_total_ - gp);
+        vp = y.dot(g_total_);
+      }
       const double vq = vol_total_ - vp;
       out.push_back(vp > 0 && vq > 0 ? std::max(0.0, cut) / vp + std::max(0.0, cut) / vq : 2.0);
     }
@@ -439,14 +456,27 @@ class NystromBlock : public Block {
     const double per_row = static_cast<double>(a_.nonZeros()) / m_;
     if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
     const ScaledCholesky bop(llt_, s_samples_);
-    PencilProduct pencil(abar_, bbar_);
-    Spectra::SymGEigsCholeskyOp<PencilProduct, ScaledCholesky> cop(pencil, bop);
+    const SpMat& l = llt_.matrixL().nestedExpression();
     // Without points beyond the samples (B empty) and without a ridge, C = F^-1 F F^T F F^T F^-T
     // = F^T F for Abar = F F^T: two products with the factor instead of two triangular solves and
     // two products with Abar.
     const bool gram = ridge_ == 0 && bbar_.cols() == 0;
     const Eigen::VectorXd w = gram ? Eigen::VectorXd(llt_.permutationP() * s_samples_.cwiseAbs2()) : Eigen::VectorXd();
-    FactorGram gop(llt_.matrixL().nestedExpression(), w);
+    FactorGram gop(l, w);
+    SpMat q;
+    if (!gram) {
+      // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
+      std::vector<Triplet> tq;
+      tq.reserve(static_cast<std::size_t>(abar_.nonZeros() + bbar_.nonZeros()));
+      const auto& perm = llt_.permutationP().indices();
+      for (int j = 0; j < abar_.outerSize(); ++j)
+        for (SpMat::InnerIterator it(abar_, j); it; ++it) tq.emplace_back(perm[it.row()], j, it.value() / s_samples_[it.row()]);
+      for (int j = 0; j < bbar_.outerSize(); ++j)
+        for (SpMat::InnerIterator it(bbar_, j); it; ++it) tq.emplace_back(perm[it.row()], m_ + j, it.value() / s_samples_[it.row()]);
+      q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
+      q.setFromTriplets(tq.begin(), tq.end());
+    }
+    FactoredPencil cop(l, q);
     // When the degrees are W-hat's own (no ridge, none clamped) the trivial eigenpair is exact:
     // v1 = D^1/2 1 / |D^1/2 1| with eigenvalue 1, in C's coordinates y1 = F^-1 v1 (samples' rows;
     // Abar F^-T = F). Lanczos then runs on C - y1 y1^T for the other count - 1 pairs: the nearly
@@ -484,7 +514,7 @@ class NystromBlock : public Block {
         return true;
       }
     } else {
-      Spectra::SymEigsSolver<Spectra::SymGEigsCholeskyOp<PencilProduct, ScaledCholesky>> solver(cop, k, ncv);
+      Spectra::SymEigsSolver<FactoredPencil> solver(cop, k, ncv);
       // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
       // crawls; a few restarts decide, then shift-invert takes over.
       if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
@@ -605,7 +635,8 @@ NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const Nystr
       const double w = kernel(static_cast<int>(i), j);
       if (w >= kMinAffinity || j == i) l.emplace_back(sample_id[j], w);
     });
-    std::sort(l.begin(), l.end());
+    // Unsorted: the blocks (union-find roots are the smallest sample) and the matrices built
+    // from the triplets do not depend on the order.
   }
 
   // Samples sharing a point are coupled through B B^T: union them into blocks.
