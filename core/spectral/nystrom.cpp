@@ -29,6 +29,11 @@ constexpr double kMinAffinity = 1e-6;
 constexpr double kShiftInvertMaxPerRow = 40;
 /// Restarts the plain Lanczos solver gets before the shift-invert one is tried instead.
 constexpr int kPlainMaxRestarts = 30;
+/// Fewest points for which the kernel lists are built by several threads. A scan's voxels are a
+/// millisecond's work (1-2 thousand points): there the second thread's start and the join cost
+/// more than they save, many milliseconds when the machine is busy and the thread waits for a
+/// core (mOSD learn under load: spectral stage 67 -> 47 ms median on one thread).
+constexpr std::size_t kParallelMinPoints = 16384;
 /// Smallest acceptable squared Cholesky pivot of the unit-diagonal block A; smaller means two
 /// samples are nearly the same point and A^-1 would amplify rounding, so a ridge is added.
 constexpr double kMinPivot = 1e-8;
@@ -628,7 +633,7 @@ NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const Nystr
   const Cloud::Ptr pos = f.positions();
   const CellIndex grid(*pos, g.samples, radius);
   std::vector<std::vector<std::pair<int, double>>> lists(n);
-#pragma omp parallel for schedule(dynamic, 512)
+#pragma omp parallel for schedule(dynamic, 512) if (n >= kParallelMinPoints)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
     auto& l = lists[i];
     grid.forRadius(f.xyz[i], radius, [&](int j) {
