@@ -56,12 +56,19 @@ std::vector<int> farthestPoint(const Features& f, int m, std::uint64_t seed) {
     mind[cur] = -1.f;
     const float cx = x[cur], cy = y[cur], cz = z[cur];
     float* md = mind.data();
+    // Update and first index of the maximum in one pass (ties go to the lower index).
+    float best = -std::numeric_limits<float>::infinity();
+    std::size_t arg = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const float dx = x[i] - cx, dy = y[i] - cy, dz = z[i] - cz;
-      md[i] = std::min(md[i], dx * dx + dy * dy + dz * dz);
+      const float d = std::min(md[i], dx * dx + dy * dy + dz * dz);
+      md[i] = d;
+      if (d > best) {
+        best = d;
+        arg = i;
+      }
     }
-    // First index of the maximum (ties go to the lower index, independent of vectorisation).
-    cur = static_cast<std::size_t>(std::max_element(mind.begin(), mind.end()) - mind.begin());
+    cur = arg;
     if (mind[cur] < 0) break;  // all points taken
   }
   std::sort(out.begin(), out.end());
@@ -636,6 +643,7 @@ NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const Nystr
 #pragma omp parallel for schedule(dynamic, 512) if (n >= kParallelMinPoints)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
     auto& l = lists[i];
+    l.reserve(64);
     grid.forRadius(f.xyz[i], radius, [&](int j) {
       const double w = kernel(static_cast<int>(i), j);
       if (w >= kMinAffinity || j == i) l.emplace_back(sample_id[j], w);

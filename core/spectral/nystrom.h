@@ -41,7 +41,9 @@ struct NystromOptions {
   Sampling sampling = Sampling::FarthestPoint;
   std::uint64_t seed = 1;
   EigenSolver solver = EigenSolver::Auto;
-  int dense_limit = 150;  ///< Auto: blocks with at most this many samples are solved densely
+  /// Auto: blocks with at most this many samples are solved densely (two full m x m
+  /// eigendecompositions: at m = 100 several times the deflated Lanczos run's cost)
+  int dense_limit = 48;
 };
 
 /// Sample indices (ascending) into `f`: min(m, n) distinct points. Deterministic per seed.
