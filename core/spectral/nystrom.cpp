@@ -193,76 +193,47 @@ class ScaledCholesky {
   const Eigen::VectorXd& s_;
 };
 
-/// y = F^T F x for the Cholesky factor F = D^-1/2 P^T L of Abar = F F^T (no ridge). When a
-/// block has no points besides its samples (B empty), the pencil operator L^-1 (Abar^2) L^-T of
-/// the plain Lanczos path is F^-1 F F^T F F^T F^-T = F^T F: two products with the factor instead
-/// of two triangular solves and two products with Abar, the same operator up to rounding.
-class FactorGram {
+/// The operator C = L^-1 M L^-T of the plain Lanczos path on the pencil (M, Abar), M = Abar^2 +
+/// Bbar Bbar^T, Abar = F F^T with F = D^-1/2 P^T L (P^T L L^T P the factor of A), in one of two
+/// forms, optionally with a known unit eigenvector y1 of eigenvalue 1 moved to 0 (C - y1 y1^T).
+/// - Factored: C = L^-1 Q Q^T L^-T for Q = P D^1/2 [Abar Bbar] (m x n), the permutation and the
+///   scaling folded into Q once: two triangular solves and two passes over one sparse matrix.
+/// - Gram (B empty, no ridge): C = F^-1 F F^T F F^T F^-T = F^T F = L^T diag(w) L, w = P D^-1:
+///   two products with the factor and no solve.
+/// One type for every form keeps a single Spectra solver instantiation.
+class PlainOperator {
  public:
   using Scalar = double;
-  /// @param l lower factor L of P A P^T; @param w P D^-1 (the squared scaling, permuted like L)
-  FactorGram(const SpMat& l, const Eigen::VectorXd& w) : l_(l), w_(w), t_(w.size()) {}
+  /// @param w gram form (L^T diag(w) L) when not null; @param q else the factored form's Q
+  /// @param y1 deflated eigenvector or null
+  PlainOperator(const SpMat& l, const Eigen::VectorXd* w, const SpMat* q, const Eigen::VectorXd* y1)
+      : l_(l), w_(w), q_(q), y1_(y1), t_(w ? l.rows() : q->cols()) {}
   Eigen::Index rows() const { return l_.rows(); }
   Eigen::Index cols() const { return l_.cols(); }
   void perform_op(const Scalar* x_in, Scalar* y_out) const {
     Eigen::Map<const Eigen::VectorXd> x(x_in, l_.rows());
     Eigen::Map<Eigen::VectorXd> y(y_out, l_.rows());
-    t_.noalias() = l_ * x;
-    t_.array() *= w_.array();
-    y.noalias() = l_.transpose() * t_;
+    const double c = y1_ ? y1_->dot(x) : 0.0;
+    if (w_) {
+      t_.noalias() = l_ * x;
+      t_.array() *= w_->array();
+      y.noalias() = l_.transpose() * t_;
+    } else {
+      y = x;
+      l_.adjoint().triangularView<Eigen::Upper>().solveInPlace(y);
+      t_.noalias() = q_->transpose() * y;
+      y.noalias() = *q_ * t_;
+      l_.triangularView<Eigen::Lower>().solveInPlace(y);
+    }
+    if (y1_) y -= c * *y1_;
   }
 
  private:
   const SpMat& l_;
-  const Eigen::VectorXd& w_;
+  const Eigen::VectorXd* w_;
+  const SpMat* q_;
+  const Eigen::VectorXd* y1_;
   mutable Eigen::VectorXd t_;
-};
-
-/// y = C x = L^-1 Q Q^T L^-T x for Q = P D^1/2 [Abar Bbar] (m x n): the pencil operator
-/// F^-1 (Abar^2 + Bbar Bbar^T) F^-T of the plain Lanczos path, Abar = F F^T, F = D^-1/2 P^T L.
-/// The permutation and the scaling are folded into Q once, so an application is two triangular
-/// solves and two passes over one sparse matrix.
-class FactoredPencil {
- public:
-  using Scalar = double;
-  FactoredPencil(const SpMat& l, const SpMat& q) : l_(l), q_(q), v_(q.cols()) {}
-  Eigen::Index rows() const { return l_.rows(); }
-  Eigen::Index cols() const { return l_.cols(); }
-  void perform_op(const Scalar* x_in, Scalar* y_out) const {
-    Eigen::Map<const Eigen::VectorXd> x(x_in, l_.rows());
-    Eigen::Map<Eigen::VectorXd> y(y_out, l_.rows());
-    y = x;
-    l_.adjoint().triangularView<Eigen::Upper>().solveInPlace(y);
-    v_.noalias() = q_.transpose() * y;
-    y.noalias() = q_ * v_;
-    l_.triangularView<Eigen::Lower>().solveInPlace(y);
-  }
-
- private:
-  const SpMat& l_;
-  const SpMat& q_;
-  mutable Eigen::VectorXd v_;
-};
-
-/// y = C x - y1 (y1 . x): the operator C with its eigenpair (1, y1) moved to 0.
-template <typename Op>
-class Deflated {
- public:
-  using Scalar = double;
-  Deflated(const Op& op, const Eigen::VectorXd& y1) : op_(op), y1_(y1) {}
-  Eigen::Index rows() const { return y1_.size(); }
-  Eigen::Index cols() const { return y1_.size(); }
-  void perform_op(const Scalar* x_in, Scalar* y_out) const {
-    Eigen::Map<const Eigen::VectorXd> x(x_in, y1_.size());
-    Eigen::Map<Eigen::VectorXd> y(y_out, y1_.size());
-    const double c = y1_.dot(x);
-    op_.perform_op(x_in, y_out);
-    y -= c * y1_;
-  }
-
- private:
-  const Op& op_;
-  const Eigen::VectorXd& y1_;
 };
 
 /// Runs a Spectra solver; false when it throws (a NaN in its tridiagonal step after a bad
@@ -469,12 +440,9 @@ class NystromBlock : public Block {
     if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
     const ScaledCholesky bop(llt_, s_samples_);
     const SpMat& l = llt_.matrixL().nestedExpression();
-    // Without points beyond the samples (B empty) and without a ridge, C = F^-1 F F^T F F^T F^-T
-    // = F^T F for Abar = F F^T: two products with the factor instead of two triangular solves and
-    // two products with Abar.
+    // Without points beyond the samples (B empty) and without a ridge, C takes the gram form.
     const bool gram = ridge_ == 0 && bbar_.cols() == 0;
     const Eigen::VectorXd w = gram ? Eigen::VectorXd(llt_.permutationP() * s_samples_.cwiseAbs2()) : Eigen::VectorXd();
-    FactorGram gop(l, w);
     SpMat q;
     if (!gram) {
       // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
@@ -488,7 +456,10 @@ class NystromBlock : public Block {
       q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
       q.setFromTriplets(tq.begin(), tq.end());
     }
-    FactoredPencil cop(l, q);
+    const Eigen::VectorXd* wp = gram ? &w : nullptr;
+    const SpMat* qp = gram ? nullptr : &q;
+    const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
+                             std::to_string(static_cast<int>(per_row)) + (gram ? " gram" : "");
     // When the degrees are W-hat's own (no ridge, none clamped) the trivial eigenpair is exact:
     // v1 = D^1/2 1 / |D^1/2 1| with eigenvalue 1, in C's coordinates y1 = F^-1 v1 (samples' rows;
     // Abar F^-T = F). Lanczos then runs on C - y1 y1^T for the other count - 1 pairs: the nearly
@@ -503,55 +474,44 @@ class NystromBlock : public Block {
         y1 /= len;
         const int kd = k - 1;
         const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
+        PlainOperator dop(l, wp, qp, &y1);
         Spectrum rest;
-        const bool ok = gram ? deflatedLanczos(gop, y1, kd, ncvd, rest) : deflatedLanczos(cop, y1, kd, ncvd, rest);
+        int ops = 0;
         // The trivial pair must be the largest; otherwise (an indefinite approximation) solve as is.
-        if (ok && rest.values[0] < 1.0) {
+        if (plainLanczos(dop, kd, ncvd, rest, ops) && rest.values[0] < 1.0) {
           out.values.resize(k);
           out.values[0] = 1.0;
           out.values.tail(kd) = rest.values;
           out.vectors.resize(static_cast<Eigen::Index>(points_.size()), k);
           out.vectors.col(0) = trivial.vectors.col(0);
           out.vectors.rightCols(kd) = rest.vectors;
-          note_ = "lanczos m=" + std::to_string(m_) + " nnz/row=" + std::to_string(static_cast<int>(per_row)) + " deflated" + (gram ? " gram" : "") + note_;
+          note_ = form + " deflated ops=" + std::to_string(ops);
           return true;
         }
       }
     }
-    if (gram) {
-      Spectra::SymEigsSolver<FactorGram> solver(gop, k, ncv);
-      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
-        finishPlain(solver, out);
-        note_ = "lanczos m=" + std::to_string(m_) + " nnz/row=" + std::to_string(static_cast<int>(per_row)) + " gram ops=" + std::to_string(solver.num_operations());
-        return true;
-      }
-    } else {
-      Spectra::SymEigsSolver<FactoredPencil> solver(cop, k, ncv);
-      // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
-      // crawls; a few restarts decide, then shift-invert takes over.
-      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
-        finishPlain(solver, out);
-        note_ = "lanczos m=" + std::to_string(m_) + " nnz/row=" + std::to_string(static_cast<int>(per_row)) + " ops=" + std::to_string(solver.num_operations());
-        return true;
-      }
+    // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
+    // crawls; a few restarts decide, then shift-invert takes over.
+    PlainOperator op(l, wp, qp, nullptr);
+    int ops = 0;
+    if (plainLanczos(op, k, ncv, out, ops)) {
+      note_ = form + " ops=" + std::to_string(ops);
+      return true;
     }
     return per_row > kShiftInvertMaxPerRow && shiftInvert(k, ncv, out);
   }
 
-  /// Plain Lanczos on C - y1 y1^T (C = `op`, y1 its unit eigenvector of eigenvalue 1).
-  template <typename Op>
-  bool deflatedLanczos(const Op& op, const Eigen::VectorXd& y1, int k, int ncv, Spectrum& out) const {
-    Deflated<Op> dop(op, y1);
-    Spectra::SymEigsSolver<Deflated<Op>> solver(dop, k, ncv);
-    if (!runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) return false;
-    finishPlain(solver, out);
-    note_ = " ops=" + std::to_string(solver.num_operations());
-    return true;
+  /// Plain Lanczos on C (`op`) for its `k` largest eigenpairs, mapped back to the block's points.
+  bool plainLanczos(PlainOperator& op, int k, int ncv, Spectrum& out, int& ops) const {
+    Spectra::SymEigsSolver<PlainOperator> solver(op, k, ncv);
+    const bool ok = runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts);
+    ops = static_cast<int>(solver.num_operations());
+    if (ok) finishPlain(solver, out);
+    return ok;
   }
 
   /// Eigenpairs of a converged solver on C: x = F^-T y is A-orthonormal, V = [A x; B^T x] L^-1/2.
-  template <typename Solver>
-  void finishPlain(const Solver& solver, Spectrum& out) const {
+  void finishPlain(const Spectra::SymEigsSolver<PlainOperator>& solver, Spectrum& out) const {
     const ScaledCholesky bop(llt_, s_samples_);
     out.values = solver.eigenvalues();
     Eigen::MatrixXd x = solver.eigenvectors();
