@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <omp.h>
 #include <set>
 
 #include "core/segmentation/segmenter.h"
@@ -249,6 +250,51 @@ class TestSpc : public QObject {
 
   /// Farthest-point samples spread out: the closest pair of samples is far apart compared with
   /// uniform sampling of the same size. Every mode gives m distinct, sorted indices.
+  /// A cloud large enough for the kernel lists to be built by several threads: the blocks, their
+  /// degrees, spectra (the deflated Lanczos path) and Ncut values must be bit-identical for one
+  /// and two threads.
+  void nystromSameForAnyThreadCount() {
+    Features f;
+    SplitMix rng(5);
+    for (int i = 0; i < 160; ++i)
+      for (int j = 0; j < 125; ++j) {
+        const float x = 0.003f * i + 0.0006f * static_cast<float>(rng.uniform() - 0.5);
+        const float y = 0.003f * j + 0.0006f * static_cast<float>(rng.uniform() - 0.5);
+        f.xyz.emplace_back(x, y, 1.0f + 0.5f * x * x);
+        f.rgb.emplace_back(0.3f + 0.002f * i, 0.5f, 0.4f + 0.002f * j);
+      }
+    QVERIFY(f.size() >= 16384);
+    KernelParams kp;
+    kp.sigma_xyz = 0.02f;
+    kp.sigma_rgb = 0.5f;
+    NystromOptions o;
+    o.samples = 300;
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const NystromGraph g1 = buildNystrom(f, kp, o);
+    omp_set_num_threads(2);
+    const NystromGraph g2 = buildNystrom(f, kp, o);
+    omp_set_num_threads(saved);
+    QCOMPARE(g1.samples, g2.samples);
+    QCOMPARE(g1.uncovered, g2.uncovered);
+    QCOMPARE(g1.blocks.size(), g2.blocks.size());
+    QVERIFY(!g1.blocks.empty());
+    for (std::size_t b = 0; b < g1.blocks.size(); ++b) {
+      const Block& b1 = *g1.blocks[b];
+      const Block& b2 = *g2.blocks[b];
+      QCOMPARE(b1.points(), b2.points());
+      QVERIFY((b1.degrees().array() == b2.degrees().array()).all());
+      const Spectrum s1 = b1.leading(2), s2 = b2.leading(2);
+      QVERIFY((s1.values.array() == s2.values.array()).all());
+      QVERIFY((s1.vectors.array() == s2.vectors.array()).all());
+      if (b1.size() < 4) continue;
+      std::vector<int> order(b1.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+      const std::vector<int> positions{1, static_cast<int>(order.size() / 2)};
+      QCOMPARE(b1.sweepNcut(order, positions), b2.sweepNcut(order, positions));
+    }
+  }
+
   void samplingCoversTheCloud() {
     const Features f = patch();
     auto closest = [&](const std::vector<int>& s) {
