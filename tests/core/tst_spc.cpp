@@ -268,7 +268,7 @@ class TestSpc : public QObject {
     kp.sigma_xyz = 0.02f;
     kp.sigma_rgb = 0.5f;
     NystromOptions o;
-    o.samples = 300;
+    o.samples = 1200;  // samples ~1 cm apart: A too dense for shift-invert, the deflated Lanczos path
     const int saved = omp_get_max_threads();
     omp_set_num_threads(1);
     const NystromGraph g1 = buildNystrom(f, kp, o);
@@ -285,6 +285,7 @@ class TestSpc : public QObject {
       QCOMPARE(b1.points(), b2.points());
       QVERIFY((b1.degrees().array() == b2.degrees().array()).all());
       const Spectrum s1 = b1.leading(2), s2 = b2.leading(2);
+      if (b1.size() > 1000) QVERIFY2(b1.note().find("deflated") != std::string::npos, b1.note().c_str());
       QVERIFY((s1.values.array() == s2.values.array()).all());
       QVERIFY((s1.vectors.array() == s2.vectors.array()).all());
       if (b1.size() < 4) continue;
