@@ -9,12 +9,18 @@
 
 namespace rasor {
 
-std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float cell) {
+std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float cell, const std::vector<int>* only) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<Eigen::Vector3f> normals(cloud.size(), Eigen::Vector3f::Constant(nan));
   const CellIndex grid(cloud, {}, cell);
   if (grid.empty()) return normals;
   k = std::max(3, k);
+  std::vector<char> wanted;
+  if (only) {
+    wanted.assign(cloud.size(), 0);
+    for (int i : *only)
+      if (i >= 0 && static_cast<std::size_t>(i) < cloud.size()) wanted[static_cast<std::size_t>(i)] = 1;
+  }
   // Coordinates in cell order, one array per axis: a neighbourhood is then a few contiguous
   // runs (one per neighbouring row) whose distances vectorise.
   const std::vector<int>& order = grid.cellOrder();
@@ -34,6 +40,9 @@ std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float
   constexpr float kGuessMargin = 1.44f;  // on squared distances: 1.2x the distance
   float prev_cut = INFINITY;
   grid.sweepPositions(1, [&](const std::uint32_t pos, auto&& ranges) {
+    // Skipping a point leaves prev_cut at the last computed one's: it only pre-filters, and the
+    // filter is exact whatever its guess (see below), so the normals do not change.
+    if (only && !wanted[static_cast<std::size_t>(order[pos])]) return;
     const float px = X[pos], py = Y[pos], pz = Z[pos];
     // The point's own row first: its nearest neighbours are there, so the top-k threshold
     // below is tight from the start and the other rows' candidates mostly fail one comparison.

@@ -14,7 +14,12 @@ namespace rasor {
 /// with cell = voxel edge this is exact k-NN out to one cell and cheap; a point with fewer than
 /// three points in reach gets a NaN normal. Sign is arbitrary (oriented towards the sensor at
 /// the origin). Non-finite points get NaN normals.
-std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float cell);
+///
+/// With `only`, normals are computed for those point indices alone (the others stay NaN), each
+/// still from its neighbours among all points: the same values as for the whole cloud, at the
+/// cost of the points asked for.
+std::vector<Eigen::Vector3f> estimateNormalsKnn(const Cloud& cloud, int k, float cell,
+                                                const std::vector<int>* only = nullptr);
 
 }  // namespace rasor
 

@@ -346,7 +346,7 @@ VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c)
   std::vector<Eigen::Vector3f> normals;
   const bool need_normals = c.kernel.sigma_normal > 0 || c.kernel.crease_offset > 0;
   if (need_normals && !candidates.empty())
-    normals = estimateNormalsKnn(cloud, c.normal_k, frame.preprocess.leaf > 0 ? frame.preprocess.leaf : 0.01f);
+    normals = estimateNormalsKnn(cloud, c.normal_k, frame.preprocess.leaf > 0 ? frame.preprocess.leaf : 0.01f, &candidates);
   const Features features = spectral::makeFeatures(cloud, candidates, normals.empty() ? nullptr : &normals);
   frame.stage("features", 0.3);
 

@@ -120,6 +120,36 @@ class TestNormals : public QObject {
     QVERIFY2(compared > 1400, qPrintable(QString::number(compared)));
   }
 
+  void subsetGivesTheWholeCloudsNormals() {
+    // Normals asked for a subset (every third point, and a block) are bit for bit those of the
+    // whole cloud, found among all points; the others stay NaN.
+    SplitMix rng(11);
+    Cloud c;
+    for (int i = 0; i < 3000; ++i) {
+      const float x = float(rng.uniform()) * 0.4f, y = float(rng.uniform()) * 0.4f;
+      c.push_back(point(x, y, 1.f + 0.1f * std::sin(8.f * x) + 0.003f * float(rng.uniform())));
+    }
+    const auto all = estimateNormalsKnn(c, 10, 0.02f);
+    std::vector<int> only;
+    for (int i = 0; i < 3000; ++i)
+      if (i % 3 == 0 || (i >= 1000 && i < 1400)) only.push_back(i);
+    const auto some = estimateNormalsKnn(c, 10, 0.02f, &only);
+    QCOMPARE(some.size(), c.size());
+    std::vector<char> asked(c.size(), 0);
+    for (int i : only) asked[i] = 1;
+    int same = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!asked[i]) {
+        QVERIFY(!some[i].allFinite());
+        continue;
+      }
+      QVERIFY(all[i].allFinite());
+      QVERIFY2(some[i] == all[i], qPrintable(QString("point %1").arg(i)));
+      ++same;
+    }
+    QCOMPARE(same, int(only.size()));
+  }
+
   void fewNeighboursAndInvalidPointsGiveNaN() {
     Cloud c;
     c.push_back(point(0.f, 0.f, 1.f));
