@@ -4,8 +4,20 @@
 
 namespace rasor {
 
-CellIndex::CellIndex(const Cloud& cloud, const std::vector<int>& indices_in, float cell, std::size_t max_cells)
+CellIndex::CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, std::size_t max_cells)
     : cloud_(cloud) {
+  build(indices, cell, nullptr, max_cells);
+}
+
+CellIndex::CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, const Eigen::Vector3f& origin,
+                     std::size_t max_cells)
+    : cloud_(cloud) {
+  build(indices, cell, &origin, max_cells);
+}
+
+void CellIndex::build(const std::vector<int>& indices_in, float cell, const Eigen::Vector3f* anchor,
+                      std::size_t max_cells) {
+  const Cloud& cloud = cloud_;
   std::vector<int> all;
   const std::vector<int>* idx = &indices_in;
   if (indices_in.empty()) {
@@ -25,15 +37,24 @@ CellIndex::CellIndex(const Cloud& cloud, const std::vector<int>& indices_in, flo
     hi = hi.cwiseMax(p);
   }
   cell_ = std::max(cell, 1e-4f);
-  const Eigen::Vector3f ext = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-6f));
+  // The lower bound moved down onto the anchor's lattice (a whole number of cells from it).
+  auto lowCorner = [&] {
+    if (!anchor) return lo;
+    const Eigen::Vector3d a = anchor->cast<double>();
+    const Eigen::Vector3d k = ((lo.cast<double>() - a) / cell_).array().floor().matrix();
+    return Eigen::Vector3f((a + k * static_cast<double>(cell_)).cast<float>().cwiseMin(lo));
+  };
+  Eigen::Vector3f corner, ext;
   // Grow the cell until the row table fits the budget and x cells fit 16 bits.
   for (;;) {
+    corner = lowCorner();
+    ext = (hi - corner).cwiseMax(Eigen::Vector3f::Constant(1e-6f));
     const double rows = (std::floor(ext.y() / cell_) + 1) * (std::floor(ext.z() / cell_) + 1);
     if (rows <= static_cast<double>(max_cells) && std::floor(ext.x() / cell_) + 1 < 65535.0) break;
     cell_ *= 1.5f;
   }
   inv_ = 1.f / cell_;
-  origin_ = lo;
+  origin_ = corner;
   for (int a = 0; a < 3; ++a) dims_[a] = static_cast<int>(std::floor(ext[a] * inv_)) + 1;
   // Counting sort by row, then each (short) row by x cell; stable, so within a cell points keep
   // the order of `indices`.

@@ -20,6 +20,14 @@ class CellIndex {
   ///                `max_cells` rows of cells or 65535 cells along x, so memory stays bounded
   ///                on sparse, wide clouds
   CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, std::size_t max_cells = std::size_t(1) << 22);
+  /// As above, with the cell boundaries on the lattice through `origin` (m) instead of at the
+  /// points' lower bound: for a voxel cloud, the lattice of the voxel grid that made it puts each
+  /// voxel in a cell of its own when `cell` is that grid's edge (and the cell is not grown).
+  CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, const Eigen::Vector3f& origin,
+            std::size_t max_cells = std::size_t(1) << 22);
+
+  /// Lower corner of cell (0, 0, 0) (m).
+  const Eigen::Vector3f& origin() const { return origin_; }
 
   /// Actual cell edge (m), >= the requested one.
   float cell() const { return cell_; }
@@ -117,6 +125,7 @@ class CellIndex {
  private:
   /// Cell coordinate; may lie outside [0, dims) for query points outside the bounds (callers clamp).
   int coord(float v, int axis) const { return static_cast<int>(std::floor((v - origin_[axis]) * inv_)); }
+  void build(const std::vector<int>& indices, float cell, const Eigen::Vector3f* origin, std::size_t max_cells);
   const Cloud& cloud_;
   float cell_ = 0, inv_ = 0;
   Eigen::Vector3f origin_{0, 0, 0};

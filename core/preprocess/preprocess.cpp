@@ -100,6 +100,7 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
     hi = hi.cwiseMax(p.getVector3fMap());
   }
   if (keep.empty()) return out;
+  out.grid_origin = lo;
 
   struct Acc {
     double x = 0, y = 0, z = 0, r = 0, g = 0, b = 0;

@@ -78,6 +78,9 @@ struct Preprocessed {
   std::vector<int> point_to_voxel;
   /// Per voxel: number of input points averaged into it.
   std::vector<int> voxel_size;
+  /// Lower corner of the voxel grid (m): voxel cells are [grid_origin + k leaf, grid_origin + (k+1) leaf)
+  /// in each axis, so an algorithm can recover each voxel's cell from its centroid. (0, 0, 0) when empty.
+  Eigen::Vector3f grid_origin{0, 0, 0};
   /// Results derived from `cloud`, shared by every copy of this result (see DerivedCache).
   std::shared_ptr<DerivedCache> derived = std::make_shared<DerivedCache>();
 
