@@ -9,6 +9,7 @@
 #include "core/geometry/clustering.h"
 #include "core/geometry/moments.h"
 #include "core/geometry/pcl_stages.h"
+#include "core/geometry/supervoxels.h"
 #include "core/segmentation/factories.h"
 
 namespace rasor {
@@ -157,11 +158,19 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
 ParameterBinding<LccpConfig> lccpBinding() {
   using C = LccpConfig;
   ParameterBinding<C> b;
-  b.number(&C::voxel_resolution, "voxel_resolution", "Supervoxel voxel size", "m", 0.003, 0.05, 0.001, 0.01,
-              "Edge of the adjacency octree the supervoxels are built on; below the preprocessing voxel size "
-           "it adds nothing.")
-      .number(&C::seed_resolution, "seed_resolution", "Supervoxel seed spacing", "m", 0.01, 0.2, 0.005, 0.035,
-              "Distance between supervoxel seeds, i.e. the typical supervoxel diameter.")
+  b.choice(&C::supervoxels, "supervoxels", "Supervoxels",
+           {{"rasor", LccpConfig::Supervoxels::Rasor}, {"pcl", LccpConfig::Supervoxels::Pcl}}, "rasor",
+           "rasor: RASOR's supervoxels and convexity merging on the preprocessing voxel grid "
+           "(core/geometry/supervoxels.h); pcl: PCL's SupervoxelClustering and LCCPSegmentation on their "
+           "own octree (slower; kept for comparison).")
+      .number(&C::voxel_resolution, "voxel_resolution", "Supervoxel voxel size", "m", 0.003, 0.05, 0.001, 0.01,
+              "Edge of the voxels the supervoxels grow on. rasor: at or below the preprocessing voxel size the "
+              "preprocessing voxels themselves (finer adds nothing), above it cells of this edge; pcl: the edge "
+              "of PCL's adjacency octree over the preprocessing voxels.")
+      .number(&C::seed_resolution, "seed_resolution", "Supervoxel seed spacing", "m", 0.01, 0.2, 0.005, 0.04,
+              "Distance between supervoxel seeds, i.e. the typical supervoxel diameter. PCL's supervoxels "
+              "(supervoxels = pcl) come out about 40 % fewer for the same spacing: 3.5 cm there is close to "
+              "4 cm here.")
       .number(&C::colour_importance, "colour_importance", "Colour importance", "", 0, 10, 0.1, 0,
               "Weight of colour in the supervoxel distance; 0 keeps LCCP purely geometric.")
       .number(&C::spatial_importance, "spatial_importance", "Spatial importance", "", 0, 10, 0.1, 1,
@@ -200,16 +209,66 @@ ParameterBinding<LccpConfig> lccpBinding() {
   return b;
 }
 
-}  // namespace
+/// RASOR's supervoxels + convexity merging (core/geometry/supervoxels.h) on the preprocessing
+/// voxels, or on cells of voxel_resolution when that is coarser (or there is no voxel grid).
+/// False when there are no supervoxels.
+bool rasorSupervoxelLccp(VoxelFrame& frame, const LccpConfig& c, std::vector<std::uint32_t>& voxel_segment,
+                         std::size_t& supervoxels) {
+  const Cloud& cloud = *frame.pre.cloud;
+  const float leaf = frame.preprocess.leaf;
+  // The preprocessing voxels serve as they are unless the supervoxel voxels are to be coarser
+  // (the 0.1 % absorbs a value typed as the same number of centimetres).
+  const bool own_grid = leaf > 0.f && c.voxel_resolution <= leaf * 1.001f;
+  Preprocessed coarse;
+  if (!own_grid) {
+    PreprocessParams p;
+    p.crop = false;
+    p.leaf = c.voxel_resolution;
+    coarse = preprocessUncached(cloud, p);
+  }
+  const Cloud& voxels = own_grid ? cloud : *coarse.cloud;
 
-LccpSegmenter::LccpSegmenter() : AlgorithmSegmenter(lccpBinding()) {}
+  SupervoxelSettings s;
+  s.voxel_edge = own_grid ? leaf : c.voxel_resolution;
+  s.grid_origin = own_grid ? frame.pre.grid_origin : coarse.grid_origin;
+  s.seed_resolution = c.seed_resolution;
+  s.colour_importance = c.colour_importance;
+  s.spatial_importance = c.spatial_importance;
+  s.normal_importance = c.normal_importance;
+  s.refine_iterations = c.refine_iterations;
+  const SupervoxelGraph graph = computeSupervoxels(voxels, s);
+  supervoxels = graph.supervoxels.size();
+  frame.stage("supervoxels", 0.4);
+  if (graph.supervoxels.empty()) return false;
 
-VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& c) const {
+  ConvexitySettings m;
+  m.concavity_tolerance = c.concavity_tolerance;
+  m.sanity_check = c.sanity_check;
+  m.smoothness_check = c.smoothness_check;
+  m.smoothness_threshold = c.smoothness_threshold;
+  m.voxel_edge = s.voxel_edge;
+  m.seed_resolution = c.seed_resolution;
+  m.k_factor = c.extended_convexity ? c.k_factor : 0;
+  m.min_segment_size = c.min_segment_size;
+  const std::vector<std::uint32_t> segment = convexSegments(graph, m);
+  frame.stage("lccp", 0.7);
+
+  voxel_segment.assign(cloud.size(), 0);
+  for (std::size_t v = 0; v < cloud.size(); ++v) {
+    const int cell = own_grid ? static_cast<int>(v) : coarse.point_to_voxel[v];
+    const std::int32_t sv = cell >= 0 ? graph.voxel_supervoxel[cell] : -1;
+    if (sv >= 0) voxel_segment[v] = segment[sv] + 1;
+  }
+  return true;
+}
+
+/// PCL's SupervoxelClustering + LCCPSegmentation (the plugin, core/geometry/pcl_stages.h).
+/// Voxels no supervoxel reached (isolated specks) take the segment of the nearest labelled voxel
+/// within two octree cells, else stay unlabelled. False when there are no supervoxels.
+bool pclSupervoxelLccp(VoxelFrame& frame, const LccpConfig& c, std::vector<std::uint32_t>& voxel_segment,
+                       std::size_t& supervoxels) {
   const Cloud::Ptr& cloud = frame.pre.cloud;
   const std::size_t nvox = cloud->size();
-  // Fewer voxels than a supervoxel needs to estimate a normal: nothing to segment.
-  if (nvox < 4) return {};
-
   SupervoxelLccpSettings settings;
   settings.voxel_resolution = c.voxel_resolution;
   settings.seed_resolution = c.seed_resolution;
@@ -225,11 +284,10 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
   settings.min_segment_size = static_cast<std::uint32_t>(c.min_segment_size);
   const SupervoxelLccpResult sv =
       supervoxelLccp(cloud, settings, [&frame](const char* name, double fraction) { frame.stage(name, fraction); });
-  if (sv.supervoxels == 0) return {};
+  supervoxels = sv.supervoxels;
+  if (sv.supervoxels == 0) return false;
 
-  // Voxels no supervoxel reached (isolated specks) take the segment of the nearest labelled voxel
-  // within two octree cells, else stay unlabelled.
-  std::vector<std::uint32_t> voxel_segment = sv.segment;
+  voxel_segment = sv.segment;
   voxel_segment.resize(nvox, 0);
   std::vector<int> have, missing;
   for (std::size_t v = 0; v < nvox && v < sv.labelled; ++v) {
@@ -254,15 +312,40 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
     }
     for (std::size_t k = 0; k < missing.size(); ++k) voxel_segment[missing[k]] = filled[k];
   }
+  return true;
+}
+
+}  // namespace
+
+LccpSegmenter::LccpSegmenter() : AlgorithmSegmenter(lccpBinding()) {}
+
+VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& c) const {
+  const Cloud::Ptr& cloud = frame.pre.cloud;
+  const std::size_t nvox = cloud->size();
+  // Fewer voxels than a supervoxel needs to estimate a normal: nothing to segment.
+  if (nvox < 4) return {};
+
+  // Per voxel: LCCP segment + 1, 0 where no supervoxel reached.
+  std::vector<std::uint32_t> voxel_segment;
+  std::size_t supervoxels = 0;
+  if (c.supervoxels == LccpConfig::Supervoxels::Pcl) {
+    if (!pclSupervoxelLccp(frame, c, voxel_segment, supervoxels)) return {};
+  } else {
+    if (!rasorSupervoxelLccp(frame, c, voxel_segment, supervoxels)) return {};
+  }
 
   // Voxel sets per segment, ordered by their first voxel so the numbering is deterministic.
-  std::map<std::uint32_t, std::size_t> slot;
+  const std::uint32_t top = voxel_segment.empty() ? 0 : *std::max_element(voxel_segment.begin(), voxel_segment.end());
+  std::vector<std::int32_t> slot(std::size_t(top) + 1, -1);
   std::vector<std::vector<int>> voxel_sets;
   for (std::size_t v = 0; v < nvox; ++v) {
-    if (!voxel_segment[v]) continue;
-    auto [it, inserted] = slot.try_emplace(voxel_segment[v], voxel_sets.size());
-    if (inserted) voxel_sets.emplace_back();
-    voxel_sets[it->second].push_back(static_cast<int>(v));
+    const std::uint32_t seg = voxel_segment[v];
+    if (!seg) continue;
+    if (slot[seg] < 0) {
+      slot[seg] = static_cast<std::int32_t>(voxel_sets.size());
+      voxel_sets.emplace_back();
+    }
+    voxel_sets[slot[seg]].push_back(static_cast<int>(v));
   }
   frame.stage("voxel labels", 0.8);
 
@@ -283,7 +366,7 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
     objects += kind[s] == SegmentKind::Object ? 1 : 0;
     out.push_back({std::move(voxel_sets[s]), kind[s]});
   }
-  frame.diagnostics.notes.push_back(std::to_string(sv.supervoxels) + " supervoxels, " +
+  frame.diagnostics.notes.push_back(std::to_string(supervoxels) + " supervoxels, " +
                                     std::to_string(lccp_segments) + " LCCP segments, " +
                                     std::to_string(support_planes.size()) + " support planes, " +
                                     std::to_string(objects) + " object candidates");

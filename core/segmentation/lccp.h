@@ -1,6 +1,7 @@
 #pragma once
-/// `lccp`: PCL's supervoxel clustering followed by Locally Convex Connected Patches (Stein et al.,
-/// CVPR 2014). Geometry only: patches are joined across convex edges and cut at concave ones, so
+/// `lccp`: supervoxels (VCCS, Papon et al., CVPR 2013) followed by Locally Convex Connected Patches
+/// (Stein et al., CVPR 2014), RASOR's own on the preprocessing voxel grid (core/geometry/
+/// supervoxels.h; parameter `supervoxels` = pcl runs PCL's classes instead). Geometry only: patches are joined across convex edges and cut at concave ones, so
 /// objects standing on a table or touching each other come apart where their surfaces fold inwards.
 ///
 /// Support vs objects (decided by the algorithm, never by ground truth):
@@ -18,20 +19,24 @@
 ///     `min_object_size` voxels, and is background noise otherwise.
 ///  Everything else is an object candidate.
 /// Defaults: one fixed set for all 45 mOSD learn scans, from a one-parameter-at-a-time sweep around
-/// PCL's example values. The sanity criterion is what keeps the table apart from the objects
-/// (F 0.53 -> 0.92); 3.5 cm seeds, fragment pooling with 4 cm tolerance and a 100-voxel minimum
-/// object bring it to overlap F 0.954, %75 0.944. Neighbouring values stay within 0.015 F.
+/// PCL's example values (with PCL's supervoxels). The sanity criterion is what keeps the table
+/// apart from the objects (F 0.53 -> 0.92); 3.5 cm seeds, fragment pooling with 4 cm tolerance and
+/// a 100-voxel minimum object brought it to overlap F 0.954, %75 0.944. RASOR's supervoxels come
+/// out about 40 % more numerous for the same seed spacing (learn41: 1040 against PCL's 630), so
+/// their default spacing is 4 cm: F 0.956, %75 0.944 (3.5 cm: 0.945 / 0.926; 4.5 cm: 0.939 / 0.896).
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
 
 /// The parameters of `lccp` (declared with their specs in lccp.cpp).
 struct LccpConfig {
-  // Supervoxels (PCL).
+  /// Whose supervoxels and convexity merging: RASOR's (core/geometry/supervoxels.h) or PCL's.
+  enum class Supervoxels { Rasor, Pcl } supervoxels;
+  // Supervoxels.
   float voxel_resolution, seed_resolution;  ///< m
   float colour_importance, spatial_importance, normal_importance;
   int refine_iterations;
-  // LCCP (PCL).
+  // LCCP.
   float concavity_tolerance;  ///< deg
   bool smoothness_check;
   float smoothness_threshold;
@@ -49,7 +54,7 @@ class LccpSegmenter : public AlgorithmSegmenter<LccpConfig> {
   LccpSegmenter();
   std::string name() const override { return "lccp"; }
   std::string description() const override {
-    return "Supervoxels + Locally Convex Connected Patches (PCL); large planes are support";
+    return "Supervoxels + Locally Convex Connected Patches; large planes are support";
   }
 
  protected:
