@@ -41,5 +41,6 @@ echo "apt install ./$(basename "$deb") in the chroot: $(( t3 - t2 )) s"
 chroot "$root" /bin/bash -ec "cd /tmp; rasor-cli --version; rasor-cli info /usr/share/rasor/scenes/tabletop/default.json >/dev/null
   rasor-cli segment -a cbs -i /usr/share/rasor/scenes/tabletop/default.json -o /tmp/seg.pcd; test -s /tmp/seg.pcd
   rasor-cli segment -a lccp -i /usr/share/rasor/scenes/tabletop/default.json -o /tmp/lccp.pcd; test -s /tmp/lccp.pcd
+  rasor-cli segment -a lccp -s supervoxels=pcl -i /usr/share/rasor/scenes/tabletop/default.json -o /tmp/lccp-pcl.pcd; test -s /tmp/lccp-pcl.pcd
   rasor --version; test -f /usr/share/man/man1/rasor-cli.1.gz; test -f /usr/share/man/man1/rasor.1.gz"
 echo "package-check: the package installs and segments in a fresh Debian 12 chroot ($(( $(date +%s) - t0 )) s in all)"

@@ -44,8 +44,8 @@ if(NOT out MATCHES "resources: ${prefix}/share/rasor")
 endif()
 run(${prefix}/bin/rasor-cli info ${prefix}/share/rasor/scenes/tabletop/default.json)
 run(${prefix}/bin/rasor-cli segment -a cbs -i ${prefix}/share/rasor/scenes/tabletop/default.json -o seg.pcd)
-# lccp's supervoxels come from the installed PCL stage plugin.
-run(${prefix}/bin/rasor-cli segment -a lccp -i ${prefix}/share/rasor/scenes/tabletop/default.json -o lccp.pcd)
+# lccp with PCL's supervoxels comes from the installed PCL stage plugin (its own are in the library).
+run(${prefix}/bin/rasor-cli segment -a lccp -s supervoxels=pcl -i ${prefix}/share/rasor/scenes/tabletop/default.json -o lccp.pcd)
 require_file(${WORK_DIR}/cwd/seg.pcd)
 # A baseline comes from the installed PCL baseline plugin.
 run(${prefix}/bin/rasor-cli bench -i seg.pcd -a pcl-euclidean -r 1 -q)

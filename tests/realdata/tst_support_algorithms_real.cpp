@@ -2,7 +2,8 @@
 // overlap F per scan, and the table always support, never an object. Thresholds sit a few points
 // below what the defaults measured when they were chosen:
 //   lccp: learn0 0.993, learn20 0.971, learn26 0.993, learn36 0.904 (a bowl, whose concave inside
-//         LCCP shatters into fragments), learn40 0.956; every object detected (%75 = 1).
+//         LCCP shatters into fragments), learn40 0.956; every object detected (%75 = 1). With
+//         RASOR's own supervoxels (issue 13): 0.988, 0.967, 0.994, 0.903, 0.963.
 //   sci:  learn0 0.988, learn10 0.989, learn18 0.901, learn22 0.748, learn27 0.959, learn31 0.980,
 //         learn36 0.727, learn42 0.956 (mean 0.906); stacked boxes seen from the side and the bowl
 //         are where Scene Interpretation is weakest.
