@@ -21,11 +21,20 @@ add_compile_definitions(EIGEN_HAS_CXX17_OVERALIGN=0)
 # allowed: overrides of the segmenter, sink and Qt interfaces take arguments they do not need.
 set(RASOR_WARNING_FLAGS -Wall -Wextra -Wno-unused-parameter)
 
+# ccache, told to cache the units that use a precompiled header (cmake/Pch.cmake, ccache's
+# "PRECOMPILED HEADERS"): the PCH is made during the build just before its users
+# (include_file_mtime/ctime), and ccache cannot see through it which macros or __TIME__ the
+# headers use (pch_defines, time_macros). A launcher given on the command line
+# (-DCMAKE_CXX_COMPILER_LAUNCHER=...) is kept.
 find_program(CCACHE_PROGRAM ccache)
-if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+find_program(RASOR_ENV_PROGRAM env)
+if(CCACHE_PROGRAM AND RASOR_ENV_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(rasor_ccache ${RASOR_ENV_PROGRAM}
+    CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${rasor_ccache})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${rasor_ccache})
 endif()
+include(cmake/Pch.cmake)
 
 # --- Dependencies -----------------------------------------------------------------------------
 # Order matters: Qt 6 first, then VTK with explicit rendering components, then PCL with VTK

@@ -13,5 +13,7 @@ target_link_options(rasor-cli PRIVATE LINKER:--as-needed
   "LINKER:--export-dynamic-symbol=_ZN5rasor*" "LINKER:--export-dynamic-symbol=_ZNK5rasor*"
   "LINKER:--export-dynamic-symbol=_ZT?N5rasor*")
 add_dependencies(rasor-cli rasor_charts_plugin rasor_pcl_baselines)
+set_target_properties(rasor-cli PROPERTIES RASOR_EMPTY_MOCS ON)  # no Qt: its moc unit is empty
+rasor_pch_reuse(rasor-cli rasor_common)
 target_compile_options(rasor PRIVATE ${RASOR_WARNING_FLAGS})
 target_compile_options(rasor-cli PRIVATE ${RASOR_WARNING_FLAGS})

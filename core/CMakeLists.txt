@@ -72,6 +72,24 @@ target_compile_definitions(rasor_common PUBLIC ${PCL_DEFINITIONS} RASOR_VERSION=
 target_link_libraries(rasor_common PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   ${PCL_COMMON_LIBRARIES})
 
+# One precompiled header for every module (cmake/Pch.cmake): they compile with the same flags.
+# Loading it costs about a second (360 MB, mostly PCL's point types), more than the units that
+# include neither PCL nor json take without it (0.3 s for common/error.cpp): those skip it.
+rasor_pch(rasor_common ${RASOR_PCH_CORE})
+if(RASOR_PCH)
+  set_source_files_properties(common/atomic_file.cpp common/base64.cpp common/error.cpp
+    common/input_file.cpp common/memory.cpp common/plugin.cpp common/strings.cpp
+    grouping/classifier.cpp io/pcd_codec.cpp io/ply_codec.cpp ml/opencv_ml.cpp ml/xgboost.cpp
+    scoring/annotation_score.cpp scoring/hungarian.cpp scoring/metrics.cpp synth/kinect_model.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp
+    PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
+foreach(module IN LISTS RASOR_MODULES)
+  if(NOT module STREQUAL "common")
+    rasor_pch_reuse(rasor_${module} rasor_common)
+  endif()
+endforeach()
+
 # --- External libraries, linked where they are used -------------------------------------------
 # PCL by component, as each module's own code uses it.
 # PCD/PLY reading and writing is RASOR's own (io/pcd_codec.cpp, io/ply_codec.cpp): only the

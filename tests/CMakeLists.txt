@@ -23,19 +23,39 @@ const char* guiPath() { return \"$<TARGET_FILE:rasor>\"; }
 add_library(rasor_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.cpp)
 target_include_directories(rasor_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# The precompiled headers of the tests (cmake/Pch.cmake) are built by two object libraries of
+# one empty unit each, with the flags of the tests that reuse them: a test executable as owner
+# would make every other test wait for its link.
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp CONTENT "// PCH owner\n")
+add_library(rasor_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp)
+target_link_libraries(rasor_test_pch PRIVATE rasor_core Qt6::Core Qt6::Test)
+add_library(rasor_test_widgets_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp)
+target_link_libraries(rasor_test_widgets_pch PRIVATE rasor_widgets Qt6::Test)
+foreach(owner rasor_test_pch rasor_test_widgets_pch)
+  set_target_properties(${owner} PROPERTIES AUTOMOC OFF)
+  target_compile_options(${owner} PRIVATE ${RASOR_WARNING_FLAGS} ${RASOR_TEST_COMPILE_FLAGS})
+endforeach()
+rasor_pch(rasor_test_pch ${RASOR_PCH_TEST_CORE})
+rasor_pch(rasor_test_widgets_pch ${RASOR_PCH_TEST_WIDGETS})
+
 function(rasor_add_tests kind labels)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/tst_*.cpp)
   foreach(src ${tests})
     get_filename_component(name ${src} NAME_WE)
     set(target ${kind}_${name})
     add_executable(${target} ${src})
-    target_compile_options(${target} PRIVATE ${RASOR_WARNING_FLAGS})
+    target_compile_options(${target} PRIVATE ${RASOR_WARNING_FLAGS} ${RASOR_TEST_COMPILE_FLAGS})
+    set_target_properties(${target} PROPERTIES RASOR_EMPTY_MOCS ON)  # each includes its .moc
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${target} PRIVATE rasor_test_paths)
     if(kind STREQUAL "widgets" OR kind STREQUAL "render")
       target_link_libraries(${target} PRIVATE rasor_widgets Qt6::Test)
+      rasor_pch_reuse(${target} rasor_test_widgets_pch)
     else()
       target_link_libraries(${target} PRIVATE rasor_core Qt6::Core Qt6::Test)
+      if(NOT target STREQUAL "cli_tst_cli_export")  # links Qt6::Gui: QtTest differs with QT_GUI_LIB
+        rasor_pch_reuse(${target} rasor_test_pch)
+      endif()
     endif()
     if(kind STREQUAL "cli")
       add_dependencies(${target} rasor-cli)
@@ -129,6 +149,10 @@ foreach(src ${rasor_fuzzers})
   endif()
   set_target_properties(${name} PROPERTIES AUTOMOC OFF)  # no Qt in the harnesses
   target_compile_options(${name} PRIVATE ${RASOR_WARNING_FLAGS})
+  rasor_pch_reuse(${name} rasor_common)  # the flags of the core modules
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE rasor_core)
 endforeach()
+if(RASOR_PCH AND NOT RASOR_FUZZ)
+  set_source_files_properties(fuzz/replay_main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)  # no PCL, no json
+endif()

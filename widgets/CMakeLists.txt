@@ -25,6 +25,7 @@ list(FILTER RASOR_WIDGETS_SOURCES EXCLUDE REGEX "/charts/")
 list(FILTER RASOR_WIDGETS_HEADERS EXCLUDE REGEX "/charts/")
 add_library(rasor_widgets STATIC ${RASOR_WIDGETS_SOURCES} ${RASOR_WIDGETS_HEADERS})
 target_compile_options(rasor_widgets PRIVATE ${RASOR_WARNING_FLAGS})
+rasor_pch(rasor_widgets ${RASOR_PCH_WIDGETS})  # its moc unit too (the moc of every widget)
 target_link_libraries(rasor_widgets PUBLIC rasor_core rasor_charts
   Qt6::Core Qt6::Gui Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets Qt6::Charts Qt6::Svg Qt6::Concurrent
   ${VTK_LIBRARIES})
