@@ -36,6 +36,20 @@ if(CCACHE_PROGRAM AND RASOR_ENV_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 include(cmake/Pch.cmake)
 
+# Linker: lld (Debian's `lld`, scripts/install-deps.sh) links the 70-odd executables and plugins,
+# each with the core archives, PCL, Qt and VTK, several times faster than GNU ld.
+# -DRASOR_LINKER= (empty) keeps the compiler's default; gold also works (-DRASOR_LINKER=gold).
+set(RASOR_LINKER lld CACHE STRING "Linker for -fuse-ld= (lld, gold, bfd; empty: the compiler's default)")
+if(RASOR_LINKER)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=${RASOR_LINKER} RASOR_HAVE_LINKER_${RASOR_LINKER})
+  if(RASOR_HAVE_LINKER_${RASOR_LINKER})
+    add_link_options(-fuse-ld=${RASOR_LINKER})
+  else()
+    message(WARNING "-fuse-ld=${RASOR_LINKER} does not link here: using the default linker")
+  endif()
+endif()
+
 # --- Dependencies -----------------------------------------------------------------------------
 # Order matters: Qt 6 first, then VTK with explicit rendering components, then PCL with VTK
 # lookups disabled. PCL's config otherwise re-finds VTK including GUISupportQt, which drags

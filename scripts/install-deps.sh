@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages RASOR needs; quiet and fast when everything is present.
 set -euo pipefail
 PKGS=(
-  build-essential cmake ninja-build ccache pkg-config
+  build-essential cmake ninja-build ccache lld pkg-config
   libpcl-dev libvtk9-dev libeigen3-dev libopenni2-dev
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-charts-dev qt6-svg-dev
   nlohmann-json3-dev libcli11-dev libspectra-dev libsqlite3-dev libtbb-dev libpng-dev liblzf-dev
