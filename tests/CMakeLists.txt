@@ -5,6 +5,9 @@
 #   widgets/   label widgets        (QT_QPA_PLATFORM=offscreen)
 #   render/    label render         (under xvfb-run with the xcb platform, writes PNGs)
 set(CMAKE_AUTOMOC ON)
+# The test units are checks and fixtures around the core libraries, which keep their -O2: -O1 is
+# enough for them and compiles faster. (Their PCH owners below use the same flags.)
+set(RASOR_TEST_COMPILE_FLAGS $<$<CONFIG:Release>:-O1>)
 set(RASOR_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${RASOR_TEST_OUTPUT_DIR})
 get_filename_component(RASOR_DEFAULT_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
