@@ -104,6 +104,12 @@ SourcePanel::SourcePanel(SourceController* controller, QWidget* parent) : QWidge
   rates_row->addWidget(rates_label_, 1);
   rates_row->addWidget(segment_);
   v->addLayout(rates_row);
+  // The label holds its idle text from the start and keeps that width whatever the figures say:
+  // a label that grew with its text widened the dock, and so shrank the 3-D view, whenever the
+  // first rate tick (500 ms) came before a screenshot.
+  showRates(0, 0, 0, 0);
+  rates_label_->setMinimumWidth(rates_label_->sizeHint().width());
+  rates_label_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   v->addStretch(1);
 
   connect(segment_, &QCheckBox::toggled, this, &SourcePanel::segmentStreamToggled);
