@@ -37,8 +37,17 @@ PlaneFit ransacPlane(const Cloud& cloud, const std::vector<int>& indices_in, con
   const Eigen::Vector3f axis = constrained ? o.axis.normalized() : Eigen::Vector3f::Zero();
   const float cos_max = std::cos(o.max_angle);
 
-  // Score hypotheses on a subsample for speed, then collect inliers once for the winner.
+  // Score hypotheses on a subsample for speed, then collect inliers once for the winner. The
+  // subsample's coordinates are copied into one array per axis: every hypothesis reads them all,
+  // and contiguous floats vectorise where strided 32-byte points did not (same arithmetic, so the
+  // same counts).
   const std::size_t stride = std::max<std::size_t>(1, ids.size() / 4000);
+  const std::size_t ns = (ids.size() + stride - 1) / stride;
+  std::vector<float> sx(ns), sy(ns), sz(ns);
+  for (std::size_t k = 0, j = 0; k < ids.size(); k += stride, ++j) {
+    const auto& p = cloud.points[ids[k]];
+    sx[j] = p.x, sy[j] = p.y, sz[j] = p.z;
+  }
   std::size_t best_count = 0;
   Eigen::Vector4f best_model(0, 0, 0, 0);
   for (int it = 0; it < o.iterations; ++it) {
@@ -51,11 +60,9 @@ PlaneFit ransacPlane(const Cloud& cloud, const std::vector<int>& indices_in, con
     n /= len;
     if (constrained && std::abs(n.dot(axis)) < cos_max) continue;
     const float d = -n.dot(a);
+    const float nx = n.x(), ny = n.y(), nz = n.z(), dist = o.distance;
     std::size_t count = 0;
-    for (std::size_t k = 0; k < ids.size(); k += stride) {
-      const auto& p = cloud.points[ids[k]];
-      if (std::abs(n.x() * p.x + n.y() * p.y + n.z() * p.z + d) <= o.distance) ++count;
-    }
+    for (std::size_t j = 0; j < ns; ++j) count += std::abs(nx * sx[j] + ny * sy[j] + nz * sz[j] + d) <= dist ? 1 : 0;
     if (count > best_count) {
       best_count = count;
       best_model << n, d;
