@@ -70,6 +70,14 @@ struct VoxelAdjacency {
   std::size_t size() const { return xyz.size(); }
 };
 
+/// Cloud index -> position in `a` (-1 for points not in it): CellIndex's radius queries answer in
+/// cloud indices, the per-voxel arrays are in positions.
+std::vector<std::int32_t> positionOfCloudIndex(const VoxelAdjacency& a, std::size_t cloud_size) {
+  std::vector<std::int32_t> position(cloud_size, -1);
+  for (std::size_t q = 0; q < a.size(); ++q) position[a.cloud_index[q]] = static_cast<std::int32_t>(q);
+  return position;
+}
+
 VoxelAdjacency buildAdjacency(const Cloud& cloud, const CellIndex& grid) {
   VoxelAdjacency a;
   a.cloud_index = grid.cellOrder();
@@ -128,6 +136,31 @@ std::vector<Eigen::Vector3f> voxelNormals(const VoxelAdjacency& a, const std::ve
     }
   }
   return normals;
+}
+
+/// Per owner id below `count`: the mean position and colour and the normalised sum of the normals
+/// of the voxels it owns (-1: none), summed in position order so the floats do not depend on how
+/// the owners came about. Ids that own nothing keep zero voxels.
+std::vector<Supervoxel> meansOf(const VoxelAdjacency& a, const std::vector<Eigen::Vector3f>& normals,
+                                const std::vector<std::int32_t>& owner, std::size_t count) {
+  std::vector<Supervoxel> out(count);
+  for (std::size_t v = 0; v < a.size(); ++v) {
+    const std::int32_t t = owner[v];
+    if (t < 0) continue;
+    Supervoxel& c = out[t];
+    c.centroid += a.xyz[v];
+    c.rgb += a.rgb[v];
+    c.normal += normals[v];
+    ++c.voxels;
+  }
+  for (Supervoxel& c : out) {
+    if (c.voxels == 0) continue;
+    c.centroid /= static_cast<float>(c.voxels);
+    c.rgb /= static_cast<float>(c.voxels);
+    const float len = c.normal.norm();
+    if (len > 0.f) c.normal /= len;
+  }
+  return out;
 }
 
 /// Growing supervoxels: owner and distance per voxel, centre per supervoxel.
@@ -200,7 +233,7 @@ class Growth {
     for (std::size_t v = 0; v < a_.size(); ++v) {
       const std::int32_t t = owner_[v];
       if (t < 0) continue;
-      const float d = (a_.xyz[v] - centre_[t].xyz).squaredNorm();
+      const float d = (a_.xyz[v] - centre_[t].centroid).squaredNorm();
       if (d < best[t]) best[t] = d, at[t] = static_cast<std::int64_t>(v);
     }
     std::vector<std::uint32_t> seeds;
@@ -215,14 +248,11 @@ class Growth {
   }
 
   const std::vector<std::int32_t>& owner() const { return owner_; }
+  std::size_t supervoxelCount() const { return centre_.size(); }
   void setNormals(std::vector<Eigen::Vector3f> n) { normals_ = std::move(n); }
   const std::vector<Eigen::Vector3f>& normals() const { return normals_; }
 
-  struct Centre {
-    Eigen::Vector3f xyz{0, 0, 0}, rgb{0, 0, 0}, normal{0, 0, 0};
-    int voxels = 0;
-  };
-  const std::vector<Centre>& centres() const { return centre_; }
+  using Centre = Supervoxel;
 
  private:
   /// The distance to a supervoxel that has no centre yet: beyond any real one.
@@ -230,32 +260,13 @@ class Growth {
 
   float distance(const Centre& c, int v) const {
     const float nd = 1.f - std::abs(c.normal.dot(normals_[v]));
-    const float sd = (c.xyz - a_.xyz[v]).norm() * inv_seed_;
+    const float sd = (c.centroid - a_.xyz[v]).norm() * inv_seed_;
     float d = s_.normal_importance * nd + s_.spatial_importance * sd;
     if (s_.colour_importance != 0.f) d += s_.colour_importance * (c.rgb - a_.rgb[v]).norm() * (1.f / 255.f);
     return d;
   }
 
-  // Sequential in position order: the sums, and so the result, do not depend on the thread count.
-  void updateCentres() {
-    for (auto& c : centre_) c = Centre{};
-    for (std::size_t v = 0; v < a_.size(); ++v) {
-      const std::int32_t t = owner_[v];
-      if (t < 0) continue;
-      Centre& c = centre_[t];
-      c.xyz += a_.xyz[v];
-      c.rgb += a_.rgb[v];
-      c.normal += normals_[v];
-      ++c.voxels;
-    }
-    for (auto& c : centre_) {
-      if (c.voxels == 0) continue;
-      c.xyz /= static_cast<float>(c.voxels);
-      c.rgb /= static_cast<float>(c.voxels);
-      const float len = c.normal.norm();
-      if (len > 0.f) c.normal /= len;
-    }
-  }
+  void updateCentres() { centre_ = meansOf(a_, normals_, owner_, centre_.size()); }
 
   const VoxelAdjacency& a_;
   const SupervoxelSettings& s_;
@@ -320,10 +331,8 @@ std::vector<std::uint32_t> selectSeeds(const VoxelAdjacency& a, const CellIndex&
     const Eigen::Vector3f centre = origin + (key[pos].cast<float>() + Eigen::Vector3f::Constant(0.5f)) * seed;
     float best = (a.xyz[pos] - centre).squaredNorm();
     if (best > 0.25f * seed * seed) {
-      if (position.empty()) {
-        position.assign(*std::max_element(a.cloud_index.begin(), a.cloud_index.end()) + 1, -1);
-        for (std::size_t q = 0; q < n; ++q) position[a.cloud_index[q]] = static_cast<std::int32_t>(q);
-      }
+      if (position.empty())
+        position = positionOfCloudIndex(a, *std::max_element(a.cloud_index.begin(), a.cloud_index.end()) + 1);
       grid.forRadius(centre, std::sqrt(best), [&](int j) {
         const std::uint32_t q = static_cast<std::uint32_t>(position[j]);
         const float d2 = (a.xyz[q] - centre).squaredNorm();
@@ -381,34 +390,18 @@ SupervoxelGraph computeSupervoxels(const Cloud& cloud, const SupervoxelSettings&
 
   // Live supervoxels, renumbered densely in id order, with their voxels' means.
   const auto& owner = growth.owner();
-  const auto& centres = growth.centres();
-  std::vector<std::int32_t> id(centres.size(), -1);
-  std::vector<int> count(centres.size(), 0);
+  std::vector<int> count(growth.supervoxelCount(), 0);
   for (std::int32_t t : owner)
     if (t >= 0) ++count[t];
-  for (std::size_t t = 0; t < centres.size(); ++t)
-    if (count[t] > 0) {
-      id[t] = static_cast<std::int32_t>(out.supervoxels.size());
-      out.supervoxels.emplace_back();
-    }
-  const auto& normals = growth.normals();
+  std::vector<std::int32_t> id(count.size(), -1);
+  std::int32_t live = 0;
+  for (std::size_t t = 0; t < count.size(); ++t)
+    if (count[t] > 0) id[t] = live++;
   const std::size_t n = a.size();
   std::vector<std::int32_t> label(n, -1);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (owner[v] < 0) continue;
-    label[v] = id[owner[v]];
-    Supervoxel& sv = out.supervoxels[label[v]];
-    sv.centroid += a.xyz[v];
-    sv.rgb += a.rgb[v];
-    sv.normal += normals[v];
-    ++sv.voxels;
-  }
-  for (Supervoxel& sv : out.supervoxels) {
-    sv.centroid /= static_cast<float>(sv.voxels);
-    sv.rgb /= static_cast<float>(sv.voxels);
-    const float len = sv.normal.norm();
-    if (len > 0.f) sv.normal /= len;
-  }
+  for (std::size_t v = 0; v < n; ++v)
+    if (owner[v] >= 0) label[v] = id[owner[v]];
+  out.supervoxels = meansOf(a, growth.normals(), label, static_cast<std::size_t>(live));
 
   // Adjacency: per supervoxel, the higher ids its voxels touch (a stamp per id avoids a set).
   const std::size_t m = out.supervoxels.size();
@@ -444,10 +437,7 @@ SupervoxelGraph computeSupervoxels(const Cloud& cloud, const SupervoxelSettings&
   const float reach = 2.f * grid.cell();
   for (std::size_t v = 0; v < n; ++v) {
     if (label[v] >= 0) continue;
-    if (position.empty()) {
-      position.assign(cloud.size(), -1);
-      for (std::size_t q = 0; q < n; ++q) position[a.cloud_index[q]] = static_cast<std::int32_t>(q);
-    }
+    if (position.empty()) position = positionOfCloudIndex(a, cloud.size());
     ++out.unreached;
     float best = INFINITY;
     std::int32_t best_pos = -1;
