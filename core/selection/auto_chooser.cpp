@@ -59,15 +59,15 @@ DenseLabels denseLabels(const std::vector<std::uint32_t>& labels) {
   // map per point. Arbitrary ids (other label sources) fall back to the map.
   std::uint32_t max_label = 0;
   for (auto l : labels) max_label = std::max(max_label, l);
-  if (max_label < (1u << 20)) {
-    std::vector<int> table(std::size_t(max_label) + 1, -1);
+  // `slot(l)` is the dense id of label l, -1 until it is first seen.
+  auto renumber = [&](auto&& slot) {
     for (std::size_t i = 0; i < labels.size(); ++i) {
       const std::uint32_t l = labels[i];
       if (!l) {
         d.id[i] = -1;
         continue;
       }
-      int& t = table[l];
+      int& t = slot(l);
       if (t < 0) {
         t = static_cast<int>(d.count.size());
         d.count.push_back(0);
@@ -75,19 +75,13 @@ DenseLabels denseLabels(const std::vector<std::uint32_t>& labels) {
       d.id[i] = t;
       ++d.count[t];
     }
+  };
+  if (max_label < (1u << 20)) {
+    std::vector<int> table(std::size_t(max_label) + 1, -1);
+    renumber([&](std::uint32_t l) -> int& { return table[l]; });
   } else {
     std::unordered_map<std::uint32_t, int> table;
-    for (std::size_t i = 0; i < labels.size(); ++i) {
-      const std::uint32_t l = labels[i];
-      if (!l) {
-        d.id[i] = -1;
-        continue;
-      }
-      auto [it, fresh] = table.emplace(l, static_cast<int>(d.count.size()));
-      if (fresh) d.count.push_back(0);
-      d.id[i] = it->second;
-      ++d.count[it->second];
-    }
+    renumber([&](std::uint32_t l) -> int& { return table.try_emplace(l, -1).first->second; });
   }
   for (auto k : d.count) d.total += k;
   return d;
