@@ -93,7 +93,8 @@ void addSegmentCommand(CLI::App& app) {
                           {"segments", result.segments.size()},
                           {"objects", result.objectCount()},
                           {"total_ms", result.totalMs()},
-                          {"timings", t}};
+                          {"timings", t},
+                          {"notes", result.diagnostics.notes}};
       if (!recursive.is_null()) j["recursive"] = recursive;
       std::cout << j.dump(2) << "\n";
     } else {
