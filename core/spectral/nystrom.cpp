@@ -193,31 +193,30 @@ class ScaledCholesky {
   const Eigen::VectorXd& s_;
 };
 
-/// The operator C = L^-1 M L^-T of the plain Lanczos path on the pencil (M, Abar), M = Abar^2 +
-/// Bbar Bbar^T, Abar = F F^T with F = D^-1/2 P^T L (P^T L L^T P the factor of A), in one of two
-/// forms, optionally with a known unit eigenvector y1 of eigenvalue 1 moved to 0 (C - y1 y1^T).
-/// - Factored: C = L^-1 Q Q^T L^-T for Q = P D^1/2 [Abar Bbar] (m x n), the permutation and the
-///   scaling folded into Q once: two triangular solves and two passes over one sparse matrix.
-/// - Gram (B empty, no ridge): C = F^-1 F F^T F F^T F^-T = F^T F = L^T diag(w) L, w = P D^-1:
-///   two products with the factor and no solve.
-/// One type for every form keeps a single Spectra solver instantiation.
+/// The operator of the plain Lanczos path, optionally with a known unit eigenvector y1 of
+/// eigenvalue 1 moved to 0 (C - y1 y1^T), in one of two forms:
+/// - Factored: C = L^-1 M L^-T on the pencil (M, Abar), M = Abar^2 + Bbar Bbar^T, Abar = F F^T
+///   with F = D^-1/2 P^T L (P^T L L^T P the factor of A), as C = L^-1 Q Q^T L^-T for
+///   Q = P D^1/2 [Abar Bbar] (m x n), the permutation and the scaling folded into Q once: two
+///   triangular solves and two passes over one sparse matrix.
+/// - Exact (B empty, see NystromBlock::exact_): the block's normalised affinity Abar itself,
+///   passed as `l` without q; one product.
+/// One type for both forms keeps a single Spectra solver instantiation.
 class PlainOperator {
  public:
   using Scalar = double;
-  /// @param w gram form (L^T diag(w) L) when not null; @param q else the factored form's Q
+  /// @param q the factored form's Q, or null for the exact form (y = l x)
   /// @param y1 deflated eigenvector or null
-  PlainOperator(const SpMat& l, const Eigen::VectorXd* w, const SpMat* q, const Eigen::VectorXd* y1)
-      : l_(l), w_(w), q_(q), y1_(y1), t_(w ? l.rows() : q->cols()) {}
+  PlainOperator(const SpMat& l, const SpMat* q, const Eigen::VectorXd* y1)
+      : l_(l), q_(q), y1_(y1), t_(q ? q->cols() : 0) {}
   Eigen::Index rows() const { return l_.rows(); }
   Eigen::Index cols() const { return l_.cols(); }
   void perform_op(const Scalar* x_in, Scalar* y_out) const {
     Eigen::Map<const Eigen::VectorXd> x(x_in, l_.rows());
     Eigen::Map<Eigen::VectorXd> y(y_out, l_.rows());
     const double c = y1_ ? y1_->dot(x) : 0.0;
-    if (w_) {
-      t_.noalias() = l_ * x;
-      t_.array() *= w_->array();
-      y.noalias() = l_.transpose() * t_;
+    if (!q_) {
+      y.noalias() = l_ * x;
     } else {
       y = x;
       l_.adjoint().triangularView<Eigen::Upper>().solveInPlace(y);
@@ -230,7 +229,6 @@ class PlainOperator {
 
  private:
   const SpMat& l_;
-  const Eigen::VectorXd* w_;
   const SpMat* q_;
   const Eigen::VectorXd* y1_;
   mutable Eigen::VectorXd t_;
@@ -269,7 +267,11 @@ class NystromBlock : public Block {
       : m_(m), a_(std::move(a)), b_(std::move(b)), solver_(solver), dense_limit_(dense_limit) {
     const SerialEigenScope serial;
     points_ = std::move(points);
-    factorA();
+    // Every point a sample (B empty): W-hat = A A^-1 A = A, whatever A^-1 is. Degrees, the
+    // eigenpairs and the Ncut sweep then need A only, and the factorisation (the ordering and
+    // the numeric factor, about half of such a block's cost) is skipped.
+    exact_ = b_.cols() == 0;
+    if (!exact_) factorA();
     // Degrees of W-hat without forming C: [A 1 + B 1; B^T 1 + B^T A^-1 (B 1)].
     const Eigen::VectorXd a1 = a_ * Eigen::VectorXd::Ones(m_);
     const Eigen::VectorXd b1 = b_ * Eigen::VectorXd::Ones(b_.cols());
@@ -319,6 +321,7 @@ class NystromBlock : public Block {
     const SerialEigenScope serial;
     std::vector<double> out;
     out.reserve(positions.size());
+    if (exact_) return sweepExact(order, positions);
     // With the factor P^T L L^T P of A: vol(P) = gp^T A^-1 g = gp . z for z = A^-1 g (once), and
     // cut = vol(P) - gp^T A^-1 gp = vol(P) - |L^-1 P gp|^2, one triangular solve per position.
     Eigen::VectorXd gp = Eigen::VectorXd::Zero(m_);
@@ -349,6 +352,32 @@ class NystromBlock : public Block {
   }
 
  private:
+  /// sweepNcut of an exact block (W-hat = A): the cut grows by the affinities of each added point
+  /// to the rest and shrinks by those to P, one pass over A for all positions.
+  std::vector<double> sweepExact(const std::vector<int>& order, const std::vector<int>& positions) const {
+    std::vector<double> out;
+    out.reserve(positions.size());
+    std::vector<char> in_p(static_cast<std::size_t>(m_), 0);
+    double cut = 0, vp = 0;
+    std::size_t done = 0;
+    for (int pos : positions) {
+      for (; done < static_cast<std::size_t>(pos); ++done) {
+        const int p = order[done];
+        double to_p = 0, self = 0;
+        for (SpMat::InnerIterator it(a_, p); it; ++it) {
+          if (it.row() == p) self = it.value();
+          else if (in_p[it.row()]) to_p += it.value();
+        }
+        cut += (g_total_[p] - self - to_p) - to_p;
+        vp += g_total_[p];
+        in_p[p] = 1;
+      }
+      const double vq = vol_total_ - vp;
+      out.push_back(vp > 0 && vq > 0 ? std::max(0.0, cut) / vp + std::max(0.0, cut) / vq : 2.0);
+    }
+    return out;
+  }
+
   void factorA() {
     // A is positive definite in theory (a product of positive definite kernels); a ridge is
     // added only when the factorisation says otherwise (near-duplicate samples, cutoff rounding).
@@ -435,31 +464,25 @@ class NystromBlock : public Block {
     // 1 + 1e-3 separates the eigenvalues crowding below 1 in a few dozen steps. When they lie
     // densely (m close to n on a small cloud), factorising M fills in badly; then plain Lanczos
     // on C = L^-1 M L^-T with A's Cholesky factor (already there for the degrees), M only applied.
-    if (!factor_ok_) return false;
     const double per_row = static_cast<double>(a_.nonZeros()) / m_;
+    if (exact_) return exactLanczos(k, ncv, per_row, out);
+    if (!factor_ok_) return false;
     if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
     const ScaledCholesky bop(llt_, s_samples_);
     const SpMat& l = llt_.matrixL().nestedExpression();
-    // Without points beyond the samples (B empty) and without a ridge, C takes the gram form.
-    const bool gram = ridge_ == 0 && bbar_.cols() == 0;
-    const Eigen::VectorXd w = gram ? Eigen::VectorXd(llt_.permutationP() * s_samples_.cwiseAbs2()) : Eigen::VectorXd();
     SpMat q;
-    if (!gram) {
-      // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
-      std::vector<Triplet> tq;
-      tq.reserve(static_cast<std::size_t>(abar_.nonZeros() + bbar_.nonZeros()));
-      const auto& perm = llt_.permutationP().indices();
-      for (int j = 0; j < abar_.outerSize(); ++j)
-        for (SpMat::InnerIterator it(abar_, j); it; ++it) tq.emplace_back(perm[it.row()], j, it.value() / s_samples_[it.row()]);
-      for (int j = 0; j < bbar_.outerSize(); ++j)
-        for (SpMat::InnerIterator it(bbar_, j); it; ++it) tq.emplace_back(perm[it.row()], m_ + j, it.value() / s_samples_[it.row()]);
-      q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
-      q.setFromTriplets(tq.begin(), tq.end());
-    }
-    const Eigen::VectorXd* wp = gram ? &w : nullptr;
-    const SpMat* qp = gram ? nullptr : &q;
+    // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
+    std::vector<Triplet> tq;
+    tq.reserve(static_cast<std::size_t>(abar_.nonZeros() + bbar_.nonZeros()));
+    const auto& perm = llt_.permutationP().indices();
+    for (int j = 0; j < abar_.outerSize(); ++j)
+      for (SpMat::InnerIterator it(abar_, j); it; ++it) tq.emplace_back(perm[it.row()], j, it.value() / s_samples_[it.row()]);
+    for (int j = 0; j < bbar_.outerSize(); ++j)
+      for (SpMat::InnerIterator it(bbar_, j); it; ++it) tq.emplace_back(perm[it.row()], m_ + j, it.value() / s_samples_[it.row()]);
+    q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
+    q.setFromTriplets(tq.begin(), tq.end());
     const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
-                             std::to_string(static_cast<int>(per_row)) + (gram ? " gram" : "");
+                             std::to_string(static_cast<int>(per_row));
     // When the degrees are W-hat's own (no ridge, none clamped) the trivial eigenpair is exact:
     // v1 = D^1/2 1 / |D^1/2 1| with eigenvalue 1, in C's coordinates y1 = F^-1 v1 (samples' rows;
     // Abar F^-T = F). Lanczos then runs on C - y1 y1^T for the other count - 1 pairs: the nearly
@@ -474,7 +497,7 @@ class NystromBlock : public Block {
         y1 /= len;
         const int kd = k - 1;
         const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
-        PlainOperator dop(l, wp, qp, &y1);
+        PlainOperator dop(l, &q, &y1);
         Spectrum rest;
         int ops = 0;
         // The trivial pair must be the largest; otherwise (an indefinite approximation) solve as is.
@@ -492,10 +515,45 @@ class NystromBlock : public Block {
     }
     // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
     // crawls; a few restarts decide, then shift-invert takes over.
-    PlainOperator op(l, wp, qp, nullptr);
+    PlainOperator op(l, &q, nullptr);
     int ops = 0;
     if (plainLanczos(op, k, ncv, out, ops)) {
       note_ = form + " ops=" + std::to_string(ops);
+      return true;
+    }
+    return per_row > kShiftInvertMaxPerRow && shiftInvert(k, ncv, out);
+  }
+
+  /// lanczos() of an exact block: the same choice of solvers, on Abar itself (no factor, no
+  /// mapping back: Abar's eigenvectors are the block's).
+  bool exactLanczos(int k, int ncv, double per_row, Spectrum& out) const {
+    if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
+    const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
+                             std::to_string(static_cast<int>(per_row)) + " exact";
+    if (clamped_ == 0 && k >= 2) {
+      const Spectrum trivial = trivialSpectrum(degrees_);
+      const Eigen::VectorXd v1 = trivial.vectors.col(0);
+      const int kd = k - 1;
+      const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
+      PlainOperator dop(abar_, nullptr, &v1);
+      Spectra::SymEigsSolver<PlainOperator> solver(dop, kd, ncvd);
+      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts) && solver.eigenvalues()[0] < 1.0) {
+        out.values.resize(k);
+        out.values[0] = 1.0;
+        out.values.tail(kd) = solver.eigenvalues();
+        out.vectors.resize(m_, k);
+        out.vectors.col(0) = v1;
+        out.vectors.rightCols(kd) = solver.eigenvectors();
+        note_ = form + " deflated ops=" + std::to_string(solver.num_operations());
+        return true;
+      }
+    }
+    PlainOperator op(abar_, nullptr, nullptr);
+    Spectra::SymEigsSolver<PlainOperator> solver(op, k, ncv);
+    if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
+      out.values = solver.eigenvalues();
+      out.vectors = solver.eigenvectors();
+      note_ = form + " ops=" + std::to_string(solver.num_operations());
       return true;
     }
     return per_row > kShiftInvertMaxPerRow && shiftInvert(k, ncv, out);
@@ -556,6 +614,8 @@ class NystromBlock : public Block {
   int dense_limit_;
   double ridge_ = 0, vol_total_ = 0;
   bool factor_ok_ = false;
+  /// Every point is a sample: W-hat = A exactly and A is never factorised (factor_ok_ false).
+  bool exact_ = false;
   Eigen::MatrixXd dense_inverse_;  ///< pseudo-inverse of A + r I, only when the factorisation failed
   int clamped_ = 0;
   Eigen::VectorXd g_total_, s_samples_;

@@ -15,6 +15,8 @@
 /// - A block with many samples never forms A^-1/2: the leading eigenpairs of S are those of the
 ///   pencil (A^2 + B B^T) x = l A x (x = A^-1/2 u), which Spectra's Lanczos solver handles
 ///   with a sparse Cholesky factor of A. Small blocks (and tests) form S densely as written.
+/// - A block whose points are all samples (B empty: small parts at the sample density) is exact,
+///   W-hat = A: its eigenpairs and Ncut values come from A alone and it is never factorised.
 #include <cstdint>
 #include <memory>
 #include <vector>
