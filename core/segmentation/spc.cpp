@@ -32,6 +32,15 @@ constexpr int kMaxDepth = 12;
 /// Candidate thresholds on the second eigenvector per bipartition (Shi & Malik use evenly spaced
 /// values between its extremes).
 constexpr int kSplitCandidates = 32;
+/// A feature set with at most this many times the requested Nystrom samples takes every point as
+/// a sample (at the root, and so at every level, which keeps the root's sample density): the
+/// affinity is then exact instead of approximated, and its blocks skip the Cholesky factor of A
+/// (NystromBlock's exact path, one sparse product per Lanczos step), which is cheaper than
+/// approximating a part barely larger than the sample set. Chosen on the 45 mOSD learn scans
+/// (candidate sets of 461-1910 voxels at m = 1000): 1.25, 1.5, 2, 3 and 5 all left every label
+/// byte-identical; 2 makes every learn scan exact (spectral stage median about 37 -> 14-25 ms) while
+/// the kernel lists and A of a larger set stay at most twice the sampled ones.
+constexpr double kExactRatio = 2.0;
 
 using Config = SpcConfig;
 
@@ -144,7 +153,9 @@ std::vector<std::vector<int>> clusterByEigenvectors(const Graph& g, const Config
 /// enough; every part is re-sampled and solved again.
 class RecursiveNcut {
  public:
-  RecursiveNcut(const Features& root, const Config& c) : root_(root), c_(c) {}
+  RecursiveNcut(const Features& root, const Config& c)
+      : root_(root), c_(c),
+        samples_(root.size() <= kExactRatio * c.samples ? static_cast<int>(root.size()) : c.samples) {}
 
   std::vector<std::vector<int>> run() {
     std::vector<int> all(root_.size());
@@ -153,6 +164,7 @@ class RecursiveNcut {
     return std::move(leaves_);
   }
   int calls() const { return calls_; }
+  int rootSamples() const { return samples_; }
   const std::vector<std::string>& log() const { return log_; }
 
  private:
@@ -160,9 +172,9 @@ class RecursiveNcut {
     const Features f = depth == 0 ? Features() : root_.subset(subset);
     const Features& use = depth == 0 ? root_ : f;
     // Keep the sample density of the root problem, so every level sees the same approximation.
-    const int m = depth == 0 ? c_.samples
+    const int m = depth == 0 ? samples_
                              : static_cast<int>(std::min<double>(
-                                   subset.size(), std::max(64.0, std::round(double(c_.samples) * subset.size() /
+                                   subset.size(), std::max(64.0, std::round(double(samples_) * subset.size() /
                                                                             std::max<std::size_t>(1, root_.size())))));
     const Graph g = buildGraph(use, c_, m, spectral::deriveSeed(c_.seed, 1 + static_cast<std::uint64_t>(calls_++)));
     for (const auto& b : g.blocks) {
@@ -229,6 +241,7 @@ class RecursiveNcut {
 
   const Features& root_;
   const Config& c_;
+  const int samples_;  ///< samples at the root: c_.samples, or every point (kExactRatio)
   std::vector<std::vector<int>> leaves_;
   std::vector<std::string> log_;
   int calls_ = 0;
@@ -262,7 +275,8 @@ ParameterBinding<SpcConfig> spcBinding() {
       .number(&C::ncut_max, "ncut_max", "Maximum Ncut", "", 0, 2, 0.005, 0.03,
               "Recursive mode: a part is split only while the best two-way normalised cut is below this.")
       .number(&C::samples, "samples", "Nystrom samples (m)", "voxels", 2, 20000, 10, 1000,
-              "Number of sampled voxels that span the Nystrom approximation.")
+              "Number of sampled voxels that span the Nystrom approximation (recursive mode: a candidate set of at most "
+             "twice this many voxels takes every voxel, i.e. the exact affinity).")
       .choice(&C::sampling, "sampling", "Sampling", {{"farthest", spectral::Sampling::FarthestPoint}, {"stratified", spectral::Sampling::Stratified}, {"uniform", spectral::Sampling::Uniform}}, "farthest",
               "How Nystrom samples are drawn: farthest-point order (covers the scene, samples stay apart), one per "
              "grid cell, or uniformly at random.")
@@ -358,7 +372,8 @@ VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c)
       clusters = rec.run();
       frame.stage("spectral", 0.8);
       frame.diagnostics.notes.push_back("recursive ncut: " + std::to_string(rec.calls()) + " solves, " +
-                                         std::to_string(clusters.size()) + " parts");
+                                         std::to_string(clusters.size()) + " parts, " + std::to_string(features.size()) +
+                                         " features, " + std::to_string(rec.rootSamples()) + " root samples");
       for (const auto& l : rec.log()) frame.diagnostics.notes.push_back(l);
     } else {
       const Graph g = buildGraph(features, c, c.samples, spectral::deriveSeed(c.seed, 1));
