@@ -160,6 +160,7 @@ class RecursiveNcut {
   std::vector<std::vector<int>> run() {
     std::vector<int> all(root_.size());
     std::iota(all.begin(), all.end(), 0);
+    if (exact_) lists_ = spectral::exactAffinityLists(root_, c_.kernel);
     split(all, 0);
     return std::move(leaves_);
   }
@@ -168,15 +169,31 @@ class RecursiveNcut {
   const std::vector<std::string>& log() const { return log_; }
 
  private:
+  /// The graph of `subset` with `m` samples. When every point is a sample it comes from the
+  /// root's affinities restricted to the subset: the kernel depends on the pair of points only,
+  /// so these are the lists a fresh build would compute, without the grid and kernel evaluations.
+  Graph graphOf(const std::vector<int>& subset, int depth, int m) {
+    const std::uint64_t seed = spectral::deriveSeed(c_.seed, 1 + static_cast<std::uint64_t>(calls_++));
+    if (!exact_ || m < static_cast<int>(subset.size())) return buildGraph(depth == 0 ? root_ : root_.subset(subset), c_, m, seed);
+    spectral::NystromOptions o;
+    o.samples = m;
+    o.sampling = c_.sampling;
+    o.seed = seed;
+    auto ng = depth == 0 ? spectral::buildExactNystrom(lists_, o)
+                         : spectral::buildExactNystrom(spectral::restrictAffinityLists(lists_, subset), o);
+    Graph g;
+    g.blocks = std::move(ng.blocks);
+    g.ridge = ng.ridge;
+    return g;
+  }
+
   void split(const std::vector<int>& subset, int depth) {
-    const Features f = depth == 0 ? Features() : root_.subset(subset);
-    const Features& use = depth == 0 ? root_ : f;
     // Keep the sample density of the root problem, so every level sees the same approximation.
     const int m = depth == 0 ? samples_
                              : static_cast<int>(std::min<double>(
                                    subset.size(), std::max(64.0, std::round(double(samples_) * subset.size() /
                                                                             std::max<std::size_t>(1, root_.size())))));
-    const Graph g = buildGraph(use, c_, m, spectral::deriveSeed(c_.seed, 1 + static_cast<std::uint64_t>(calls_++)));
+    const Graph g = graphOf(subset, depth, m);
     for (const auto& b : g.blocks) {
       if (static_cast<int>(b->size()) < c_.min_size) continue;
       std::vector<int> pts(b->size());
@@ -242,6 +259,9 @@ class RecursiveNcut {
   const Features& root_;
   const Config& c_;
   const int samples_;  ///< samples at the root: c_.samples, or every point (kExactRatio)
+  /// Nystrom with every point a sample at every level (the children keep the root's density).
+  const bool exact_ = c_.nystrom && samples_ >= static_cast<int>(root_.size());
+  spectral::AffinityLists lists_;  ///< the root's affinities (every point a sample) when exact_
   std::vector<std::vector<int>> leaves_;
   std::vector<std::string> log_;
   int calls_ = 0;

@@ -644,22 +644,19 @@ int nystromSampleCount(const Block& b) {
   return nb ? nb->samples() : 0;
 }
 
-NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const NystromOptions& o) {
-  NystromGraph g;
-  const std::size_t n = f.size();
-  if (n == 0) return g;
-  g.samples = selectSamples(f, std::max(1, o.samples), o.sampling, o.seed);
-  const int m = static_cast<int>(g.samples.size());
-  std::vector<int> sample_id(n, -1);
-  for (int s = 0; s < m; ++s) sample_id[g.samples[s]] = s;
+namespace {
 
-  // Affinities of every point to the samples within the kernel support: rows of A for
-  // samples, columns of B for the others.
+/// Affinities of every point of `f` to the samples within the kernel support (sample ids, not
+/// feature indices), unsorted: the blocks (union-find roots are the smallest sample) and the
+/// matrices built from the triplets do not depend on the order.
+AffinityLists kernelLists(const Features& f, const KernelParams& kp, const std::vector<int>& samples,
+                          const std::vector<int>& sample_id) {
+  const std::size_t n = f.size();
   const Kernel kernel(f, kp);
   const float radius = std::max(kernel.radius(), 1e-4f);
   const Cloud::Ptr pos = f.positions();
-  const CellIndex grid(*pos, g.samples, radius);
-  std::vector<std::vector<std::pair<int, double>>> lists(n);
+  const CellIndex grid(*pos, samples, radius);
+  AffinityLists lists(n);
 #pragma omp parallel for schedule(dynamic, 512) if (n >= kParallelMinPoints)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
     auto& l = lists[i];
@@ -668,10 +665,14 @@ NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const Nystr
       const double w = kernel(static_cast<int>(i), j);
       if (w >= kMinAffinity || j == i) l.emplace_back(sample_id[j], w);
     });
-    // Unsorted: the blocks (union-find roots are the smallest sample) and the matrices built
-    // from the triplets do not depend on the order.
   }
+  return lists;
+}
 
+/// Blocks of the Nystrom graph from every point's affinities to the samples.
+void assemble(NystromGraph& g, const AffinityLists& lists, const std::vector<int>& sample_id, const NystromOptions& o) {
+  const std::size_t n = lists.size();
+  const int m = static_cast<int>(g.samples.size());
   // Samples sharing a point are coupled through B B^T: union them into blocks.
   std::vector<int> parent(static_cast<std::size_t>(m));
   std::iota(parent.begin(), parent.end(), 0);
@@ -720,6 +721,48 @@ NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const Nystr
     g.ridge = std::max(g.ridge, block->ridge());
     g.blocks.push_back(std::move(block));
   }
+}
+
+}  // namespace
+
+NystromGraph buildNystrom(const Features& f, const KernelParams& kp, const NystromOptions& o) {
+  NystromGraph g;
+  const std::size_t n = f.size();
+  if (n == 0) return g;
+  g.samples = selectSamples(f, std::max(1, o.samples), o.sampling, o.seed);
+  const int m = static_cast<int>(g.samples.size());
+  std::vector<int> sample_id(n, -1);
+  for (int s = 0; s < m; ++s) sample_id[g.samples[s]] = s;
+  assemble(g, kernelLists(f, kp, g.samples, sample_id), sample_id, o);
+  return g;
+}
+
+AffinityLists exactAffinityLists(const Features& f, const KernelParams& kp) {
+  std::vector<int> all(f.size());
+  std::iota(all.begin(), all.end(), 0);
+  return kernelLists(f, kp, all, all);
+}
+
+AffinityLists restrictAffinityLists(const AffinityLists& lists, const std::vector<int>& subset) {
+  std::vector<int> local(lists.size(), -1);
+  for (std::size_t i = 0; i < subset.size(); ++i) local[subset[i]] = static_cast<int>(i);
+  AffinityLists out(subset.size());
+  for (std::size_t i = 0; i < subset.size(); ++i) {
+    const auto& from = lists[subset[i]];
+    auto& to = out[i];
+    to.reserve(from.size());
+    for (const auto& [j, w] : from)
+      if (local[j] >= 0) to.emplace_back(local[j], w);
+  }
+  return out;
+}
+
+NystromGraph buildExactNystrom(const AffinityLists& lists, const NystromOptions& o) {
+  NystromGraph g;
+  if (lists.empty()) return g;
+  g.samples.resize(lists.size());
+  std::iota(g.samples.begin(), g.samples.end(), 0);
+  assemble(g, lists, g.samples, o);
   return g;
 }
 

@@ -19,6 +19,7 @@
 ///   W-hat = A: its eigenpairs and Ncut values come from A alone and it is never factorised.
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "core/spectral/affinity.h"
@@ -64,6 +65,22 @@ struct NystromGraph {
 /// Builds A and B from `kernel` on the samples chosen by `options` and prepares every block.
 /// Eigenpairs are computed on demand by Block::leading.
 NystromGraph buildNystrom(const Features& f, const KernelParams& kernel, const NystromOptions& options);
+
+/// Affinities of every point to the samples within the kernel support: (sample id, w) per point.
+using AffinityLists = std::vector<std::vector<std::pair<int, double>>>;
+
+/// The lists of `f` with every point a sample (ids = feature indices): what buildNystrom builds
+/// when m >= n. The kernel depends on the pair of points only, so the lists of any subset are
+/// these restricted to it (restrictAffinityLists) and need no kernel evaluations.
+AffinityLists exactAffinityLists(const Features& f, const KernelParams& kernel);
+
+/// `lists` (every point a sample) restricted to the points `subset` (ascending indices into
+/// them), renumbered to positions in `subset`.
+AffinityLists restrictAffinityLists(const AffinityLists& lists, const std::vector<int>& subset);
+
+/// buildNystrom with every point a sample from the exact lists of the feature set: the same
+/// graph as buildNystrom(f, kernel, {samples >= f.size()}) for lists = exactAffinityLists(f, kernel).
+NystromGraph buildExactNystrom(const AffinityLists& lists, const NystromOptions& options);
 
 /// Number of samples of a Nystrom block (its first points); 0 for other block types.
 int nystromSampleCount(const Block& b);

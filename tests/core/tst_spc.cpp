@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <numeric>
 #include <omp.h>
 #include <set>
 
@@ -293,6 +294,37 @@ class TestSpc : public QObject {
       for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
       const std::vector<int> positions{1, static_cast<int>(order.size() / 2)};
       QCOMPARE(b1.sweepNcut(order, positions), b2.sweepNcut(order, positions));
+    }
+  }
+
+  /// The recursive Ncut's children reuse the root's kernel lists restricted to them: the same
+  /// graph, bit for bit, as a fresh build on the subset with every point a sample.
+  void restrictedExactListsMatchAFreshBuild() {
+    const Features f = patch();
+    const KernelParams kp = patchKernel();
+    const AffinityLists lists = exactAffinityLists(f, kp);
+    std::vector<int> all(f.size()), part;
+    std::iota(all.begin(), all.end(), 0);
+    for (int i = 0; i < static_cast<int>(f.size()); ++i)
+      if (i % 15 < 9 || i % 7 == 0) part.push_back(i);  // a strip plus scattered points: several blocks
+    for (const auto& subset : {all, part}) {
+      NystromOptions o;
+      o.samples = static_cast<int>(subset.size());
+      const NystromGraph fresh = buildNystrom(f.subset(subset), kp, o);
+      const NystromGraph cached = buildExactNystrom(restrictAffinityLists(lists, subset), o);
+      QCOMPARE(cached.samples, fresh.samples);
+      QCOMPARE(cached.uncovered, fresh.uncovered);
+      QCOMPARE(cached.blocks.size(), fresh.blocks.size());
+      for (std::size_t b = 0; b < fresh.blocks.size(); ++b) {
+        const Block& b1 = *fresh.blocks[b];
+        const Block& b2 = *cached.blocks[b];
+        QCOMPARE(b2.points(), b1.points());
+        QVERIFY((b1.degrees().array() == b2.degrees().array()).all());
+        if (b1.size() < 4) continue;
+        const Spectrum s1 = b1.leading(2), s2 = b2.leading(2);
+        QVERIFY((s1.values.array() == s2.values.array()).all());
+        QVERIFY((s1.vectors.array() == s2.vectors.array()).all());
+      }
     }
   }
 
