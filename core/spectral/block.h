@@ -45,6 +45,10 @@ class Block {
   /// Ncut(P, Q) = cut/vol(P) + cut/vol(Q) for every prefix P = order[0 .. positions[t]) of the
   /// block-local permutation `order` and Q = the rest; positions must lie in [1, size()).
   virtual std::vector<double> sweepNcut(const std::vector<int>& order, const std::vector<int>& positions) const = 0;
+  /// A guess y (generalised coordinates, one value per point) of the second eigenvector for
+  /// leading(2): the exact Nystrom block starts its deflated Lanczos run from D^1/2 y (less its
+  /// trivial part) instead of Spectra's fixed random vector; other blocks ignore it.
+  void setStart(Eigen::VectorXd y) { start_ = std::move(y); }
   /// How the last eigen-solve went (solver, iterations, fallbacks), for diagnostics.
   const std::string& note() const { return note_; }
 
@@ -52,6 +56,7 @@ class Block {
   std::vector<int> points_;
   Eigen::VectorXd degrees_;
   mutable std::string note_;
+  Eigen::VectorXd start_;
 };
 
 }  // namespace rasor::spectral

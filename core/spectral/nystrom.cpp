@@ -237,9 +237,10 @@ class PlainOperator {
 /// Runs a Spectra solver; false when it throws (a NaN in its tridiagonal step after a bad
 /// factorisation), does not converge, or returns non-finite values.
 template <typename Solver>
-bool runSolver(Solver& solver, Spectra::SortRule rule, int max_restarts = 1000) {
+bool runSolver(Solver& solver, Spectra::SortRule rule, int max_restarts = 1000, const Eigen::VectorXd* start = nullptr) {
   try {
-    solver.init();
+    if (start) solver.init(start->data());
+    else solver.init();
     solver.compute(rule, max_restarts, 1e-10);
   } catch (const std::exception&) {
     return false;
@@ -537,7 +538,15 @@ class NystromBlock : public Block {
       const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
       PlainOperator dop(abar_, nullptr, &v1);
       Spectra::SymEigsSolver<PlainOperator> solver(dop, kd, ncvd);
-      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts) && solver.eigenvalues()[0] < 1.0) {
+      // A start vector (the parent's Fiedler vector on this block) without its trivial part.
+      Eigen::VectorXd x0;
+      if (kd == 1 && start_.size() == m_) {
+        x0 = start_.cwiseProduct(degrees_.cwiseSqrt());
+        x0 -= v1.dot(x0) * v1;
+        if (!(x0.norm() > 1e-8 * std::max(1.0, start_.norm())) || !x0.allFinite()) x0.resize(0);
+      }
+      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts, x0.size() ? &x0 : nullptr) &&
+          solver.eigenvalues()[0] < 1.0) {
         out.values.resize(k);
         out.values[0] = 1.0;
         out.values.tail(kd) = solver.eigenvalues();
