@@ -190,7 +190,11 @@ class Growth {
   /// Up to `rounds` synchronous rounds, centres updated after each; stops early once nothing
   /// changes. A round reads only the previous round's owners, so the visiting order does not
   /// matter. (Visiting only voxels near a boundary or a change saved nothing: with supervoxels
-  /// of about 20 voxels nearly every voxel is near one.)
+  /// of about 20 voxels nearly every voxel is near one. The exact form of that skip, a voxel
+  /// whose owner, neighbours' owners and challengers' members all stayed as they were repeats
+  /// its last outcome, skipped 3.9 % of the voxel visits on mosd/learn (15.6 % with
+  /// refine_iterations=2): centres move every round. Its flag checks cost more than it saved, as
+  /// did a per-supervoxel stamp instead of the list of challengers seen.)
   void grow(int rounds) {
     const std::size_t n = a_.size();
     std::vector<std::int32_t> next_owner(n);
