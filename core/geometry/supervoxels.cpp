@@ -206,15 +206,18 @@ class Growth {
         std::int32_t best = -1;
         float best_d = INFINITY;
         // Each challenger once: a voxel has at most 26 neighbours and rarely more than three owners among them.
-        std::int32_t seen[26];
+        std::int32_t seen[27];
         int nseen = 0;
+        // First the challengers (in order of first appearance), without branches on the owners.
         for (std::uint32_t k = a_.start[v]; k < a_.start[v + 1]; ++k) {
           const std::int32_t t = owner_[a_.neighbours[k]];
-          if (t < 0 || t == own) continue;
-          bool again = false;
-          for (int i = 0; i < nseen && !again; ++i) again = seen[i] == t;
-          if (again) continue;
-          if (nseen < 26) seen[nseen++] = t;
+          bool again = t < 0 || t == own;
+          for (int i = 0; i < nseen; ++i) again |= seen[i] == t;
+          seen[nseen] = t;
+          nseen += again ? 0 : 1;
+        }
+        for (int i = 0; i < nseen; ++i) {
+          const std::int32_t t = seen[i];
           const float d = centre_[t].voxels ? distance(centre_[t], static_cast<int>(v)) : kNoCentre;
           if (d < best_d || (d == best_d && t < best)) best_d = d, best = t;
         }
