@@ -199,14 +199,18 @@ class Growth {
     const std::size_t n = a_.size();
     std::vector<std::int32_t> next_owner(n);
     std::vector<float> next_dist(n);
+    // Room for every neighbour plus the one written past the end (26 unless two voxels share a cell).
+    std::uint32_t degree = 0;
+    for (std::size_t v = 0; v < n; ++v) degree = std::max(degree, a_.start[v + 1] - a_.start[v]);
+    std::vector<std::int32_t> seen_buffer(degree + 1);
     for (int r = 0; r < rounds; ++r) {
       bool changed = false;
       for (std::size_t v = 0; v < n; ++v) {
         const std::int32_t own = owner_[v];
         std::int32_t best = -1;
         float best_d = INFINITY;
-        // Each challenger once: a voxel has at most 26 neighbours and rarely more than three owners among them.
-        std::int32_t seen[27];
+        // Each challenger once: a voxel rarely has more than three owners among its neighbours.
+        std::int32_t* const seen = seen_buffer.data();
         int nseen = 0;
         // First the challengers (in order of first appearance), without branches on the owners.
         for (std::uint32_t k = a_.start[v]; k < a_.start[v + 1]; ++k) {
