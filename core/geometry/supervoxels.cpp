@@ -90,18 +90,29 @@ VoxelAdjacency buildAdjacency(const Cloud& cloud, const CellIndex& grid) {
     a.rgb[q] = Eigen::Vector3f(p.r, p.g, p.b);
   }
   a.start.assign(n + 1, 0);
-  a.neighbours.reserve(n * 16);
+  // Written without branching on the distance test: every candidate is stored and the count
+  // advances only for the kept ones, so the array needs room for all of a voxel's candidates.
+  a.neighbours.resize(n * 16 + 64);
+  std::uint32_t count = 0;
   // Cells that touch hold voxels up to 3.5 edges apart. Beyond 1.5 edges (a face neighbour is
   // about 1, a corner neighbour 1.7) two voxels are mostly a surface and a stray "veil" voxel at
   // a depth jump, which would connect a foreground object to what lies behind it.
   const float r2 = 2.25f * grid.cell() * grid.cell();
   grid.sweepPositions(1, [&](std::uint32_t pos, auto&& ranges) {
+    std::size_t candidates = 0;
+    ranges([&](std::uint32_t lo, std::uint32_t hi) { candidates += hi - lo; });
+    if (count + candidates > a.neighbours.size()) a.neighbours.resize(2 * (count + candidates));
+    std::uint32_t* const out = a.neighbours.data();
+    const Eigen::Vector3f p = a.xyz[pos];
     ranges([&](std::uint32_t lo, std::uint32_t hi) {
-      for (std::uint32_t q = lo; q < hi; ++q)
-        if (q != pos && (a.xyz[q] - a.xyz[pos]).squaredNorm() <= r2) a.neighbours.push_back(q);
+      for (std::uint32_t q = lo; q < hi; ++q) {
+        out[count] = q;
+        count += (q != pos) & ((a.xyz[q] - p).squaredNorm() <= r2) ? 1 : 0;
+      }
     });
-    a.start[pos + 1] = static_cast<std::uint32_t>(a.neighbours.size());
+    a.start[pos + 1] = count;
   });
+  a.neighbours.resize(count);
   return a;
 }
 
