@@ -4,7 +4,6 @@
 #   cli/       label cli            (runs the rasor-cli binary)
 #   widgets/   label widgets        (QT_QPA_PLATFORM=offscreen)
 #   render/    label render         (under xvfb-run with the xcb platform, writes PNGs)
-set(CMAKE_AUTOMOC ON)
 # The test units are checks and fixtures around the core libraries, which keep their -O2: -O1 is
 # enough for them and compiles faster. (Their PCH owners below use the same flags.)
 set(RASOR_TEST_COMPILE_FLAGS $<$<CONFIG:Release>:-O1>)
@@ -35,11 +34,43 @@ target_link_libraries(rasor_test_pch PRIVATE rasor_core Qt6::Core Qt6::Test)
 add_library(rasor_test_widgets_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp)
 target_link_libraries(rasor_test_widgets_pch PRIVATE rasor_widgets Qt6::Test)
 foreach(owner rasor_test_pch rasor_test_widgets_pch)
-  set_target_properties(${owner} PROPERTIES AUTOMOC OFF)
   target_compile_options(${owner} PRIVATE ${RASOR_WARNING_FLAGS} ${RASOR_TEST_COMPILE_FLAGS})
 endforeach()
 rasor_pch(rasor_test_pch ${RASOR_PCH_TEST_CORE})
 rasor_pch(rasor_test_widgets_pch ${RASOR_PCH_TEST_WIDGETS})
+
+# Each test includes its own .moc, made by moc itself rather than AUTOMOC. AUTOMOC hands moc
+# every include folder of the target (PCL, Eigen, VTK, boost, the standard library) and moc
+# reads every header it finds there: about 2 s per test, 58 tests, plus an autogen step and an
+# empty mocs_compilation unit each. A test's .moc needs only Qt's headers and RASOR's own, so moc
+# gets those folders (the same bytes as AUTOMOC's), the target's definitions and, as AUTOMOC
+# does, the compiler's predefined macros; its dependency file tells ninja when to rerun it.
+# The mocs belong to one target of their own (rasor_test_mocs, which every test waits for): a
+# custom command of the test itself would wait for every library the test links.
+execute_process(COMMAND ${CMAKE_CXX_COMPILER_PREDEFINES_COMMAND}
+  OUTPUT_FILE ${CMAKE_CURRENT_BINARY_DIR}/moc_predefs.h RESULT_VARIABLE rasor_predefs_result)
+if(NOT rasor_predefs_result EQUAL 0)
+  message(FATAL_ERROR "${CMAKE_CXX_COMPILER_PREDEFINES_COMMAND} failed: no predefined macros for moc")
+endif()
+string(REGEX REPLACE "([][+.*()^$?|\\])" "\\\\\\1" rasor_src_re "${PROJECT_SOURCE_DIR}")
+string(REGEX REPLACE "([][+.*()^$?|\\])" "\\\\\\1" rasor_bin_re "${PROJECT_BINARY_DIR}")
+set(rasor_moc_include_re "/qt6(/|$)|^${rasor_src_re}(/|$)|^${rasor_bin_re}(/|$)")
+function(rasor_test_moc target src)
+  get_filename_component(name ${src} NAME_WE)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/moc/${target})
+  set(out ${dir}/${name}.moc)
+  set(incs "$<FILTER:$<TARGET_PROPERTY:${target},INCLUDE_DIRECTORIES>,INCLUDE,${rasor_moc_include_re}>")
+  set(defs "$<TARGET_PROPERTY:${target},COMPILE_DEFINITIONS>")
+  set_property(DIRECTORY APPEND PROPERTY RASOR_TEST_MOCS ${out})
+  add_dependencies(${target} rasor_test_mocs)
+  add_custom_command(OUTPUT ${out}
+    COMMAND Qt6::moc --include ${CMAKE_CURRENT_BINARY_DIR}/moc_predefs.h
+      "$<$<BOOL:${incs}>:-I$<JOIN:${incs},;-I>>" "$<$<BOOL:${defs}>:-D$<JOIN:${defs},;-D>>"
+      --output-dep-file --dep-file-path ${out}.d -o ${out} ${src}
+    DEPENDS ${src} DEPFILE ${out}.d
+    COMMENT "moc ${name}.cpp" VERBATIM COMMAND_EXPAND_LISTS)
+  target_include_directories(${target} PRIVATE ${dir})
+endfunction()
 
 function(rasor_add_tests kind labels)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/tst_*.cpp)
@@ -48,8 +79,8 @@ function(rasor_add_tests kind labels)
     set(target ${kind}_${name})
     add_executable(${target} ${src})
     target_compile_options(${target} PRIVATE ${RASOR_WARNING_FLAGS} ${RASOR_TEST_COMPILE_FLAGS})
-    set_target_properties(${target} PROPERTIES RASOR_EMPTY_MOCS ON)  # each includes its .moc
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    rasor_test_moc(${target} ${src})
     target_link_libraries(${target} PRIVATE rasor_test_paths)
     if(kind STREQUAL "widgets" OR kind STREQUAL "render")
       target_link_libraries(${target} PRIVATE rasor_widgets Qt6::Test)
@@ -85,6 +116,8 @@ rasor_add_tests(realdata "core;real-data")
 rasor_add_tests(cli "cli")
 rasor_add_tests(widgets "widgets")
 rasor_add_tests(render "render")
+get_property(rasor_test_mocs DIRECTORY PROPERTY RASOR_TEST_MOCS)
+add_custom_target(rasor_test_mocs DEPENDS ${rasor_test_mocs})
 set_tests_properties(cli_tst_cli_sweep_mpi PROPERTIES LABELS "cli;mpi" RUN_SERIAL TRUE)
 # Reads the 16-bit label PNG back with QImage.
 target_link_libraries(cli_tst_cli_export PRIVATE Qt6::Gui)
@@ -150,7 +183,6 @@ foreach(src ${rasor_fuzzers})
     set_tests_properties(${name} PROPERTIES LABELS "core;fuzz-replay" TIMEOUT 120
       ENVIRONMENT "TMPDIR=${RASOR_TEST_OUTPUT_DIR}" WORKING_DIRECTORY ${RASOR_TEST_OUTPUT_DIR})
   endif()
-  set_target_properties(${name} PROPERTIES AUTOMOC OFF)  # no Qt in the harnesses
   target_compile_options(${name} PRIVATE ${RASOR_WARNING_FLAGS})
   rasor_pch_reuse(${name} rasor_common)  # the flags of the core modules
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
