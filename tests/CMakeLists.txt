@@ -101,7 +101,9 @@ function(rasor_add_tests kind labels)
     endif()
     if(kind STREQUAL "render")
       add_test(NAME ${target} COMMAND xvfb-run -a -s "-screen 0 1280x800x24" $<TARGET_FILE:${target}>)
-      set_tests_properties(${target} PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" RUN_SERIAL TRUE)
+      # Two `xvfb-run -a` started at once can pick the same display: one render test at a time,
+      # beside the other tests (they mostly wait for frames and timers).
+      set_tests_properties(${target} PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" RESOURCE_LOCK xvfb)
     else()
       add_test(NAME ${target} COMMAND ${target})
     endif()
@@ -120,7 +122,9 @@ rasor_add_tests(widgets "widgets")
 rasor_add_tests(render "render")
 get_property(rasor_test_mocs DIRECTORY PROPERTY RASOR_TEST_MOCS)
 add_custom_target(rasor_test_mocs DEPENDS ${rasor_test_mocs})
-set_tests_properties(cli_tst_cli_sweep_mpi PROPERTIES LABELS "cli;mpi" RUN_SERIAL TRUE)
+# Not RUN_SERIAL: ctest keeps serial tests for the end, where this one (3 ranks, half of two
+# cores: they mostly wait for each other) left a core idle for about 4 s.
+set_tests_properties(cli_tst_cli_sweep_mpi PROPERTIES LABELS "cli;mpi")
 # Reads the 16-bit label PNG back with QImage.
 target_link_libraries(cli_tst_cli_export PRIVATE Qt6::Gui)
 # These compare RASOR's PCD/PLY codec with PCL's readers and writers: the tests link pcl_io,
@@ -164,7 +168,7 @@ endif()
 add_test(NAME install_and_package COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DPACKAGE=ON
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
-set_tests_properties(install_and_package PROPERTIES LABELS "package" TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(install_and_package PROPERTIES LABELS "package" TIMEOUT 600)
 
 # Fuzz harnesses (tests/fuzz/fuzz_<name>.cpp, one per loader). With RASOR_FUZZ=ON (`make fuzz`,
 # clang, own build folder) they link libFuzzer; in every other build each is linked with a small
@@ -193,3 +197,16 @@ endforeach()
 if(RASOR_PCH AND NOT RASOR_FUZZ)
   set_source_files_properties(fuzz/replay_main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)  # no PCL, no json
 endif()
+
+# A fresh build folder has no timings of earlier runs (ctest keeps them in Testing/Temporary), so
+# ctest would start the tests in the order above and leave the long ones at the end, one core
+# idle. COST starts the longest first: their seconds in one run (-j2, loaded machine).
+set(rasor_test_costs install_and_package 19 core_tst_recursive 13 core_tst_scene_library 12
+  core_tst_sweep_recognition 12 realdata_tst_spc_real 11 render_tst_render 10
+  core_tst_recognition_score 10 cli_tst_cli_sweep_mpi 9 core_tst_recognition 9 render_tst_live_view 8
+  core_tst_colour 6 widgets_tst_recognition_gui 6 cli_tst_cli_faults 5 realdata_tst_grouping_real 5
+  cli_tst_cli_recognition 5 cli_tst_cli_sweep 5 core_tst_grouping 4 cli_tst_cli_crossval 4)
+while(rasor_test_costs)
+  list(POP_FRONT rasor_test_costs test cost)
+  set_tests_properties(${test} PROPERTIES COST ${cost})
+endwhile()
