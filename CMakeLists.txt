@@ -79,6 +79,7 @@ find_path(OPENCV_INCLUDE_DIR opencv2/ml.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(XGBOOST_LIBRARY NAMES xgboost REQUIRED)
 find_path(XGBOOST_INCLUDE_DIR xgboost/c_api.h REQUIRED)
 find_package(PNG REQUIRED)
+include(cmake/Moc.cmake)
 
 enable_testing()
 

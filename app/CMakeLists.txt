@@ -1,6 +1,7 @@
 set(CMAKE_AUTOMOC ON)
 add_executable(rasor rasor/main.cpp)
 target_link_libraries(rasor PRIVATE rasor_widgets)
+rasor_moc_own_includes(rasor)
 
 file(GLOB RASOR_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rasor-cli/*.cpp)
 add_executable(rasor-cli ${RASOR_CLI_SOURCES})

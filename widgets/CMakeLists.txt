@@ -30,3 +30,4 @@ target_link_libraries(rasor_widgets PUBLIC rasor_core rasor_charts
   Qt6::Core Qt6::Gui Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets Qt6::Charts Qt6::Svg Qt6::Concurrent
   ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS rasor_widgets MODULES ${VTK_LIBRARIES})
+rasor_moc_own_includes(rasor_charts rasor_charts_plugin rasor_widgets)
