@@ -1,8 +1,7 @@
 # Precompiled headers (issue 13, build time). Each set below is built once, by its owner target,
 # and reused (REUSE_FROM) by every target compiled with the same flags: the core modules, the
 # fuzz harnesses and rasor-cli share the core set; the Qt Test executables of core/realdata/cli
-# share one; the widget and render tests use rasor_widgets' and include QtTest the usual way.
-# GCC accepts a PCH made at -O2 in the -O1 test units (both define __OPTIMIZE__). GCC rejects a PCH
+# share one, the widget and render tests another; rasor_widgets has its own. GCC rejects a PCH
 # whose flags or macros differ (CMake adds -Winvalid-pch, so a rejected one shows as a warning)
 # and then compiles the headers the usual way: a wrong reuse is slow, never wrong.
 # Only external headers go in: a RASOR header in a PCH would rebuild every unit on each edit.
@@ -18,9 +17,8 @@ set(RASOR_PCH_CORE ${RASOR_PCH_STD} <Eigen/Core> <Eigen/Geometry> <Eigen/Eigenva
   <pcl/point_cloud.h> <pcl/point_types.h> <nlohmann/json.hpp>)
 set(RASOR_PCH_TEST_CORE ${RASOR_PCH_CORE} <QtTest>)
 # VTK is in one unit (cloud_view.cpp), Qt Charts in two: not worth a place in every widget unit.
-# The widget and render tests reuse it: a second PCH of the same headers plus QtTest cost them
-# 27 s. QtTest cannot be in it: its headers read QT_TESTCASE_BUILDDIR, which only the tests define.
 set(RASOR_PCH_WIDGETS ${RASOR_PCH_CORE} <QtCore> <QtGui> <QtWidgets>)
+set(RASOR_PCH_TEST_WIDGETS ${RASOR_PCH_WIDGETS} <QtTest>)
 
 # rasor_pch(TARGET HEADERS...): TARGET builds its own PCH of HEADERS.
 function(rasor_pch target)

@@ -5,8 +5,7 @@
 #   widgets/   label widgets        (QT_QPA_PLATFORM=offscreen)
 #   render/    label render         (under xvfb-run with the xcb platform, writes PNGs)
 # The test units are checks and fixtures around the core libraries, which keep their -O2: -O1 is
-# enough for them and compiles faster. (rasor_test_pch below uses the same flags; the widget tests
-# take rasor_widgets' -O2 PCH, which GCC accepts at -O1.)
+# enough for them and compiles faster. (Their PCH owners below use the same flags.)
 set(RASOR_TEST_COMPILE_FLAGS $<$<CONFIG:Release>:-O1>)
 set(RASOR_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${RASOR_TEST_OUTPUT_DIR})
@@ -26,15 +25,19 @@ const char* guiPath() { return \"$<TARGET_FILE:rasor>\"; }
 add_library(rasor_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.cpp)
 target_include_directories(rasor_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The precompiled header of the core/realdata/cli tests (cmake/Pch.cmake) is built by an object
-# library of one empty unit, with the flags of the tests that reuse it: a test executable as
-# owner would make every other test wait for its link. The widget and render tests reuse
-# rasor_widgets' PCH.
+# The precompiled headers of the tests (cmake/Pch.cmake) are built by two object libraries of
+# one empty unit each, with the flags of the tests that reuse them: a test executable as owner
+# would make every other test wait for its link.
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp CONTENT "// PCH owner\n")
 add_library(rasor_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp)
 target_link_libraries(rasor_test_pch PRIVATE rasor_core Qt6::Core Qt6::Test)
-target_compile_options(rasor_test_pch PRIVATE ${RASOR_WARNING_FLAGS} ${RASOR_TEST_COMPILE_FLAGS})
+add_library(rasor_test_widgets_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/generated/pch_owner.cpp)
+target_link_libraries(rasor_test_widgets_pch PRIVATE rasor_widgets Qt6::Test)
+foreach(owner rasor_test_pch rasor_test_widgets_pch)
+  target_compile_options(${owner} PRIVATE ${RASOR_WARNING_FLAGS} ${RASOR_TEST_COMPILE_FLAGS})
+endforeach()
 rasor_pch(rasor_test_pch ${RASOR_PCH_TEST_CORE})
+rasor_pch(rasor_test_widgets_pch ${RASOR_PCH_TEST_WIDGETS})
 
 # Each test includes its own .moc, made by moc itself rather than AUTOMOC. AUTOMOC hands moc
 # every include folder of the target (PCL, Eigen, VTK, boost, the standard library) and moc
@@ -84,9 +87,7 @@ function(rasor_add_tests kind labels)
     target_link_libraries(${target} PRIVATE rasor_test_paths)
     if(kind STREQUAL "widgets" OR kind STREQUAL "render")
       target_link_libraries(${target} PRIVATE rasor_widgets Qt6::Test)
-      # rasor_widgets' definitions, VTK's autoinit among them, so that its PCH is valid here.
-      vtk_module_autoinit(TARGETS ${target} MODULES ${VTK_LIBRARIES})
-      rasor_pch_reuse(${target} rasor_widgets)
+      rasor_pch_reuse(${target} rasor_test_widgets_pch)
     else()
       target_link_libraries(${target} PRIVATE rasor_core Qt6::Core Qt6::Test)
       if(NOT target STREQUAL "cli_tst_cli_export")  # links Qt6::Gui: QtTest differs with QT_GUI_LIB
