@@ -11,6 +11,7 @@
 
 #include "core/common/math.h"
 #include "core/geometry/cell_index.h"
+#include "core/geometry/moments.h"
 #include "core/geometry/normals.h"
 #include "core/geometry/plane.h"
 #include "core/segmentation/factories.h"
@@ -52,14 +53,18 @@ struct Graph {
   double ridge = 0;
 };
 
+spectral::NystromOptions nystromOptions(const Config& c, int samples, std::uint64_t seed) {
+  spectral::NystromOptions o;
+  o.samples = samples;
+  o.sampling = c.sampling;
+  o.seed = seed;
+  return o;
+}
+
 Graph buildGraph(const Features& f, const Config& c, int samples, std::uint64_t seed) {
   Graph g;
   if (c.nystrom) {
-    spectral::NystromOptions o;
-    o.samples = samples;
-    o.sampling = c.sampling;
-    o.seed = seed;
-    auto ng = spectral::buildNystrom(f, c.kernel, o);
+    auto ng = spectral::buildNystrom(f, c.kernel, nystromOptions(c, samples, seed));
     g.blocks = std::move(ng.blocks);
     g.ridge = ng.ridge;
   } else {
@@ -170,17 +175,10 @@ class RecursiveNcut {
       // vector with most of its weight in the leading eigenvectors (root operator calls on the
       // 45 learn scans 4774 -> 4334); below it the parent's y on the part (child calls 2915 ->
       // 2574). The runs converge to the same tolerance: learn labels byte-identical.
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& p : root_.xyz) mean += p.cast<double>();
-      mean /= static_cast<double>(root_.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& p : root_.xyz) {
-        const Eigen::Vector3d d = p.cast<double>() - mean;
-        cov += d * d.transpose();
-      }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      const Moments m = momentsOf(*root_.positions(), all);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m.cov);
       const Eigen::Vector3d axis = es.eigenvectors().col(2);
-      for (const auto& p : root_.xyz) guess.push_back(axis.dot(p.cast<double>() - mean));
+      for (const auto& p : root_.xyz) guess.push_back(axis.dot(p.cast<double>() - m.mean));
     }
     split(all, 0, guess);
     return std::move(leaves_);
@@ -196,10 +194,7 @@ class RecursiveNcut {
   Graph graphOf(const std::vector<int>& subset, int depth, int m) {
     const std::uint64_t seed = spectral::deriveSeed(c_.seed, 1 + static_cast<std::uint64_t>(calls_++));
     if (!exact_ || m < static_cast<int>(subset.size())) return buildGraph(depth == 0 ? root_ : root_.subset(subset), c_, m, seed);
-    spectral::NystromOptions o;
-    o.samples = m;
-    o.sampling = c_.sampling;
-    o.seed = seed;
+    const spectral::NystromOptions o = nystromOptions(c_, m, seed);
     auto ng = depth == 0 ? spectral::buildExactNystrom(lists_, o)
                          : spectral::buildExactNystrom(spectral::restrictAffinityLists(lists_, subset), o);
     Graph g;

@@ -319,10 +319,10 @@ class NystromBlock : public Block {
 
   std::vector<double> sweepNcut(const std::vector<int>& order, const std::vector<int>& positions) const override {
     // W-hat = G A^-1 G^T with G = [A; B^T], so cut(P, Q) = (G^T 1_P)^T A^-1 (G^T 1_Q).
+    if (exact_) return sweepExact(order, positions);
     const SerialEigenScope serial;
     std::vector<double> out;
     out.reserve(positions.size());
-    if (exact_) return sweepExact(order, positions);
     // With the factor P^T L L^T P of A: vol(P) = gp^T A^-1 g = gp . z for z = A^-1 g (once), and
     // cut = vol(P) - gp^T A^-1 gp = vol(P) - |L^-1 P gp|^2, one triangular solve per position.
     Eigen::VectorXd gp = Eigen::VectorXd::Zero(m_);
