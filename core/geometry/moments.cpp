@@ -1,6 +1,8 @@
 #include "core/geometry/moments.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 namespace rasor {
 
@@ -14,6 +16,13 @@ Moments momentsOf(const Cloud& cloud, const std::vector<int>& idx) {
   }
   m.cov /= double(std::max<std::size_t>(1, idx.size()));
   return m;
+}
+
+float majorLength(const Cloud& cloud, const std::vector<int>& idx) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(momentsOf(cloud, idx).cov);
+  // A uniform bar of length L has standard deviation L / sqrt(12).
+  return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(2))));
 }
 
 }  // namespace rasor

@@ -72,13 +72,6 @@ std::vector<int> contract(int patches, const std::vector<PatchPair>& pairs, cons
   return root;
 }
 
-float majorLength(const Cloud& cloud, const std::vector<int>& idx) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(momentsOf(cloud, idx).cov);
-  // A uniform bar of length L has standard deviation L / sqrt(12).
-  return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(2))));
-}
-
 
 /// Footprint of a set of voxels on the dominant support: 2-D coordinates in the support plane,
 /// heights above it, and how vertical the surface is.
@@ -150,11 +143,8 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
     b.number(&G::stop_probability, "stop_probability", "Stopping probability", "", 0.01, 0.99, 0.01, 0.5,
              "Patches are joined while the contact-weighted evidence P(same) - this is positive between two groups.")
         .number(&G::min_object_size, "min_object_size", "Minimum object size", "voxels", 1, 100000, 1, 40,
-                "Smaller groups join the neighbouring object with the most evidence, or are dropped.")
-        .number(&G::max_object_size, "max_object_size", "Maximum object size", "voxels", 10, 10000000, 100, 20000,
-                "Larger groups are background, not object candidates.")
-        .number(&G::max_object_length, "max_object_length", "Maximum object length", "m", 0.05, 10, 0.05, 0.6,
-                "Groups longer than this along their main axis are background (table edges, walls).")
+                "Smaller groups join the neighbouring object with the most evidence, or are dropped.");
+    bindObjectLimits(b, &G::limits)
         .number(&G::support_fraction, "support_fraction", "Support fragment fraction", "", 0, 1, 0.05, 0.7,
                 "Groups with at least this fraction of voxels within the margin of a support plane are support.")
         .number(&G::cylinder_rms, "cylinder_rms", "Round wall fit", "m", 0, 0.05, 0.001, 0.006,
@@ -252,8 +242,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     const int t = final_group[group_of[p]];
     if (t >= 0) sets[t].insert(sets[t].end(), g.patch_voxels[p].begin(), g.patch_voxels[p].end());
   }
-  const int max_object = gp.max_object_size;
-  const float max_length = gp.max_object_length;
+  const int max_object = gp.limits.max_size;
   const double support_fraction = gp.support_fraction;
   const float margin = pp.support_margin;
   auto onSupport = [&](const std::vector<int>& set) {
@@ -462,7 +451,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       kind = SegmentKind::Support;
     else if (static_cast<int>(set.size()) < min_object)
       kind = SegmentKind::Background;
-    else if (static_cast<int>(set.size()) > max_object || majorLength(cloud, set) > max_length)
+    else if (exceedsObjectLimits(cloud, set, gp.limits))
       kind = SegmentKind::Background;
     objects += kind == SegmentKind::Object;
     voxel_sets.push_back(std::move(set));

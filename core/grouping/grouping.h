@@ -16,6 +16,7 @@
 #include "core/grouping/patches.h"
 #include "core/io/scan.h"
 #include "core/params/schema.h"
+#include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmentation.h"
 
 namespace rasor::grouping {
@@ -87,8 +88,7 @@ Model fitModel(const PairSetRef& pairs, const TrainOptions& options, ProgressSin
 struct GroupingParams {
   double stop_probability;  ///< joining stops when the weighted evidence P(same) - this is not positive
   int min_object_size;      ///< smaller groups join a neighbour or are dropped (voxels)
-  int max_object_size;      ///< larger groups are background (voxels)
-  float max_object_length;  ///< groups longer than this along their main axis are background (m)
+  ObjectLimits limits;      ///< larger or longer groups are background (core/segmentation/object_limits.h)
   double support_fraction;  ///< fraction of voxels near a support plane that makes a group support
   double cylinder_rms;      ///< round walls whose joint footprint circle fits within this join (m; 0 = off)
   double cylinder_up_cos;   ///< a wall's mean |normal . up| is at most this

@@ -32,8 +32,6 @@ constexpr std::size_t kMinEdgeContacts = 3;
 /// contact voxels on both sides together (about 8 cm of edge), not just a corner where two
 /// boxes' faces meet.
 constexpr int kGuardEdgeContacts = 16;
-/// Standard deviations in the length of a uniform bar: sqrt(12).
-const float kBarLengthPerSigma = std::sqrt(12.f);
 
 inline float dist2(const PointT& a, const PointT& b) {
   const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
@@ -738,9 +736,7 @@ VoxelSegments finalSegments(const Cloud& cloud, const CbsConfig& c, Pieces& p) {
     if (p.pooled[s] && sz < c.min_pooled) continue;
     if (p.kind[s] == SegmentKind::Object) std::sort(p.segs[s].begin(), p.segs[s].end());
     SegmentKind k = p.kind[s];
-    if (k == SegmentKind::Object &&
-        (sz > c.max_object || kBarLengthPerSigma * shapeOf(cloud, p.segs[s]).spread[2] > c.max_length))
-      k = SegmentKind::Background;
+    if (k == SegmentKind::Object && exceedsObjectLimits(cloud, p.segs[s], c.limits)) k = SegmentKind::Background;
     out.push_back({std::move(p.segs[s]), k});
   }
   return out;
@@ -792,11 +788,8 @@ ParameterBinding<CbsConfig> cbsBinding() {
       .number(&C::support_margin, "support_margin", "Support margin", "m", 0.001, 0.1, 0.001, 0.015,
               "RANSAC inlier distance of support planes; voxels this close to one lie on it.")
       .number(&C::support_fraction, "support_fraction", "Support fragment fraction", "", 0, 1, 0.05, 0.7,
-              "Segments with at least this fraction of voxels on a support plane are support fragments.")
-      .number(&C::max_object, "max_object_size", "Maximum object size", "voxels", 10, 10000000, 100, 20000,
-              "Larger segments that are not support are background, not object candidates.")
-      .number(&C::max_length, "max_object_length", "Maximum object length", "m", 0.05, 10, 0.05, 0.6,
-              "Segments longer than this (along their main axis) are background: table edges, boards, walls.")
+              "Segments with at least this fraction of voxels on a support plane are support fragments.");
+  bindObjectLimits(b, &C::limits)
       .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
               "Seed of the RANSAC plane sampler.");
   return b;

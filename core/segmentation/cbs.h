@@ -41,6 +41,7 @@
 /// `seed`; single-threaded.
 #include <cstdint>
 
+#include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -65,8 +66,7 @@ struct CbsConfig {
   double support_inlier_ratio;
   float support_min_extent, support_margin;
   double support_fraction;  ///< stage 5
-  int max_object;           ///< stage 7
-  float max_length;
+  ObjectLimits limits;      ///< stage 7
   std::uint32_t seed;
 };
 

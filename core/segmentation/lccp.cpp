@@ -11,6 +11,7 @@
 #include "core/geometry/pcl_stages.h"
 #include "core/geometry/supervoxels.h"
 #include "core/segmentation/factories.h"
+#include "core/segmentation/object_limits.h"
 
 namespace rasor {
 
@@ -206,6 +207,7 @@ ParameterBinding<LccpConfig> lccpBinding() {
            "the object they touch instead of dropping them.")
       .number(&C::fragment_tolerance, "fragment_tolerance", "Fragment tolerance", "m", 0.005, 0.1, 0.001, 0.04,
               "Fragments closer than this to each other or to an object are connected.");
+  bindObjectLimits(b, &C::limits);
   return b;
 }
 
@@ -361,11 +363,10 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
   }
 
   VoxelSegments out;
+  for (std::size_t s = 0; s < voxel_sets.size(); ++s) out.push_back({std::move(voxel_sets[s]), kind[s]});
+  applyObjectLimits(*cloud, c.limits, out);
   int objects = 0;
-  for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
-    objects += kind[s] == SegmentKind::Object ? 1 : 0;
-    out.push_back({std::move(voxel_sets[s]), kind[s]});
-  }
+  for (const auto& s : out) objects += s.kind == SegmentKind::Object ? 1 : 0;
   frame.diagnostics.notes.push_back(std::to_string(supervoxels) + " supervoxels, " +
                                     std::to_string(lccp_segments) + " LCCP segments, " +
                                     std::to_string(support_planes.size()) + " support planes, " +

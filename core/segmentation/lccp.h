@@ -17,6 +17,10 @@
 ///     fragments are pooled and Euclidean-clustered (`fragment_tolerance`), and each cluster joins
 ///     the object candidate it touches most, becomes an object of its own when it has at least
 ///     `min_object_size` voxels, and is background noise otherwise.
+///  4. An object candidate with more than `max_object_size` voxels, or longer than
+///     `max_object_length` along its main axis, is background: walls, floors and furniture fronts
+///     that LCCP joined across a convex edge (a shelf board with its front) and that are therefore
+///     not flat enough for rule 1 (core/segmentation/object_limits.h, shared by every algorithm).
 ///  Everything else is an object candidate.
 /// Defaults: one fixed set for all 45 mOSD learn scans, from a one-parameter-at-a-time sweep around
 /// PCL's example values (with PCL's supervoxels). The sanity criterion is what keeps the table
@@ -24,6 +28,7 @@
 /// a 100-voxel minimum object brought it to overlap F 0.954, %75 0.944. RASOR's supervoxels come
 /// out about 40 % more numerous for the same seed spacing (learn41: 1040 against PCL's 630), so
 /// their default spacing is 4 cm: F 0.956, %75 0.944 (3.5 cm: 0.945 / 0.926; 4.5 cm: 0.939 / 0.896).
+#include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -45,6 +50,7 @@ struct LccpConfig {
   // Support / object decision (rules above).
   float support_max_rms, support_min_extent, support_margin;  ///< m
   int min_object_size;                                         ///< voxels
+  ObjectLimits limits;                                         ///< rule 4
   bool merge_fragments;
   float fragment_tolerance;  ///< m
 };

@@ -456,8 +456,8 @@ ParameterBinding<SciConfig> sciBinding() {
               "Points above a surface closer than this are one object.")
       .number(&C::object_min, "object_min_size", "Minimum object size", "voxels", 1, 100000, 1, 50,
               "Smaller object clusters are dropped as noise.")
-      .number(&C::object_max, "object_max_size", "Maximum object size", "voxels", 1, 10000000, 100, 1000000,
-              "Larger object clusters are dropped.")
+      .number(&C::object_max, "object_max_size", "Maximum cluster size", "voxels", 1, 10000000, 100, 1000000,
+              "Larger object clusters (before the merges across surfaces) are dropped.")
       .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
               "Seed of the RANSAC samplers.")
       .derive([](C& c) {
@@ -472,6 +472,7 @@ ParameterBinding<SciConfig> sciBinding() {
       .rule("object_min_size", [](const C& c) -> std::string {
         return c.object_min > c.object_max ? "object_min_size must not exceed object_max_size" : "";
       });
+  bindObjectLimits(b, &C::limits);
   return b;
 }
 
@@ -545,6 +546,7 @@ VoxelSegments SciSegmenter::segmentVoxels(VoxelFrame& frame, const SciConfig& c)
     auto& dst = out[slot[g]].voxels;
     dst.insert(dst.end(), objects[o].begin(), objects[o].end());
   }
+  applyObjectLimits(cloud, c.limits, out);
   frame.stage("objects", 0.9);
 
   for (const Surface& s : surfaces) {

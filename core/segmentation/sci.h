@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "core/geometry/hull.h"
+#include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -25,6 +26,7 @@ struct SciConfig {
   std::uint32_t seed;
   bool join_occluded;
   HullOptions hull;
+  ObjectLimits limits;  ///< final candidates beyond these are background
   float ring;  ///< width of the top/cavity test ring (derived)
 };
 

@@ -357,6 +357,7 @@ ParameterBinding<SpcConfig> spcBinding() {
       .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
               "Seed of the RANSAC, sampling and k-means generators: same input and seed, same labels.")
       .derive([](C& c) { c.kernel.sigma_normal = static_cast<float>(c.normal_scale * kDegToRad); });
+  bindObjectLimits(b, &C::limits);
   return b;
 }
 
@@ -442,6 +443,7 @@ VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c)
       out.push_back({std::move(p), planar_support ? SegmentKind::Support : SegmentKind::Object});
     }
   }
+  applyObjectLimits(cloud, c.limits, out);
   frame.stage("pieces", 0.95);
   return out;
 }

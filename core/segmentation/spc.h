@@ -13,6 +13,7 @@
 /// pieces, tiny pieces are dropped, and large planar pieces are labelled as support.
 #include <cstdint>
 
+#include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 #include "core/spectral/affinity.h"
 #include "core/spectral/nystrom.h"
@@ -37,6 +38,7 @@ struct SpcConfig {
   float connect_tolerance;  ///< m
   int min_size;
   int restarts;
+  ObjectLimits limits;  ///< final candidates beyond these are background
   std::uint64_t seed;
 };
 

@@ -12,7 +12,10 @@
 #include "common/synthetic_tabletop.h"
 #include "core/common/error.h"
 #include "core/params/schema.h"
+#include "core/scoring/metrics.h"
+#include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
+#include "core/synth/virtual_kinect.h"
 
 using namespace rasor;
 
@@ -45,6 +48,28 @@ Scan tinyScan() {
   s.cloud->width = 5;
   s.cloud->height = 1;
   return s;
+}
+
+/// A table with a long, low wooden board lying across its back (0.9 m x 12 cm x 8 cm: its top
+/// is too narrow for support, and its top and front meet in a convex edge, so no algorithm sees
+/// one flat plane) and a box and a can in front of it. The board is furniture in the ground truth.
+Scan boardBehindObjects() {
+  const nlohmann::json scene = nlohmann::json::parse(R"({
+    "name": "long-board", "group": "tests", "seed": 5,
+    "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
+    "furniture": [
+      {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]},
+      {"name": "board", "type": "box", "position": [0.0, 0.15, 0.79], "size": [0.9, 0.12, 0.08], "material": [120, 90, 60]}
+    ],
+    "objects": [
+      {"name": "BOX", "pose": {"position": [-0.1, -0.08, 0.75], "yaw_deg": 10},
+       "primitives": [{"type": "box", "position": [0, 0, 0.06], "size": [0.10, 0.08, 0.12], "material": [40, 120, 200]}]},
+      {"name": "CAN", "pose": {"position": [0.15, -0.05, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [200, 60, 40]}]}
+    ],
+    "annotation": ["BOX", "CAN"]
+  })");
+  return synth::renderScan(*synth::parseSceneDescription(scene, "tst_algorithms"), 0, 5);
 }
 
 }  // namespace
@@ -82,6 +107,56 @@ class TestAlgorithms : public QObject {
     const ParameterSet d = s.defaults();
     const ParameterSet back = ParameterSet::fromJson(d.toJson(), s.name(), s.schema(), "round trip");
     QVERIFY(back == d);
+  }
+
+  /// The object size limits (core/segmentation/object_limits.h) are one declaration: every
+  /// algorithm that has them has the same keys, ranges, defaults and help. The euclidean
+  /// baseline keeps PCL's cluster size bounds instead; auto delegates to its candidates.
+  void objectLimitsAreOneDeclaration_data() { algorithms_data(); }
+  void objectLimitsAreOneDeclaration() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const ParameterSpec* size = s.schema().find("max_object_size");
+    const ParameterSpec* length = s.schema().find("max_object_length");
+    if (name == "euclidean" || name == "auto") {
+      QVERIFY(!size && !length);
+      return;
+    }
+    QVERIFY(size && length);
+    const Segmenter& ref = SegmenterRegistry::instance().get("cbs");
+    for (const char* key : {"max_object_size", "max_object_length"}) {
+      const ParameterSpec& a = *s.schema().find(key);
+      const ParameterSpec& b = *ref.schema().find(key);
+      QVERIFY2(a.type == b.type && a.min == b.min && a.max == b.max && a.step == b.step &&
+                   a.default_number == b.default_number && a.label == b.label && a.help == b.help && a.unit == b.unit,
+               key);
+    }
+  }
+
+  /// Known answer: a long board behind the objects is background for every algorithm with the
+  /// object limits, and it is the limits that make it so: lifted, the board comes back as an
+  /// object candidate and overlap F drops.
+  void longFurnitureIsBackground_data() {
+    QTest::addColumn<QString>("name");
+    for (const char* n : {"cbs", "sci", "lccp", "grouping"}) QTest::newRow(n) << QString(n);
+  }
+  void longFurnitureIsBackground() {
+    QFETCH(QString, name);
+    const Segmenter* s = SegmenterRegistry::instance().find(name.toStdString());
+    QVERIFY2(s, "algorithm not registered");
+    const Scan scan = boardBehindObjects();
+    const auto gt = scan.groundTruthObjects();
+    const Segmentation r = s->segment(scan, s->defaults(), nullptr);
+    const auto m = evaluateSegmentation(gt, r.labels, r.width, r.height);
+    QVERIFY2(m.overlap_f > 0.9, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
+    QCOMPARE(int(m.predicted_objects), 2);
+
+    ParameterSet lifted = s->defaults();
+    lifted.assign(s->schema(), "max_object_length=10");
+    lifted.assign(s->schema(), "max_object_size=10000000");
+    const Segmentation u = s->segment(scan, lifted, nullptr);
+    const auto mu = evaluateSegmentation(gt, u.labels, u.width, u.height);
+    QVERIFY2(mu.overlap_f < m.overlap_f - 0.2, qPrintable(QString("without limits F %1, with %2").arg(mu.overlap_f).arg(m.overlap_f)));
   }
 
   void badParametersGiveClearErrors_data() { algorithms_data(); }
