@@ -44,6 +44,9 @@ inline int colour2(const PointT& a, const PointT& b) {
   return dr * dr + dg * dg + db * db;
 }
 
+/// The voxel size (m) cbs' neighbourhood distances are set for; other grids scale them.
+constexpr float kReferenceLeaf = 0.01f;
+
 struct Neighbour {
   int j;     ///< voxel index
   float d2;  ///< squared distance (m^2)
@@ -747,17 +750,18 @@ ParameterBinding<CbsConfig> cbsBinding() {
   ParameterBinding<C> b;
   b.number(&C::distance, "distance", "Point distance", "m", 0.002, 0.1, 0.001, 0.012,
               "Region growing joins voxels at most this far apart (thesis: 1-5 cm); keep it above the voxel size "
-           "(1.2 cm on 1 cm voxels links face neighbours only).")
+           "(1.2 cm on 1 cm voxels links face neighbours only). Set for the 1 cm grid: other grids scale it with the voxel size.")
       .number(&C::point_color_threshold, "point_color_threshold", "Point colour threshold", "RGB", 0, 442, 0.5, 22,
               "Neighbouring voxels join a region when their RGB colours (0-255) differ by less than this (thesis: 10-30).")
       .number(&C::region_color_threshold, "region_color_threshold", "Region colour threshold", "RGB", 0, 442, 0.5, 6,
               "Touching regions merge when their mean colours differ by less than this (thesis: 4-7).")
       .number(&C::region_distance, "region_distance", "Region distance", "m", 0.002, 0.1, 0.001, 0.02,
-              "Two regions touch when a voxel of one lies within this distance of a voxel of the other.")
+              "Two regions touch when a voxel of one lies within this distance of a voxel of the other (on the 1 cm grid; "
+              "other grids scale it with the voxel size).")
       .number(&C::min_segment, "min_segment_size", "Minimum segment size", "voxels", 1, 100000, 1, 40,
               "Regions smaller than this after merging are pooled and re-clustered regardless of colour.")
       .number(&C::pool_tolerance, "small_cluster_tolerance", "Small-region cluster tolerance", "m", 0.002, 0.1, 0.001, 0.02,
-              "Euclidean cluster tolerance for the pool of small regions.")
+              "Euclidean cluster tolerance for the pool of small regions (on the 1 cm grid; other grids scale it with the voxel size).")
       .number(&C::min_pooled, "min_pooled_size", "Minimum pooled cluster size", "voxels", 1, 100000, 1, 40,
               "Segments made of pooled voxels only with fewer voxels are dropped as noise.")
       .number(&C::facet_angle, "facet_angle", "Pool facet angle", "deg", 0, 90, 1, 13,
@@ -799,9 +803,22 @@ ParameterBinding<CbsConfig> cbsBinding() {
 
 CbsSegmenter::CbsSegmenter() : AlgorithmSegmenter(cbsBinding()) {}
 
-VoxelSegments CbsSegmenter::segmentVoxels(VoxelFrame& frame, const CbsConfig& c) const {
+VoxelSegments CbsSegmenter::segmentVoxels(VoxelFrame& frame, const CbsConfig& config) const {
   const Cloud& cloud = frame.cloud();
   if (cloud.empty()) return {};
+
+  // The neighbourhood distances are set for the 1 cm grid; on another grid they scale with the
+  // voxels, so that every neighbourhood keeps its voxel count and no stage grows faster than the
+  // voxels (at 5 mm the metric ones held four times the neighbours of 1 cm: cbs went as n^2).
+  CbsConfig c = config;
+  const float leaf = frame.preprocess.leaf;
+  if (leaf > 0.f && leaf != kReferenceLeaf) {
+    const float scale = leaf / kReferenceLeaf;
+    c.distance *= scale;
+    c.region_distance *= scale;
+    c.pool_tolerance *= scale;
+    frame.diagnostics.notes.push_back("distances scaled by " + std::to_string(scale) + " for the voxel grid");
+  }
 
   // 0. One neighbour graph for every stage, shared between the parameter sets of a sweep that
   // agree on the radius (see DerivedCache).

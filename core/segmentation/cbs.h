@@ -3,7 +3,11 @@
 /// small-region pooling and a geometric refinement of the merged regions.
 ///
 /// All stages work on the voxel grid of the shared preprocessing (one neighbour graph, built once
-/// on a dense cell grid, serves every stage):
+/// on a dense cell grid, serves every stage). The three distances (`distance`, `region_distance`,
+/// `small_cluster_tolerance`) are set for the 1 cm grid; on another grid they scale with the
+/// voxel size, so every neighbourhood keeps its voxel count and no stage grows faster than the
+/// voxels (metric distances gave a 5 mm voxel four times the neighbours of 1 cm: n^2).
+
 ///  1. Region growing: a region spreads from voxel q to a neighbour r when ||q - r|| <= `distance`
 ///     and their RGB colours (0-255 per channel, Euclidean) differ by less than
 ///     `point_color_threshold`. Region statistics (size, mean colour) are computed once per

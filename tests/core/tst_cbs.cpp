@@ -195,6 +195,28 @@ class TestCbs : public QObject {
     QVERIFY2(lost.begin()->second.first == 0 || lost.begin()->second.second < 0.5, "without pooling the print falls apart");
   }
 
+  /// On a 5 mm grid the neighbourhood distances shrink with the voxels, on 2 cm they grow (they
+  /// are set for 1 cm): at 5 mm the same two objects come back, and every run says so.
+  void finerGridScalesNeighbourhoods() {
+    const Scan scan = texturedBox();
+    const auto gt = scan.groundTruthObjects();
+    const Segmentation r = cbs().segment(scan, cbsWith({"leaf_size=0.005"}), nullptr);
+    const auto m = evaluateSegmentation(gt, r.labels, r.width, r.height);
+    QVERIFY2(m.overlap_f > 0.9, qPrintable(QString("overlap F %1 at 5 mm").arg(m.overlap_f)));
+    QCOMPARE(int(m.predicted_objects), 2);
+    auto scaled = [](const Segmentation& s) {
+      for (const auto& n : s.diagnostics.notes)
+        if (n.rfind("distances scaled by 0.5", 0) == 0) return true;
+      return false;
+    };
+    QVERIFY(scaled(r));
+    QVERIFY(!scaled(cbs().segment(scan, cbs().defaults(), nullptr)));
+    const Segmentation coarse = cbs().segment(scan, cbsWith({"leaf_size=0.02"}), nullptr);
+    bool doubled = false;
+    for (const auto& n : coarse.diagnostics.notes) doubled |= n.rfind("distances scaled by 2", 0) == 0;
+    QVERIFY(doubled);
+  }
+
   void deterministicAcrossRunsAndThreads() {
     const Scan scan = texturedBox();
     const int threads = omp_get_max_threads();
