@@ -8,6 +8,7 @@
 #include <cstring>
 #include <cstdint>
 #include <numeric>
+#include <sstream>
 
 #include "core/common/hash.h"
 #include "core/common/math.h"
@@ -749,8 +750,8 @@ ParameterBinding<CbsConfig> cbsBinding() {
   using C = CbsConfig;
   ParameterBinding<C> b;
   b.number(&C::distance, "distance", "Point distance", "m", 0.002, 0.1, 0.001, 0.012,
-              "Region growing joins voxels at most this far apart (thesis: 1-5 cm); keep it above the voxel size "
-           "(1.2 cm on 1 cm voxels links face neighbours only). Set for the 1 cm grid: other grids scale it with the voxel size.")
+              "Region growing joins voxels at most this far apart on the 1 cm grid (other grids scale it with the "
+           "voxel size; thesis: 1-5 cm). Keep it above 1 cm: 1.2 cm links face neighbours only.")
       .number(&C::point_color_threshold, "point_color_threshold", "Point colour threshold", "RGB", 0, 442, 0.5, 22,
               "Neighbouring voxels join a region when their RGB colours (0-255) differ by less than this (thesis: 10-30).")
       .number(&C::region_color_threshold, "region_color_threshold", "Region colour threshold", "RGB", 0, 442, 0.5, 6,
@@ -817,7 +818,9 @@ VoxelSegments CbsSegmenter::segmentVoxels(VoxelFrame& frame, const CbsConfig& co
     c.distance *= scale;
     c.region_distance *= scale;
     c.pool_tolerance *= scale;
-    frame.diagnostics.notes.push_back("distances scaled by " + std::to_string(scale) + " for the voxel grid");
+    std::ostringstream note;
+    note << "distances scaled by " << scale << " for the " << leaf * 1000.f << " mm voxel grid";
+    frame.diagnostics.notes.push_back(note.str());
   }
 
   // 0. One neighbour graph for every stage, shared between the parameter sets of a sweep that

@@ -7,7 +7,6 @@
 /// `small_cluster_tolerance`) are set for the 1 cm grid; on another grid they scale with the
 /// voxel size, so every neighbourhood keeps its voxel count and no stage grows faster than the
 /// voxels (metric distances gave a 5 mm voxel four times the neighbours of 1 cm: n^2).
-
 ///  1. Region growing: a region spreads from voxel q to a neighbour r when ||q - r|| <= `distance`
 ///     and their RGB colours (0-255 per channel, Euclidean) differ by less than
 ///     `point_color_threshold`. Region statistics (size, mean colour) are computed once per

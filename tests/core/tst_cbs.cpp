@@ -196,7 +196,7 @@ class TestCbs : public QObject {
   }
 
   /// On a 5 mm grid the neighbourhood distances shrink with the voxels, on 2 cm they grow (they
-  /// are set for 1 cm): at 5 mm the same two objects come back, and every run says so.
+  /// are set for 1 cm): the same two objects come back on both, and every run says so.
   void finerGridScalesNeighbourhoods() {
     const Scan scan = texturedBox();
     const auto gt = scan.groundTruthObjects();
@@ -211,7 +211,12 @@ class TestCbs : public QObject {
     };
     QVERIFY(scaled(r));
     QVERIFY(!scaled(cbs().segment(scan, cbs().defaults(), nullptr)));
+    // On 2 cm the metric 1.2 cm growing distance reached no neighbour at all; scaled, the two
+    // objects come back there too.
     const Segmentation coarse = cbs().segment(scan, cbsWith({"leaf_size=0.02"}), nullptr);
+    const auto mc = evaluateSegmentation(gt, coarse.labels, coarse.width, coarse.height);
+    QVERIFY2(mc.overlap_f > 0.8, qPrintable(QString("overlap F %1 at 2 cm").arg(mc.overlap_f)));
+    QCOMPARE(int(mc.predicted_objects), 2);
     bool doubled = false;
     for (const auto& n : coarse.diagnostics.notes) doubled |= n.rfind("distances scaled by 2", 0) == 0;
     QVERIFY(doubled);
