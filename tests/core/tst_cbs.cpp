@@ -102,10 +102,7 @@ class TestCbs : public QObject {
                             "region_distance", "min_segment_size", "small_cluster_tolerance", "min_pooled_size",
                             "facet_angle", "convex_merge", "colour_guard", "support_min_size", "seed"})
       QVERIFY2(s.schema().find(key), key);
-    for (const auto& spec : s.schema().specs()) {
-      QVERIFY2(!spec.help.empty() && !spec.label.empty(), spec.key.c_str());
-      QVERIFY2(spec.min <= spec.default_number && spec.default_number <= spec.max, spec.key.c_str());
-    }
+    // Labels, help and ranges of every spec: tst_algorithms' schemaIsComplete, for every algorithm.
     ParameterSet p = s.defaults();
     QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "point_color_threshold=500"));
     QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "min_segment_size=2.5"));

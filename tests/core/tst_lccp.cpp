@@ -56,10 +56,7 @@ class TestLccp : public QObject {
                             "sanity_check", "extended_convexity", "k_factor", "min_segment_size", "support_max_rms",
                             "min_object_size"})
       QVERIFY2(s.schema().find(key), key);
-    for (const auto& spec : s.schema().specs()) {
-      QVERIFY2(!spec.help.empty() && !spec.label.empty(), spec.key.c_str());
-      QVERIFY2(spec.min <= spec.default_number && spec.default_number <= spec.max, spec.key.c_str());
-    }
+    // Labels, help and ranges of every spec: tst_algorithms' schemaIsComplete, for every algorithm.
     ParameterSet p = s.defaults();
     QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "seed_resolution=5"));
     QVERIFY_THROWS_EXCEPTION(ParameterError, p.assign(s.schema(), "k_factor=1.5"));
