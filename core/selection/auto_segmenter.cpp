@@ -2,8 +2,11 @@
 
 #include <omp.h>
 
+#include <cmath>
 #include <exception>
+#include <iomanip>
 #include <mutex>
+#include <sstream>
 
 #include "core/common/error.h"
 #include "core/common/timer.h"
@@ -172,6 +175,18 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
                  {"auto: consensus features", run.features_ms},
                  {"auto: choice", choose_ms}};
   out.diagnostics.notes.push_back("auto (" + kind + ") chose " + ch.labels()[chosen]);
+  if (kind == "consensus") {
+    // Why: every candidate's predicted gain over the default, against the margin to beat.
+    const std::vector<double> gain = ch.predictedGain(run.features);
+    std::ostringstream why;
+    why << std::showpos << std::fixed << std::setprecision(3) << "predicted F gain over "
+        << ch.labels()[ch.defaultCandidate()] << ":";
+    for (std::size_t c = 0; c < gain.size(); ++c)
+      if (static_cast<int>(c) != ch.defaultCandidate())
+        why << " " << ch.labels()[c] << " " << (std::abs(gain[c]) < 5e-4 ? 0.0 : gain[c]);  // never "-0.000"
+    why << std::noshowpos << " (switches above " << ch.margin() << ")";
+    out.diagnostics.notes.push_back(why.str());
+  }
   return out;
 }
 

@@ -34,7 +34,18 @@ class TestAutoReal : public QObject {
       const Scan scan = loadScan(test::dataFile(QString("mosd/learn/") + name + ".pcd"));
       const Segmentation s = a.segment(scan, a.defaults());
       const double f = overlap(scan, s);
-      qInfo("%s: auto overlap F %.3f (%s, %.1f ms)", name, f, s.diagnostics.notes.back().c_str(), s.totalMs());
+      // The run says what it chose and why: every other candidate's predicted gain over the
+      // default, and the margin it had to beat.
+      const auto& notes = s.diagnostics.notes;
+      QVERIFY(notes.size() >= 2);
+      const std::string& chose = notes[notes.size() - 2];
+      const std::string& why = notes.back();
+      const AutoChooser& ch = AutoChooser::shipped();
+      QVERIFY2(chose.rfind("auto (consensus) chose ", 0) == 0, chose.c_str());
+      QVERIFY2(why.rfind("predicted F gain over " + ch.labels()[ch.defaultCandidate()] + ":", 0) == 0, why.c_str());
+      for (std::size_t c = 0; c < ch.labels().size(); ++c)
+        if (static_cast<int>(c) != ch.defaultCandidate()) QVERIFY2(why.find(" " + ch.labels()[c] + " ") != std::string::npos, why.c_str());
+      qInfo("%s: auto overlap F %.3f (%s; %s; %.1f ms)", name, f, chose.c_str(), why.c_str(), s.totalMs());
       QVERIFY2(f >= 0.80, name);
       sum += f;
     }
