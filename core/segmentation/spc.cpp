@@ -266,19 +266,23 @@ class RecursiveNcut {
         leaves_.push_back(std::move(pts));
         continue;
       }
-      std::vector<int> p, q;
-      for (int i = 0; i < n; ++i) (i < best_pos ? p : q).push_back(pts[order[i]]);
+      // Each side's points (root indices, ascending) with their y, the start of its own runs.
+      std::vector<std::pair<int, double>> p, q;
+      for (int i = 0; i < n; ++i) (i < best_pos ? p : q).emplace_back(pts[order[i]], y[order[i]]);
       std::sort(p.begin(), p.end());
       std::sort(q.begin(), q.end());
       // The side holding the lowest point goes first: the order of the parts (their seeds and
       // label order) must not depend on the arbitrary sign the eigensolver gives the vector.
-      if (q.front() < p.front()) p.swap(q);
-      std::vector<double> yp, yq, y_root(root_.size());  // y_root: only pts are read
-      for (int i = 0; i < n; ++i) y_root[pts[i]] = y[i];
-      for (int r : p) yp.push_back(y_root[r]);
-      for (int r : q) yq.push_back(y_root[r]);
-      split(p, depth + 1, yp);
-      split(q, depth + 1, yq);
+      if (q.front().first < p.front().first) p.swap(q);
+      for (const auto* side : {&p, &q}) {
+        std::vector<int> part;
+        std::vector<double> start;
+        for (const auto& [r, v] : *side) {
+          part.push_back(r);
+          start.push_back(v);
+        }
+        split(part, depth + 1, start);
+      }
     }
   }
 
