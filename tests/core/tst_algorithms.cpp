@@ -10,12 +10,12 @@
 #include <string>
 
 #include "common/synthetic_tabletop.h"
+#include "common/table_scene.h"
 #include "core/common/error.h"
 #include "core/params/schema.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
-#include "core/synth/virtual_kinect.h"
 
 using namespace rasor;
 
@@ -54,22 +54,13 @@ Scan tinyScan() {
 /// is too narrow for support, and its top and front meet in a convex edge, so no algorithm sees
 /// one flat plane) and a box and a can in front of it. The board is furniture in the ground truth.
 Scan boardBehindObjects() {
-  const nlohmann::json scene = nlohmann::json::parse(R"({
-    "name": "long-board", "group": "tests", "seed": 5,
-    "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
-    "furniture": [
-      {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]},
-      {"name": "board", "type": "box", "position": [0.0, 0.15, 0.79], "size": [0.9, 0.12, 0.08], "material": [120, 90, 60]}
-    ],
-    "objects": [
+  return test::renderOnTable("long-board", R"([
       {"name": "BOX", "pose": {"position": [-0.1, -0.08, 0.75], "yaw_deg": 10},
        "primitives": [{"type": "box", "position": [0, 0, 0.06], "size": [0.10, 0.08, 0.12], "material": [40, 120, 200]}]},
       {"name": "CAN", "pose": {"position": [0.15, -0.05, 0.75], "yaw_deg": 0},
-       "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [200, 60, 40]}]}
-    ],
-    "annotation": ["BOX", "CAN"]
-  })");
-  return synth::renderScan(*synth::parseSceneDescription(scene, "tst_algorithms"), 0, 5);
+       "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [200, 60, 40]}]}])",
+                             "tst_algorithms", 5,
+                             R"({"name": "board", "type": "box", "position": [0.0, 0.15, 0.79], "size": [0.9, 0.12, 0.08], "material": [120, 90, 60]})");
 }
 
 }  // namespace

@@ -8,32 +8,23 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 
 #include "core/common/error.h"
 #include "common/dominant_labels.h"
+#include "common/table_scene.h"
 #include "common/shared_preprocess.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
-#include "core/synth/virtual_kinect.h"
 
 using namespace rasor;
 
 namespace {
 
-/// A grey table seen by the virtual Kinect from 1 m at 40 deg elevation, with the given objects
-/// (JSON array text) standing on it.
+/// The shared test table (common/table_scene.h) with the given objects (JSON array text).
 Scan render(const std::string& name, const std::string& objects, std::uint32_t seed = 3) {
-  const nlohmann::json scene = nlohmann::json::parse(R"({
-    "name": ")" + name + R"(", "group": "tests", "seed": 3,
-    "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
-    "furniture": [
-      {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]}
-    ],
-    "objects": )" + objects + "}");
-  return synth::renderScan(*synth::parseSceneDescription(scene, "tst_cbs"), 0, seed);
+  return test::renderOnTable(name, objects, "tst_cbs", seed);
 }
 
 /// A red box on the grey table: it touches the table, so only colour (or knowing that the table

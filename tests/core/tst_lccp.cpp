@@ -6,13 +6,12 @@
 #include <cmath>
 #include <map>
 #include <random>
-#include <nlohmann/json.hpp>
 
 #include "common/dominant_labels.h"
+#include "common/table_scene.h"
 #include "core/common/error.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
-#include "core/synth/virtual_kinect.h"
 
 using namespace rasor;
 
@@ -24,21 +23,12 @@ namespace {
 /// 3 cm towards the sensor: boxes flush at the front would show one continuous plane, which no
 /// geometric method can cut.
 Scan touchingBoxes() {
-  const nlohmann::json scene = nlohmann::json::parse(R"({
-    "name": "lccp-touching-boxes", "group": "tests", "seed": 3,
-    "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
-    "furniture": [
-      {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]}
-    ],
-    "objects": [
+  return test::renderOnTable("lccp-touching-boxes", R"([
       {"name": "LOW", "pose": {"position": [-0.06, 0.0, 0.75], "yaw_deg": 0},
        "primitives": [{"type": "box", "position": [0, 0, 0.06], "size": [0.12, 0.10, 0.12], "material": [150, 150, 150]}]},
       {"name": "TALL", "pose": {"position": [0.06, 0.0, 0.75], "yaw_deg": 0},
-       "primitives": [{"type": "box", "position": [0, 0, 0.09], "size": [0.12, 0.16, 0.18], "material": [150, 150, 150]}]}
-    ],
-    "annotation": ["LOW", "TALL"]
-  })");
-  return synth::renderScan(*synth::parseSceneDescription(scene, "tst_lccp"), 0, 3);
+       "primitives": [{"type": "box", "position": [0, 0, 0.09], "size": [0.12, 0.16, 0.18], "material": [150, 150, 150]}]}])",
+                             "tst_lccp");
 }
 
 using test::dominantLabels;
