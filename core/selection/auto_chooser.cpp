@@ -375,7 +375,12 @@ int AutoChooser::choose(const std::string& kind, const std::vector<std::vector<d
   if (kind == "single") return single_;
   if (kind == "scene") return scene_->predict(scene);
   if (kind != "consensus") throw ParameterError("", "chooser", "unknown chooser '" + kind + "'; known: consensus, scene, single");
-  return switchChoice(predictedGain(features), default_, margin_);
+  return choiceFromGain(predictedGain(features));
+}
+
+int AutoChooser::choiceFromGain(const std::vector<double>& gain) const {
+  if (gain.size() != candidates_.size()) throw ParameterError("", "gain", "auto chooser: one gain per candidate needed");
+  return switchChoice(gain, default_, margin_);
 }
 
 nlohmann::json AutoChooser::toJson() const {

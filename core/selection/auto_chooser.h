@@ -104,6 +104,9 @@ class AutoChooser {
              const std::vector<double>& scene) const;
   /// The consensus chooser's predicted F gain of each candidate over its default (0 for it).
   std::vector<double> predictedGain(const std::vector<std::vector<double>>& features) const;
+  /// The consensus choice from predictedGain's output: the default unless some candidate's gain
+  /// exceeds the margin, then the best one. choose("consensus", f) is choiceFromGain(predictedGain(f)).
+  int choiceFromGain(const std::vector<double>& gain) const;
   int defaultCandidate() const { return default_; }
   double margin() const { return margin_; }
   double ridge() const { return ridge_; }

@@ -165,7 +165,9 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
   checkCancel(progress);
   std::vector<double> scene;
   if (kind == "scene") scene = describeScene(scan).values;
-  const int chosen = ch.choose(kind, run.features, scene);
+  // The consensus gains are kept for the note that says why.
+  const std::vector<double> gain = kind == "consensus" ? ch.predictedGain(run.features) : std::vector<double>();
+  const int chosen = kind == "consensus" ? ch.choiceFromGain(gain) : ch.choose(kind, run.features, scene);
   const double choose_ms = sw.ms() - run.candidates_ms - run.features_ms;
   Segmentation out = std::move(run.segmentations[chosen]);
   // The candidates' own stage timings overlap in the parallel stage; auto reports its wall-clock
@@ -177,7 +179,6 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
   out.diagnostics.notes.push_back("auto (" + kind + ") chose " + ch.labels()[chosen]);
   if (kind == "consensus") {
     // Why: every candidate's predicted gain over the default, against the margin to beat.
-    const std::vector<double> gain = ch.predictedGain(run.features);
     std::ostringstream why;
     why << std::showpos << std::fixed << std::setprecision(3) << "predicted F gain over "
         << ch.labels()[ch.defaultCandidate()] << ":";
