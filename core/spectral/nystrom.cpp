@@ -27,6 +27,9 @@ constexpr double kMinAffinity = 1e-6;
 /// Average non-zeros per row of A up to which the shift-invert solver (which factorises
 /// A^2 + B B^T, whose pattern reaches twice as far) is tried first; measured on mOSD scans.
 constexpr double kShiftInvertMaxPerRow = 40;
+/// Most samples for which the plain Lanczos path forms Q Q^T (m x m doubles: 72 MB at 3000);
+/// above, it passes over Q in every step.
+constexpr int kGramMaxSamples = 3000;
 /// Restarts the plain Lanczos solver gets before the shift-invert one is tried instead.
 constexpr int kPlainMaxRestarts = 30;
 /// Fewest points for which the kernel lists are built by several threads. A scan's voxels are a
@@ -193,15 +196,29 @@ class ScaledCholesky {
   const Eigen::VectorXd& s_;
 };
 
+/// Q Q^T of the factored operator below for Q = P S X, X = [Abar Bbar], S = diag(inv_s):
+/// H = X X^T (lower triangle, in the samples' own order), the permutation and scaling kept
+/// apart (NystromBlock::gramOfQ).
+struct Gram {
+  Eigen::MatrixXd h;
+  const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>* perm = nullptr;
+  Eigen::VectorXd inv_s;
+};
+
 /// The operator of the plain Lanczos path, optionally with a known unit eigenvector y1 of
-/// eigenvalue 1 moved to 0 (C - y1 y1^T), in one of two forms:
+/// eigenvalue 1 moved to 0 (C - y1 y1^T), in one of three forms:
 /// - Factored: C = L^-1 M L^-T on the pencil (M, Abar), M = Abar^2 + Bbar Bbar^T, Abar = F F^T
 ///   with F = D^-1/2 P^T L (P^T L L^T P the factor of A), as C = L^-1 Q Q^T L^-T for
-///   Q = P D^1/2 [Abar Bbar] (m x n), the permutation and the scaling folded into Q once: two
-///   triangular solves and two passes over one sparse matrix.
+///   Q = P D^1/2 [Abar Bbar] (m x n). Up to kGramMaxSamples samples with Q Q^T formed once
+///   (`Gram`): two triangular solves and one dense m x m product per step. A sample's row of Q
+///   holds about n / m times as many non-zeros as the kernel reaches samples, so the two passes
+///   over Q that a step would otherwise take cost more than forming Q Q^T once after a few
+///   dozen steps (5 mm voxels: 44-102 steps per block, spectral 192 -> 119 ms).
+/// - Factored with Q itself (more samples: Q Q^T would take too much memory), the permutation
+///   and the scaling folded into Q once: two triangular solves and two passes over Q.
 /// - Exact (B empty, see NystromBlock::exact_): the block's normalised affinity Abar itself,
 ///   passed as `l` without q; one product.
-/// One type for both forms keeps a single Spectra solver instantiation.
+/// One type for all forms keeps a single Spectra solver instantiation.
 class PlainOperator {
  public:
   using Scalar = double;
@@ -209,13 +226,25 @@ class PlainOperator {
   /// @param y1 deflated eigenvector or null
   PlainOperator(const SpMat& l, const SpMat* q, const Eigen::VectorXd* y1)
       : l_(l), q_(q), y1_(y1), t_(q ? q->cols() : 0) {}
+  /// The factored form with Q Q^T formed once.
+  PlainOperator(const SpMat& l, const Gram& g, const Eigen::VectorXd* y1)
+      : l_(l), g_(&g), y1_(y1), t_(l.rows()), u_(l.rows()) {}
   Eigen::Index rows() const { return l_.rows(); }
   Eigen::Index cols() const { return l_.cols(); }
   void perform_op(const Scalar* x_in, Scalar* y_out) const {
     Eigen::Map<const Eigen::VectorXd> x(x_in, l_.rows());
     Eigen::Map<Eigen::VectorXd> y(y_out, l_.rows());
     const double c = y1_ ? y1_->dot(x) : 0.0;
-    if (!q_) {
+    if (g_) {
+      y = x;
+      l_.adjoint().triangularView<Eigen::Upper>().solveInPlace(y);
+      // Q Q^T y = P S H S P^T y.
+      const auto& perm = g_->perm->indices();
+      for (Eigen::Index r = 0; r < u_.size(); ++r) u_[r] = y[perm[r]] * g_->inv_s[r];
+      t_.noalias() = g_->h.selfadjointView<Eigen::Lower>() * u_;
+      for (Eigen::Index r = 0; r < u_.size(); ++r) y[perm[r]] = t_[r] * g_->inv_s[r];
+      l_.triangularView<Eigen::Lower>().solveInPlace(y);
+    } else if (!q_) {
       y.noalias() = l_ * x;
     } else {
       y = x;
@@ -229,9 +258,10 @@ class PlainOperator {
 
  private:
   const SpMat& l_;
-  const SpMat* q_;
+  const SpMat* q_ = nullptr;
+  const Gram* g_ = nullptr;
   const Eigen::VectorXd* y1_;
-  mutable Eigen::VectorXd t_;
+  mutable Eigen::VectorXd t_, u_;
 };
 
 /// Runs a Spectra solver; false when it throws (a NaN in its tridiagonal step after a bad
@@ -457,6 +487,36 @@ class NystromBlock : public Block {
     return out;
   }
 
+  /// Q Q^T of Q = P D^1/2 [Abar Bbar] (row i of the samples at P's position, scaled by 1 / s_i).
+  /// H = [Abar Bbar] [Abar Bbar]^T is summed column by column: a column's rows ascend, so each
+  /// product goes to one column of H's lower triangle, which stays in cache.
+  Gram gramOfQ() const {
+    Gram g;
+    g.h = Eigen::MatrixXd::Zero(m_, m_);
+    g.perm = &llt_.permutationP();
+    g.inv_s = s_samples_.cwiseInverse();
+    double* const hd = g.h.data();
+    const std::size_t m = static_cast<std::size_t>(m_);
+    auto add = [&](const SpMat& sparse) {
+      SpMat compressed;
+      if (!sparse.isCompressed()) compressed = sparse, compressed.makeCompressed();
+      const SpMat& x = sparse.isCompressed() ? sparse : compressed;
+      for (int j = 0; j < x.outerSize(); ++j) {
+        const int begin = x.outerIndexPtr()[j], end = x.outerIndexPtr()[j + 1];
+        const int* const rows = x.innerIndexPtr();
+        const double* const values = x.valuePtr();
+        for (int b = begin; b < end; ++b) {
+          double* const column = hd + static_cast<std::size_t>(rows[b]) * m;
+          const double vb = values[b];
+          for (int a = b; a < end; ++a) column[rows[a]] += values[a] * vb;
+        }
+      }
+    };
+    add(abar_);
+    add(bbar_);
+    return g;
+  }
+
   bool lanczos(int k, Spectrum& out) const {
     const int ncv = std::min(m_, std::max(2 * k + 1, k + 20));
     // Two ways to the leading eigenpairs of the pencil (A^2 + B B^T) x = l A x (normalised
@@ -471,17 +531,25 @@ class NystromBlock : public Block {
     if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
     const ScaledCholesky bop(llt_, s_samples_);
     const SpMat& l = llt_.matrixL().nestedExpression();
+    Gram g;
     SpMat q;
-    // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
-    std::vector<Triplet> tq;
-    tq.reserve(static_cast<std::size_t>(abar_.nonZeros() + bbar_.nonZeros()));
-    const auto& perm = llt_.permutationP().indices();
-    for (int j = 0; j < abar_.outerSize(); ++j)
-      for (SpMat::InnerIterator it(abar_, j); it; ++it) tq.emplace_back(perm[it.row()], j, it.value() / s_samples_[it.row()]);
-    for (int j = 0; j < bbar_.outerSize(); ++j)
-      for (SpMat::InnerIterator it(bbar_, j); it; ++it) tq.emplace_back(perm[it.row()], m_ + j, it.value() / s_samples_[it.row()]);
-    q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
-    q.setFromTriplets(tq.begin(), tq.end());
+    if (m_ <= kGramMaxSamples) {
+      g = gramOfQ();
+    } else {
+      // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
+      std::vector<Triplet> tq;
+      tq.reserve(static_cast<std::size_t>(abar_.nonZeros() + bbar_.nonZeros()));
+      const auto& perm = llt_.permutationP().indices();
+      for (int j = 0; j < abar_.outerSize(); ++j)
+        for (SpMat::InnerIterator it(abar_, j); it; ++it) tq.emplace_back(perm[it.row()], j, it.value() / s_samples_[it.row()]);
+      for (int j = 0; j < bbar_.outerSize(); ++j)
+        for (SpMat::InnerIterator it(bbar_, j); it; ++it) tq.emplace_back(perm[it.row()], m_ + j, it.value() / s_samples_[it.row()]);
+      q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
+      q.setFromTriplets(tq.begin(), tq.end());
+    }
+    auto factored = [&](const Eigen::VectorXd* y1) {
+      return g.perm ? PlainOperator(l, g, y1) : PlainOperator(l, &q, y1);
+    };
     const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
                              std::to_string(static_cast<int>(per_row));
     // When the degrees are W-hat's own (no ridge, none clamped) the trivial eigenpair is exact:
@@ -498,7 +566,7 @@ class NystromBlock : public Block {
         y1 /= len;
         const int kd = k - 1;
         const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
-        PlainOperator dop(l, &q, &y1);
+        PlainOperator dop = factored(&y1);
         Spectrum rest;
         int ops = 0;
         // The trivial pair must be the largest; otherwise (an indefinite approximation) solve as is.
@@ -516,7 +584,7 @@ class NystromBlock : public Block {
     }
     // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
     // crawls; a few restarts decide, then shift-invert takes over.
-    PlainOperator op(l, &q, nullptr);
+    PlainOperator op = factored(nullptr);
     int ops = 0;
     if (plainLanczos(op, k, ncv, out, ops)) {
       note_ = form + " ops=" + std::to_string(ops);

@@ -225,6 +225,44 @@ class TestSpc : public QObject {
     }
   }
 
+  /// The plain Lanczos path of a factored block (A too dense for shift-invert: a wide kernel,
+  /// samples close together) runs on L^-1 Q Q^T L^-T with Q Q^T formed once: its leading
+  /// eigenpairs must still be those of the explicitly built, normalised W-hat.
+  void factoredLanczosMatchesExplicitApproximation() {
+    const Features f = patch(13);
+    KernelParams kp = patchKernel();
+    kp.sigma_xyz = 0.03f;
+    NystromOptions o;
+    o.samples = 150;
+    o.solver = EigenSolver::Lanczos;
+    const NystromGraph g = buildNystrom(f, kp, o);
+    QCOMPARE(g.blocks.size(), std::size_t(1));
+    const Block& b = *g.blocks[0];
+    const int n = static_cast<int>(b.size()), m = nystromSampleCount(b);
+    QCOMPARE(m, 150);
+    const Kernel kernel(f, kp);
+    Eigen::MatrixXd a(m, m), bm(m, n - m);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) a(i, j) = kernel(b.points()[i], b.points()[j]);
+      for (int j = m; j < n; ++j) bm(i, j - m) = kernel(b.points()[i], b.points()[j]);
+    }
+    for (int i = 0; i < m; ++i) a(i, i) += g.ridge;
+    Eigen::MatrixXd what(n, n);
+    what << a, bm, bm.transpose(), bm.transpose() * a.ldlt().solve(bm);
+    const auto dense = denseNormalised(what);
+    const int k = 4;
+    const Spectrum s = b.leading(k);
+    // A is far less well conditioned here than in the test above, which costs the dense
+    // reference (W-hat through A's LDLT) about seven digits; a wrong permutation or scaling of
+    // Q Q^T moves the eigenvalues in the second digit.
+    // The path under test, not shift-invert or the dense fallback.
+    QVERIFY2(b.note().rfind("lanczos m=", 0) == 0, b.note().c_str());
+    for (int j = 0; j < k; ++j)
+      QVERIFY2(std::abs(s.values[j] - dense.eigenvalues()[n - 1 - j]) < 1e-6,
+               qPrintable(QString("%1 vs %2").arg(s.values[j], 0, 'g', 14).arg(dense.eigenvalues()[n - 1 - j], 0, 'g', 14)));
+    QVERIFY(subspaceDistance(s.vectors, dense.eigenvectors().rightCols(k)) < 1e-4);
+  }
+
   /// Nystrom with a third of the points as samples approximates the exact leading eigenvectors
   /// of W. On this smooth patch the approximation error is small but not zero, so the bound is
   /// loose (measured ~0.05 subspace distance for the first three; a bug gives ~1).
