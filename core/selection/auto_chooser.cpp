@@ -254,13 +254,35 @@ std::vector<double> fitGain(const std::vector<const ChooserSample*>& samples, in
   return std::vector<double>(w.data(), w.data() + nf);
 }
 
-/// Predicted gain of every candidate over the default `d` (0 for d).
+/// Range of each standardised feature difference (candidate minus default) over the training
+/// rows: a linear fit says nothing about differences it never saw, so prediction clamps to it.
+struct DeltaRange {
+  std::vector<double> lo, hi;
+};
+DeltaRange deltaRange(const std::vector<const ChooserSample*>& samples, int d, const std::vector<double>& scale) {
+  const std::size_t nf = scale.size();
+  DeltaRange r{std::vector<double>(nf, 0.0), std::vector<double>(nf, 0.0)};
+  for (const ChooserSample* s : samples)
+    for (std::size_t c = 0; c < s->features.size(); ++c) {
+      if (static_cast<int>(c) == d) continue;
+      for (std::size_t j = 0; j < nf; ++j) {
+        const double x = (s->features[c][j] - s->features[d][j]) / scale[j];
+        r.lo[j] = std::min(r.lo[j], x);
+        r.hi[j] = std::max(r.hi[j], x);
+      }
+    }
+  return r;
+}
+
+/// Predicted gain of every candidate over the default `d` (0 for d), each standardised feature
+/// difference clamped to the training range `range`.
 std::vector<double> gains(const std::vector<std::vector<double>>& features, int d, const std::vector<double>& weights,
-                          const std::vector<double>& scale) {
+                          const std::vector<double>& scale, const DeltaRange& range) {
   std::vector<double> g(features.size(), 0.0);
   for (std::size_t c = 0; c < features.size(); ++c) {
     if (static_cast<int>(c) == d) continue;
-    for (std::size_t j = 0; j < weights.size(); ++j) g[c] += weights[j] * (features[c][j] - features[d][j]) / scale[j];
+    for (std::size_t j = 0; j < weights.size(); ++j)
+      g[c] += weights[j] * std::clamp((features[c][j] - features[d][j]) / scale[j], range.lo[j], range.hi[j]);
   }
   return g;
 }
@@ -328,8 +350,9 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
         std::vector<double> m, sc;
         standardisation(train, nf, m, sc);
         const std::vector<double> w = fitGain(train, d, ridge, sc);
+        const DeltaRange range = deltaRange(train, d, sc);
         for (std::size_t i = 0; i < samples.size(); ++i)
-          if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc)};
+          if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc, range)};
       }
       for (double margin : marginGrid()) {
         double total = 0;
@@ -344,6 +367,11 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
     }
   }
   out.weights_ = fitGain(all, out.default_, out.ridge_, out.scale_);
+  {
+    const DeltaRange range = deltaRange(all, out.default_, out.scale_);
+    out.delta_lo_ = range.lo;
+    out.delta_hi_ = range.hi;
+  }
 
   // Single: best mean F (lowest index among ties).
   std::vector<double> mean_f(nc, 0.0);
@@ -367,7 +395,7 @@ std::vector<double> AutoChooser::predictedGain(const std::vector<std::vector<dou
   if (features.size() != nc) throw ParameterError("", "features", "auto chooser: wrong number of candidates");
   for (const auto& f : features)
     if (f.size() != nf) throw ParameterError("", "features", "auto chooser: wrong number of features");
-  return gains(features, default_, weights_, scale_);
+  return gains(features, default_, weights_, scale_, DeltaRange{delta_lo_, delta_hi_});
 }
 
 int AutoChooser::choose(const std::string& kind, const std::vector<std::vector<double>>& features,
@@ -392,7 +420,13 @@ nlohmann::json AutoChooser::toJson() const {
           {"candidates", cands},
           {"features", candidateFeatureNames()},
           {"consensus",
-           {{"default", default_}, {"scale", scale_}, {"weights", weights_}, {"margin", margin_}, {"ridge", ridge_}}},
+           {{"default", default_},
+            {"scale", scale_},
+            {"weights", weights_},
+            {"delta_lo", delta_lo_},
+            {"delta_hi", delta_hi_},
+            {"margin", margin_},
+            {"ridge", ridge_}}},
           {"scene", scene_ ? scene_->toJson() : nlohmann::json()},
           {"single", single_}};
 }
@@ -428,6 +462,8 @@ AutoChooser AutoChooser::load(const std::string& path) {
     out.default_ = cons.at("default").get<int>();
     out.scale_ = cons.at("scale").get<std::vector<double>>();
     out.weights_ = cons.at("weights").get<std::vector<double>>();
+    out.delta_lo_ = cons.at("delta_lo").get<std::vector<double>>();
+    out.delta_hi_ = cons.at("delta_hi").get<std::vector<double>>();
     out.margin_ = cons.at("margin").get<double>();
     out.ridge_ = cons.at("ridge").get<double>();
     out.single_ = need("single").get<int>();
@@ -436,8 +472,11 @@ AutoChooser AutoChooser::load(const std::string& path) {
   }
   const std::size_t nc = out.candidates_.size(), nf = candidateFeatureNames().size();
   if (nc == 0) throw FormatError(path, "candidates", "no candidate");
-  if (out.scale_.size() != nf || out.weights_.size() != nf)
+  if (out.scale_.size() != nf || out.weights_.size() != nf || out.delta_lo_.size() != nf || out.delta_hi_.size() != nf)
     throw FormatError(path, "consensus", "weights do not match the features");
+  for (std::size_t j = 0; j < nf; ++j)
+    if (!std::isfinite(out.delta_lo_[j]) || !std::isfinite(out.delta_hi_[j]) || out.delta_lo_[j] > out.delta_hi_[j])
+      throw FormatError(path, "consensus.delta_lo", "feature ranges must be finite with delta_lo <= delta_hi");
   for (double v : out.scale_)
     if (!std::isfinite(v) || v <= 0) throw FormatError(path, "consensus.scale", "scales must be finite and positive");
   for (double v : out.weights_)

@@ -20,15 +20,19 @@
 ///    F) that is left only when another candidate's predicted gain over it exceeds a margin; the
 ///    gain is a ridge regression (no intercept, so no candidate is favoured by its identity) of
 ///    the clipped true F difference on the difference of the standardised features; ridge and
-///    margin are chosen by leave-one-category-out inside the training scans;
+///    margin are chosen by leave-one-category-out inside the training scans. Each standardised
+///    feature difference is clamped to the range it had in training: a linear fit knows nothing
+///    of differences it never saw, and on scans unlike the training ones (furniture, clutter)
+///    those are where its predictions went wrong;
 ///  - "scene": the scene-description classifier of selector.h (k nearest scenes' candidate
 ///    scores, classifier.h) - the thesis' selector, kept as one exchangeable chooser;
 ///  - "single": always the candidate with the best mean F in training.
 ///
-/// File (JSON, written atomically): {"format": "rasor-auto-chooser", "version": 2,
+/// File (JSON, written atomically): {"format": "rasor-auto-chooser", "version": 3,
 /// "candidates": [{"label", "set"}], "features": [names], "consensus": {"default", "scale",
-/// "weights", "margin", "ridge"}, "scene": classifier JSON, "single": index, "trained_on": text}.
-/// Version 1 (per-candidate biases, mean relative F) is refused with a FormatError.
+/// "weights", "delta_lo", "delta_hi", "margin", "ridge"}, "scene": classifier JSON, "single":
+/// index, "trained_on": text}. Versions 1 (per-candidate biases, mean relative F) and 2 (no
+/// feature ranges) are refused with a FormatError.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -82,7 +86,7 @@ class AutoChooser {
   static const std::vector<std::string>& kinds();
 
   /// File format version this build reads and writes.
-  static constexpr int kVersion = 2;
+  static constexpr int kVersion = 3;
   /// Margin that the consensus chooser never exceeds: always the default candidate.
   static constexpr double kNeverSwitch = 1e9;
   /// The ridge strengths and switching margins the consensus fit chooses among.
@@ -129,6 +133,7 @@ class AutoChooser {
   std::vector<std::string> labels_;
   int default_ = 0;
   std::vector<double> scale_, weights_;
+  std::vector<double> delta_lo_, delta_hi_;  ///< training range of each standardised feature difference
   double margin_ = 0.0, ridge_ = 1.0;
   int single_ = 0;
   std::shared_ptr<SceneClassifier> scene_;

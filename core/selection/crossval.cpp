@@ -654,7 +654,9 @@ CrossvalReport runCrossval(const CrossvalOptions& options, ProgressSink* progres
       std::map<std::string, std::pair<double, int>> per_scene;
       for (std::size_t i = 0; i < scenes.scans.size(); ++i) {
         auto& acc = per_scene[scenes.scans[i].category];
-        acc.first += fitted->score(scenes, i).f;
+        const double f = fitted->score(scenes, i).f;
+        report.methods[m].scenes_scan_f.push_back(f);
+        acc.first += f;
         ++acc.second;
       }
       double sum = 0;
@@ -676,7 +678,7 @@ nlohmann::json CrossvalReport::toJson() const {
       folds.push_back({{"category", f.category}, {"scans", f.scans}, {"overlap_f", f.mean.f}, {"percent75", f.mean.p75},
                        {"choice", f.choice}});
     nlohmann::json j = {{"method", m.method}, {"overlap_f", m.mean.f}, {"percent75", m.mean.p75}, {"folds", folds}};
-    if (m.has_scenes) j["scenes"] = {{"overlap_f", m.scenes_f}, {"choice", m.scenes_choice}};
+    if (m.has_scenes) j["scenes"] = {{"overlap_f", m.scenes_f}, {"choice", m.scenes_choice}, {"per_scan", m.scenes_scan_f}};
     ms.push_back(j);
   }
   return {{"protocol", "leave-one-category-out on mOSD learn"},

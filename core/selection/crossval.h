@@ -174,6 +174,7 @@ struct MethodResult {
   bool has_scenes = false;
   double scenes_f = 0;        ///< mean over scenes of the mean over each scene's scans
   std::string scenes_choice;  ///< what the fit on all learn chose
+  std::vector<double> scenes_scan_f;  ///< overlap F per generated scan, in CrossvalReport::generated order
 };
 
 struct CrossvalReport {

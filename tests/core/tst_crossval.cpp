@@ -207,7 +207,7 @@ class TestCrossval : public QObject {
         QVERIFY2(QString::fromStdString(e.field()).startsWith(field), e.what());
       }
     };
-    for (int v : {1, 99}) {
+    for (int v : {1, 2, 99}) {  // 2: no feature ranges
       nlohmann::json j = ch.toJson();
       j["version"] = v;
       refused(j, "version");
@@ -221,6 +221,12 @@ class TestCrossval : public QObject {
     j = ch.toJson();
     j["consensus"]["scale"][0] = 0.0;
     refused(j, "consensus.scale");
+    j = ch.toJson();
+    j["consensus"]["delta_lo"][0] = 5.0;  // above delta_hi
+    refused(j, "consensus.delta_lo");
+    j = ch.toJson();
+    j["consensus"].erase("delta_hi");
+    refused(j, "consensus");
     j = ch.toJson();
     j["consensus"].erase("default");
     refused(j, "consensus");
@@ -258,6 +264,12 @@ class TestCrossval : public QObject {
     const std::vector<double> g = ch.predictedGain(samples[0].features);
     QCOMPARE(g[0], 0.0);  // the default's own gain
     QVERIFY(g[1] > ch.predictedGain(samples[1].features)[1]);  // scan 0 is a rescue, scan 1 is not
+    // Beyond the feature differences seen in training the prediction stays where the training
+    // range ends: a consensus gap ten times any training scan's predicts what the widest did.
+    std::vector<std::vector<double>> far = samples[0].features;
+    far[0][0] = 0.40;
+    far[1][0] = 0.40 + 10 * (0.95 - 0.40);
+    QCOMPARE(ch.predictedGain(far)[1], g[1]);
 
     // Features that tell nothing: every margin ties, and the most conservative (never switch) wins.
     for (auto& s : samples) s.features = {std::vector<double>(nf, 0.5), std::vector<double>(nf, 0.5)};
