@@ -134,40 +134,6 @@ double lineRms(const std::vector<const std::vector<Eigen::Vector2d>*>& parts) {
   return std::sqrt(std::max(0.0, es.eigenvalues()(0)));
 }
 
-/// A panel stands perpendicular on a support plane: the normals' |cos| at most this (about 17 deg off).
-constexpr double kPanelPerpendicular = 0.3;
-
-/// A furniture panel: the side of a drawer, a box or a shelf, a cabinet front, a screen. One
-/// plane, the plane of its largest patch (robust to a strip of something else joined to it): at
-/// least `inliers` of its voxels lie within `margin` of it, the band that makes a support plane.
-/// At least `min_length` long, standing perpendicular on one of the support planes and touching
-/// it (a voxel within `margin` of it). An object standing there shows a second face (its top,
-/// seen from above) or bends: of the object candidates at least 0.3 m long in mOSD learn, at most
-/// 81 % of the voxels lie in that band, while the drawer and box sides of the generated scenes
-/// have 92 % and more. No "up" is needed: the largest support, which defines it elsewhere, is a
-/// cabinet front or a wall in some scenes.
-bool isPanel(const PatchGraph& g, const std::vector<int>& set, float margin, double inliers, double min_length) {
-  if (set.size() < 3) return false;
-  const Cloud& cloud = *g.pre.cloud;
-  std::map<int, int> patch_voxels;
-  for (int i : set)
-    if (g.voxel_patch[i] >= 0) ++patch_voxels[g.voxel_patch[i]];
-  if (patch_voxels.empty()) return false;
-  int largest = patch_voxels.begin()->first;
-  for (const auto& [p, n] : patch_voxels)
-    if (n > patch_voxels[largest]) largest = p;
-  const Eigen::Vector3f normal = g.patches[largest].normal, centre = g.patches[largest].centroid;
-  std::size_t in = 0;
-  for (int i : set) in += std::abs((cloud.points[i].getVector3fMap() - centre).dot(normal)) <= margin;
-  if (double(in) < inliers * double(set.size()) || majorLength(cloud, set) < min_length) return false;
-  for (const Eigen::Vector4f& pl : g.support_planes) {
-    if (std::abs(normal.dot(pl.head<3>())) > kPanelPerpendicular) continue;
-    for (int i : set)
-      if (std::abs(pl.head<3>().dot(cloud.points[i].getVector3fMap()) + pl[3]) <= margin) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 const ParameterBinding<GroupingParams>& groupingBinding() {
@@ -190,11 +156,8 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
         .number(&G::cylinder_overlap, "cylinder_overlap", "Round wall height overlap", "", 0, 1, 0.05, 0.5,
                 "The two walls' height ranges overlap by at least this fraction of the shorter one (a can standing on a can stays two).")
         .number(&G::cylinder_floor, "cylinder_floor", "Container floor", "", 0, 1, 0.05, 0.7,
-                "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.")
-        .number(&G::panel_inliers, "panel_inliers", "Panel flatness", "", 0, 1, 0.01, 0.9,
-                "A group with at least this fraction of its voxels within the support margin of one upright plane, reaching down to the support, is a furniture panel (the side of a drawer, box or shelf; a cabinet front), not an object; 0 turns it off.")
-        .number(&G::panel_min_length, "panel_min_length", "Panel length", "m", 0, 2, 0.01, 0.3,
-                "Panels are at least this long, longer than the face of a book or a board standing on the table, which stays an object.");
+                "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.");
+    bindPanelRule(b, &G::panels);
     return b;
   }();
   return binding;
@@ -491,7 +454,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       kind = SegmentKind::Background;
     else if (exceedsObjectLimits(cloud, set, gp.limits))
       kind = SegmentKind::Background;
-    else if (gp.panel_inliers > 0 && isPanel(g, set, margin, gp.panel_inliers, gp.panel_min_length))
+    else if (isFurniturePanel(cloud, set, g.support_planes, gp.panels))
       kind = SegmentKind::Background;
     objects += kind == SegmentKind::Object;
     voxel_sets.push_back(std::move(set));

@@ -16,6 +16,7 @@
 #include "core/grouping/patches.h"
 #include "core/io/scan.h"
 #include "core/params/schema.h"
+#include "core/segmentation/furniture_panels.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmentation.h"
 
@@ -95,8 +96,7 @@ struct GroupingParams {
   double cylinder_max_radius;  ///< largest footprint circle radius (m)
   double cylinder_overlap;  ///< the two walls' height ranges overlap by this fraction of the shorter
   double cylinder_floor;    ///< a flat group at support height this much inside the circle is the floor
-  double panel_inliers;     ///< this fraction within the support margin of one upright plane on the support: a furniture panel (0 = off)
-  double panel_min_length;  ///< panels are at least this long (m)
+  PanelRule panels;         ///< furniture panels are background (core/segmentation/furniture_panels.h)
 };
 const ParameterBinding<GroupingParams>& groupingBinding();
 

@@ -743,6 +743,7 @@ VoxelSegments finalSegments(const Cloud& cloud, const CbsConfig& c, Pieces& p) {
     if (k == SegmentKind::Object && exceedsObjectLimits(cloud, p.segs[s], c.limits)) k = SegmentKind::Background;
     out.push_back({std::move(p.segs[s]), k});
   }
+  applyPanelRule(cloud, c.panels, out);
   return out;
 }
 
@@ -794,7 +795,8 @@ ParameterBinding<CbsConfig> cbsBinding() {
               "RANSAC inlier distance of support planes; voxels this close to one lie on it.")
       .number(&C::support_fraction, "support_fraction", "Support fragment fraction", "", 0, 1, 0.05, 0.7,
               "Segments with at least this fraction of voxels on a support plane are support fragments.");
-  bindObjectLimits(b, &C::limits)
+  bindObjectLimits(b, &C::limits);
+  bindPanelRule(b, &C::panels)
       .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
               "Seed of the RANSAC plane sampler.");
   return b;

@@ -44,6 +44,7 @@
 /// `seed`; single-threaded.
 #include <cstdint>
 
+#include "core/segmentation/furniture_panels.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
@@ -70,6 +71,7 @@ struct CbsConfig {
   float support_min_extent, support_margin;
   double support_fraction;  ///< stage 5
   ObjectLimits limits;      ///< stage 7
+  PanelRule panels;  ///< furniture panels are background (furniture_panels.h)
   std::uint32_t seed;
 };
 

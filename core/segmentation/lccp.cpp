@@ -208,6 +208,7 @@ ParameterBinding<LccpConfig> lccpBinding() {
       .number(&C::fragment_tolerance, "fragment_tolerance", "Fragment tolerance", "m", 0.005, 0.1, 0.001, 0.04,
               "Fragments closer than this to each other or to an object are connected.");
   bindObjectLimits(b, &C::limits);
+  bindPanelRule(b, &C::panels);
   return b;
 }
 
@@ -365,6 +366,7 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
   VoxelSegments out;
   for (std::size_t s = 0; s < voxel_sets.size(); ++s) out.push_back({std::move(voxel_sets[s]), kind[s]});
   applyObjectLimits(*cloud, c.limits, out);
+  applyPanelRule(*cloud, c.panels, out);
   int objects = 0;
   for (const auto& s : out) objects += s.kind == SegmentKind::Object ? 1 : 0;
   frame.diagnostics.notes.push_back(std::to_string(supervoxels) + " supervoxels, " +

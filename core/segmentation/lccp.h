@@ -28,6 +28,7 @@
 /// a 100-voxel minimum object brought it to overlap F 0.954, %75 0.944. RASOR's supervoxels come
 /// out about 40 % more numerous for the same seed spacing (learn41: 1040 against PCL's 630), so
 /// their default spacing is 4 cm: F 0.956, %75 0.944 (3.5 cm: 0.945 / 0.926; 4.5 cm: 0.939 / 0.896).
+#include "core/segmentation/furniture_panels.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
@@ -51,6 +52,7 @@ struct LccpConfig {
   float support_max_rms, support_min_extent, support_margin;  ///< m
   int min_object_size;                                         ///< voxels
   ObjectLimits limits;                                         ///< rule 4
+  PanelRule panels;  ///< furniture panels are background (furniture_panels.h)
   bool merge_fragments;
   float fragment_tolerance;  ///< m
 };

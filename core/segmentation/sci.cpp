@@ -473,6 +473,7 @@ ParameterBinding<SciConfig> sciBinding() {
         return c.object_min > c.object_max ? "object_min_size must not exceed object_max_size" : "";
       });
   bindObjectLimits(b, &C::limits);
+  bindPanelRule(b, &C::panels);
   return b;
 }
 
@@ -547,6 +548,7 @@ VoxelSegments SciSegmenter::segmentVoxels(VoxelFrame& frame, const SciConfig& c)
     dst.insert(dst.end(), objects[o].begin(), objects[o].end());
   }
   applyObjectLimits(cloud, c.limits, out);
+  applyPanelRule(cloud, c.panels, out);
   frame.stage("objects", 0.9);
 
   for (const Surface& s : surfaces) {

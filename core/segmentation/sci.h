@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "core/geometry/hull.h"
+#include "core/segmentation/furniture_panels.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
@@ -27,6 +28,7 @@ struct SciConfig {
   bool join_occluded;
   HullOptions hull;
   ObjectLimits limits;  ///< final candidates beyond these are background
+  PanelRule panels;  ///< furniture panels are background (furniture_panels.h)
   float ring;  ///< width of the top/cavity test ring (derived)
 };
 

@@ -362,6 +362,7 @@ ParameterBinding<SpcConfig> spcBinding() {
               "Seed of the RANSAC, sampling and k-means generators: same input and seed, same labels.")
       .derive([](C& c) { c.kernel.sigma_normal = static_cast<float>(c.normal_scale * kDegToRad); });
   bindObjectLimits(b, &C::limits);
+  bindPanelRule(b, &C::panels);
   return b;
 }
 
@@ -448,6 +449,7 @@ VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c)
     }
   }
   applyObjectLimits(cloud, c.limits, out);
+  applyPanelRule(cloud, c.panels, out);
   frame.stage("pieces", 0.95);
   return out;
 }

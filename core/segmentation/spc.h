@@ -13,6 +13,7 @@
 /// pieces, tiny pieces are dropped, and large planar pieces are labelled as support.
 #include <cstdint>
 
+#include "core/segmentation/furniture_panels.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 #include "core/spectral/affinity.h"
@@ -39,6 +40,7 @@ struct SpcConfig {
   int min_size;
   int restarts;
   ObjectLimits limits;  ///< final candidates beyond these are background
+  PanelRule panels;  ///< furniture panels are background (furniture_panels.h)
   std::uint64_t seed;
 };
 

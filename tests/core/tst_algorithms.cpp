@@ -9,6 +9,8 @@
 #include <set>
 #include <string>
 
+#include "common/dominant_labels.h"
+#include "common/furniture_scenes.h"
 #include "common/synthetic_tabletop.h"
 #include "common/table_scene.h"
 #include "core/common/error.h"
@@ -103,25 +105,68 @@ class TestAlgorithms : public QObject {
   /// The object size limits (core/segmentation/object_limits.h) are one declaration: every
   /// algorithm that has them has the same keys, ranges, defaults and help. The euclidean
   /// baseline keeps PCL's cluster size bounds instead; auto delegates to its candidates.
-  void objectLimitsAreOneDeclaration_data() { algorithms_data(); }
-  void objectLimitsAreOneDeclaration() {
+  /// The object limits and the panel rule are declared once (object_limits.h,
+  /// furniture_panels.h): every algorithm that has them has the same specs.
+  void sharedRulesAreOneDeclaration_data() { algorithms_data(); }
+  void sharedRulesAreOneDeclaration() {
     QFETCH(QString, name);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
-    const ParameterSpec* size = s.schema().find("max_object_size");
-    const ParameterSpec* length = s.schema().find("max_object_length");
+    const std::vector<const char*> keys{"max_object_size", "max_object_length", "panel_inliers", "panel_min_length"};
     if (name == "euclidean" || name == "auto") {
-      QVERIFY(!size && !length);
+      for (const char* key : keys) QVERIFY2(!s.schema().find(key), key);
       return;
     }
-    QVERIFY(size && length);
     const Segmenter& ref = SegmenterRegistry::instance().get("cbs");
-    for (const char* key : {"max_object_size", "max_object_length"}) {
+    for (const char* key : keys) {
+      QVERIFY2(s.schema().find(key), key);
       const ParameterSpec& a = *s.schema().find(key);
       const ParameterSpec& b = *ref.schema().find(key);
       QVERIFY2(a.type == b.type && a.min == b.min && a.max == b.max && a.step == b.step &&
                    a.default_number == b.default_number && a.label == b.label && a.help == b.help && a.unit == b.unit,
                key);
     }
+  }
+
+  /// Known answer: the sides of an open drawer are furniture panels, not objects. With the rule
+  /// the box and the can inside are the only candidates; without it the two sides come back.
+  void drawerSidesAreBackground_data() {
+    QTest::addColumn<QString>("name");
+    for (const char* n : {"lccp", "grouping"}) QTest::newRow(n) << QString(n);
+  }
+  void drawerSidesAreBackground() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Scan scan = test::renderScene(test::kDrawer, "tst_algorithms");
+    const auto seg = s.segment(scan, s.defaults(), nullptr);
+    const auto dom = test::dominantLabels(scan.groundTruthObjects(), seg.labels);
+    QCOMPARE(dom.size(), std::size_t(2));
+    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
+    QVERIFY2(dom.at(1).second >= 0.8 && dom.at(2).second >= 0.8,
+             qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
+    QCOMPARE(test::objectCount(seg), 2);
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "panel_inliers=0");
+    QCOMPARE(test::objectCount(s.segment(scan, off, nullptr)), 4);
+  }
+
+  /// Known answer: a book standing on the table is nearly one plane on the support too, but
+  /// shorter than a panel, and stays an object; with no length limit it would be background.
+  void standingBookStaysAnObject_data() {
+    QTest::addColumn<QString>("name");
+    for (const char* n : {"cbs", "sci", "lccp", "grouping"}) QTest::newRow(n) << QString(n);
+  }
+  void standingBookStaysAnObject() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Scan scan = test::renderScene(test::kStandingBook, "tst_algorithms");
+    const auto seg = s.segment(scan, s.defaults(), nullptr);
+    const auto dom = test::dominantLabels(scan.groundTruthObjects(), seg.labels);
+    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
+    QVERIFY2(dom.at(1).second >= 0.8, qPrintable(QString("book share %1").arg(dom.at(1).second)));
+    QCOMPARE(test::objectCount(seg), 2);
+    ParameterSet any_length = s.defaults();
+    any_length.assign(s.schema(), "panel_min_length=0");
+    QCOMPARE(test::objectCount(s.segment(scan, any_length, nullptr)), 1);
   }
 
   /// Known answer: a long board behind the objects is background for every algorithm with the
@@ -145,6 +190,7 @@ class TestAlgorithms : public QObject {
     ParameterSet lifted = s->defaults();
     lifted.assign(s->schema(), "max_object_length=10");
     lifted.assign(s->schema(), "max_object_size=10000000");
+    lifted.assign(s->schema(), "panel_inliers=0");  // the board's front is a panel too
     const Segmentation u = s->segment(scan, lifted, nullptr);
     const auto mu = evaluateSegmentation(gt, u.labels, u.width, u.height);
     QVERIFY2(mu.overlap_f < m.overlap_f - 0.2, qPrintable(QString("without limits F %1, with %2").arg(mu.overlap_f).arg(m.overlap_f)));

@@ -59,50 +59,6 @@ const char* kTouchingBoxes = R"({
   "annotation": ["GREEN", "YELLOW"]
 })";
 
-/// An open drawer (bottom, two sides, front; a cabinet behind) with a box and a can inside, seen
-/// from above at 50 deg: the sides are upright planes reaching down to the drawer's bottom.
-const char* kDrawer = R"({
-  "name": "grouping-drawer", "group": "tests", "seed": 8,
-  "camera": {"target": [0.0, 0.0, 0.5], "elevation_deg": 50, "azimuth_deg": 0, "distance": 0.95, "up": [0, 0, 1]},
-  "furniture": [
-    {"name": "floor", "type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": [140, 138, 132]},
-    {"name": "cabinet", "type": "box", "position": [0, 0.55, 0.45], "size": [0.9, 0.6, 0.9], "material": [200, 190, 170]},
-    {"name": "drawer bottom", "type": "box", "position": [0, 0.0, 0.44], "size": [0.7, 0.5, 0.02], "material": [185, 175, 155]},
-    {"name": "drawer side", "type": "box", "position": [-0.345, 0.0, 0.52], "size": [0.015, 0.5, 0.14], "material": [185, 175, 155]},
-    {"name": "drawer side", "type": "box", "position": [0.345, 0.0, 0.52], "size": [0.015, 0.5, 0.14], "material": [185, 175, 155]},
-    {"name": "drawer front", "type": "box", "position": [0, -0.26, 0.53], "size": [0.78, 0.02, 0.2], "material": [200, 190, 170]}
-  ],
-  "objects": [
-    {"name": "BOX", "pose": {"position": [-0.15, 0.05, 0.45], "yaw_deg": 15},
-     "primitives": [{"type": "box", "position": [0, 0, 0.05], "size": [0.12, 0.08, 0.10], "material": [40, 110, 190]}]},
-    {"name": "CAN", "pose": {"position": [0.15, 0.05, 0.45], "yaw_deg": 0},
-     "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [190, 50, 40]}]}
-  ]
-})";
-
-/// A book (22 x 24 cm, 2.5 cm thick) standing upright on the table next to a can: nearly one
-/// upright plane on the support, like a panel, but shorter than one.
-const char* kStandingBook = R"({
-  "name": "grouping-standing-book", "group": "tests", "seed": 9,
-  "camera": {"target": [0.0, 0.0, 0.80], "elevation_deg": 35, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
-  "furniture": [
-    {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [170, 160, 150]}
-  ],
-  "objects": [
-    {"name": "BOOK", "pose": {"position": [-0.08, 0.05, 0.75], "yaw_deg": 0},
-     "primitives": [{"type": "box", "position": [0, 0, 0.12], "size": [0.22, 0.025, 0.24], "material": [150, 40, 60]}]},
-    {"name": "CAN", "pose": {"position": [0.15, -0.05, 0.75], "yaw_deg": 0},
-     "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [40, 150, 60]}]}
-  ]
-})";
-
-/// Object candidates of a segmentation.
-int objectCount(const Segmentation& s) {
-  int n = 0;
-  for (const auto& seg : s.segments) n += seg.kind == SegmentKind::Object;
-  return n;
-}
-
 /// Per ground-truth object: the predicted label covering most of it and that share.
 std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const Scan& scan, const std::vector<std::uint32_t>& pred) {
   return test::dominantLabels(scan.groundTruthObjects(), pred);
@@ -182,39 +138,6 @@ class TestGrouping : public QObject {
     QVERIFY(dom.at(1).first != dom.at(2).first);
     QVERIFY2(dom.at(1).second >= 0.8 && dom.at(2).second >= 0.8,
              qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
-  }
-
-  /// The drawer's sides are furniture panels, not objects: with the panel rule the two objects
-  /// inside are the only candidates; without it the sides come back as two more.
-  void drawerSidesAreBackground() {
-    const Scan scan = render(kDrawer);
-    const auto& s = SegmenterRegistry::instance().get("grouping");
-    const auto seg = s.segment(scan, s.defaults());
-    const auto dom = dominantLabels(scan, seg.labels);
-    QCOMPARE(dom.size(), std::size_t(2));
-    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
-    QVERIFY2(dom.at(1).second >= 0.8 && dom.at(2).second >= 0.8,
-             qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
-    QCOMPARE(objectCount(seg), 2);
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "panel_inliers=0");
-    const auto without = s.segment(scan, off);
-    QCOMPARE(objectCount(without), 4);
-  }
-
-  /// A standing book is nearly one upright plane on the support too; it is shorter than a panel
-  /// and stays an object (with no length limit it would be background).
-  void standingBookStaysAnObject() {
-    const Scan scan = render(kStandingBook);
-    const auto& s = SegmenterRegistry::instance().get("grouping");
-    const auto seg = s.segment(scan, s.defaults());
-    const auto dom = dominantLabels(scan, seg.labels);
-    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
-    QVERIFY2(dom.at(1).second >= 0.8, qPrintable(QString("book share %1").arg(dom.at(1).second)));
-    QCOMPARE(objectCount(seg), 2);
-    ParameterSet any_length = s.defaults();
-    any_length.assign(s.schema(), "panel_min_length=0");
-    QCOMPARE(objectCount(s.segment(scan, any_length)), 1);
   }
 
   void agreementPrefersTheRightSegmentation() {

@@ -1,0 +1,57 @@
+#include "core/segmentation/furniture_panels.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "core/geometry/moments.h"
+#include "core/geometry/plane.h"
+
+namespace rasor {
+
+bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
+                      const PanelRule& rule) {
+  if (rule.inliers <= 0 || idx.size() < 3 || supports.empty()) return false;
+  if (majorLength(cloud, idx) < rule.min_length) return false;
+  // Least squares, then twice on the voxels within the band of the last plane.
+  Eigen::Vector4f plane = fitPlaneLeastSquares(cloud, idx);
+  std::vector<int> in;
+  auto collect = [&] {
+    in.clear();
+    for (int i : idx)
+      if (std::abs(plane.head<3>().dot(cloud.points[i].getVector3fMap()) + plane[3]) <= kPanelBand) in.push_back(i);
+  };
+  for (int round = 0; round < 2; ++round) {
+    collect();
+    if (in.size() < 3) return false;
+    plane = fitPlaneLeastSquares(cloud, in);
+  }
+  collect();
+  if (double(in.size()) < rule.inliers * double(idx.size())) return false;
+  for (const Eigen::Vector4f& s : supports) {
+    if (std::abs(plane.head<3>().dot(s.head<3>())) > kPanelPerpendicular) continue;
+    for (int i : idx)
+      if (std::abs(s.head<3>().dot(cloud.points[i].getVector3fMap()) + s[3]) <= kPanelBand) return true;
+  }
+  return false;
+}
+
+std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments) {
+  std::vector<Eigen::Vector4f> planes;
+  for (const auto& s : segments)
+    if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) planes.push_back(fitPlaneLeastSquares(cloud, s.voxels));
+  return planes;
+}
+
+int applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments) {
+  if (rule.inliers <= 0) return 0;
+  const std::vector<Eigen::Vector4f> supports = supportPlanes(cloud, segments);
+  int changed = 0;
+  for (auto& s : segments)
+    if (s.kind == SegmentKind::Object && isFurniturePanel(cloud, s.voxels, supports, rule)) {
+      s.kind = SegmentKind::Background;
+      ++changed;
+    }
+  return changed;
+}
+
+}  // namespace rasor

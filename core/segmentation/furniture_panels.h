@@ -1,0 +1,67 @@
+#pragma once
+/// Furniture panels, shared by every algorithm: the side of a drawer, an open box or a shelf, a
+/// cabinet front or a screen is one plane standing perpendicular on a support. Algorithms cut it
+/// from its neighbours at the concave corners, exactly as they cut two touching boxes, and it then
+/// passes for an object. Objects show a second face (their top, seen from above) or bend. The two
+/// parameters are declared once here and bound into each algorithm's set, like the object limits
+/// (object_limits.h).
+///
+/// A candidate is a panel when
+///  - at least `inliers` of its voxels lie within kPanelBand of one plane (fitted by least
+///    squares, then refitted twice on the voxels within the band, so a strip of floor or rim
+///    joined to the panel does not tilt it),
+///  - it is at least `min_length` long (majorLength): a book or a board standing on the table is
+///    shorter and stays an object,
+///  - and that plane is perpendicular (|cos| <= kPanelPerpendicular) to one of the support planes,
+///    which one of its voxels touches (within kPanelBand).
+/// Measured (24 Dec): of the object candidates at least 0.3 m long on mOSD learn, at most 81 % of
+/// the voxels lie in the band; the drawer and box sides of the generated scenes, 92 % and more.
+/// No "up" is used: in some scenes the largest support is a cabinet front or a wall.
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/common/point_types.h"
+#include "core/params/binding.h"
+#include "core/segmentation/segmenter.h"
+
+namespace rasor {
+
+/// Distance to the panel's plane, and to a support plane for touching it (m): the inlier band of
+/// grouping's support planes.
+constexpr float kPanelBand = 0.015f;
+/// A panel's plane and the support's: |cos| of their normals at most this (about 17 deg off perpendicular).
+constexpr double kPanelPerpendicular = 0.3;
+
+struct PanelRule {
+  double inliers = 0;      ///< fraction of voxels within kPanelBand of the plane; 0 = off
+  float min_length = 0.f;  ///< m (majorLength)
+};
+
+/// Declares `panel_inliers` and `panel_min_length` for the PanelRule member `rule`.
+template <typename Config>
+ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule Config::*rule) {
+  return b
+      .number([rule](Config& c) -> double& { return (c.*rule).inliers; }, "panel_inliers", "Panel flatness", "", 0, 1,
+              0.01, 0.9,
+              "An object candidate with at least this fraction of its voxels within 1.5 cm of one plane that stands "
+              "perpendicular on a support is a furniture panel (the side of a drawer, box or shelf; a cabinet front), "
+              "not an object; 0 turns it off.")
+      .number([rule](Config& c) -> float& { return (c.*rule).min_length; }, "panel_min_length", "Panel length", "m", 0,
+              2, 0.01, 0.3,
+              "Panels are at least this long, longer than the face of a book or a board standing on the table, which "
+              "stays an object.");
+}
+
+/// True when the voxel set `idx` of `cloud` is a panel on one of `supports` (planes
+/// ax + by + cz + d = 0 with unit normals).
+bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
+                      const PanelRule& rule);
+
+/// Least-squares planes of the Support segments of `segments` (those with at least 3 voxels).
+std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments);
+
+/// Turns every Object segment that is a panel on one of the Support segments' planes into
+/// Background; returns how many.
+int applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments);
+
+}  // namespace rasor
