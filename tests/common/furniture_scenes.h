@@ -6,6 +6,7 @@
 
 #include "core/io/scan.h"
 #include "core/segmentation/segmentation.h"
+#include "common/table_scene.h"
 #include "core/synth/virtual_kinect.h"
 
 namespace rasor::test {
@@ -31,21 +32,16 @@ inline const char* kDrawer = R"({
   ]
 })";
 
-/// A book (22 x 24 cm, 2.5 cm thick) standing upright on the table next to a can: nearly one
-/// upright plane on the support, like a panel, but shorter than one.
-inline const char* kStandingBook = R"({
-  "name": "grouping-standing-book", "group": "tests", "seed": 9,
-  "camera": {"target": [0.0, 0.0, 0.80], "elevation_deg": 35, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
-  "furniture": [
-    {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [170, 160, 150]}
-  ],
-  "objects": [
-    {"name": "BOOK", "pose": {"position": [-0.08, 0.05, 0.75], "yaw_deg": 0},
-     "primitives": [{"type": "box", "position": [0, 0, 0.12], "size": [0.22, 0.025, 0.24], "material": [150, 40, 60]}]},
-    {"name": "CAN", "pose": {"position": [0.15, -0.05, 0.75], "yaw_deg": 0},
-     "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [40, 150, 60]}]}
-  ]
-})";
+/// A book (22 x 24 cm, 2.5 cm thick) standing upright on the test table next to a can: nearly
+/// one upright plane on the support, like a panel, but shorter than one.
+inline Scan standingBookScan(const char* source) {
+  return renderOnTable("standing-book", R"([
+      {"name": "BOOK", "pose": {"position": [-0.08, 0.05, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.12], "size": [0.22, 0.025, 0.24], "material": [150, 40, 60]}]},
+      {"name": "CAN", "pose": {"position": [0.15, -0.05, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [40, 150, 60]}]}])",
+                       source, 7);
+}
 
 /// One scan of a scene description (index 0, noise seed 7).
 inline Scan renderScene(const char* json, const char* source) {

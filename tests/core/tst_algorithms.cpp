@@ -158,7 +158,7 @@ class TestAlgorithms : public QObject {
   void standingBookStaysAnObject() {
     QFETCH(QString, name);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
-    const Scan scan = test::renderScene(test::kStandingBook, "tst_algorithms");
+    const Scan scan = test::standingBookScan("tst_algorithms");
     const auto seg = s.segment(scan, s.defaults(), nullptr);
     const auto dom = test::dominantLabels(scan.groundTruthObjects(), seg.labels);
     QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);

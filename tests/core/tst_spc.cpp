@@ -63,6 +63,22 @@ Eigen::MatrixXd inFeatureOrder(const Block& b, const Eigen::MatrixXd& v) {
   return out;
 }
 
+/// The Nystrom matrix W-hat = [A B; B^T B^T A^-1 B] of a block, built densely from the kernel
+/// (A with `ridge` on its diagonal, as the block factorised it), in block order.
+Eigen::MatrixXd explicitWhat(const Features& f, const KernelParams& kp, const Block& b, double ridge = 0) {
+  const int n = static_cast<int>(b.size()), m = nystromSampleCount(b);
+  const Kernel kernel(f, kp);
+  Eigen::MatrixXd a(m, m), bm(m, n - m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) a(i, j) = kernel(b.points()[i], b.points()[j]);
+    for (int j = m; j < n; ++j) bm(i, j - m) = kernel(b.points()[i], b.points()[j]);
+  }
+  a.diagonal().array() += ridge;
+  Eigen::MatrixXd what(n, n);
+  what << a, bm, bm.transpose(), bm.transpose() * a.ldlt().solve(bm);
+  return what;
+}
+
 PointT pt(float x, float y, float z, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
   PointT p;
   p.x = x; p.y = y; p.z = z; p.r = r; p.g = g; p.b = b; p.a = 255;
@@ -192,14 +208,7 @@ class TestSpc : public QObject {
     const Block& b = *g.blocks[0];
     const int n = static_cast<int>(b.size()), m = nystromSampleCount(b);
     QCOMPARE(m, 90);
-    const Kernel kernel(f, kp);
-    Eigen::MatrixXd a(m, m), bm(m, n - m);
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) a(i, j) = kernel(b.points()[i], b.points()[j]);
-      for (int j = m; j < n; ++j) bm(i, j - m) = kernel(b.points()[i], b.points()[j]);
-    }
-    Eigen::MatrixXd what(n, n);
-    what << a, bm, bm.transpose(), bm.transpose() * a.ldlt().solve(bm);
+    const Eigen::MatrixXd what = explicitWhat(f, kp, b);
     const Eigen::VectorXd d = what * Eigen::VectorXd::Ones(n);
     QVERIFY((b.degrees() - d).cwiseAbs().maxCoeff() < 1e-8 * d.maxCoeff());
     const auto dense = denseNormalised(what);
@@ -240,15 +249,7 @@ class TestSpc : public QObject {
     const Block& b = *g.blocks[0];
     const int n = static_cast<int>(b.size()), m = nystromSampleCount(b);
     QCOMPARE(m, 150);
-    const Kernel kernel(f, kp);
-    Eigen::MatrixXd a(m, m), bm(m, n - m);
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) a(i, j) = kernel(b.points()[i], b.points()[j]);
-      for (int j = m; j < n; ++j) bm(i, j - m) = kernel(b.points()[i], b.points()[j]);
-    }
-    for (int i = 0; i < m; ++i) a(i, i) += g.ridge;
-    Eigen::MatrixXd what(n, n);
-    what << a, bm, bm.transpose(), bm.transpose() * a.ldlt().solve(bm);
+    const Eigen::MatrixXd what = explicitWhat(f, kp, b, g.ridge);
     const auto dense = denseNormalised(what);
     const int k = 4;
     const Spectrum s = b.leading(k);
