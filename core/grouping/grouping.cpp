@@ -142,6 +142,8 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
     ParameterBinding<G> b;
     b.number(&G::stop_probability, "stop_probability", "Stopping probability", "", 0.01, 0.99, 0.01, 0.5,
              "Patches are joined while the contact-weighted evidence P(same) - this is positive between two groups.")
+        .number(&G::resplit_stop, "resplit_stop", "Oversized-group stop", "", 0, 0.99, 0.01, 0.75,
+                "A group larger or longer than any object (the object limits) is cut again, joining only patches with P(same) above this (odds 3 : 1 instead of 1 : 1), and its pieces are judged again; at or below the stopping probability it is off.")
         .number(&G::min_object_size, "min_object_size", "Minimum object size", "voxels", 1, 100000, 1, 40,
                 "Smaller groups join the neighbouring object with the most evidence, or are dropped.");
     bindObjectLimits(b, &G::limits)
@@ -443,19 +445,49 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     result.diagnostics.planes.push_back(d);
   }
   int objects = 0;
+  auto classify = [&](const std::vector<int>& set, bool round) {
+    const int on = round ? 0 : onSupport(set);
+    if (!g.support_planes.empty() && on >= support_fraction * double(set.size())) return SegmentKind::Support;
+    if (static_cast<int>(set.size()) < min_object) return SegmentKind::Background;
+    if (exceedsObjectLimits(cloud, set, gp.limits)) return SegmentKind::Background;
+    if (isFurniturePanel(cloud, set, g.support_planes, gp.panels)) return SegmentKind::Background;
+    return SegmentKind::Object;
+  };
   for (auto& set : sets) {
     if (set.empty()) continue;
     std::sort(set.begin(), set.end());
-    SegmentKind kind = SegmentKind::Object;
-    const int on = round_object[&set - sets.data()] ? 0 : onSupport(set);
-    if (!g.support_planes.empty() && on >= support_fraction * double(set.size()))
-      kind = SegmentKind::Support;
-    else if (static_cast<int>(set.size()) < min_object)
-      kind = SegmentKind::Background;
-    else if (exceedsObjectLimits(cloud, set, gp.limits))
-      kind = SegmentKind::Background;
-    else if (isFurniturePanel(cloud, set, g.support_planes, gp.panels))
-      kind = SegmentKind::Background;
+    const bool round = round_object[&set - sets.data()];
+    SegmentKind kind = classify(set, round);
+    if (gp.resplit_stop > gp.stop_probability && kind == SegmentKind::Background &&
+        exceedsObjectLimits(cloud, set, gp.limits)) {
+      // Larger than any object: some of its joins were wrong (an object standing on a couch
+      // seat, in a box, on a shelf board's edge). Its patches are contracted again, joining only
+      // on stronger evidence, and every piece is judged like any group.
+      std::vector<char> in(m, 0);
+      for (int i : set)
+        if (g.voxel_patch[i] >= 0) in[g.voxel_patch[i]] = 1;
+      std::vector<PatchPair> sub;
+      std::vector<double> sub_w, sub_p;
+      for (std::size_t k = 0; k < g.pairs.size(); ++k)
+        if (in[g.pairs[k].a] && in[g.pairs[k].b]) {
+          sub.push_back(g.pairs[k]);
+          sub_w.push_back(g.weights[k]);
+          sub_p.push_back(prob[k]);
+        }
+      const std::vector<int> r = contract(m, sub, sub_w, sub_p, gp.resplit_stop);
+      std::map<int, std::vector<int>> pieces;
+      for (int i : set) pieces[g.voxel_patch[i] >= 0 ? r[g.voxel_patch[i]] : -1].push_back(i);
+      if (pieces.size() > 1) {
+        for (auto& [root_id, piece] : pieces) {
+          const SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false);
+          objects += k == SegmentKind::Object;
+          voxel_sets.push_back(std::move(piece));
+          kinds.push_back(k);
+        }
+        set.clear();
+        continue;
+      }
+    }
     objects += kind == SegmentKind::Object;
     voxel_sets.push_back(std::move(set));
     kinds.push_back(kind);

@@ -88,6 +88,7 @@ Model fitModel(const PairSetRef& pairs, const TrainOptions& options, ProgressSin
 /// The grouping step's own parameters (after the patches), declared once in groupingBinding().
 struct GroupingParams {
   double stop_probability;  ///< joining stops when the weighted evidence P(same) - this is not positive
+  double resplit_stop;      ///< oversized groups are contracted again with this stop (off at or below stop_probability)
   int min_object_size;      ///< smaller groups join a neighbour or are dropped (voxels)
   ObjectLimits limits;      ///< larger or longer groups are background (core/segmentation/object_limits.h)
   double support_fraction;  ///< fraction of voxels near a support plane that makes a group support

@@ -9,8 +9,11 @@
 
 #include "common/dominant_labels.h"
 #include "common/testdata.h"
+#include "core/common/build_info.h"
 #include "core/common/error.h"
 #include "core/grouping/grouping.h"
+#include "core/io/scene.h"
+#include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
 #include "core/synth/virtual_kinect.h"
 
@@ -138,6 +141,23 @@ class TestGrouping : public QObject {
     QVERIFY(dom.at(1).first != dom.at(2).first);
     QVERIFY2(dom.at(1).second >= 0.8 && dom.at(2).second >= 0.8,
              qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
+  }
+
+  /// A group larger than any object is cut again on stronger evidence: in the library's box-4
+  /// (four objects in an open cardboard box), objects joined to the box's bottom and walls come
+  /// out as objects of their own.
+  void oversizedGroupsAreCutAgain() {
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/box/box-4.json", 1);
+    const Scan scan = scene.scan(0);
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto gt = scan.groundTruthObjects();
+    const auto seg = s.segment(scan, s.defaults());
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "resplit_stop=0");
+    const auto once = s.segment(scan, off);
+    const double f = evaluateSegmentation(gt, seg.labels, seg.width, seg.height).overlap_f;
+    const double f_once = evaluateSegmentation(gt, once.labels, once.width, once.height).overlap_f;
+    QVERIFY2(f >= 0.95 && f > f_once + 0.05, qPrintable(QString("F %1, without cutting again %2").arg(f).arg(f_once)));
   }
 
   void agreementPrefersTheRightSegmentation() {
