@@ -13,42 +13,9 @@ namespace rasor {
 
 namespace {
 
-/// Point count, first and second moments of a set of points relative to a reference point.
-/// Kept relative to each voxel's own position: a 2 cm patch 1 m from the sensor would lose its
-/// flatness to cancellation in float with global coordinates.
-struct LocalMoments {
-  float n = 0;
-  Eigen::Vector3f s{0, 0, 0};
-  float xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
-
-  /// Adds `o`, whose reference lies at `d` from this one.
-  void addShifted(const LocalMoments& o, const Eigen::Vector3f& d) {
-    n += o.n;
-    s += o.s + o.n * d;
-    xx += o.xx + 2 * o.s.x() * d.x() + o.n * d.x() * d.x();
-    yy += o.yy + 2 * o.s.y() * d.y() + o.n * d.y() * d.y();
-    zz += o.zz + 2 * o.s.z() * d.z() + o.n * d.z() * d.z();
-    xy += o.xy + o.s.x() * d.y() + o.s.y() * d.x() + o.n * d.x() * d.y();
-    xz += o.xz + o.s.x() * d.z() + o.s.z() * d.x() + o.n * d.x() * d.z();
-    yz += o.yz + o.s.y() * d.z() + o.s.z() * d.y() + o.n * d.y() * d.z();
-  }
-  void addPoint(const Eigen::Vector3f& d) {
-    n += 1;
-    s += d;
-    xx += d.x() * d.x(), xy += d.x() * d.y(), xz += d.x() * d.z();
-    yy += d.y() * d.y(), yz += d.y() * d.z(), zz += d.z() * d.z();
-  }
-};
-
-/// Smallest-variance direction of `m`, facing the sensor at the origin from `p`; zero when the
-/// points do not span a plane.
-Eigen::Vector3f planeNormal(const LocalMoments& m, const Eigen::Vector3f& p) {
-  if (m.n < 3) return Eigen::Vector3f::Zero();
-  const float inv = 1.f / m.n;
-  const Eigen::Vector3f mean = m.s * inv;
-  Eigen::Matrix3f cov;
-  cov << m.xx * inv, m.xy * inv, m.xz * inv, m.xy * inv, m.yy * inv, m.yz * inv, m.xz * inv, m.yz * inv, m.zz * inv;
-  cov -= mean * mean.transpose();
+/// Smallest-variance direction of the covariance `cov`, facing the sensor at the origin from `p`;
+/// zero when the points do not span a plane.
+Eigen::Vector3f planeNormalOf(const Eigen::Matrix3f& cov, const Eigen::Vector3f& p) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
   es.computeDirect(cov);
   // A line or a point has two vanishing eigenvalues: no plane.
@@ -122,29 +89,55 @@ VoxelAdjacency buildAdjacency(const Cloud& cloud, const CellIndex& grid) {
 /// only voxels of the voxel's own supervoxel count (PCL's refinement).
 std::vector<Eigen::Vector3f> voxelNormals(const VoxelAdjacency& a, const std::vector<std::int32_t>* owner) {
   const int n = static_cast<int>(a.size());
-  std::vector<LocalMoments> box(n);
   std::vector<Eigen::Vector3f> normals(n);
+  if (n == 0) return normals;
+  // Sums in double about one reference point (the first voxel): a neighbourhood's moments are
+  // then plain sums of its members' box sums, with no shift per term, and double keeps a 2 cm
+  // patch's spread exact at a metre from the reference.
+  const Eigen::Vector3d ref = a.xyz[0].cast<double>();
+  struct Sums {
+    double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+    void add(const Eigen::Vector3d& d) {
+      n += 1, x += d.x(), y += d.y(), z += d.z();
+      xx += d.x() * d.x(), xy += d.x() * d.y(), xz += d.x() * d.z();
+      yy += d.y() * d.y(), yz += d.y() * d.z(), zz += d.z() * d.z();
+    }
+    void add(const Sums& o) {
+      n += o.n, x += o.x, y += o.y, z += o.z;
+      xx += o.xx, xy += o.xy, xz += o.xz, yy += o.yy, yz += o.yz, zz += o.zz;
+    }
+  };
+  std::vector<Eigen::Vector3d> rel(n);
+  for (int v = 0; v < n; ++v) rel[v] = a.xyz[v].cast<double>() - ref;
   auto same = [&](int v, std::uint32_t q) { return !owner || (*owner)[q] == (*owner)[v]; };
-  {
-    for (int v = 0; v < n; ++v) {
-      LocalMoments m;
-      m.addPoint(Eigen::Vector3f::Zero());
-      for (std::uint32_t k = a.start[v]; k < a.start[v + 1]; ++k) {
-        const std::uint32_t q = a.neighbours[k];
-        if (same(v, q)) m.addPoint(a.xyz[q] - a.xyz[v]);
-      }
-      box[v] = m;
+  std::vector<Sums> box(n);
+  for (int v = 0; v < n; ++v) {
+    Sums m;
+    m.add(rel[v]);
+    for (std::uint32_t k = a.start[v]; k < a.start[v + 1]; ++k) {
+      const std::uint32_t q = a.neighbours[k];
+      if (same(v, q)) m.add(rel[q]);
     }
-    for (int v = 0; v < n; ++v) {
-      LocalMoments m = box[v];  // B(v), the term of v as its own neighbour
-      m.addPoint(Eigen::Vector3f::Zero());  // M(v)
-      m.addShifted(box[v], Eigen::Vector3f::Zero());
-      for (std::uint32_t k = a.start[v]; k < a.start[v + 1]; ++k) {
-        const std::uint32_t q = a.neighbours[k];
-        if (same(v, q)) m.addShifted(box[q], a.xyz[q] - a.xyz[v]);
-      }
-      normals[v] = planeNormal(m, a.xyz[v]);
+    box[v] = m;
+  }
+  for (int v = 0; v < n; ++v) {
+    Sums m = box[v];  // B(v), the term of v as its own neighbour
+    m.add(rel[v]);    // M(v)
+    m.add(box[v]);
+    for (std::uint32_t k = a.start[v]; k < a.start[v + 1]; ++k) {
+      const std::uint32_t q = a.neighbours[k];
+      if (same(v, q)) m.add(box[q]);
     }
+    if (m.n < 3) {
+      normals[v] = Eigen::Vector3f::Zero();
+      continue;
+    }
+    const double inv = 1.0 / m.n;
+    const Eigen::Vector3d mean(m.x * inv, m.y * inv, m.z * inv);
+    Eigen::Matrix3d cov;
+    cov << m.xx * inv, m.xy * inv, m.xz * inv, m.xy * inv, m.yy * inv, m.yz * inv, m.xz * inv, m.yz * inv, m.zz * inv;
+    cov -= mean * mean.transpose();
+    normals[v] = planeNormalOf(cov.cast<float>(), a.xyz[v]);
   }
   return normals;
 }
