@@ -7,10 +7,14 @@
 #include <QJsonObject>
 #include <QtTest>
 
+#include <QDir>
+#include <QFile>
+
 #include <cmath>
 
 #include "common/cli_runner.h"
 #include "common/testdata.h"
+#include "core/common/build_info.h"
 
 using namespace rasor::test;
 
@@ -64,6 +68,33 @@ class TestCliCrossval : public QObject {
     const QJsonObject cj = QJsonDocument::fromJson(c.readAll()).object();
     QCOMPARE(cj["format"].toString(), QString("rasor-auto-chooser"));
     QCOMPARE(cj["candidates"].toArray().size(), 3);
+  }
+
+  /// --scenes: every method's F on the generated scans is in the report, one per scan, and the
+  /// scenes figure is their mean (one scene, two scans here).
+  void scenesReportEveryScan() {
+    RASOR_REQUIRE_DATA("mosd/learn/learn44.pcd");
+    const QString dir = QString::fromStdString(outputPath("crossval-scenes"));
+    QDir(dir).removeRecursively();
+    QVERIFY(QDir().mkpath(dir + "/tabletop"));
+    QVERIFY(QFile::copy(QString::fromStdString(rasor::sourceDir() + "/scenes/tabletop/default.json"), dir + "/tabletop/default.json"));
+    const QString json = QString::fromStdString(outputPath("crossval-scenes.json"));
+    const Run r = cli({"crossval", "--input", dataRoot() + "/mosd/learn", "--per-category", "1", "--methods", "euclidean,cbs",
+                       "--scenes", "--scenes-dir", dir, "--scene-scans", "2", "--jobs", "2", "--out", json});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QFile f(json);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QJsonObject report = QJsonDocument::fromJson(f.readAll()).object();
+    QCOMPARE(report["scene_scans"].toInt(), 2);
+    QCOMPARE(report["generated_scans"].toArray().size(), 2);
+    for (const auto& mv : report["methods"].toArray()) {
+      const QJsonObject scenes = mv.toObject()["scenes"].toObject();
+      const QJsonArray per_scan = scenes["per_scan"].toArray();
+      QCOMPARE(per_scan.size(), 2);
+      const double mean = (per_scan[0].toDouble() + per_scan[1].toDouble()) / 2;
+      QVERIFY(per_scan[0].toDouble() > 0.5);  // the default tabletop is easy for both
+      QVERIFY(std::abs(scenes["overlap_f"].toDouble() - mean) < 1e-9);
+    }
   }
 
   void badOptionsGiveClearErrors() {
