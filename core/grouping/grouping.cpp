@@ -444,13 +444,16 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     d.height = -g.support_planes[s][3];
     result.diagnostics.planes.push_back(d);
   }
-  int objects = 0;
+  int objects = 0, panels = 0, recut = 0;
   auto classify = [&](const std::vector<int>& set, bool round) {
     const int on = round ? 0 : onSupport(set);
     if (!g.support_planes.empty() && on >= support_fraction * double(set.size())) return SegmentKind::Support;
     if (static_cast<int>(set.size()) < min_object) return SegmentKind::Background;
     if (exceedsObjectLimits(cloud, set, gp.limits)) return SegmentKind::Background;
-    if (isFurniturePanel(cloud, set, g.support_planes, gp.panels)) return SegmentKind::Background;
+    if (isFurniturePanel(cloud, set, g.support_planes, gp.panels)) {
+      ++panels;
+      return SegmentKind::Background;
+    }
     return SegmentKind::Object;
   };
   for (auto& set : sets) {
@@ -478,6 +481,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       std::map<int, std::vector<int>> pieces;
       for (int i : set) pieces[g.voxel_patch[i] >= 0 ? r[g.voxel_patch[i]] : -1].push_back(i);
       if (pieces.size() > 1) {
+        ++recut;
         for (auto& [root_id, piece] : pieces) {
           const SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false);
           objects += k == SegmentKind::Object;
@@ -506,6 +510,9 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(occluded) + " across occlusions), " +
                                      std::to_string(g.support_voxels.size()) + " support planes, " +
                                      std::to_string(objects) + " object candidates; model " + model.backend());
+  if (panels || recut)
+    result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels as background, " + std::to_string(recut) +
+                                       " oversized groups cut again");
   result.finalizeLabels(scan.cloud->size());
   result.addTiming("labels", sw.lap());
   if (evidence) {
