@@ -743,7 +743,6 @@ VoxelSegments finalSegments(const Cloud& cloud, const CbsConfig& c, Pieces& p) {
     if (k == SegmentKind::Object && exceedsObjectLimits(cloud, p.segs[s], c.limits)) k = SegmentKind::Background;
     out.push_back({std::move(p.segs[s]), k});
   }
-  applyPanelRule(cloud, c.panels, out);
   return out;
 }
 
@@ -859,6 +858,7 @@ VoxelSegments CbsSegmenter::segmentVoxels(VoxelFrame& frame, const CbsConfig& co
   frame.stage("convex", 0.9);
 
   VoxelSegments out = finalSegments(cloud, c, pieces);
+  applyPanelRule(cloud, c.panels, out, frame.diagnostics);
   frame.diagnostics.notes.push_back(
       std::to_string(regions) + " regions grown, " + std::to_string(grown_segments) + " segments after merging, " +
       std::to_string(pool_size) + " voxels pooled, " + std::to_string(supports.size()) + " support planes, " +

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <string>
 
 #include "core/geometry/moments.h"
 #include "core/geometry/plane.h"
@@ -52,6 +53,11 @@ int applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& seg
       ++changed;
     }
   return changed;
+}
+
+void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics) {
+  if (const int n = applyPanelRule(cloud, rule, segments))
+    diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
 }
 
 }  // namespace rasor

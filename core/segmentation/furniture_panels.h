@@ -64,4 +64,8 @@ std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegmen
 /// Background; returns how many.
 int applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments);
 
+/// applyPanelRule, and when it turned any candidate into background, a note saying how many
+/// (the same words in every algorithm's diagnostics).
+void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics);
+
 }  // namespace rasor
