@@ -526,16 +526,18 @@ class NystromBlock : public Block {
     // densely (m close to n on a small cloud), factorising M fills in badly; then plain Lanczos
     // on C = L^-1 M L^-T with A's Cholesky factor (already there for the degrees), M only applied.
     const double per_row = static_cast<double>(a_.nonZeros()) / m_;
-    if (exact_) return exactLanczos(k, ncv, per_row, out);
-    if (!factor_ok_) return false;
+    if (!exact_ && !factor_ok_) return false;
     if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
-    const ScaledCholesky bop(llt_, s_samples_);
-    const SpMat& l = llt_.matrixL().nestedExpression();
+    const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
+                             std::to_string(static_cast<int>(per_row)) + (exact_ ? " exact" : "");
+    // The two forms of PlainOperator: an exact block's Abar itself (its eigenvectors are the
+    // block's), or the factored C with Q Q^T formed once (or Q itself beyond kGramMaxSamples).
+    const SpMat& l = exact_ ? abar_ : llt_.matrixL().nestedExpression();
     Gram g;
     SpMat q;
-    if (m_ <= kGramMaxSamples) {
+    if (!exact_ && m_ <= kGramMaxSamples) {
       g = gramOfQ();
-    } else {
+    } else if (!exact_) {
       // Q = P D^1/2 [Abar Bbar]: row i of the samples goes to P's position, scaled by 1 / s_i.
       std::vector<Triplet> tq;
       tq.reserve(static_cast<std::size_t>(abar_.nonZeros() + bbar_.nonZeros()));
@@ -547,102 +549,72 @@ class NystromBlock : public Block {
       q.resize(m_, m_ + static_cast<int>(bbar_.cols()));
       q.setFromTriplets(tq.begin(), tq.end());
     }
-    auto factored = [&](const Eigen::VectorXd* y1) {
+    auto makeOp = [&](const Eigen::VectorXd* y1) {
+      if (exact_) return PlainOperator(l, nullptr, y1);
       return g.perm ? PlainOperator(l, g, y1) : PlainOperator(l, &q, y1);
     };
-    const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
-                             std::to_string(static_cast<int>(per_row));
+    // C's eigenpairs as the block's: as they are (exact), or x = F^-T y mapped back (finishPlain).
+    auto finish = [&](const Spectra::SymEigsSolver<PlainOperator>& solver, Spectrum& s) {
+      if (exact_) {
+        s.values = solver.eigenvalues();
+        s.vectors = solver.eigenvectors();
+      } else {
+        finishPlain(solver, s);
+      }
+    };
     // When the degrees are W-hat's own (no ridge, none clamped) the trivial eigenpair is exact:
-    // v1 = D^1/2 1 / |D^1/2 1| with eigenvalue 1, in C's coordinates y1 = F^-1 v1 (samples' rows;
-    // Abar F^-T = F). Lanczos then runs on C - y1 y1^T for the other count - 1 pairs: the nearly
-    // double eigenvalue 1 of a nearly disconnected block, on which plain Lanczos crawls, is gone.
+    // v1 = D^1/2 1 / |D^1/2 1| with eigenvalue 1, in C's coordinates y1 = v1 (exact) or F^-1 v1
+    // (samples' rows; Abar F^-T = F). Lanczos then runs on C - y1 y1^T for the other count - 1
+    // pairs: the nearly double eigenvalue 1 of a nearly disconnected block, on which plain
+    // Lanczos crawls, is gone.
     if (ridge_ == 0 && clamped_ == 0 && k >= 2) {
       const Spectrum trivial = trivialSpectrum(degrees_);
-      const Eigen::VectorXd v1 = trivial.vectors.col(0).head(m_);
-      Eigen::VectorXd y1(m_);
-      bop.lower_triangular_solve(v1.data(), y1.data());
-      const double len = y1.norm();
+      Eigen::VectorXd y1 = trivial.vectors.col(0).head(m_);
+      if (!exact_) {
+        const ScaledCholesky bop(llt_, s_samples_);
+        const Eigen::VectorXd v1 = y1;
+        bop.lower_triangular_solve(v1.data(), y1.data());
+      }
+      const double len = exact_ ? 1.0 : y1.norm();
       if (len > 0 && std::isfinite(len)) {
-        y1 /= len;
+        if (!exact_) y1 /= len;
         const int kd = k - 1;
         const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
-        PlainOperator dop = factored(&y1);
-        Spectrum rest;
-        int ops = 0;
+        PlainOperator dop = makeOp(&y1);
+        Spectra::SymEigsSolver<PlainOperator> solver(dop, kd, ncvd);
+        // An exact block may start from the parent's Fiedler vector on it, without its trivial part.
+        Eigen::VectorXd x0;
+        if (exact_ && kd == 1 && start_.size() == m_) {
+          x0 = start_.cwiseProduct(degrees_.cwiseSqrt());
+          x0 -= y1.dot(x0) * y1;
+          if (!(x0.norm() > 1e-8 * std::max(1.0, start_.norm())) || !x0.allFinite()) x0.resize(0);
+        }
         // The trivial pair must be the largest; otherwise (an indefinite approximation) solve as is.
-        if (plainLanczos(dop, kd, ncvd, rest, ops) && rest.values[0] < 1.0) {
+        if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts, x0.size() ? &x0 : nullptr) &&
+            solver.eigenvalues()[0] < 1.0) {
+          Spectrum rest;
+          finish(solver, rest);
           out.values.resize(k);
           out.values[0] = 1.0;
           out.values.tail(kd) = rest.values;
           out.vectors.resize(static_cast<Eigen::Index>(points_.size()), k);
           out.vectors.col(0) = trivial.vectors.col(0);
           out.vectors.rightCols(kd) = rest.vectors;
-          note_ = form + " deflated ops=" + std::to_string(ops);
+          note_ = form + " deflated ops=" + std::to_string(solver.num_operations());
           return true;
         }
       }
     }
     // A nearly disconnected block has a nearly double eigenvalue 1, on which plain Lanczos
     // crawls; a few restarts decide, then shift-invert takes over.
-    PlainOperator op = factored(nullptr);
-    int ops = 0;
-    if (plainLanczos(op, k, ncv, out, ops)) {
-      note_ = form + " ops=" + std::to_string(ops);
-      return true;
-    }
-    return per_row > kShiftInvertMaxPerRow && shiftInvert(k, ncv, out);
-  }
-
-  /// lanczos() of an exact block: the same choice of solvers, on Abar itself (no factor, no
-  /// mapping back: Abar's eigenvectors are the block's).
-  bool exactLanczos(int k, int ncv, double per_row, Spectrum& out) const {
-    if (per_row <= kShiftInvertMaxPerRow && shiftInvert(k, ncv, out)) return true;
-    const std::string form = std::string("lanczos m=") + std::to_string(m_) + " nnz/row=" +
-                             std::to_string(static_cast<int>(per_row)) + " exact";
-    if (clamped_ == 0 && k >= 2) {
-      const Spectrum trivial = trivialSpectrum(degrees_);
-      const Eigen::VectorXd v1 = trivial.vectors.col(0);
-      const int kd = k - 1;
-      const int ncvd = std::min(m_, std::max(2 * kd + 1, kd + 20));
-      PlainOperator dop(abar_, nullptr, &v1);
-      Spectra::SymEigsSolver<PlainOperator> solver(dop, kd, ncvd);
-      // A start vector (the parent's Fiedler vector on this block) without its trivial part.
-      Eigen::VectorXd x0;
-      if (kd == 1 && start_.size() == m_) {
-        x0 = start_.cwiseProduct(degrees_.cwiseSqrt());
-        x0 -= v1.dot(x0) * v1;
-        if (!(x0.norm() > 1e-8 * std::max(1.0, start_.norm())) || !x0.allFinite()) x0.resize(0);
-      }
-      if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts, x0.size() ? &x0 : nullptr) &&
-          solver.eigenvalues()[0] < 1.0) {
-        out.values.resize(k);
-        out.values[0] = 1.0;
-        out.values.tail(kd) = solver.eigenvalues();
-        out.vectors.resize(m_, k);
-        out.vectors.col(0) = v1;
-        out.vectors.rightCols(kd) = solver.eigenvectors();
-        note_ = form + " deflated ops=" + std::to_string(solver.num_operations());
-        return true;
-      }
-    }
-    PlainOperator op(abar_, nullptr, nullptr);
+    PlainOperator op = makeOp(nullptr);
     Spectra::SymEigsSolver<PlainOperator> solver(op, k, ncv);
     if (runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts)) {
-      out.values = solver.eigenvalues();
-      out.vectors = solver.eigenvectors();
+      finish(solver, out);
       note_ = form + " ops=" + std::to_string(solver.num_operations());
       return true;
     }
     return per_row > kShiftInvertMaxPerRow && shiftInvert(k, ncv, out);
-  }
-
-  /// Plain Lanczos on C (`op`) for its `k` largest eigenpairs, mapped back to the block's points.
-  bool plainLanczos(PlainOperator& op, int k, int ncv, Spectrum& out, int& ops) const {
-    Spectra::SymEigsSolver<PlainOperator> solver(op, k, ncv);
-    const bool ok = runSolver(solver, Spectra::SortRule::LargestAlge, kPlainMaxRestarts);
-    ops = static_cast<int>(solver.num_operations());
-    if (ok) finishPlain(solver, out);
-    return ok;
   }
 
   /// Eigenpairs of a converged solver on C: x = F^-T y is A-orthonormal, V = [A x; B^T x] L^-1/2.
