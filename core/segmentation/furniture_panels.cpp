@@ -1,6 +1,7 @@
 #include "core/segmentation/furniture_panels.h"
 
 #include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <string>
 
@@ -12,7 +13,14 @@ namespace rasor {
 bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
                       const PanelRule& rule) {
   if (rule.inliers <= 0 || idx.size() < 3 || supports.empty()) return false;
-  if (majorLength(cloud, idx) < rule.min_length) return false;
+  {
+    // Extents along the two main axes, as majorLength measures the first.
+    const Moments m = momentsOf(cloud, idx);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(m.cov);
+    const auto extent = [&](int axis) { return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(axis)))); };
+    if (extent(2) < rule.min_length || extent(1) < rule.min_width) return false;
+  }
   // Least squares, then twice on the voxels within the band of the last plane.
   Eigen::Vector4f plane = fitPlaneLeastSquares(cloud, idx);
   std::vector<int> in;

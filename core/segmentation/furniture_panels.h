@@ -2,7 +2,7 @@
 /// Furniture panels, shared by every algorithm: the side of a drawer, an open box or a shelf, a
 /// cabinet front or a screen is one plane standing perpendicular on a support. Algorithms cut it
 /// from its neighbours at the concave corners, exactly as they cut two touching boxes, and it then
-/// passes for an object. Objects show a second face (their top, seen from above) or bend. The two
+/// passes for an object. Objects show a second face (their top, seen from above) or bend. The
 /// parameters are declared once here and bound into each algorithm's set, like the object limits
 /// (object_limits.h).
 ///
@@ -12,6 +12,9 @@
 ///    joined to the panel does not tilt it),
 ///  - it is at least `min_length` long (majorLength): a book or a board standing on the table is
 ///    shorter and stays an object,
+///  - and at least `min_width` across (the same measure along its second axis): a panel is a
+///    surface, not a band; the visible band of a can lying behind an occluder is nearly flat and
+///    0.3 m long, but 8 cm across (learn32),
 ///  - and that plane is perpendicular (|cos| <= kPanelPerpendicular) to one of the support planes,
 ///    which one of its voxels touches (within kPanelBand).
 /// Measured (24 Dec): of the object candidates at least 0.3 m long on mOSD learn, at most 81 % of
@@ -35,9 +38,10 @@ constexpr double kPanelPerpendicular = 0.3;
 struct PanelRule {
   double inliers = 0;      ///< fraction of voxels within kPanelBand of the plane; 0 = off
   float min_length = 0.f;  ///< m (majorLength)
+  float min_width = 0.f;   ///< m (the extent along the second axis, measured as majorLength)
 };
 
-/// Declares `panel_inliers` and `panel_min_length` for the PanelRule member `rule`.
+/// Declares `panel_inliers`, `panel_min_length` and `panel_min_width` for the PanelRule member `rule`.
 template <typename Config>
 ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule Config::*rule) {
   return b
@@ -49,7 +53,11 @@ ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule C
       .number([rule](Config& c) -> float& { return (c.*rule).min_length; }, "panel_min_length", "Panel length", "m", 0,
               2, 0.01, 0.3,
               "Panels are at least this long, longer than the face of a book or a board standing on the table, which "
-              "stays an object.");
+              "stays an object.")
+      .number([rule](Config& c) -> float& { return (c.*rule).min_width; }, "panel_min_width", "Panel width", "m", 0, 1,
+              0.01, 0.1,
+              "Panels are at least this wide across their length: a nearly flat band, such as the visible part of a "
+              "can lying behind another object, stays an object.");
 }
 
 /// True when the voxel set `idx` of `cloud` is a panel on one of `supports` (planes

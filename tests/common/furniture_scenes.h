@@ -43,6 +43,17 @@ inline Scan standingBookScan(const char* source) {
                        source, 7);
 }
 
+/// A bar (36 x 7 cm, 1.2 cm thick) standing on its long edge on the test table next to a can:
+/// nearly one upright plane on the support and longer than a panel, but a band, not a surface.
+inline Scan standingBarScan(const char* source) {
+  return renderOnTable("standing-bar", R"([
+      {"name": "BAR", "pose": {"position": [-0.05, 0.05, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.035], "size": [0.36, 0.012, 0.07], "material": [60, 90, 170]}]},
+      {"name": "CAN", "pose": {"position": [0.2, -0.08, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "cylinder", "position": [0, 0, 0.06], "radius": 0.035, "height": 0.12, "material": [40, 150, 60]}]}])",
+                       source, 7);
+}
+
 /// One scan of a scene description (index 0, noise seed 7).
 inline Scan renderScene(const char* json, const char* source) {
   return synth::renderScan(*synth::parseSceneDescription(nlohmann::json::parse(json), source), 0, 7);

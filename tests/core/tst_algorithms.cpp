@@ -111,7 +111,8 @@ class TestAlgorithms : public QObject {
   void sharedRulesAreOneDeclaration() {
     QFETCH(QString, name);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
-    const std::vector<const char*> keys{"max_object_size", "max_object_length", "panel_inliers", "panel_min_length"};
+    const std::vector<const char*> keys{"max_object_size", "max_object_length", "panel_inliers", "panel_min_length",
+                                        "panel_min_width"};
     if (name == "euclidean" || name == "auto") {
       for (const char* key : keys) QVERIFY2(!s.schema().find(key), key);
       return;
@@ -149,24 +150,32 @@ class TestAlgorithms : public QObject {
     QCOMPARE(test::objectCount(s.segment(scan, off, nullptr)), 4);
   }
 
-  /// Known answer: a book standing on the table is nearly one plane on the support too, but
-  /// shorter than a panel, and stays an object; with no length limit it would be background.
-  void standingBookStaysAnObject_data() {
+  /// Known answer: flat objects standing on the table are nearly one plane on the support too,
+  /// and stay objects: a book is shorter than a panel, a bar narrower. Without that limit each
+  /// would be background.
+  void flatObjectsStayObjects_data() {
     QTest::addColumn<QString>("name");
-    for (const char* n : {"cbs", "sci", "lccp", "grouping"}) QTest::newRow(n) << QString(n);
+    QTest::addColumn<QString>("object");
+    QTest::addColumn<QString>("lifted");
+    for (const char* n : {"cbs", "sci", "lccp", "grouping"}) {
+      QTest::newRow((std::string(n) + " book").c_str()) << QString(n) << "book" << "panel_min_length=0";
+      QTest::newRow((std::string(n) + " bar").c_str()) << QString(n) << "bar" << "panel_min_width=0";
+    }
   }
-  void standingBookStaysAnObject() {
+  void flatObjectsStayObjects() {
     QFETCH(QString, name);
+    QFETCH(QString, object);
+    QFETCH(QString, lifted);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
-    const Scan scan = test::standingBookScan("tst_algorithms");
+    const Scan scan = object == "book" ? test::standingBookScan("tst_algorithms") : test::standingBarScan("tst_algorithms");
     const auto seg = s.segment(scan, s.defaults(), nullptr);
     const auto dom = test::dominantLabels(scan.groundTruthObjects(), seg.labels);
     QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
-    QVERIFY2(dom.at(1).second >= 0.8, qPrintable(QString("book share %1").arg(dom.at(1).second)));
+    QVERIFY2(dom.at(1).second >= 0.8, qPrintable(QString("%1 share %2").arg(object).arg(dom.at(1).second)));
     QCOMPARE(test::objectCount(seg), 2);
-    ParameterSet any_length = s.defaults();
-    any_length.assign(s.schema(), "panel_min_length=0");
-    QCOMPARE(test::objectCount(s.segment(scan, any_length, nullptr)), 1);
+    ParameterSet without = s.defaults();
+    without.assign(s.schema(), lifted.toStdString());
+    QCOMPARE(test::objectCount(s.segment(scan, without, nullptr)), 1);
   }
 
   /// Known answer: a long board behind the objects is background for every algorithm with the
