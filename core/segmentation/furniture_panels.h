@@ -17,8 +17,9 @@
 ///    0.3 m long, but 8 cm across (learn32),
 ///  - and that plane is perpendicular (|cos| <= kPanelPerpendicular) to one of the support planes,
 ///    which one of its voxels touches (within kPanelBand).
-/// Measured (24 Dec): of the object candidates at least 0.3 m long on mOSD learn, at most 81 % of
-/// the voxels lie in the band; the drawer and box sides of the generated scenes, 92 % and more.
+/// Measured (24 Dec): of the object candidates at least 0.3 m long and 0.1 m across on mOSD learn,
+/// at most 88 % of the voxels lie in the band (the five algorithms' candidates; 84 % for
+/// grouping's); grouping's drawer and box sides of the generated scenes, 96.7 % and more.
 /// No "up" is used: in some scenes the largest support is a cabinet front or a wall.
 #include <Eigen/Core>
 #include <vector>
