@@ -18,11 +18,15 @@ Moments momentsOf(const Cloud& cloud, const std::vector<int>& idx) {
   return m;
 }
 
-float majorLength(const Cloud& cloud, const std::vector<int>& idx) {
+Eigen::Vector3f axisExtents(const Cloud& cloud, const std::vector<int>& idx) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(momentsOf(cloud, idx).cov);
   // A uniform bar of length L has standard deviation L / sqrt(12).
-  return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(2))));
+  Eigen::Vector3f out;
+  for (int k = 0; k < 3; ++k) out[k] = static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(k))));
+  return out;
 }
+
+float majorLength(const Cloud& cloud, const std::vector<int>& idx) { return axisExtents(cloud, idx)[2]; }
 
 }  // namespace rasor

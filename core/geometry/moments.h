@@ -17,9 +17,12 @@ struct Moments {
 /// index order (two passes, so distant clouds lose no precision); zero for an empty set.
 Moments momentsOf(const Cloud& cloud, const std::vector<int>& idx);
 
-/// Extent (m) of a point subset along its main axis: the length of the uniform bar with the same
-/// largest spread, sqrt(12 x largest covariance eigenvalue). Every algorithm's "longer than any
-/// tabletop object" background rule measures segments with it; 0 for an empty set.
+/// Extents (m) of a point subset along its three main axes, smallest first: the lengths of the
+/// uniform bars with the same spreads, sqrt(12 x covariance eigenvalue). Zero for an empty set.
+Eigen::Vector3f axisExtents(const Cloud& cloud, const std::vector<int>& idx);
+
+/// Extent (m) along the main axis, axisExtents()(2). Every algorithm's "longer than any tabletop
+/// object" background rule measures segments with it.
 float majorLength(const Cloud& cloud, const std::vector<int>& idx);
 
 }  // namespace rasor

@@ -445,56 +445,63 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     result.diagnostics.planes.push_back(d);
   }
   int objects = 0, panels = 0, recut = 0;
-  auto classify = [&](const std::vector<int>& set, bool round) {
+  // `oversized` (when given) tells that the object limits made the group background.
+  auto classify = [&](const std::vector<int>& set, bool round, bool* oversized) {
     const int on = round ? 0 : onSupport(set);
     if (!g.support_planes.empty() && on >= support_fraction * double(set.size())) return SegmentKind::Support;
     if (static_cast<int>(set.size()) < min_object) return SegmentKind::Background;
-    if (exceedsObjectLimits(cloud, set, gp.limits)) return SegmentKind::Background;
+    if (exceedsObjectLimits(cloud, set, gp.limits)) {
+      if (oversized) *oversized = true;
+      return SegmentKind::Background;
+    }
     if (isFurniturePanel(cloud, set, g.support_planes, gp.panels)) {
       ++panels;
       return SegmentKind::Background;
     }
     return SegmentKind::Object;
   };
-  for (auto& set : sets) {
-    if (set.empty()) continue;
-    std::sort(set.begin(), set.end());
-    const bool round = round_object[&set - sets.data()];
-    SegmentKind kind = classify(set, round);
-    if (gp.resplit_stop > gp.stop_probability && kind == SegmentKind::Background &&
-        exceedsObjectLimits(cloud, set, gp.limits)) {
-      // Larger than any object: some of its joins were wrong (an object standing on a couch
-      // seat, in a box, on a shelf board's edge). Its patches are contracted again, joining only
-      // on stronger evidence, and every piece is judged like any group.
-      std::vector<char> in(m, 0);
-      for (int i : set)
-        if (g.voxel_patch[i] >= 0) in[g.voxel_patch[i]] = 1;
-      std::vector<PatchPair> sub;
-      std::vector<double> sub_w, sub_p;
-      for (std::size_t k = 0; k < g.pairs.size(); ++k)
-        if (in[g.pairs[k].a] && in[g.pairs[k].b]) {
-          sub.push_back(g.pairs[k]);
-          sub_w.push_back(g.weights[k]);
-          sub_p.push_back(prob[k]);
-        }
-      const std::vector<int> r = contract(m, sub, sub_w, sub_p, gp.resplit_stop);
-      std::map<int, std::vector<int>> pieces;
-      for (int i : set) pieces[g.voxel_patch[i] >= 0 ? r[g.voxel_patch[i]] : -1].push_back(i);
-      if (pieces.size() > 1) {
-        ++recut;
-        for (auto& [root_id, piece] : pieces) {
-          const SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false);
-          objects += k == SegmentKind::Object;
-          voxel_sets.push_back(std::move(piece));
-          kinds.push_back(k);
-        }
-        set.clear();
-        continue;
+  // A group larger than any object: some of its joins were wrong (an object standing on a couch
+  // seat, in a box, on a shelf board's edge). Its patches are contracted again, joining only on
+  // stronger evidence; the pieces by root patch (-1: voxels of no patch).
+  auto cutAgain = [&](const std::vector<int>& set) {
+    std::vector<char> in(m, 0);
+    for (int i : set)
+      if (g.voxel_patch[i] >= 0) in[g.voxel_patch[i]] = 1;
+    std::vector<PatchPair> sub;
+    std::vector<double> sub_w, sub_p;
+    for (std::size_t k = 0; k < g.pairs.size(); ++k)
+      if (in[g.pairs[k].a] && in[g.pairs[k].b]) {
+        sub.push_back(g.pairs[k]);
+        sub_w.push_back(g.weights[k]);
+        sub_p.push_back(prob[k]);
       }
-    }
+    const std::vector<int> r = contract(m, sub, sub_w, sub_p, gp.resplit_stop);
+    std::map<int, std::vector<int>> pieces;
+    for (int i : set) pieces[g.voxel_patch[i] >= 0 ? r[g.voxel_patch[i]] : -1].push_back(i);
+    return pieces;
+  };
+  auto keep = [&](std::vector<int>&& set, SegmentKind kind) {
     objects += kind == SegmentKind::Object;
     voxel_sets.push_back(std::move(set));
     kinds.push_back(kind);
+  };
+  for (auto& set : sets) {
+    if (set.empty()) continue;
+    std::sort(set.begin(), set.end());
+    bool oversized = false;
+    const SegmentKind kind = classify(set, round_object[&set - sets.data()], &oversized);
+    if (oversized && gp.resplit_stop > gp.stop_probability) {
+      auto pieces = cutAgain(set);
+      if (pieces.size() > 1) {
+        ++recut;
+        for (auto& [root_id, piece] : pieces) {
+          const SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false, nullptr);
+          keep(std::move(piece), k);
+        }
+        continue;
+      }
+    }
+    keep(std::move(set), kind);
   }
   result.addTiming("grouping", sw.lap());
   auto expanded = g.pre.expand(voxel_sets);

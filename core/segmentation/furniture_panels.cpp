@@ -1,7 +1,5 @@
 #include "core/segmentation/furniture_panels.h"
 
-#include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <string>
 
@@ -10,17 +8,37 @@
 
 namespace rasor {
 
+namespace {
+
+/// Least-squares planes of the Support segments of `segments` (those with at least 3 voxels).
+std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments) {
+  std::vector<Eigen::Vector4f> planes;
+  for (const auto& s : segments)
+    if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) planes.push_back(fitPlaneLeastSquares(cloud, s.voxels));
+  return planes;
+}
+
+/// Turns every Object segment that is a panel on one of the Support segments' planes into
+/// Background; returns how many.
+int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments) {
+  if (rule.inliers <= 0) return 0;
+  const std::vector<Eigen::Vector4f> supports = supportPlanes(cloud, segments);
+  int changed = 0;
+  for (auto& s : segments)
+    if (s.kind == SegmentKind::Object && isFurniturePanel(cloud, s.voxels, supports, rule)) {
+      s.kind = SegmentKind::Background;
+      ++changed;
+    }
+  return changed;
+}
+
+}  // namespace
+
 bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
                       const PanelRule& rule) {
   if (rule.inliers <= 0 || idx.size() < 3 || supports.empty()) return false;
-  {
-    // Extents along the two main axes, as majorLength measures the first.
-    const Moments m = momentsOf(cloud, idx);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(m.cov);
-    const auto extent = [&](int axis) { return static_cast<float>(std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(axis)))); };
-    if (extent(2) < rule.min_length || extent(1) < rule.min_width) return false;
-  }
+  const Eigen::Vector3f extents = axisExtents(cloud, idx);
+  if (extents[2] < rule.min_length || extents[1] < rule.min_width) return false;
   // Least squares, then twice on the voxels within the band of the last plane.
   Eigen::Vector4f plane = fitPlaneLeastSquares(cloud, idx);
   std::vector<int> in;
@@ -44,27 +62,8 @@ bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std
   return false;
 }
 
-std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments) {
-  std::vector<Eigen::Vector4f> planes;
-  for (const auto& s : segments)
-    if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) planes.push_back(fitPlaneLeastSquares(cloud, s.voxels));
-  return planes;
-}
-
-int applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments) {
-  if (rule.inliers <= 0) return 0;
-  const std::vector<Eigen::Vector4f> supports = supportPlanes(cloud, segments);
-  int changed = 0;
-  for (auto& s : segments)
-    if (s.kind == SegmentKind::Object && isFurniturePanel(cloud, s.voxels, supports, rule)) {
-      s.kind = SegmentKind::Background;
-      ++changed;
-    }
-  return changed;
-}
-
 void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics) {
-  if (const int n = applyPanelRule(cloud, rule, segments))
+  if (const int n = panelsToBackground(cloud, rule, segments))
     diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
 }
 

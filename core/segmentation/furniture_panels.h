@@ -66,15 +66,9 @@ ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule C
 bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
                       const PanelRule& rule);
 
-/// Least-squares planes of the Support segments of `segments` (those with at least 3 voxels).
-std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments);
-
-/// Turns every Object segment that is a panel on one of the Support segments' planes into
-/// Background; returns how many.
-int applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments);
-
-/// applyPanelRule, and when it turned any candidate into background, a note saying how many
-/// (the same words in every algorithm's diagnostics).
+/// Turns every Object segment that is a panel on one of the Support segments' (least-squares)
+/// planes into Background, and when any was, notes how many (the same words in every
+/// algorithm's diagnostics).
 void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics);
 
 }  // namespace rasor

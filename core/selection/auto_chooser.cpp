@@ -275,14 +275,14 @@ DeltaRange deltaRange(const std::vector<const ChooserSample*>& samples, int d, c
 }
 
 /// Predicted gain of every candidate over the default `d` (0 for d), each standardised feature
-/// difference clamped to the training range `range`.
+/// difference clamped to its training range [lo, hi].
 std::vector<double> gains(const std::vector<std::vector<double>>& features, int d, const std::vector<double>& weights,
-                          const std::vector<double>& scale, const DeltaRange& range) {
+                          const std::vector<double>& scale, const std::vector<double>& lo, const std::vector<double>& hi) {
   std::vector<double> g(features.size(), 0.0);
   for (std::size_t c = 0; c < features.size(); ++c) {
     if (static_cast<int>(c) == d) continue;
     for (std::size_t j = 0; j < weights.size(); ++j)
-      g[c] += weights[j] * std::clamp((features[c][j] - features[d][j]) / scale[j], range.lo[j], range.hi[j]);
+      g[c] += weights[j] * std::clamp((features[c][j] - features[d][j]) / scale[j], lo[j], hi[j]);
   }
   return g;
 }
@@ -352,7 +352,7 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
         const std::vector<double> w = fitGain(train, d, ridge, sc);
         const DeltaRange range = deltaRange(train, d, sc);
         for (std::size_t i = 0; i < samples.size(); ++i)
-          if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc, range)};
+          if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc, range.lo, range.hi)};
       }
       for (double margin : marginGrid()) {
         double total = 0;
@@ -367,11 +367,9 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
     }
   }
   out.weights_ = fitGain(all, out.default_, out.ridge_, out.scale_);
-  {
-    const DeltaRange range = deltaRange(all, out.default_, out.scale_);
-    out.delta_lo_ = range.lo;
-    out.delta_hi_ = range.hi;
-  }
+  DeltaRange range = deltaRange(all, out.default_, out.scale_);
+  out.delta_lo_ = std::move(range.lo);
+  out.delta_hi_ = std::move(range.hi);
 
   // Single: best mean F (lowest index among ties).
   std::vector<double> mean_f(nc, 0.0);
@@ -395,7 +393,7 @@ std::vector<double> AutoChooser::predictedGain(const std::vector<std::vector<dou
   if (features.size() != nc) throw ParameterError("", "features", "auto chooser: wrong number of candidates");
   for (const auto& f : features)
     if (f.size() != nf) throw ParameterError("", "features", "auto chooser: wrong number of features");
-  return gains(features, default_, weights_, scale_, DeltaRange{delta_lo_, delta_hi_});
+  return gains(features, default_, weights_, scale_, delta_lo_, delta_hi_);
 }
 
 int AutoChooser::choose(const std::string& kind, const std::vector<std::vector<double>>& features,
