@@ -9,9 +9,12 @@
 #include <set>
 #include <tuple>
 
+#include "core/common/math.h"
 #include "core/common/timer.h"
 #include "core/geometry/circle_fit.h"
+#include "core/geometry/hull.h"
 #include "core/geometry/moments.h"
+#include "core/geometry/plane.h"
 
 namespace rasor::grouping {
 namespace {
@@ -158,7 +161,9 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
         .number(&G::cylinder_overlap, "cylinder_overlap", "Round wall height overlap", "", 0, 1, 0.05, 0.5,
                 "The two walls' height ranges overlap by at least this fraction of the shorter one (a can standing on a can stays two).")
         .number(&G::cylinder_floor, "cylinder_floor", "Container floor", "", 0, 1, 0.05, 0.7,
-                "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.");
+                "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.")
+        .number(&G::nested_support_min_size, "nested_support_min_size", "Inner support size", "voxels", 0, 1000000, 50, 400,
+                "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.");
     bindPanelRule(b, &G::panels);
     return b;
   }();
@@ -248,11 +253,11 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   const int max_object = gp.limits.max_size;
   const double support_fraction = gp.support_fraction;
   const float margin = pp.support_margin;
-  auto onSupport = [&](const std::vector<int>& set) {
+  auto onSupport = [&](const std::vector<int>& set, const std::vector<Eigen::Vector4f>& planes) {
     int on = 0;
     for (int i : set) {
       const auto& q = cloud.points[i];
-      for (const auto& pl : g.support_planes)
+      for (const auto& pl : planes)
         if (std::abs(pl[0] * q.x + pl[1] * q.y + pl[2] * q.z + pl[3]) <= margin) {
           ++on;
           break;
@@ -287,7 +292,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
         }
       }
       f.up_cos = with_normal ? f.up_cos / with_normal : 1;
-      support_like[q] = onSupport(sets[q]) >= support_fraction * double(sets[q].size());
+      support_like[q] = onSupport(sets[q], g.support_planes) >= support_fraction * double(sets[q].size());
     }
     std::set<std::pair<int, int>> touching;
     for (std::size_t k = 0; k < g.pairs.size(); ++k) {
@@ -444,17 +449,18 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     d.height = -g.support_planes[s][3];
     result.diagnostics.planes.push_back(d);
   }
-  int objects = 0, panels = 0, recut = 0;
+  int objects = 0, panels = 0, recut = 0, nested = 0;
   // `oversized` (when given) tells that the object limits made the group background.
-  auto classify = [&](const std::vector<int>& set, bool round, bool* oversized) {
-    const int on = round ? 0 : onSupport(set);
-    if (!g.support_planes.empty() && on >= support_fraction * double(set.size())) return SegmentKind::Support;
+  auto classify = [&](const std::vector<int>& set, bool round, bool* oversized,
+                      const std::vector<Eigen::Vector4f>& planes) {
+    const int on = round ? 0 : onSupport(set, planes);
+    if (!planes.empty() && on >= support_fraction * double(set.size())) return SegmentKind::Support;
     if (static_cast<int>(set.size()) < min_object) return SegmentKind::Background;
     if (exceedsObjectLimits(cloud, set, gp.limits)) {
       if (oversized) *oversized = true;
       return SegmentKind::Background;
     }
-    if (isFurniturePanel(cloud, set, g.support_planes, gp.panels)) {
+    if (isFurniturePanel(cloud, set, planes, gp.panels)) {
       ++panels;
       return SegmentKind::Background;
     }
@@ -463,10 +469,13 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   // A group larger than any object: some of its joins were wrong (an object standing on a couch
   // seat, in a box, on a shelf board's edge). Its patches are contracted again, joining only on
   // stronger evidence; the pieces by root patch (-1: voxels of no patch).
-  auto cutAgain = [&](const std::vector<int>& set) {
+  // `without`: patches left out of the contraction (their voxels come back under root -1).
+  auto cutAgain = [&](const std::vector<int>& set, const std::vector<char>* without, double stop) {
     std::vector<char> in(m, 0);
     for (int i : set)
       if (g.voxel_patch[i] >= 0) in[g.voxel_patch[i]] = 1;
+    if (without)
+      for (int p = 0; p < m; ++p) in[p] = in[p] && !(*without)[p];
     std::vector<PatchPair> sub;
     std::vector<double> sub_w, sub_p;
     for (std::size_t k = 0; k < g.pairs.size(); ++k)
@@ -475,33 +484,149 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
         sub_w.push_back(g.weights[k]);
         sub_p.push_back(prob[k]);
       }
-    const std::vector<int> r = contract(m, sub, sub_w, sub_p, gp.resplit_stop);
+    const std::vector<int> r = contract(m, sub, sub_w, sub_p, stop);
     std::map<int, std::vector<int>> pieces;
-    for (int i : set) pieces[g.voxel_patch[i] >= 0 ? r[g.voxel_patch[i]] : -1].push_back(i);
+    for (int i : set) {
+      const int p = g.voxel_patch[i];
+      pieces[p >= 0 && in[p] ? r[p] : -1].push_back(i);
+    }
     return pieces;
+  };
+  // A piece still larger than any object may stand on a surface no support search found, being
+  // smaller than a table (the floor of a box or a drawer, a couch seat, a shelf board): the
+  // largest set of up-facing patches at one height. The model never saw such a surface next to
+  // an object (supports are removed before training), so its P(same) there means nothing.
+  const float cos_up = std::cos(pp.support_angle * kDegToRadF);
+  constexpr float kHiddenFloor = 0.2f;  // m: how far a nested floor's hull reaches under what hides it
+  auto nestedSupport = [&](const std::vector<int>& set) {
+    std::vector<int> flat;
+    for (int i : set) {
+      const int p = g.voxel_patch[i];
+      if (p >= 0 && g.patches[p].up_cos >= cos_up) flat.push_back(p);
+    }
+    std::sort(flat.begin(), flat.end());
+    flat.erase(std::unique(flat.begin(), flat.end()), flat.end());
+    std::vector<char> best(m, 0);
+    int best_size = 0;
+    for (int s : flat) {
+      const Patch& ps = g.patches[s];
+      int size = 0;
+      for (int p : flat)
+        if (std::abs(ps.normal.dot(g.patches[p].centroid - ps.centroid)) <= margin) size += g.patches[p].size;
+      if (size <= best_size) continue;
+      best_size = size;
+      for (int p : flat) best[p] = std::abs(ps.normal.dot(g.patches[p].centroid - ps.centroid)) <= margin;
+    }
+    if (gp.nested_support_min_size <= 0 || best_size < gp.nested_support_min_size) best.assign(m, 0);
+    return best;
   };
   auto keep = [&](std::vector<int>&& set, SegmentKind kind) {
     objects += kind == SegmentKind::Object;
     voxel_sets.push_back(std::move(set));
     kinds.push_back(kind);
   };
+  // A flat piece whose plane runs on through the rest of the oversized group it was cut from
+  // is a piece of a wall (occluders cut a box's back wall into pieces shorter than a panel): the
+  // panel rule judges it together with the rest of its plane in `group` (voxels of patches
+  // marked in `without` left out).
+  auto partOfWall = [&](const std::vector<int>& part, const std::vector<int>& group, const std::vector<char>* without,
+                        const std::vector<Eigen::Vector4f>& planes) {
+    Eigen::Vector4f wall;
+    if (!panelPlane(cloud, part, gp.panels.inliers, wall)) return false;
+    std::vector<int> joint = part;
+    for (int i : group) {
+      const int p = g.voxel_patch[i];
+      if ((p < 0 || !without || !(*without)[p]) &&
+          std::abs(wall.head<3>().dot(cloud.points[i].getVector3fMap()) + wall[3]) <= kPanelBand)
+        joint.push_back(i);
+    }
+    std::sort(joint.begin(), joint.end());
+    joint.erase(std::unique(joint.begin(), joint.end()), joint.end());
+    const bool panel = isFurniturePanel(cloud, joint, planes, gp.panels);
+    panels += panel;
+    return panel;
+  };
+  // Splits an oversized piece standing on a nested floor: the floor becomes support, the rest is
+  // contracted again and judged; false when the piece holds no such floor.
+  auto splitOnFloor = [&](std::vector<int>& set) {
+    const std::vector<char> floor = nestedSupport(set);
+    if (std::find(floor.begin(), floor.end(), 1) == floor.end()) return false;
+    ++nested;
+    std::vector<int> flat;
+    for (int i : set)
+      if (g.voxel_patch[i] >= 0 && floor[g.voxel_patch[i]]) flat.push_back(i);
+    Eigen::Vector4f plane = fitPlaneLeastSquares(cloud, flat);
+    if (plane[3] < 0) plane = -plane;  // normal towards the sensor, as the supports'
+    std::vector<Eigen::Vector4f> planes = g.support_planes;
+    planes.push_back(plane);
+    PlaneDiagnostic d;
+    d.coefficients = plane;
+    d.inliers = static_cast<int>(flat.size());
+    d.height = -plane[3];
+    result.diagnostics.planes.push_back(d);
+    // What stands on the floor lies over it, as in a prism over its hull; what runs along its
+    // edge belongs to its container (a drawer's handle, a couch's back). The hull reaches under
+    // what stands on the floor where nothing is seen below it (a wall in front hides the floor
+    // before an object), as sci's does. A point is over the floor when the hull holds it two
+    // cells away in all four directions.
+    const PlaneFrame frame(plane);
+    std::vector<Eigen::Vector2f> uv, above, below;
+    uv.reserve(flat.size());
+    for (int i : flat) uv.push_back(frame.project(cloud.points[i].getVector3fMap()));
+    for (int i : set)
+      if (frame.height(cloud.points[i].getVector3fMap()) > margin) above.push_back(frame.project(cloud.points[i].getVector3fMap()));
+    for (const auto& q : cloud.points)
+      if (frame.height(q.getVector3fMap()) < -margin) below.push_back(frame.project(q.getVector3fMap()));
+    HullOptions ho;
+    ho.resolution = std::max(pp.pre.leaf, 0.005f);  // unvoxelised scans: 5 mm cells
+    ho.extension = kHiddenFloor;
+    const GridHull hull(uv, above, below, ho);
+    const float e = 2 * ho.resolution;
+    auto standsOn = [&](const std::vector<int>& part) {
+      std::size_t over = 0;
+      for (int i : part) {
+        const Eigen::Vector2f q = frame.project(cloud.points[i].getVector3fMap());
+        over += hull.contains(q + Eigen::Vector2f(e, 0)) && hull.contains(q - Eigen::Vector2f(e, 0)) &&
+                hull.contains(q + Eigen::Vector2f(0, e)) && hull.contains(q - Eigen::Vector2f(0, e));
+      }
+      return 2 * over >= part.size();
+    };
+    auto rest = cutAgain(set, &floor, gp.resplit_stop);
+    keep(std::move(flat), SegmentKind::Support);
+    for (auto& [r, part] : rest) {
+      if (r < 0)
+        part.erase(std::remove_if(part.begin(), part.end(),
+                                  [&](int i) { return g.voxel_patch[i] >= 0 && floor[g.voxel_patch[i]]; }),
+                   part.end());
+      if (part.empty()) continue;
+      const SegmentKind kr = r < 0 || !standsOn(part) || partOfWall(part, set, &floor, planes)
+                                 ? SegmentKind::Background
+                                 : classify(part, false, nullptr, planes);
+      keep(std::move(part), kr);
+    }
+    return true;
+  };
   for (auto& set : sets) {
     if (set.empty()) continue;
     std::sort(set.begin(), set.end());
     bool oversized = false;
-    const SegmentKind kind = classify(set, round_object[&set - sets.data()], &oversized);
-    if (oversized && gp.resplit_stop > gp.stop_probability) {
-      auto pieces = cutAgain(set);
-      if (pieces.size() > 1) {
-        ++recut;
-        for (auto& [root_id, piece] : pieces) {
-          const SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false, nullptr);
-          keep(std::move(piece), k);
-        }
-        continue;
-      }
+    const SegmentKind kind = classify(set, round_object[&set - sets.data()], &oversized, g.support_planes);
+    if (!oversized || gp.resplit_stop <= gp.stop_probability) {
+      keep(std::move(set), kind);
+      continue;
     }
-    keep(std::move(set), kind);
+    auto pieces = cutAgain(set, nullptr, gp.resplit_stop);
+    if (pieces.size() == 1) {
+      if (!splitOnFloor(set)) keep(std::move(set), kind);
+      continue;
+    }
+    ++recut;
+    for (auto& [root_id, piece] : pieces) {
+      bool big = false;
+      SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false, &big, g.support_planes);
+      if (k == SegmentKind::Object && partOfWall(piece, set, nullptr, g.support_planes)) k = SegmentKind::Background;
+      if (!big || !splitOnFloor(piece)) keep(std::move(piece), k);
+    }
   }
   result.addTiming("grouping", sw.lap());
   auto expanded = g.pre.expand(voxel_sets);
@@ -517,9 +642,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(occluded) + " across occlusions), " +
                                      std::to_string(g.support_voxels.size()) + " support planes, " +
                                      std::to_string(objects) + " object candidates; model " + model.backend());
-  if (panels || recut)
+  if (panels || recut || nested)
     result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels as background, " + std::to_string(recut) +
-                                       " oversized groups cut again");
+                                       " oversized groups cut again, " + std::to_string(nested) +
+                                       " surfaces inside them as support");
   result.finalizeLabels(scan.cloud->size());
   result.addTiming("labels", sw.lap());
   if (evidence) {

@@ -34,13 +34,10 @@ int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments&
 
 }  // namespace
 
-bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
-                      const PanelRule& rule) {
-  if (rule.inliers <= 0 || idx.size() < 3 || supports.empty()) return false;
-  const Eigen::Vector3f extents = axisExtents(cloud, idx);
-  if (extents[2] < rule.min_length || extents[1] < rule.min_width) return false;
+bool panelPlane(const Cloud& cloud, const std::vector<int>& idx, double inliers, Eigen::Vector4f& plane) {
+  if (inliers <= 0 || idx.size() < 3) return false;
   // Least squares, then twice on the voxels within the band of the last plane.
-  Eigen::Vector4f plane = fitPlaneLeastSquares(cloud, idx);
+  plane = fitPlaneLeastSquares(cloud, idx);
   std::vector<int> in;
   auto collect = [&] {
     in.clear();
@@ -53,7 +50,16 @@ bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std
     plane = fitPlaneLeastSquares(cloud, in);
   }
   collect();
-  if (double(in.size()) < rule.inliers * double(idx.size())) return false;
+  return double(in.size()) >= inliers * double(idx.size());
+}
+
+bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
+                      const PanelRule& rule) {
+  if (rule.inliers <= 0 || idx.size() < 3 || supports.empty()) return false;
+  const Eigen::Vector3f extents = axisExtents(cloud, idx);
+  if (extents[2] < rule.min_length || extents[1] < rule.min_width) return false;
+  Eigen::Vector4f plane;
+  if (!panelPlane(cloud, idx, rule.inliers, plane)) return false;
   for (const Eigen::Vector4f& s : supports) {
     if (std::abs(plane.head<3>().dot(s.head<3>())) > kPanelPerpendicular) continue;
     for (int i : idx)

@@ -61,6 +61,10 @@ ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule C
               "can lying behind another object, stays an object.");
 }
 
+/// True when at least `inliers` of the voxels `idx` lie within kPanelBand of one plane, fitted as
+/// described above; the plane (unit normal) goes to `plane`.
+bool panelPlane(const Cloud& cloud, const std::vector<int>& idx, double inliers, Eigen::Vector4f& plane);
+
 /// True when the voxel set `idx` of `cloud` is a panel on one of `supports` (planes
 /// ax + by + cz + d = 0 with unit normals).
 bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,

@@ -160,6 +160,31 @@ class TestGrouping : public QObject {
     QVERIFY2(f >= 0.95 && f > f_once + 0.05, qPrintable(QString("F %1, without cutting again %2").arg(f).arg(f_once)));
   }
 
+  /// The floor of an open box is smaller than any support the support search takes, and the
+  /// model never saw objects next to a support: in the library's box-2 (three objects in an open
+  /// cardboard box) the bottom, the walls and two of the objects stay one group even when it is
+  /// cut again. The up-facing patches at one height inside that group are its floor; what stands
+  /// over the floor's hull is judged again, and the pieces of the back wall that the objects cut
+  /// apart are one panel with the rest of that wall.
+  void floorsInsideOversizedGroupsAreSupport() {
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/box/box-2.json", 1);
+    const Scan scan = scene.scan(0);
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto gt = scan.groundTruthObjects();
+    const auto seg = s.segment(scan, s.defaults());
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "nested_support_min_size=0");
+    const auto without = s.segment(scan, off);
+    const double f = evaluateSegmentation(gt, seg.labels, seg.width, seg.height).overlap_f;
+    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
+    QVERIFY2(f >= 0.95 && f > f_off + 0.3, qPrintable(QString("F %1, without the inner floor %2").arg(f).arg(f_off)));
+    QCOMPARE(std::count_if(seg.segments.begin(), seg.segments.end(),
+                           [](const Segment& x) { return x.kind == SegmentKind::Object; }),
+             std::ptrdiff_t(3));
+    // The floor is reported as a support plane, next to the table's.
+    QCOMPARE(seg.diagnostics.planes.size(), without.diagnostics.planes.size() + 1);
+  }
+
   void agreementPrefersTheRightSegmentation() {
     const Scan scan = render(kTouchingBoxes);
     const auto& model = grouping::defaultModel();
