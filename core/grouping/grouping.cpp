@@ -28,6 +28,16 @@ struct UnionFind {
   }
 };
 
+/// Fraction of a fixture's voxels within fixture_depth of the wall it sits on.
+constexpr double kFixtureFraction = 0.9;
+
+/// The support plane facing the sensor's up (-y) most nearly: the floor things stand on. A Kinect
+/// is held upright, if tilted, while the largest support may be a cabinet front or a wall.
+const Eigen::Vector4f& floorPlane(const std::vector<Eigen::Vector4f>& planes) {
+  return *std::min_element(planes.begin(), planes.end(),
+                           [](const Eigen::Vector4f& a, const Eigen::Vector4f& b) { return a[1] < b[1]; });
+}
+
 /// Greedy additive edge contraction (correlation clustering): every pair contributes
 /// w (P - stop); the two clusters whose summed contribution is largest are joined, their edges
 /// added up, until no pair of clusters has positive evidence. Ties go to the lower ids, so the
@@ -162,6 +172,8 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
                 "The two walls' height ranges overlap by at least this fraction of the shorter one (a can standing on a can stays two).")
         .number(&G::cylinder_floor, "cylinder_floor", "Container floor", "", 0, 1, 0.05, 0.7,
                 "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.")
+        .number(&G::fixture_depth, "fixture_depth", "Fixture depth", "m", 0, 0.2, 0.005, 0.04,
+                "A candidate with 90 % of its voxels at most this far in front of a support standing perpendicular on the floor (a cabinet front, a wall) is a fixture on it, a handle or a switch, not an object; 0 turns it off.")
         .number(&G::nested_support_min_size, "nested_support_min_size", "Inner support size", "voxels", 0, 1000000, 50, 400,
                 "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.");
     bindPanelRule(b, &G::panels);
@@ -451,6 +463,24 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   }
   int objects = 0, panels = 0, recut = 0, nested = 0;
   // `oversized` (when given) tells that the object limits made the group background.
+  // A handle, knob or switch on a cabinet front or a wall: nearly all of it within fixture_depth
+  // in front of a support plane that stands perpendicular on the floor (floorPlane). Objects
+  // stand on floors and reach further out of any wall behind them.
+  auto isFixture = [&](const std::vector<int>& set, const std::vector<Eigen::Vector4f>& planes) {
+    if (planes.size() < 2 || gp.fixture_depth <= 0) return false;
+    const Eigen::Vector4f& floor = floorPlane(planes);
+    for (const Eigen::Vector4f& w : planes) {
+      if (std::abs(w.head<3>().dot(floor.head<3>())) > kPanelPerpendicular) continue;
+      std::size_t in = 0;
+      for (int i : set) {
+        const float d = w.head<3>().dot(cloud.points[i].getVector3fMap()) + w[3];
+        in += d >= -margin && d <= gp.fixture_depth;
+      }
+      if (double(in) >= kFixtureFraction * double(set.size())) return true;
+    }
+    return false;
+  };
+  int fixtures = 0;
   auto classify = [&](const std::vector<int>& set, bool round, bool* oversized,
                       const std::vector<Eigen::Vector4f>& planes) {
     const int on = round ? 0 : onSupport(set, planes);
@@ -462,6 +492,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
     if (isFurniturePanel(cloud, set, planes, gp.panels)) {
       ++panels;
+      return SegmentKind::Background;
+    }
+    if (isFixture(set, planes)) {
+      ++fixtures;
       return SegmentKind::Background;
     }
     return SegmentKind::Object;
@@ -500,9 +534,11 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   constexpr float kHiddenFloor = 0.2f;  // m: how far a nested floor's hull reaches under what hides it
   auto nestedSupport = [&](const std::vector<int>& set) {
     std::vector<int> flat;
+    if (g.support_planes.empty()) return std::vector<char>(m, 0);
+    const Eigen::Vector3f up = floorPlane(g.support_planes).head<3>();
     for (int i : set) {
       const int p = g.voxel_patch[i];
-      if (p >= 0 && g.patches[p].up_cos >= cos_up) flat.push_back(p);
+      if (p >= 0 && std::abs(g.patches[p].normal.dot(up)) >= cos_up) flat.push_back(p);
     }
     std::sort(flat.begin(), flat.end());
     flat.erase(std::unique(flat.begin(), flat.end()), flat.end());
@@ -545,6 +581,27 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     const bool panel = isFurniturePanel(cloud, joint, planes, gp.panels);
     panels += panel;
     return panel;
+  };
+  // Keeps the parts cut from one oversized group. Its flat background parts standing upright on
+  // the floor (a container's walls, a drawer's front) join the planes a fixture sits on, so a
+  // handle cut off a drawer front is a fixture too.
+  auto keepWithFixtures = [&](std::vector<std::pair<std::vector<int>, SegmentKind>>& parts,
+                              const std::vector<Eigen::Vector4f>& planes) {
+    std::vector<Eigen::Vector4f> walls = planes;
+    Eigen::Vector4f w;
+    if (!planes.empty())
+      for (const auto& [part, kind] : parts)
+        if (kind == SegmentKind::Background && static_cast<int>(part.size()) >= min_object &&
+            panelPlane(cloud, part, gp.panels.inliers, w) &&
+            std::abs(w.head<3>().dot(floorPlane(planes).head<3>())) <= kPanelPerpendicular)
+          walls.push_back(w[3] < 0 ? Eigen::Vector4f(-w) : w);
+    for (auto& [part, kind] : parts) {
+      if (kind == SegmentKind::Object && walls.size() > planes.size() && isFixture(part, walls)) {
+        ++fixtures;
+        kind = SegmentKind::Background;
+      }
+      keep(std::move(part), kind);
+    }
   };
   // Splits an oversized piece standing on a nested floor: the floor becomes support, the rest is
   // contracted again and judged; false when the piece holds no such floor.
@@ -593,6 +650,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     };
     auto rest = cutAgain(set, &floor, gp.resplit_stop);
     keep(std::move(flat), SegmentKind::Support);
+    std::vector<std::pair<std::vector<int>, SegmentKind>> parts;
     for (auto& [r, part] : rest) {
       if (r < 0)
         part.erase(std::remove_if(part.begin(), part.end(),
@@ -602,8 +660,9 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       const SegmentKind kr = r < 0 || !standsOn(part) || partOfWall(part, set, &floor, planes)
                                  ? SegmentKind::Background
                                  : classify(part, false, nullptr, planes);
-      keep(std::move(part), kr);
+      parts.emplace_back(std::move(part), kr);
     }
+    keepWithFixtures(parts, planes);
     return true;
   };
   for (auto& set : sets) {
@@ -621,12 +680,14 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       continue;
     }
     ++recut;
+    std::vector<std::pair<std::vector<int>, SegmentKind>> parts;
     for (auto& [root_id, piece] : pieces) {
       bool big = false;
       SegmentKind k = root_id < 0 ? SegmentKind::Background : classify(piece, false, &big, g.support_planes);
       if (k == SegmentKind::Object && partOfWall(piece, set, nullptr, g.support_planes)) k = SegmentKind::Background;
-      if (!big || !splitOnFloor(piece)) keep(std::move(piece), k);
+      if (!big || !splitOnFloor(piece)) parts.emplace_back(std::move(piece), k);
     }
+    keepWithFixtures(parts, g.support_planes);
   }
   result.addTiming("grouping", sw.lap());
   auto expanded = g.pre.expand(voxel_sets);
@@ -642,10 +703,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(occluded) + " across occlusions), " +
                                      std::to_string(g.support_voxels.size()) + " support planes, " +
                                      std::to_string(objects) + " object candidates; model " + model.backend());
-  if (panels || recut || nested)
-    result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels as background, " + std::to_string(recut) +
-                                       " oversized groups cut again, " + std::to_string(nested) +
-                                       " surfaces inside them as support");
+  if (panels || recut || nested || fixtures)
+    result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels and " + std::to_string(fixtures) +
+                                       " fixtures as background, " + std::to_string(recut) + " oversized groups cut again, " +
+                                       std::to_string(nested) + " surfaces inside them as support");
   result.finalizeLabels(scan.cloud->size());
   result.addTiming("labels", sw.lap());
   if (evidence) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/dominant_labels.h"
+#include "common/furniture_scenes.h"
 #include "common/testdata.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
@@ -183,6 +184,25 @@ class TestGrouping : public QObject {
              std::ptrdiff_t(3));
     // The floor is reported as a support plane, next to the table's.
     QCOMPARE(seg.diagnostics.planes.size(), without.diagnostics.planes.size() + 1);
+  }
+
+  /// A drawer front's handle stands 3 cm out of a support that is perpendicular to the floor (the
+  /// drawer's bottom, which faces the sensor's up most nearly): a fixture, not an object. The two
+  /// objects in the drawer stay objects.
+  void handlesAreFixtures() {
+    nlohmann::json scene = nlohmann::json::parse(rasor::test::kDrawer);
+    scene["furniture"].push_back({{"name", "handle"}, {"type", "box"}, {"position", {0, -0.285, 0.57}},
+                                  {"size", {0.2, 0.02, 0.02}}, {"material", {200, 190, 170}}});
+    const Scan scan = rasor::test::renderScene(scene.dump().c_str(), "handle-test");
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto seg = s.segment(scan, s.defaults());
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "fixture_depth=0");
+    const auto without = s.segment(scan, off);
+    QCOMPARE(rasor::test::objectCount(seg), 2);
+    QCOMPARE(rasor::test::objectCount(without), 3);
+    const double f = evaluateSegmentation(scan.groundTruthObjects(), seg.labels, seg.width, seg.height).overlap_f;
+    QVERIFY2(f >= 0.95, qPrintable(QString("F %1").arg(f)));
   }
 
   void agreementPrefersTheRightSegmentation() {
