@@ -31,11 +31,16 @@ struct UnionFind {
 /// Fraction of a fixture's voxels within fixture_depth of the wall it sits on.
 constexpr double kFixtureFraction = 0.9;
 
-/// The support plane facing the sensor's up (-y) most nearly: the floor things stand on. A Kinect
-/// is held upright, if tilted, while the largest support may be a cabinet front or a wall.
-const Eigen::Vector4f& floorPlane(const std::vector<Eigen::Vector4f>& planes) {
-  return *std::min_element(planes.begin(), planes.end(),
-                           [](const Eigen::Vector4f& a, const Eigen::Vector4f& b) { return a[1] < b[1]; });
+/// Up in the scene: the normal of the support plane facing the sensor's up (-y) most nearly,
+/// when that is within 60 deg of it, else the sensor's up itself. A Kinect is held upright, if
+/// tilted, while the largest support may be a cabinet front, a shelf's side or a wall.
+Eigen::Vector3f sceneUp(const std::vector<Eigen::Vector4f>& planes) {
+  const Eigen::Vector3f sensor_up(0.f, -1.f, 0.f);
+  const Eigen::Vector4f* best = nullptr;
+  for (const Eigen::Vector4f& p : planes)
+    if (!best || p[1] < (*best)[1]) best = &p;
+  if (best && -(*best)[1] >= 0.5f) return best->head<3>();
+  return sensor_up;
 }
 
 /// Greedy additive edge contraction (correlation clustering): every pair contributes
@@ -464,13 +469,13 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   int objects = 0, panels = 0, recut = 0, nested = 0;
   // `oversized` (when given) tells that the object limits made the group background.
   // A handle, knob or switch on a cabinet front or a wall: nearly all of it within fixture_depth
-  // in front of a support plane that stands perpendicular on the floor (floorPlane). Objects
-  // stand on floors and reach further out of any wall behind them.
+  // in front of a support plane that stands upright (perpendicular to sceneUp). Objects stand
+  // on floors and reach further out of any wall behind them.
   auto isFixture = [&](const std::vector<int>& set, const std::vector<Eigen::Vector4f>& planes) {
-    if (planes.size() < 2 || gp.fixture_depth <= 0) return false;
-    const Eigen::Vector4f& floor = floorPlane(planes);
+    if (planes.empty() || gp.fixture_depth <= 0) return false;
+    const Eigen::Vector3f up = sceneUp(planes);
     for (const Eigen::Vector4f& w : planes) {
-      if (std::abs(w.head<3>().dot(floor.head<3>())) > kPanelPerpendicular) continue;
+      if (std::abs(w.head<3>().dot(up)) > kPanelPerpendicular) continue;
       std::size_t in = 0;
       for (int i : set) {
         const float d = w.head<3>().dot(cloud.points[i].getVector3fMap()) + w[3];
@@ -534,8 +539,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   constexpr float kHiddenFloor = 0.2f;  // m: how far a nested floor's hull reaches under what hides it
   auto nestedSupport = [&](const std::vector<int>& set) {
     std::vector<int> flat;
-    if (g.support_planes.empty()) return std::vector<char>(m, 0);
-    const Eigen::Vector3f up = floorPlane(g.support_planes).head<3>();
+    const Eigen::Vector3f up = sceneUp(g.support_planes);
     for (int i : set) {
       const int p = g.voxel_patch[i];
       if (p >= 0 && std::abs(g.patches[p].normal.dot(up)) >= cos_up) flat.push_back(p);
@@ -589,11 +593,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                               const std::vector<Eigen::Vector4f>& planes) {
     std::vector<Eigen::Vector4f> walls = planes;
     Eigen::Vector4f w;
-    if (!planes.empty())
-      for (const auto& [part, kind] : parts)
+    for (const auto& [part, kind] : parts)
         if (kind == SegmentKind::Background && static_cast<int>(part.size()) >= min_object &&
             panelPlane(cloud, part, gp.panels.inliers, w) &&
-            std::abs(w.head<3>().dot(floorPlane(planes).head<3>())) <= kPanelPerpendicular)
+            std::abs(w.head<3>().dot(sceneUp(planes))) <= kPanelPerpendicular)
           walls.push_back(w[3] < 0 ? Eigen::Vector4f(-w) : w);
     for (auto& [part, kind] : parts) {
       if (kind == SegmentKind::Object && walls.size() > planes.size() && isFixture(part, walls)) {
