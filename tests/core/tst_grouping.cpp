@@ -186,6 +186,19 @@ class TestGrouping : public QObject {
     QCOMPARE(seg.diagnostics.planes.size(), without.diagnostics.planes.size() + 1);
   }
 
+  /// In the library's shelf-3 every support plane found stands upright (the back wall, the
+  /// sides); the shelf board is only found as the floor inside an oversized group. That floor is
+  /// sought about the sensor's up then, not about the largest support (the back wall, which made
+  /// a side panel the "floor" and left the objects in one background group).
+  void shelfBoardWithUprightSupportsOnly() {
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/shelf/shelf-3.json", 1);
+    const Scan scan = scene.scan(0);
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto seg = s.segment(scan, s.defaults());
+    const double f = evaluateSegmentation(scan.groundTruthObjects(), seg.labels, seg.width, seg.height).overlap_f;
+    QVERIFY2(f >= 0.95, qPrintable(QString("F %1").arg(f)));
+  }
+
   /// A drawer front's handle stands 3 cm out of a support that is perpendicular to the floor (the
   /// drawer's bottom, which faces the sensor's up most nearly): a fixture, not an object. The two
   /// objects in the drawer stay objects.
