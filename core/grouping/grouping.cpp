@@ -179,6 +179,8 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
                 "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.")
         .number(&G::fixture_depth, "fixture_depth", "Fixture depth", "m", 0, 0.2, 0.005, 0.04,
                 "A candidate with 90 % of its voxels at most this far in front of a support standing perpendicular on the floor (a cabinet front, a wall) is a fixture on it, a handle or a switch, not an object; 0 turns it off.")
+        .flag(&G::under_support, "under_support", "Nothing under supports", true,
+              "A candidate 90 % below a support facing the sensor's up and half inside its hull carries it (a table's legs and frame), not an object.")
         .number(&G::nested_support_min_size, "nested_support_min_size", "Inner support size", "voxels", 0, 1000000, 50, 400,
                 "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.");
     bindPanelRule(b, &G::panels);
@@ -485,7 +487,36 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
     return false;
   };
-  int fixtures = 0;
+  int fixtures = 0, carriers = 0;
+  // What lies under a support facing the sensor's up, 90 % of it below the support's band and
+  // half of it inside the support's hull, carries it (a table's legs and frame): seen from above
+  // the table, nothing a robot looks for stands there.
+  std::vector<GridHull> support_hulls(g.support_planes.size());
+  std::vector<PlaneFrame> support_frames(g.support_planes.size());
+  std::vector<char> hull_done(g.support_planes.size(), 0);
+  auto underSupport = [&](const std::vector<int>& set) {
+    if (!gp.under_support) return false;
+    for (std::size_t k = 0; k < g.support_planes.size(); ++k) {
+      const Eigen::Vector4f& pl = g.support_planes[k];
+      if (-pl[1] < 0.5f) continue;  // not facing the sensor's up
+      std::size_t below = 0;
+      for (int i : set) below += pl.head<3>().dot(cloud.points[i].getVector3fMap()) + pl[3] < -margin;
+      if (double(below) < kFixtureFraction * double(set.size())) continue;
+      if (!hull_done[k]) {
+        support_frames[k] = PlaneFrame(pl);
+        std::vector<Eigen::Vector2f> uv;
+        for (int i : g.support_voxels[k]) uv.push_back(support_frames[k].project(cloud.points[i].getVector3fMap()));
+        HullOptions ho;
+        ho.resolution = std::max(pp.pre.leaf, 0.005f);
+        support_hulls[k] = GridHull(uv, ho);
+        hull_done[k] = 1;
+      }
+      std::size_t inside = 0;
+      for (int i : set) inside += support_hulls[k].contains(support_frames[k].project(cloud.points[i].getVector3fMap()));
+      if (2 * inside >= set.size()) return true;
+    }
+    return false;
+  };
   auto classify = [&](const std::vector<int>& set, bool round, bool* oversized,
                       const std::vector<Eigen::Vector4f>& planes) {
     const int on = round ? 0 : onSupport(set, planes);
@@ -501,6 +532,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
     if (isFixture(set, planes)) {
       ++fixtures;
+      return SegmentKind::Background;
+    }
+    if (underSupport(set)) {
+      ++carriers;
       return SegmentKind::Background;
     }
     return SegmentKind::Object;
@@ -706,10 +741,11 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(occluded) + " across occlusions), " +
                                      std::to_string(g.support_voxels.size()) + " support planes, " +
                                      std::to_string(objects) + " object candidates; model " + model.backend());
-  if (panels || recut || nested || fixtures)
-    result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels and " + std::to_string(fixtures) +
-                                       " fixtures as background, " + std::to_string(recut) + " oversized groups cut again, " +
-                                       std::to_string(nested) + " surfaces inside them as support");
+  if (panels || recut || nested || fixtures || carriers)
+    result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels, " + std::to_string(fixtures) +
+                                       " fixtures and " + std::to_string(carriers) + " parts under supports as background, " +
+                                       std::to_string(recut) + " oversized groups cut again, " + std::to_string(nested) +
+                                       " surfaces inside them as support");
   result.finalizeLabels(scan.cloud->size());
   result.addTiming("labels", sw.lap());
   if (evidence) {

@@ -199,6 +199,24 @@ class TestGrouping : public QObject {
     QVERIFY2(f >= 0.95, qPrintable(QString("F %1").arg(f)));
   }
 
+  /// The library's cluttered-tabletop-3, second scan: the table's front legs are seen below the
+  /// table top. They lie under the support and inside its hull, so they carry it and are no
+  /// candidates; every object of the ground truth stays one.
+  void tableLegsAreNoObjects() {
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/cluttered-tabletop/cluttered-tabletop-3.json", 2);
+    const Scan scan = scene.scan(1);
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto seg = s.segment(scan, s.defaults());
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "under_support=false");
+    const auto without = s.segment(scan, off);
+    const auto gt = scan.groundTruthObjects();
+    const double f = evaluateSegmentation(gt, seg.labels, seg.width, seg.height).overlap_f;
+    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
+    QVERIFY2(f >= 0.95 && f > f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(f).arg(f_off)));
+    QVERIFY(rasor::test::objectCount(seg) < rasor::test::objectCount(without));
+  }
+
   /// A drawer front's handle stands 3 cm out of a support that is perpendicular to the floor (the
   /// drawer's bottom, which faces the sensor's up most nearly): a fixture, not an object. The two
   /// objects in the drawer stay objects.
