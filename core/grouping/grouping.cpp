@@ -28,19 +28,23 @@ struct UnionFind {
   }
 };
 
-/// Fraction of a fixture's voxels within fixture_depth of the wall it sits on.
-constexpr double kFixtureFraction = 0.9;
+/// Share of a candidate's voxels that must lie in front of a wall (a fixture) or under a
+/// support (what carries it).
+constexpr double kNearlyAll = 0.9;
 
-/// Up in the scene: the normal of the support plane facing the sensor's up (-y) most nearly,
-/// when that is within 60 deg of it, else the sensor's up itself. A Kinect is held upright, if
-/// tilted, while the largest support may be a cabinet front, a shelf's side or a wall.
+/// Whether a support plane (unit normal towards the sensor) faces the sensor's up (-y) within
+/// 60 deg: a floor, table or shelf board. A Kinect is held upright, if tilted, while the largest
+/// support may be a cabinet front, a shelf's side or a wall.
+bool facesSensorUp(const Eigen::Vector4f& plane) { return -plane[1] >= 0.5f; }
+
+/// Up in the scene: the normal of the support plane facing the sensor's up most nearly, when
+/// facesSensorUp, else the sensor's up itself.
 Eigen::Vector3f sceneUp(const std::vector<Eigen::Vector4f>& planes) {
-  const Eigen::Vector3f sensor_up(0.f, -1.f, 0.f);
   const Eigen::Vector4f* best = nullptr;
   for (const Eigen::Vector4f& p : planes)
     if (!best || p[1] < (*best)[1]) best = &p;
-  if (best && -(*best)[1] >= 0.5f) return best->head<3>();
-  return sensor_up;
+  if (best && facesSensorUp(*best)) return best->head<3>();
+  return Eigen::Vector3f(0.f, -1.f, 0.f);
 }
 
 /// Greedy additive edge contraction (correlation clustering): every pair contributes
@@ -469,7 +473,6 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     result.diagnostics.planes.push_back(d);
   }
   int objects = 0, panels = 0, recut = 0, nested = 0;
-  // `oversized` (when given) tells that the object limits made the group background.
   // A handle, knob or switch on a cabinet front or a wall: nearly all of it within fixture_depth
   // in front of a support plane that stands upright (perpendicular to sceneUp). Objects stand
   // on floors and reach further out of any wall behind them.
@@ -483,7 +486,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
         const float d = w.head<3>().dot(cloud.points[i].getVector3fMap()) + w[3];
         in += d >= -margin && d <= gp.fixture_depth;
       }
-      if (double(in) >= kFixtureFraction * double(set.size())) return true;
+      if (double(in) >= kNearlyAll * double(set.size())) return true;
     }
     return false;
   };
@@ -498,10 +501,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     if (!gp.under_support) return false;
     for (std::size_t k = 0; k < g.support_planes.size(); ++k) {
       const Eigen::Vector4f& pl = g.support_planes[k];
-      if (-pl[1] < 0.5f) continue;  // not facing the sensor's up
+      if (!facesSensorUp(pl)) continue;
       std::size_t below = 0;
       for (int i : set) below += pl.head<3>().dot(cloud.points[i].getVector3fMap()) + pl[3] < -margin;
-      if (double(below) < kFixtureFraction * double(set.size())) continue;
+      if (double(below) < kNearlyAll * double(set.size())) continue;
       if (!hull_done[k]) {
         support_frames[k] = PlaneFrame(pl);
         std::vector<Eigen::Vector2f> uv;
@@ -517,6 +520,8 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
     return false;
   };
+  // `oversized` (when given) tells that the object limits made the group background; `planes`
+  // are the supports it is judged against (the scan's, and a floor found inside a group).
   auto classify = [&](const std::vector<int>& set, bool round, bool* oversized,
                       const std::vector<Eigen::Vector4f>& planes) {
     const int on = round ? 0 : onSupport(set, planes);
@@ -628,11 +633,11 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                               const std::vector<Eigen::Vector4f>& planes) {
     std::vector<Eigen::Vector4f> walls = planes;
     Eigen::Vector4f w;
+    const Eigen::Vector3f up = sceneUp(planes);
     for (const auto& [part, kind] : parts)
-        if (kind == SegmentKind::Background && static_cast<int>(part.size()) >= min_object &&
-            panelPlane(cloud, part, gp.panels.inliers, w) &&
-            std::abs(w.head<3>().dot(sceneUp(planes))) <= kPanelPerpendicular)
-          walls.push_back(w[3] < 0 ? Eigen::Vector4f(-w) : w);
+      if (kind == SegmentKind::Background && static_cast<int>(part.size()) >= min_object &&
+          panelPlane(cloud, part, gp.panels.inliers, w) && std::abs(w.head<3>().dot(up)) <= kPanelPerpendicular)
+        walls.push_back(w[3] < 0 ? Eigen::Vector4f(-w) : w);
     for (auto& [part, kind] : parts) {
       if (kind == SegmentKind::Object && walls.size() > planes.size() && isFixture(part, walls)) {
         ++fixtures;
