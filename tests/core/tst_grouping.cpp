@@ -90,6 +90,27 @@ void expectFormatError(const std::string& path, const char* what) {
   }
 }
 
+/// Grouping with its defaults and with one setting changed (`key=value`) on scan `index` of a
+/// library scene, with the overlap F of both against the scan's ground truth.
+struct Compared {
+  Segmentation on, off;
+  double f = 0, f_off = 0;
+};
+Compared compareSetting(const std::string& scene_file, int index, const std::string& setting) {
+  const Scene scene = openScene(rasor::sourceDir() + "/scenes/" + scene_file, index + 1);
+  const Scan scan = scene.scan(index);
+  const auto& s = SegmenterRegistry::instance().get("grouping");
+  ParameterSet off = s.defaults();
+  off.assign(s.schema(), setting);
+  Compared c;
+  c.on = s.segment(scan, s.defaults());
+  c.off = s.segment(scan, off);
+  const auto gt = scan.groundTruthObjects();
+  c.f = evaluateSegmentation(gt, c.on.labels, c.on.width, c.on.height).overlap_f;
+  c.f_off = evaluateSegmentation(gt, c.off.labels, c.off.width, c.off.height).overlap_f;
+  return c;
+}
+
 }  // namespace
 
 class TestGrouping : public QObject {
@@ -148,17 +169,8 @@ class TestGrouping : public QObject {
   /// (four objects in an open cardboard box), objects joined to the box's bottom and walls come
   /// out as objects of their own.
   void oversizedGroupsAreCutAgain() {
-    const Scene scene = openScene(rasor::sourceDir() + "/scenes/box/box-4.json", 1);
-    const Scan scan = scene.scan(0);
-    const auto& s = SegmenterRegistry::instance().get("grouping");
-    const auto gt = scan.groundTruthObjects();
-    const auto seg = s.segment(scan, s.defaults());
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "resplit_stop=0");
-    const auto once = s.segment(scan, off);
-    const double f = evaluateSegmentation(gt, seg.labels, seg.width, seg.height).overlap_f;
-    const double f_once = evaluateSegmentation(gt, once.labels, once.width, once.height).overlap_f;
-    QVERIFY2(f >= 0.95 && f > f_once + 0.05, qPrintable(QString("F %1, without cutting again %2").arg(f).arg(f_once)));
+    const Compared c = compareSetting("box/box-4.json", 0, "resplit_stop=0");
+    QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.05, qPrintable(QString("F %1, without cutting again %2").arg(c.f).arg(c.f_off)));
   }
 
   /// The floor of an open box is smaller than any support the support search takes, and the
@@ -168,22 +180,11 @@ class TestGrouping : public QObject {
   /// over the floor's hull is judged again, and the pieces of the back wall that the objects cut
   /// apart are one panel with the rest of that wall.
   void floorsInsideOversizedGroupsAreSupport() {
-    const Scene scene = openScene(rasor::sourceDir() + "/scenes/box/box-2.json", 1);
-    const Scan scan = scene.scan(0);
-    const auto& s = SegmenterRegistry::instance().get("grouping");
-    const auto gt = scan.groundTruthObjects();
-    const auto seg = s.segment(scan, s.defaults());
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "nested_support_min_size=0");
-    const auto without = s.segment(scan, off);
-    const double f = evaluateSegmentation(gt, seg.labels, seg.width, seg.height).overlap_f;
-    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
-    QVERIFY2(f >= 0.95 && f > f_off + 0.3, qPrintable(QString("F %1, without the inner floor %2").arg(f).arg(f_off)));
-    QCOMPARE(std::count_if(seg.segments.begin(), seg.segments.end(),
-                           [](const Segment& x) { return x.kind == SegmentKind::Object; }),
-             std::ptrdiff_t(3));
+    const Compared c = compareSetting("box/box-2.json", 0, "nested_support_min_size=0");
+    QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.3, qPrintable(QString("F %1, without the inner floor %2").arg(c.f).arg(c.f_off)));
+    QCOMPARE(rasor::test::objectCount(c.on), 3);
     // The floor is reported as a support plane, next to the table's.
-    QCOMPARE(seg.diagnostics.planes.size(), without.diagnostics.planes.size() + 1);
+    QCOMPARE(c.on.diagnostics.planes.size(), c.off.diagnostics.planes.size() + 1);
   }
 
   /// In the library's shelf-3 every support plane found stands upright (the back wall, the
@@ -203,18 +204,9 @@ class TestGrouping : public QObject {
   /// table top. They lie under the support and inside its hull, so they carry it and are no
   /// candidates; every object of the ground truth stays one.
   void tableLegsAreNoObjects() {
-    const Scene scene = openScene(rasor::sourceDir() + "/scenes/cluttered-tabletop/cluttered-tabletop-3.json", 2);
-    const Scan scan = scene.scan(1);
-    const auto& s = SegmenterRegistry::instance().get("grouping");
-    const auto seg = s.segment(scan, s.defaults());
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "under_support=false");
-    const auto without = s.segment(scan, off);
-    const auto gt = scan.groundTruthObjects();
-    const double f = evaluateSegmentation(gt, seg.labels, seg.width, seg.height).overlap_f;
-    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
-    QVERIFY2(f >= 0.95 && f > f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(f).arg(f_off)));
-    QVERIFY(rasor::test::objectCount(seg) < rasor::test::objectCount(without));
+    const Compared c = compareSetting("cluttered-tabletop/cluttered-tabletop-3.json", 1, "under_support=false");
+    QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(c.f).arg(c.f_off)));
+    QVERIFY(rasor::test::objectCount(c.on) < rasor::test::objectCount(c.off));
   }
 
   /// A drawer front's handle stands 3 cm out of a support that is perpendicular to the floor (the
