@@ -28,17 +28,11 @@ struct UnionFind {
   }
 };
 
-/// Share of a candidate's voxels that must lie in front of a wall (a fixture) or under a
-/// support (what carries it).
+/// Share of a fixture's voxels in front of the wall it sits on.
 constexpr double kNearlyAll = 0.9;
 
-/// Whether a support plane (unit normal towards the sensor) faces the sensor's up (-y) within
-/// 60 deg: a floor, table or shelf board. A Kinect is held upright, if tilted, while the largest
-/// support may be a cabinet front, a shelf's side or a wall.
-bool facesSensorUp(const Eigen::Vector4f& plane) { return -plane[1] >= 0.5f; }
-
 /// Up in the scene: the normal of the support plane facing the sensor's up most nearly, when
-/// facesSensorUp, else the sensor's up itself.
+/// facesSensorUp (furniture_panels.h), else the sensor's up itself.
 Eigen::Vector3f sceneUp(const std::vector<Eigen::Vector4f>& planes) {
   const Eigen::Vector4f* best = nullptr;
   for (const Eigen::Vector4f& p : planes)
@@ -183,8 +177,6 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
                 "A flat group at support height with this fraction of its footprint inside a touching round object's circle is that container's floor.")
         .number(&G::fixture_depth, "fixture_depth", "Fixture depth", "m", 0, 0.2, 0.005, 0.04,
                 "A candidate with 90 % of its voxels at most this far in front of a support standing perpendicular on the floor (a cabinet front, a wall) is a fixture on it, a handle or a switch, not an object; 0 turns it off.")
-        .flag(&G::under_support, "under_support", "Nothing under supports", true,
-              "A candidate 90 % below a support facing the sensor's up and half inside its hull carries it (a table's legs and frame), not an object.")
         .number(&G::nested_support_min_size, "nested_support_min_size", "Inner support size", "voxels", 0, 1000000, 50, 400,
                 "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.");
     bindPanelRule(b, &G::panels);
@@ -491,35 +483,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     return false;
   };
   int fixtures = 0, carriers = 0;
-  // What lies under a support facing the sensor's up, 90 % of it below the support's band and
-  // half of it inside the support's hull, carries it (a table's legs and frame): seen from above
-  // the table, nothing a robot looks for stands there.
-  std::vector<GridHull> support_hulls(g.support_planes.size());
-  std::vector<PlaneFrame> support_frames(g.support_planes.size());
-  std::vector<char> hull_done(g.support_planes.size(), 0);
-  auto underSupport = [&](const std::vector<int>& set) {
-    if (!gp.under_support) return false;
-    for (std::size_t k = 0; k < g.support_planes.size(); ++k) {
-      const Eigen::Vector4f& pl = g.support_planes[k];
-      if (!facesSensorUp(pl)) continue;
-      std::size_t below = 0;
-      for (int i : set) below += pl.head<3>().dot(cloud.points[i].getVector3fMap()) + pl[3] < -margin;
-      if (double(below) < kNearlyAll * double(set.size())) continue;
-      if (!hull_done[k]) {
-        support_frames[k] = PlaneFrame(pl);
-        std::vector<Eigen::Vector2f> uv;
-        for (int i : g.support_voxels[k]) uv.push_back(support_frames[k].project(cloud.points[i].getVector3fMap()));
-        HullOptions ho;
-        ho.resolution = std::max(pp.pre.leaf, 0.005f);
-        support_hulls[k] = GridHull(uv, ho);
-        hull_done[k] = 1;
-      }
-      std::size_t inside = 0;
-      for (int i : set) inside += support_hulls[k].contains(support_frames[k].project(cloud.points[i].getVector3fMap()));
-      if (2 * inside >= set.size()) return true;
-    }
-    return false;
-  };
+  UnderSupport underSupport(cloud, g.support_voxels, g.support_planes, pp.pre.leaf);
   // `oversized` (when given) tells that the object limits made the group background; `planes`
   // are the supports it is judged against (the scan's, and a floor found inside a group).
   auto classify = [&](const std::vector<int>& set, bool round, bool* oversized,
@@ -539,7 +503,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       ++fixtures;
       return SegmentKind::Background;
     }
-    if (underSupport(set)) {
+    if (gp.panels.under_support && underSupport(set)) {
       ++carriers;
       return SegmentKind::Background;
     }

@@ -99,7 +99,6 @@ struct GroupingParams {
   double cylinder_floor;    ///< a flat group at support height this much inside the circle is the floor
   PanelRule panels;         ///< furniture panels are background (core/segmentation/furniture_panels.h)
   double fixture_depth;     ///< handles and switches: 90 % of the voxels this close in front of a wall-like support (m; 0 = off)
-  bool under_support;       ///< what lies under a support, inside its hull, is background (table legs)
   int nested_support_min_size;  ///< up-facing patches at one height inside an oversized group are support from this size (voxels; 0 = off)
 };
 const ParameterBinding<GroupingParams>& groupingBinding();

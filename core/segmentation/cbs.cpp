@@ -858,7 +858,7 @@ VoxelSegments CbsSegmenter::segmentVoxels(VoxelFrame& frame, const CbsConfig& co
   frame.stage("convex", 0.9);
 
   VoxelSegments out = finalSegments(cloud, c, pieces);
-  applyPanelRule(cloud, c.panels, out, frame.diagnostics);
+  applyPanelRule(cloud, c.panels, out, frame.diagnostics, frame.preprocess.leaf);
   frame.diagnostics.notes.push_back(
       std::to_string(regions) + " regions grown, " + std::to_string(grown_segments) + " segments after merging, " +
       std::to_string(pool_size) + " voxels pooled, " + std::to_string(supports.size()) + " support planes, " +

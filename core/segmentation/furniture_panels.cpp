@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/geometry/hull.h"
 #include "core/geometry/moments.h"
 #include "core/geometry/plane.h"
 
@@ -31,6 +32,17 @@ int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments&
     }
   return changed;
 }
+
+/// Share of a candidate's voxels below a support for UnderSupport.
+constexpr double kUnderShare = 0.9;
+/// Smallest support (m^2, voxels times the cell area) whose underside UnderSupport judges: a
+/// table, a shelf board or a floor, not the top of a box that another stands on (sci's stacked
+/// surfaces), under which the box itself lies.
+constexpr double kCarriedArea = 0.1;
+/// What carries a support reaches up to it: its highest voxel at most this far (m) below the
+/// support plane (a table top's thickness and the band). An object on a lower shelf board,
+/// under the upper board but not touching it, stays an object.
+constexpr float kCarrierReach = 0.1f;
 
 }  // namespace
 
@@ -68,9 +80,73 @@ bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std
   return false;
 }
 
-void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics) {
+struct UnderSupport::Shape {
+  PlaneFrame frame;
+  GridHull hull;
+};
+
+UnderSupport::UnderSupport(const Cloud& cloud, std::vector<std::vector<int>> supports, std::vector<Eigen::Vector4f> planes,
+                           float cell)
+    : cloud_(cloud), supports_(std::move(supports)), planes_(std::move(planes)), cell_(std::max(cell, 0.005f)) {
+  shapes_.resize(planes_.size());
+}
+
+UnderSupport::~UnderSupport() = default;
+
+bool UnderSupport::operator()(const std::vector<int>& idx) {
+  if (idx.empty()) return false;
+  for (std::size_t k = 0; k < planes_.size() && k < supports_.size(); ++k) {
+    const Eigen::Vector4f& pl = planes_[k];
+    if (!facesSensorUp(pl) || double(supports_[k].size()) * cell_ * cell_ < kCarriedArea) continue;
+    std::size_t below = 0;
+    float top = -INFINITY;
+    for (int i : idx) {
+      const float h = pl.head<3>().dot(cloud_.points[i].getVector3fMap()) + pl[3];
+      below += h < -kPanelBand;
+      top = std::max(top, h);
+    }
+    if (double(below) < kUnderShare * double(idx.size()) || top < -kCarrierReach) continue;
+    if (!shapes_[k]) {
+      auto shape = std::make_unique<Shape>();
+      shape->frame = PlaneFrame(pl);
+      std::vector<Eigen::Vector2f> uv;
+      uv.reserve(supports_[k].size());
+      for (int i : supports_[k]) uv.push_back(shape->frame.project(cloud_.points[i].getVector3fMap()));
+      HullOptions ho;
+      ho.resolution = cell_;
+      shape->hull = GridHull(uv, ho);
+      shapes_[k] = std::move(shape);
+    }
+    std::size_t inside = 0;
+    for (int i : idx) inside += shapes_[k]->hull.contains(shapes_[k]->frame.project(cloud_.points[i].getVector3fMap()));
+    if (2 * inside >= idx.size()) return true;
+  }
+  return false;
+}
+
+void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics,
+                    float cell) {
   if (const int n = panelsToBackground(cloud, rule, segments))
     diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
+  if (!rule.under_support) return;
+  std::vector<std::vector<int>> supports;
+  std::vector<Eigen::Vector4f> planes;
+  for (const auto& s : segments)
+    if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) {
+      Eigen::Vector4f pl = fitPlaneLeastSquares(cloud, s.voxels);
+      if (pl[3] < 0) pl = -pl;  // normal towards the sensor
+      supports.push_back(s.voxels);
+      planes.push_back(pl);
+    }
+  if (planes.empty()) return;
+  UnderSupport under(cloud, std::move(supports), std::move(planes), cell);
+  int n = 0;
+  for (auto& s : segments)
+    if (s.kind == SegmentKind::Object && under(s.voxels)) {
+      s.kind = SegmentKind::Background;
+      ++n;
+    }
+  if (n) diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " part" : " parts") + " under supports as background");
 }
 
 }  // namespace rasor

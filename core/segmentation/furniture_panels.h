@@ -22,6 +22,7 @@
 /// grouping's); grouping's drawer and box sides of the generated scenes, 96.7 % and more.
 /// No "up" is used: in some scenes the largest support is a cabinet front or a wall.
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "core/common/point_types.h"
@@ -40,6 +41,37 @@ struct PanelRule {
   double inliers = 0;      ///< fraction of voxels within kPanelBand of the plane; 0 = off
   float min_length = 0.f;  ///< m (majorLength)
   float min_width = 0.f;   ///< m (the extent along the second axis, measured as majorLength)
+  bool under_support = false;  ///< what lies under a support, inside its hull, is background (UnderSupport)
+};
+
+/// Whether a support plane (unit normal towards the sensor) faces the sensor's up (-y) within
+/// 60 deg: a floor, a table or a shelf board. A Kinect is held upright, if tilted, while the
+/// largest support may be a cabinet front, a shelf's side or a wall.
+inline bool facesSensorUp(const Eigen::Vector4f& plane) { return -plane[1] >= 0.5f; }
+
+/// What carries a support: a candidate with 90 % of its voxels more than kPanelBand below a
+/// support plane that facesSensorUp and holds at least 0.1 m^2 (voxels times the cell area),
+/// whose highest voxel reaches within 6 cm of that plane, and with half of its voxels inside the
+/// support's hull (a GridHull of its voxels), is a table's legs or frame, seen below its front
+/// edge. Seen from above the
+/// table, nothing a robot looks for stands there; objects on the floor in front of a table lie
+/// outside its hull. Hulls are built on first use.
+class UnderSupport {
+ public:
+  /// @param supports voxel indices of each support surface; @param planes their planes
+  /// @param cell hull cell edge (m), e.g. the voxel size
+  UnderSupport(const Cloud& cloud, std::vector<std::vector<int>> supports, std::vector<Eigen::Vector4f> planes,
+               float cell);
+  ~UnderSupport();
+  bool operator()(const std::vector<int>& idx);
+
+ private:
+  struct Shape;
+  const Cloud& cloud_;
+  std::vector<std::vector<int>> supports_;
+  std::vector<Eigen::Vector4f> planes_;
+  float cell_;
+  std::vector<std::unique_ptr<Shape>> shapes_;
 };
 
 /// Declares `panel_inliers`, `panel_min_length` and `panel_min_width` for the PanelRule member `rule`.
@@ -58,7 +90,11 @@ ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule C
       .number([rule](Config& c) -> float& { return (c.*rule).min_width; }, "panel_min_width", "Panel width", "m", 0, 1,
               0.01, 0.1,
               "Panels are at least this wide across their length: a nearly flat band, such as the visible part of a "
-              "can lying behind another object, stays an object.");
+              "can lying behind another object, stays an object.")
+      .flag([rule](Config& c) -> bool& { return (c.*rule).under_support; }, "under_support", "Nothing under supports",
+            true,
+            "A candidate 90 % below a support facing the sensor's up and half inside its hull carries it (a table's "
+            "legs and frame seen below its edge), not an object.");
 }
 
 /// True when at least `inliers` of the voxels `idx` lie within kPanelBand of one plane, fitted as
@@ -71,8 +107,9 @@ bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std
                       const PanelRule& rule);
 
 /// Turns every Object segment that is a panel on one of the Support segments' (least-squares)
-/// planes into Background, and when any was, notes how many (the same words in every
-/// algorithm's diagnostics).
-void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics);
+/// planes, or (with `under_support`) that lies under one of them, into Background, and when any
+/// was, notes how many (the same words in every algorithm's diagnostics). `cell`: hull cell (m).
+void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics,
+                    float cell = 0.01f);
 
 }  // namespace rasor

@@ -366,7 +366,7 @@ VoxelSegments LccpSegmenter::segmentVoxels(VoxelFrame& frame, const LccpConfig& 
   VoxelSegments out;
   for (std::size_t s = 0; s < voxel_sets.size(); ++s) out.push_back({std::move(voxel_sets[s]), kind[s]});
   applyObjectLimits(*cloud, c.limits, out);
-  applyPanelRule(*cloud, c.panels, out, frame.diagnostics);
+  applyPanelRule(*cloud, c.panels, out, frame.diagnostics, frame.preprocess.leaf);
   int objects = 0;
   for (const auto& s : out) objects += s.kind == SegmentKind::Object ? 1 : 0;
   frame.diagnostics.notes.push_back(std::to_string(supervoxels) + " supervoxels, " +

@@ -548,7 +548,7 @@ VoxelSegments SciSegmenter::segmentVoxels(VoxelFrame& frame, const SciConfig& c)
     dst.insert(dst.end(), objects[o].begin(), objects[o].end());
   }
   applyObjectLimits(cloud, c.limits, out);
-  applyPanelRule(cloud, c.panels, out, frame.diagnostics);
+  applyPanelRule(cloud, c.panels, out, frame.diagnostics, frame.preprocess.leaf);
   frame.stage("objects", 0.9);
 
   for (const Surface& s : surfaces) {

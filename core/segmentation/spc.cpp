@@ -449,7 +449,7 @@ VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c)
     }
   }
   applyObjectLimits(cloud, c.limits, out);
-  applyPanelRule(cloud, c.panels, out, frame.diagnostics);
+  applyPanelRule(cloud, c.panels, out, frame.diagnostics, frame.preprocess.leaf);
   frame.stage("pieces", 0.95);
   return out;
 }

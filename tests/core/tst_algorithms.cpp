@@ -13,7 +13,9 @@
 #include "common/furniture_scenes.h"
 #include "common/synthetic_tabletop.h"
 #include "common/table_scene.h"
+#include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/io/scene.h"
 #include "core/params/schema.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/object_limits.h"
@@ -112,7 +114,7 @@ class TestAlgorithms : public QObject {
     QFETCH(QString, name);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
     const std::vector<const char*> keys{"max_object_size", "max_object_length", "panel_inliers", "panel_min_length",
-                                        "panel_min_width"};
+                                        "panel_min_width", "under_support"};
     if (name == "euclidean" || name == "auto") {
       for (const char* key : keys) QVERIFY2(!s.schema().find(key), key);
       return;
@@ -148,6 +150,28 @@ class TestAlgorithms : public QObject {
     ParameterSet off = s.defaults();
     off.assign(s.schema(), "panel_inliers=0");
     QCOMPARE(test::objectCount(s.segment(scan, off, nullptr)), 4);
+  }
+
+  /// The library's cluttered-tabletop-3, second scan: the table's front legs are seen below the
+  /// table top. They lie under the support, reach up to it and lie inside its hull, so they
+  /// carry it and are no candidates (the shared rule of furniture_panels.h).
+  void tableLegsAreBackground_data() {
+    QTest::addColumn<QString>("name");
+    for (const char* n : {"cbs", "grouping"}) QTest::newRow(n) << QString(n);
+  }
+  void tableLegsAreBackground() {
+    QFETCH(QString, name);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/cluttered-tabletop/cluttered-tabletop-3.json", 2);
+    const Scan scan = scene.scan(1);
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "under_support=false");
+    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
+    const auto gt = scan.groundTruthObjects();
+    const double f = evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
+    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
+    QVERIFY2(f > f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(f).arg(f_off)));
+    QVERIFY(test::objectCount(on) < test::objectCount(without));
   }
 
   /// Known answer: flat objects standing on the table are nearly one plane on the support too,

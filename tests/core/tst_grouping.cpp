@@ -200,15 +200,6 @@ class TestGrouping : public QObject {
     QVERIFY2(f >= 0.95, qPrintable(QString("F %1").arg(f)));
   }
 
-  /// The library's cluttered-tabletop-3, second scan: the table's front legs are seen below the
-  /// table top. They lie under the support and inside its hull, so they carry it and are no
-  /// candidates; every object of the ground truth stays one.
-  void tableLegsAreNoObjects() {
-    const Compared c = compareSetting("cluttered-tabletop/cluttered-tabletop-3.json", 1, "under_support=false");
-    QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(c.f).arg(c.f_off)));
-    QVERIFY(rasor::test::objectCount(c.on) < rasor::test::objectCount(c.off));
-  }
-
   /// A drawer front's handle stands 3 cm out of a support that is perpendicular to the floor (the
   /// drawer's bottom, which faces the sensor's up most nearly): a fixture, not an object. The two
   /// objects in the drawer stay objects.
