@@ -9,6 +9,7 @@
 #include "core/geometry/clustering.h"
 #include "core/geometry/moments.h"
 #include "core/geometry/pcl_stages.h"
+#include "core/geometry/plane.h"
 #include "core/geometry/supervoxels.h"
 #include "core/segmentation/factories.h"
 #include "core/segmentation/object_limits.h"
@@ -80,6 +81,40 @@ bool liesOnPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::V
   return dist[hi] <= 2.f * margin;
 }
 
+/// Rule 1b (lccp.h): segments beyond the object limits give their widest plane's largest
+/// connected piece to the supports and fall apart into the connected pieces of the rest, which
+/// are appended to `sets` as objects.
+void splitSupports(const Cloud& cloud, const LccpConfig& r, std::vector<std::vector<int>>& sets,
+                   std::vector<SegmentKind>& kind, std::vector<std::pair<Eigen::Vector4f, int>>& planes) {
+  const float link = 1.5f * r.voxel_resolution;
+  const std::size_t n = sets.size();
+  for (std::size_t s = 0; s < n; ++s) {
+    if (kind[s] != SegmentKind::Object || sets[s].size() < 3 || !exceedsObjectLimits(cloud, sets[s], r.limits)) continue;
+    RansacOptions o;
+    o.distance = r.support_margin;
+    o.seed = r.seed + static_cast<std::uint32_t>(s);
+    const PlaneFit fit = ransacPlane(cloud, sets[s], o);
+    if (!fit.valid()) continue;
+    auto pieces = euclideanClusters(cloud, fit.inliers, link, 1, std::numeric_limits<int>::max());
+    if (pieces.empty()) continue;
+    const auto largest = std::max_element(pieces.begin(), pieces.end(),
+                                          [](const auto& a, const auto& b) { return a.size() < b.size(); });
+    const SegmentShape shape = shapeOf(cloud, *largest);
+    if (shape.minor < r.support_min_extent) continue;
+    std::vector<int> support = std::move(*largest), rest;
+    std::sort(support.begin(), support.end());
+    for (int v : sets[s])
+      if (!std::binary_search(support.begin(), support.end(), v)) rest.push_back(v);
+    planes.emplace_back(shape.plane, static_cast<int>(support.size()));
+    sets[s] = std::move(support);
+    kind[s] = SegmentKind::Support;
+    for (auto& piece : euclideanClusters(cloud, rest, link, 1, std::numeric_limits<int>::max())) {
+      sets.push_back(std::move(piece));
+      kind.push_back(SegmentKind::Object);
+    }
+  }
+}
+
 /// Decides support / object / background for every LCCP segment (rules in lccp.h) and pools the
 /// fragments: LCCP cuts every concave surface, so the inside of a bowl or a pot comes back as a
 /// mosaic of one-supervoxel segments. Segments below `min_object` voxels are pooled, clustered, and
@@ -98,6 +133,7 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
       planes.emplace_back(shape.plane, static_cast<int>(sets[s].size()));
     }
   }
+  if (r.split_supports) splitSupports(cloud, r, sets, kind, planes);
   for (std::size_t s = 0; s < sets.size(); ++s) {
     if (kind[s] != SegmentKind::Object) continue;
     for (const auto& pl : planes)
@@ -206,7 +242,11 @@ ParameterBinding<LccpConfig> lccpBinding() {
             "Join fragments (e.g. the concave inside of a bowl, which LCCP cuts into single supervoxels) to "
            "the object they touch instead of dropping them.")
       .number(&C::fragment_tolerance, "fragment_tolerance", "Fragment tolerance", "m", 0.005, 0.1, 0.001, 0.04,
-              "Fragments closer than this to each other or to an object are connected.");
+              "Fragments closer than this to each other or to an object are connected.")
+      .flag(&C::split_supports, "split_supports", "Split supports off", true,
+            "A segment larger or longer than any object keeps its widest plane as support and falls apart into the "
+            "connected pieces of the rest (a table that LCCP joined to an object standing on it).")
+      .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1, "Seed of the RANSAC plane that splits supports off.");
   bindObjectLimits(b, &C::limits);
   bindPanelRule(b, &C::panels);
   return b;

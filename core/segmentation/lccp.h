@@ -9,6 +9,11 @@
 ///     least-squares plane is at most `support_max_rms` and its smaller in-plane extent (spread
 ///     along the second principal axis) is at least `support_min_extent`. Objects of tabletop size
 ///     are never that wide and flat at once; tables, shelves and walls are.
+///  1b. A segment beyond the object limits (rule 4) that is not flat may be a support joined to
+///     what stands on it (LCCP joins a coffee machine's base plate to the table across a convex
+///     edge). When `split_supports` is on, the largest connected piece (1.5 voxels) of its RANSAC
+///     plane (`support_margin`, seeded by `seed`) is support if it is as wide as rule 1 asks, and
+///     the rest of the segment falls apart into its connected pieces, judged like any segment.
 ///  2. A remaining segment is also support ("support fragment") when at least 90 % of its voxels lie
 ///     within `support_margin` of one support plane and 98 % within 2 x `support_margin`: a sliver
 ///     of the table that LCCP split off, not something standing on it.
@@ -55,6 +60,8 @@ struct LccpConfig {
   PanelRule panels;  ///< furniture panels are background (furniture_panels.h)
   bool merge_fragments;
   float fragment_tolerance;  ///< m
+  bool split_supports;       ///< rule 1b
+  std::uint32_t seed;        ///< RANSAC seed of rule 1b
 };
 
 class LccpSegmenter : public AlgorithmSegmenter<LccpConfig> {

@@ -9,7 +9,9 @@
 
 #include "common/dominant_labels.h"
 #include "common/table_scene.h"
+#include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/io/scene.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
 
@@ -94,6 +96,26 @@ class TestLccp : public QObject {
       labelled += r.segment_labels[i] ? 1 : 0;
     }
     QVERIFY(labelled > inside * 97 / 100);
+  }
+
+  /// Rule 1b: in the library's tabletop-2 LCCP joins the table to the coffee machine's base
+  /// plate across a convex edge, so no segment is flat enough for support and the whole table
+  /// with the machine is one oversized background segment. Its widest plane is split off as
+  /// support, and the machine comes back as a candidate.
+  void supportsJoinedToObjectsAreSplitOff() {
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/tabletop/tabletop-2.json", 1);
+    const Scan scan = scene.scan(0);
+    const auto& s = SegmenterRegistry::instance().get("lccp");
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "split_supports=false");
+    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
+    const auto gt = scan.groundTruthObjects();
+    const double f = evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
+    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
+    QVERIFY2(f >= 0.8 && f > f_off + 0.15, qPrintable(QString("F %1, without splitting %2").arg(f).arg(f_off)));
+    QVERIFY(on.diagnostics.planes.size() > without.diagnostics.planes.size());
+    // Same seed, same labels.
+    QVERIFY(s.segment(scan, s.defaults(), nullptr).labels == on.labels);
   }
 
   void deterministic() {
