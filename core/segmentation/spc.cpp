@@ -352,6 +352,8 @@ ParameterBinding<SpcConfig> spcBinding() {
               "Inlier distance of the support plane and of the planarity test.")
       .number(&C::support_min_size, "support_min_size", "Support minimum size", "voxels", 10, 1000000, 10, 1500,
               "A plane or planar segment needs this many voxels to count as support.")
+      .number(&C::max_supports, "max_supports", "Support planes", "", 1, 10, 1, 3,
+              "dominant_plane: after the dominant plane, further RANSAC planes whose connected pieces hold support_min_size voxels are support too (shelf boards, stair treads, a floor beside a table).")
       .number(&C::connect_tolerance, "connect_tolerance", "Connection tolerance", "m", 0.005, 0.2, 0.001, 0.02,
               "Clusters are split into pieces whose voxels are at most this far apart.")
       .number(&C::min_size, "min_segment_size", "Minimum segment size", "voxels", 1, 100000, 1, 50,
@@ -402,6 +404,30 @@ VoxelSegments SpcSegmenter::segmentVoxels(VoxelFrame& frame, const SpcConfig& c)
       d.coefficients = pl;
       d.inliers = static_cast<int>(plane.inliers.size());
       frame.diagnostics.planes.push_back(d);
+      // Further supports: their connected pieces of support_min_size voxels (a box face in line
+      // with a plane elsewhere is no support); nothing beneath them is removed.
+      for (int round = 1; round < c.max_supports && static_cast<int>(candidates.size()) >= c.support_min_size; ++round) {
+        o.seed = static_cast<std::uint32_t>(c.seed) + static_cast<std::uint32_t>(round);
+        const PlaneFit more = ransacPlane(cloud, candidates, o);
+        if (!more.valid() || static_cast<int>(more.inliers.size()) < c.support_min_size) break;
+        std::vector<char> taken(n, 0);
+        int kept = 0;
+        for (auto& piece : cellClusters(cloud, more.inliers, c.connect_tolerance, c.support_min_size,
+                                        std::numeric_limits<int>::max())) {
+          for (int i : piece) taken[i] = 1;
+          kept += static_cast<int>(piece.size());
+          out.push_back({std::move(piece), SegmentKind::Support});
+        }
+        if (!kept) break;
+        std::vector<int> rest;
+        for (int i : candidates)
+          if (!taken[i]) rest.push_back(i);
+        candidates.swap(rest);
+        PlaneDiagnostic dm;
+        dm.coefficients = more.coefficients;
+        dm.inliers = kept;
+        frame.diagnostics.planes.push_back(dm);
+      }
     } else {
       frame.diagnostics.notes.push_back("no support plane found");
     }

@@ -36,6 +36,7 @@ struct SpcConfig {
   enum class Support { DominantPlane, PlanarSegments, None } support;
   float plane_distance;  ///< m
   int support_min_size;
+  int max_supports;  ///< dominant_plane: planes removed in all (the dominant one and further connected ones)
   float connect_tolerance;  ///< m
   int min_size;
   int restarts;
