@@ -78,12 +78,20 @@ void writeFileAtomic(const std::string& path, const std::string& text) {
   // rename makes it visible, or a crash could leave an empty file under the final name.
   if (::fsync(fd) != 0) fail(path, unnamed ? "" : tmp, fd, "cannot flush file to disk", errno);
   if (unnamed) {
-    // Named `.part` only for the instant between this link and the rename (linkat cannot
-    // replace an existing file, rename can).
+    // A new file is linked under its final name at once, so it is never named before it is
+    // complete. An existing one is replaced by rename (linkat cannot replace a file), through a
+    // `.part` named only for the instant between that link and the rename.
     const std::string self = "/proc/self/fd/" + std::to_string(fd);
-    ::unlink(tmp.c_str());  // a `.part` of a writer killed in that instant
-    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
-      const int err = errno;
+    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, path.c_str(), AT_SYMLINK_FOLLOW) == 0) {
+      if (::close(fd) != 0) throw IoError(path, "", "cannot close file: " + why(errno));
+      return;
+    }
+    int err = errno;
+    if (err == EEXIST) {
+      ::unlink(tmp.c_str());  // a `.part` of a writer killed in that instant
+      err = ::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) == 0 ? 0 : errno;
+    }
+    if (err != 0) {
       if (err != ENOENT) fail(path, "", fd, "cannot name finished file", err);
       // No /proc: write the named temporary after all.
       ::close(fd);
