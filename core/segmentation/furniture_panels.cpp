@@ -1,5 +1,6 @@
 #include "core/segmentation/furniture_panels.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 
@@ -11,12 +12,83 @@ namespace rasor {
 
 namespace {
 
+/// Two flat candidates lie in one plane when their normals are within about 10 deg.
+constexpr float kCoplanarCos = 0.985f;
+/// Closest distance (m) between two pieces of one wall cut apart by an occluder.
+constexpr float kWallGap = 0.03f;
+
 /// Least-squares planes of the Support segments of `segments` (those with at least 3 voxels).
 std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments) {
   std::vector<Eigen::Vector4f> planes;
   for (const auto& s : segments)
     if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) planes.push_back(fitPlaneLeastSquares(cloud, s.voxels));
   return planes;
+}
+
+/// Pieces of one wall: occluders cut a box's back wall or a shelf's back into pieces shorter
+/// than a panel. Upright flat Object candidates whose planes coincide (normals within
+/// kCoplanarCos, each centroid within kPanelBand of the other's plane) and that lie at least
+/// kWallGap apart are judged together; when they make a panel, all turn Background. Returns
+/// how many.
+int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std::vector<Eigen::Vector4f>& supports,
+                           VoxelSegments& segments) {
+  std::vector<std::size_t> flat;
+  std::vector<Eigen::Vector4f> plane;
+  std::vector<Eigen::Vector3f> centre;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    Eigen::Vector4f pl;
+    if (segments[k].kind != SegmentKind::Object || !panelPlane(cloud, segments[k].voxels, rule.inliers, pl)) continue;
+    if (pl[3] < 0) pl = -pl;         // normal towards the sensor
+    if (facesSensorUp(pl)) continue;  // the tops of flat objects lying about, not a wall
+    Eigen::Vector3f c(0, 0, 0);
+    for (int i : segments[k].voxels) c += cloud.points[i].getVector3fMap();
+    flat.push_back(k);
+    plane.push_back(pl);
+    centre.push_back(c / float(segments[k].voxels.size()));
+  }
+  // Touching pieces are two objects side by side (books on a shelf, boxes in a row), not one wall
+  // that an occluder cut: the pieces of a wall lie at least kWallGap apart.
+  std::vector<Eigen::AlignedBox3f> box(flat.size());
+  for (std::size_t k = 0; k < flat.size(); ++k)
+    for (int i : segments[flat[k]].voxels) box[k].extend(cloud.points[i].getVector3fMap());
+  auto apart = [&](std::size_t fa, std::size_t fb) {
+    if (box[fa].exteriorDistance(box[fb]) >= kWallGap) return true;
+    const std::vector<int>& a = segments[flat[fa]].voxels;
+    const std::vector<int>& b = segments[flat[fb]].voxels;
+    for (int i : a)
+      for (int j : b)
+        if ((cloud.points[i].getVector3fMap() - cloud.points[j].getVector3fMap()).squaredNorm() < kWallGap * kWallGap)
+          return false;
+    return true;
+  };
+  std::vector<std::size_t> root(flat.size());
+  for (std::size_t a = 0; a < flat.size(); ++a) root[a] = a;
+  auto find = [&](std::size_t a) {
+    while (root[a] != a) a = root[a] = root[root[a]];
+    return a;
+  };
+  for (std::size_t a = 0; a < flat.size(); ++a)
+    for (std::size_t b = a + 1; b < flat.size(); ++b)
+      if (std::abs(plane[a].head<3>().dot(plane[b].head<3>())) >= kCoplanarCos &&
+          std::abs(plane[a].head<3>().dot(centre[b]) + plane[a][3]) <= kPanelBand &&
+          std::abs(plane[b].head<3>().dot(centre[a]) + plane[b][3]) <= kPanelBand &&
+          apart(a, b))
+        root[std::max(find(a), find(b))] = std::min(find(a), find(b));
+  int changed = 0;
+  for (std::size_t a = 0; a < flat.size(); ++a) {
+    if (find(a) != a) continue;
+    std::vector<std::size_t> members;
+    std::vector<int> joint;
+    for (std::size_t b = 0; b < flat.size(); ++b)
+      if (find(b) == a) {
+        members.push_back(flat[b]);
+        joint.insert(joint.end(), segments[flat[b]].voxels.begin(), segments[flat[b]].voxels.end());
+      }
+    if (members.size() < 2 || !isFurniturePanel(cloud, joint, supports, rule)) continue;
+    for (std::size_t k : members) segments[k].kind = SegmentKind::Background;
+    changed += static_cast<int>(members.size());
+  }
+  return changed;
 }
 
 /// Turns every Object segment that is a panel on one of the Support segments' planes into
@@ -30,7 +102,7 @@ int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments&
       s.kind = SegmentKind::Background;
       ++changed;
     }
-  return changed;
+  return changed + wallPiecesToBackground(cloud, rule, supports, segments);
 }
 
 /// Share of a candidate's voxels below a support for UnderSupport.

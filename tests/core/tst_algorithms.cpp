@@ -174,6 +174,23 @@ class TestAlgorithms : public QObject {
     QVERIFY(test::objectCount(on) < test::objectCount(without));
   }
 
+  /// The library's box-4: the objects in the open box cut the inside of its back wall into
+  /// pieces shorter than a panel. Upright flat candidates in one plane, apart from each other,
+  /// are judged as one panel (the shared rule); with the panel rule off they come back.
+  void wallPiecesAreOnePanel() {
+    const Segmenter& s = SegmenterRegistry::instance().get("cbs");
+    const Scene scene = openScene(rasor::sourceDir() + "/scenes/box/box-4.json", 1);
+    const Scan scan = scene.scan(0);
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "panel_inliers=0");
+    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
+    const auto gt = scan.groundTruthObjects();
+    const double f = evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
+    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
+    QVERIFY2(f >= 0.95 && f > f_off + 0.1, qPrintable(QString("F %1, without the panel rule %2").arg(f).arg(f_off)));
+    QCOMPARE(test::objectCount(on), 4);
+  }
+
   /// Known answer: flat objects standing on the table are nearly one plane on the support too,
   /// and stay objects: a book is shorter than a panel, a bar narrower. Without that limit each
   /// would be background.
