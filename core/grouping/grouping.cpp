@@ -696,6 +696,18 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
     keepWithFixtures(parts, g.support_planes);
   }
+  if (gp.panels.inliers > 0) {
+    VoxelSegments judged;
+    judged.reserve(voxel_sets.size());
+    for (std::size_t s = 0; s < voxel_sets.size(); ++s) judged.push_back({std::move(voxel_sets[s]), kinds[s]});
+    const int walls = wallPiecesToBackground(cloud, gp.panels, g.support_planes, judged);
+    panels += walls;
+    objects -= walls;
+    for (std::size_t s = 0; s < judged.size(); ++s) {
+      voxel_sets[s] = std::move(judged[s].voxels);
+      kinds[s] = judged[s].kind;
+    }
+  }
   result.addTiming("grouping", sw.lap());
   auto expanded = g.pre.expand(voxel_sets);
   for (std::size_t s = 0; s < voxel_sets.size(); ++s) {

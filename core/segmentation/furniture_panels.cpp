@@ -25,11 +25,33 @@ std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegmen
   return planes;
 }
 
-/// Pieces of one wall: occluders cut a box's back wall or a shelf's back into pieces shorter
-/// than a panel. Upright flat Object candidates whose planes coincide (normals within
-/// kCoplanarCos, each centroid within kPanelBand of the other's plane) and that lie at least
-/// kWallGap apart are judged together; when they make a panel, all turn Background. Returns
-/// how many.
+/// Turns every Object segment that is a panel on one of the Support segments' planes into
+/// Background; returns how many.
+int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments) {
+  if (rule.inliers <= 0) return 0;
+  const std::vector<Eigen::Vector4f> supports = supportPlanes(cloud, segments);
+  int changed = 0;
+  for (auto& s : segments)
+    if (s.kind == SegmentKind::Object && isFurniturePanel(cloud, s.voxels, supports, rule)) {
+      s.kind = SegmentKind::Background;
+      ++changed;
+    }
+  return changed + wallPiecesToBackground(cloud, rule, supports, segments);
+}
+
+/// Share of a candidate's voxels below a support for UnderSupport.
+constexpr double kUnderShare = 0.9;
+/// Smallest support (m^2, voxels times the cell area) whose underside UnderSupport judges: a
+/// table, a shelf board or a floor, not the top of a box that another stands on (sci's stacked
+/// surfaces), under which the box itself lies.
+constexpr double kCarriedArea = 0.1;
+/// What carries a support reaches up to it: its highest voxel at most this far (m) below the
+/// support plane (a table top's thickness and the band). An object on a lower shelf board,
+/// under the upper board but not touching it, stays an object.
+constexpr float kCarrierReach = 0.1f;
+
+}  // namespace
+
 int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std::vector<Eigen::Vector4f>& supports,
                            VoxelSegments& segments) {
   std::vector<std::size_t> flat;
@@ -91,32 +113,6 @@ int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std:
   return changed;
 }
 
-/// Turns every Object segment that is a panel on one of the Support segments' planes into
-/// Background; returns how many.
-int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments) {
-  if (rule.inliers <= 0) return 0;
-  const std::vector<Eigen::Vector4f> supports = supportPlanes(cloud, segments);
-  int changed = 0;
-  for (auto& s : segments)
-    if (s.kind == SegmentKind::Object && isFurniturePanel(cloud, s.voxels, supports, rule)) {
-      s.kind = SegmentKind::Background;
-      ++changed;
-    }
-  return changed + wallPiecesToBackground(cloud, rule, supports, segments);
-}
-
-/// Share of a candidate's voxels below a support for UnderSupport.
-constexpr double kUnderShare = 0.9;
-/// Smallest support (m^2, voxels times the cell area) whose underside UnderSupport judges: a
-/// table, a shelf board or a floor, not the top of a box that another stands on (sci's stacked
-/// surfaces), under which the box itself lies.
-constexpr double kCarriedArea = 0.1;
-/// What carries a support reaches up to it: its highest voxel at most this far (m) below the
-/// support plane (a table top's thickness and the band). An object on a lower shelf board,
-/// under the upper board but not touching it, stays an object.
-constexpr float kCarrierReach = 0.1f;
-
-}  // namespace
 
 bool panelPlane(const Cloud& cloud, const std::vector<int>& idx, double inliers, Eigen::Vector4f& plane) {
   if (inliers <= 0 || idx.size() < 3) return false;

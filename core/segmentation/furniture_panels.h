@@ -106,6 +106,14 @@ bool panelPlane(const Cloud& cloud, const std::vector<int>& idx, double inliers,
 bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std::vector<Eigen::Vector4f>& supports,
                       const PanelRule& rule);
 
+/// Pieces of one wall: occluders cut a box's back wall or a shelf's back into pieces shorter
+/// than a panel. Upright flat Object segments (90 % in the band of one plane that does not
+/// facesSensorUp) whose planes coincide (normals within 10 deg, each centroid within kPanelBand
+/// of the other's plane) and that lie at least 3 cm apart are judged together against
+/// `supports`; when they make a panel, all turn Background. Returns how many.
+int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std::vector<Eigen::Vector4f>& supports,
+                           VoxelSegments& segments);
+
 /// Turns every Object segment that is a panel on one of the Support segments' (least-squares)
 /// planes, or (with `under_support`) that lies under one of them, into Background, and when any
 /// was, notes how many (the same words in every algorithm's diagnostics). `cell`: hull cell (m).
