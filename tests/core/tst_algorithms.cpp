@@ -11,6 +11,7 @@
 
 #include "common/dominant_labels.h"
 #include "common/furniture_scenes.h"
+#include "common/library_compare.h"
 #include "common/synthetic_tabletop.h"
 #include "common/table_scene.h"
 #include "core/common/build_info.h"
@@ -161,34 +162,19 @@ class TestAlgorithms : public QObject {
   }
   void tableLegsAreBackground() {
     QFETCH(QString, name);
-    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
-    const Scene scene = openScene(rasor::sourceDir() + "/scenes/cluttered-tabletop/cluttered-tabletop-3.json", 2);
-    const Scan scan = scene.scan(1);
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "under_support=false");
-    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
-    const auto gt = scan.groundTruthObjects();
-    const double f = evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
-    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
-    QVERIFY2(f > f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(f).arg(f_off)));
-    QVERIFY(test::objectCount(on) < test::objectCount(without));
+    const auto c = test::compareSetting(name.toStdString(), "cluttered-tabletop/cluttered-tabletop-3.json", 1,
+                                        "under_support=false");
+    QVERIFY2(c.f > c.f_off + 0.03, qPrintable(QString("F %1, with the legs %2").arg(c.f).arg(c.f_off)));
+    QVERIFY(test::objectCount(c.on) < test::objectCount(c.off));
   }
 
   /// The library's box-4: the objects in the open box cut the inside of its back wall into
   /// pieces shorter than a panel. Upright flat candidates in one plane, apart from each other,
   /// are judged as one panel (the shared rule); with the panel rule off they come back.
   void wallPiecesAreOnePanel() {
-    const Segmenter& s = SegmenterRegistry::instance().get("cbs");
-    const Scene scene = openScene(rasor::sourceDir() + "/scenes/box/box-4.json", 1);
-    const Scan scan = scene.scan(0);
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "panel_inliers=0");
-    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
-    const auto gt = scan.groundTruthObjects();
-    const double f = evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
-    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
-    QVERIFY2(f >= 0.95 && f > f_off + 0.1, qPrintable(QString("F %1, without the panel rule %2").arg(f).arg(f_off)));
-    QCOMPARE(test::objectCount(on), 4);
+    const auto c = test::compareSetting("cbs", "box/box-4.json", 0, "panel_inliers=0");
+    QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.1, qPrintable(QString("F %1, without the panel rule %2").arg(c.f).arg(c.f_off)));
+    QCOMPARE(test::objectCount(c.on), 4);
   }
 
   /// Known answer: flat objects standing on the table are nearly one plane on the support too,

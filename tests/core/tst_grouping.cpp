@@ -9,6 +9,7 @@
 
 #include "common/dominant_labels.h"
 #include "common/furniture_scenes.h"
+#include "common/library_compare.h"
 #include "common/testdata.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
@@ -90,27 +91,6 @@ void expectFormatError(const std::string& path, const char* what) {
   }
 }
 
-/// Grouping with its defaults and with one setting changed (`key=value`) on scan `index` of a
-/// library scene, with the overlap F of both against the scan's ground truth.
-struct Compared {
-  Segmentation on, off;
-  double f = 0, f_off = 0;
-};
-Compared compareSetting(const std::string& scene_file, int index, const std::string& setting) {
-  const Scene scene = openScene(rasor::sourceDir() + "/scenes/" + scene_file, index + 1);
-  const Scan scan = scene.scan(index);
-  const auto& s = SegmenterRegistry::instance().get("grouping");
-  ParameterSet off = s.defaults();
-  off.assign(s.schema(), setting);
-  Compared c;
-  c.on = s.segment(scan, s.defaults());
-  c.off = s.segment(scan, off);
-  const auto gt = scan.groundTruthObjects();
-  c.f = evaluateSegmentation(gt, c.on.labels, c.on.width, c.on.height).overlap_f;
-  c.f_off = evaluateSegmentation(gt, c.off.labels, c.off.width, c.off.height).overlap_f;
-  return c;
-}
-
 }  // namespace
 
 class TestGrouping : public QObject {
@@ -169,7 +149,7 @@ class TestGrouping : public QObject {
   /// (four objects in an open cardboard box), objects joined to the box's bottom and walls come
   /// out as objects of their own.
   void oversizedGroupsAreCutAgain() {
-    const Compared c = compareSetting("box/box-4.json", 0, "resplit_stop=0");
+    const auto c = rasor::test::compareSetting("grouping", "box/box-4.json", 0, "resplit_stop=0");
     QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.05, qPrintable(QString("F %1, without cutting again %2").arg(c.f).arg(c.f_off)));
   }
 
@@ -180,7 +160,7 @@ class TestGrouping : public QObject {
   /// over the floor's hull is judged again, and the pieces of the back wall that the objects cut
   /// apart are one panel with the rest of that wall.
   void floorsInsideOversizedGroupsAreSupport() {
-    const Compared c = compareSetting("box/box-2.json", 0, "nested_support_min_size=0");
+    const auto c = rasor::test::compareSetting("grouping", "box/box-2.json", 0, "nested_support_min_size=0");
     QVERIFY2(c.f >= 0.95 && c.f > c.f_off + 0.3, qPrintable(QString("F %1, without the inner floor %2").arg(c.f).arg(c.f_off)));
     QCOMPARE(rasor::test::objectCount(c.on), 3);
     // The floor is reported as a support plane, next to the table's.

@@ -8,10 +8,9 @@
 #include <random>
 
 #include "common/dominant_labels.h"
+#include "common/library_compare.h"
 #include "common/table_scene.h"
-#include "core/common/build_info.h"
 #include "core/common/error.h"
-#include "core/io/scene.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/segmenter.h"
 
@@ -103,19 +102,12 @@ class TestLccp : public QObject {
   /// with the machine is one oversized background segment. Its widest plane is split off as
   /// support, and the machine comes back as a candidate.
   void supportsJoinedToObjectsAreSplitOff() {
-    const Scene scene = openScene(rasor::sourceDir() + "/scenes/tabletop/tabletop-2.json", 1);
-    const Scan scan = scene.scan(0);
-    const auto& s = SegmenterRegistry::instance().get("lccp");
-    ParameterSet off = s.defaults();
-    off.assign(s.schema(), "split_supports=false");
-    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
-    const auto gt = scan.groundTruthObjects();
-    const double f = evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
-    const double f_off = evaluateSegmentation(gt, without.labels, without.width, without.height).overlap_f;
-    QVERIFY2(f >= 0.8 && f > f_off + 0.15, qPrintable(QString("F %1, without splitting %2").arg(f).arg(f_off)));
-    QVERIFY(on.diagnostics.planes.size() > without.diagnostics.planes.size());
+    const auto c = rasor::test::compareSetting("lccp", "tabletop/tabletop-2.json", 0, "split_supports=false");
+    QVERIFY2(c.f >= 0.8 && c.f > c.f_off + 0.15, qPrintable(QString("F %1, without splitting %2").arg(c.f).arg(c.f_off)));
+    QVERIFY(c.on.diagnostics.planes.size() > c.off.diagnostics.planes.size());
     // Same seed, same labels.
-    QVERIFY(s.segment(scan, s.defaults(), nullptr).labels == on.labels);
+    QVERIFY(rasor::test::compareSetting("lccp", "tabletop/tabletop-2.json", 0, "split_supports=false").on.labels ==
+            c.on.labels);
   }
 
   void deterministic() {

@@ -8,9 +8,7 @@
 #include <omp.h>
 #include <set>
 
-#include "core/common/build_info.h"
-#include "core/io/scene.h"
-#include "core/scoring/metrics.h"
+#include "common/library_compare.h"
 #include "core/segmentation/segmenter.h"
 #include "core/spectral/affinity.h"
 #include "core/spectral/kmeans.h"
@@ -493,17 +491,9 @@ class TestSpc : public QObject {
   /// the dominant plane removed, the spectral cut splits the other treads into object-sized
   /// pieces; with `max_supports` planes removed first, the objects on them are what is left.
   void furtherSupportsBeforeClustering() {
-    const Scene scene = rasor::openScene(rasor::sourceDir() + "/scenes/stairs/stairs-1.json", 2);
-    const Scan scan = scene.scan(1);
-    const auto& s = SegmenterRegistry::instance().get("spc");
-    ParameterSet one = s.defaults();
-    one.assign(s.schema(), "max_supports=1");
-    const auto on = s.segment(scan, s.defaults(), nullptr), dominant = s.segment(scan, one, nullptr);
-    const auto gt = scan.groundTruthObjects();
-    const double f = rasor::evaluateSegmentation(gt, on.labels, on.width, on.height).overlap_f;
-    const double f_one = rasor::evaluateSegmentation(gt, dominant.labels, dominant.width, dominant.height).overlap_f;
-    QVERIFY2(f >= 0.8 && f > f_one + 0.3, qPrintable(QString("F %1, dominant plane only %2").arg(f).arg(f_one)));
-    QVERIFY(on.diagnostics.planes.size() > dominant.diagnostics.planes.size());
+    const auto c = rasor::test::compareSetting("spc", "stairs/stairs-1.json", 1, "max_supports=1");
+    QVERIFY2(c.f >= 0.8 && c.f > c.f_off + 0.3, qPrintable(QString("F %1, dominant plane only %2").arg(c.f).arg(c.f_off)));
+    QVERIFY(c.on.diagnostics.planes.size() > c.off.diagnostics.planes.size());
   }
 
   void deterministic() {
