@@ -17,19 +17,11 @@ constexpr float kCoplanarCos = 0.985f;
 /// Closest distance (m) between two pieces of one wall cut apart by an occluder.
 constexpr float kWallGap = 0.03f;
 
-/// Least-squares planes of the Support segments of `segments` (those with at least 3 voxels).
-std::vector<Eigen::Vector4f> supportPlanes(const Cloud& cloud, const VoxelSegments& segments) {
-  std::vector<Eigen::Vector4f> planes;
-  for (const auto& s : segments)
-    if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) planes.push_back(fitPlaneLeastSquares(cloud, s.voxels));
-  return planes;
-}
-
-/// Turns every Object segment that is a panel on one of the Support segments' planes into
-/// Background; returns how many.
-int panelsToBackground(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments) {
+/// Turns every Object segment that is a panel on one of `supports` (the Support segments'
+/// planes) into Background, the pieces of one wall included; returns how many.
+int panelsToBackground(const Cloud& cloud, const PanelRule& rule, const std::vector<Eigen::Vector4f>& supports,
+                       VoxelSegments& segments) {
   if (rule.inliers <= 0) return 0;
-  const std::vector<Eigen::Vector4f> supports = supportPlanes(cloud, segments);
   int changed = 0;
   for (auto& s : segments)
     if (s.kind == SegmentKind::Object && isFurniturePanel(cloud, s.voxels, supports, rule)) {
@@ -194,19 +186,19 @@ bool UnderSupport::operator()(const std::vector<int>& idx) {
 
 void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics,
                     float cell) {
-  if (const int n = panelsToBackground(cloud, rule, segments))
-    diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
-  if (!rule.under_support) return;
+  // The Support segments' least-squares planes (at least 3 voxels), normals towards the sensor.
   std::vector<std::vector<int>> supports;
   std::vector<Eigen::Vector4f> planes;
   for (const auto& s : segments)
     if (s.kind == SegmentKind::Support && s.voxels.size() >= 3) {
       Eigen::Vector4f pl = fitPlaneLeastSquares(cloud, s.voxels);
-      if (pl[3] < 0) pl = -pl;  // normal towards the sensor
+      if (pl[3] < 0) pl = -pl;
       supports.push_back(s.voxels);
       planes.push_back(pl);
     }
-  if (planes.empty()) return;
+  if (const int n = panelsToBackground(cloud, rule, planes, segments))
+    diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
+  if (!rule.under_support || planes.empty()) return;
   UnderSupport under(cloud, std::move(supports), std::move(planes), cell);
   int n = 0;
   for (auto& s : segments)
