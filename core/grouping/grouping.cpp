@@ -453,11 +453,9 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       }
     }
   }
-  std::vector<std::vector<int>> voxel_sets;
-  std::vector<SegmentKind> kinds;
+  VoxelSegments kept;
   for (std::size_t s = 0; s < g.support_voxels.size(); ++s) {
-    voxel_sets.push_back(g.support_voxels[s]);
-    kinds.push_back(SegmentKind::Support);
+    kept.push_back({g.support_voxels[s], SegmentKind::Support});
     PlaneDiagnostic d;
     d.coefficients = g.support_planes[s];
     d.inliers = static_cast<int>(g.support_voxels[s].size());
@@ -566,8 +564,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   };
   auto keep = [&](std::vector<int>&& set, SegmentKind kind) {
     objects += kind == SegmentKind::Object;
-    voxel_sets.push_back(std::move(set));
-    kinds.push_back(kind);
+    kept.push_back({std::move(set), kind});
   };
   // A flat piece whose plane runs on through the rest of the oversized group it was cut from
   // is a piece of a wall (occluders cut a box's back wall into pieces shorter than a panel): the
@@ -696,26 +693,11 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     }
     keepWithFixtures(parts, g.support_planes);
   }
-  if (gp.panels.inliers > 0) {
-    VoxelSegments judged;
-    judged.reserve(voxel_sets.size());
-    for (std::size_t s = 0; s < voxel_sets.size(); ++s) judged.push_back({std::move(voxel_sets[s]), kinds[s]});
-    const int walls = wallPiecesToBackground(cloud, gp.panels, g.support_planes, judged);
-    panels += walls;
-    objects -= walls;
-    for (std::size_t s = 0; s < judged.size(); ++s) {
-      voxel_sets[s] = std::move(judged[s].voxels);
-      kinds[s] = judged[s].kind;
-    }
-  }
+  const int walls = wallPiecesToBackground(cloud, gp.panels, g.support_planes, kept);
+  panels += walls;
+  objects -= walls;
   result.addTiming("grouping", sw.lap());
-  auto expanded = g.pre.expand(voxel_sets);
-  for (std::size_t s = 0; s < voxel_sets.size(); ++s) {
-    Segment seg;
-    seg.indices = std::move(expanded[s]);
-    seg.kind = kinds[s];
-    result.segments.push_back(std::move(seg));
-  }
+  appendExpanded(g.pre, std::move(kept), result);
   int occluded = 0;
   for (const auto& pp : g.pairs) occluded += pp.contact == 0;
   result.diagnostics.notes.push_back(std::to_string(m) + " patches, " + std::to_string(g.pairs.size()) + " pairs (" +

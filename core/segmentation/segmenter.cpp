@@ -2,6 +2,20 @@
 
 namespace rasor {
 
+void appendExpanded(const Preprocessed& pre, VoxelSegments&& segments, Segmentation& result) {
+  std::vector<std::vector<int>> sets;
+  sets.reserve(segments.size());
+  for (auto& v : segments) sets.push_back(std::move(v.voxels));
+  auto expanded = pre.expand(sets);
+  result.segments.reserve(result.segments.size() + expanded.size());
+  for (std::size_t s = 0; s < expanded.size(); ++s) {
+    Segment seg;
+    seg.indices = std::move(expanded[s]);
+    seg.kind = segments[s].kind;
+    result.segments.push_back(std::move(seg));
+  }
+}
+
 Segmentation VoxelSegmenter::segment(const Scan& scan, const ParameterSet& params, ProgressSink* progress) const {
   // A set assembled in code (not loaded or parsed) is checked here too, before any work.
   schema().checkRules(params, name());
@@ -15,17 +29,7 @@ Segmentation VoxelSegmenter::segment(const Scan& scan, const ParameterSet& param
   frame.stage("preprocess", 0.1);
   VoxelSegments voxel_segments = voxelStep(frame, params);
 
-  std::vector<std::vector<int>> sets;
-  sets.reserve(voxel_segments.size());
-  for (auto& v : voxel_segments) sets.push_back(std::move(v.voxels));
-  auto expanded = pre.expand(sets);
-  result.segments.reserve(expanded.size());
-  for (std::size_t s = 0; s < expanded.size(); ++s) {
-    Segment seg;
-    seg.indices = std::move(expanded[s]);
-    seg.kind = voxel_segments[s].kind;
-    result.segments.push_back(std::move(seg));
-  }
+  appendExpanded(pre, std::move(voxel_segments), result);
   result.finalizeLabels(scan.cloud->size());
   frame.stage("labels", 1.0);
   return result;

@@ -41,6 +41,10 @@ struct VoxelSegment {
 };
 using VoxelSegments = std::vector<VoxelSegment>;
 
+/// Appends `segments` to `result.segments`, each voxel set expanded to the input points it
+/// covers (Preprocessed::expand).
+void appendExpanded(const Preprocessed& pre, VoxelSegments&& segments, Segmentation& result);
+
 /// What the voxel-level step of an algorithm works on, and where it reports.
 class VoxelFrame {
  public:
