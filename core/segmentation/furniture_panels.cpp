@@ -54,11 +54,9 @@ int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std:
     if (segments[k].kind != SegmentKind::Object || !panelPlane(cloud, segments[k].voxels, rule.inliers, pl)) continue;
     if (pl[3] < 0) pl = -pl;         // normal towards the sensor
     if (facesSensorUp(pl)) continue;  // the tops of flat objects lying about, not a wall
-    Eigen::Vector3f c(0, 0, 0);
-    for (int i : segments[k].voxels) c += cloud.points[i].getVector3fMap();
     flat.push_back(k);
     plane.push_back(pl);
-    centre.push_back(c / float(segments[k].voxels.size()));
+    centre.push_back(momentsOf(cloud, segments[k].voxels).mean.cast<float>());
   }
   // Touching pieces are two objects side by side (books on a shelf, boxes in a row), not one wall
   // that an occluder cut: the pieces of a wall lie at least kWallGap apart.
