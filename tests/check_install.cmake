@@ -52,6 +52,19 @@ run(${prefix}/bin/rasor-cli bench -i seg.pcd -a pcl-euclidean -r 1 -q)
 if(NOT out MATCHES "pcl-euclidean")
   message(FATAL_ERROR "installed bench did not run pcl-euclidean: ${out}")
 endif()
+# The grouping model comes from the resources in use too (not from the build's source tree): a
+# RASOR_HOME copy with a truncated model must fail, naming that file.
+require_file(${prefix}/share/rasor/resources/models/grouping-default.rgm)
+run(${prefix}/bin/rasor-cli segment -a grouping -i ${prefix}/share/rasor/scenes/tabletop/default.json -o grouping.pcd)
+file(COPY ${prefix}/share/rasor/resources DESTINATION ${WORK_DIR}/home)
+file(READ ${prefix}/share/rasor/resources/models/grouping-default.rgm head LIMIT 64 HEX)
+file(WRITE ${WORK_DIR}/home/resources/models/grouping-default.rgm "${head}")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env RASOR_HOME=${WORK_DIR}/home
+                        ${prefix}/bin/rasor-cli segment -a grouping -i ${prefix}/share/rasor/scenes/tabletop/default.json -o bad.pcd
+                WORKING_DIRECTORY ${WORK_DIR}/cwd RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "home/resources/models/grouping-default.rgm")
+  message(FATAL_ERROR "a damaged grouping model under RASOR_HOME was not reported (rc ${rc}):\n${err}")
+endif()
 message(STATUS "installed into ${prefix}; info and segment ran from ${WORK_DIR}/cwd")
 
 if(PACKAGE)

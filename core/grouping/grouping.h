@@ -60,7 +60,7 @@ constexpr std::uint32_t kModelVersion = 1;
 Model loadModel(const std::string& path);
 /// Writes a model atomically (temporary file + rename); IoError naming the path.
 void save(const Model& model, const std::string& path);
-/// Path of the shipped default model: <source>/resources/models/grouping-default.rgm.
+/// Path of the shipped default model: resourceRoot()/resources/models/grouping-default.rgm (installed data or the source tree; RASOR_HOME overrides).
 std::string defaultModelPath();
 /// The shipped default model (trained on all 45 mOSD learn scans, `make grouping-model`),
 /// loaded once per process; throws as loadModel when it is missing or damaged.

@@ -161,7 +161,7 @@ Model loadModel(const std::string& path) {
 
 void save(const Model& model, const std::string& path) { writeFileAtomic(path, model.serialize()); }
 
-std::string defaultModelPath() { return sourceDir() + "/resources/models/grouping-default.rgm"; }
+std::string defaultModelPath() { return resourceRoot() + "/resources/models/grouping-default.rgm"; }
 
 const Model& defaultModel() {
   static std::mutex mutex;
