@@ -12,6 +12,7 @@
 #include <numeric>
 
 #include "core/geometry/cell_index.h"
+#include "core/spectral/dense_eigen.h"
 #include "core/spectral/random.h"
 #include "core/spectral/threads.h"
 
@@ -440,7 +441,7 @@ class NystromBlock : public Block {
     if (factor_ok_) return;
     // Not even the largest ridge helped (cannot happen for the positive definite kernel, but a
     // caller may pass another one): fall back to a dense pseudo-inverse.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(a_)};
+    const auto es = symmetricEigen(Eigen::MatrixXd(a_));
     const Eigen::VectorXd l = es.eigenvalues();
     const double tol = 1e-12 * std::max(1.0, l.cwiseAbs().maxCoeff());
     Eigen::VectorXd inv(l.size());
@@ -466,7 +467,7 @@ class NystromBlock : public Block {
     const Eigen::MatrixXd ab = Eigen::MatrixXd(abar_);
     Eigen::MatrixXd areg = ab;
     if (ridge_ > 0) areg.diagonal() += ridge_ * s_samples_.cwiseAbs2();  // D^-1/2 (A + r I) D^-1/2
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ea(areg);
+    const auto ea = symmetricEigen(areg);
     const Eigen::VectorXd la = ea.eigenvalues();
     const double lmax = std::max(la.maxCoeff(), 1e-300);
     Eigen::VectorXd isq(la.size());
@@ -474,7 +475,7 @@ class NystromBlock : public Block {
     const Eigen::MatrixXd r = ea.eigenvectors() * isq.asDiagonal() * ea.eigenvectors().transpose();  // A^-1/2
     const Eigen::MatrixXd bbt = Eigen::MatrixXd(SpMat(bbar_ * bbar_.transpose()));
     const Eigen::MatrixXd s = ridge_ > 0 ? Eigen::MatrixXd(r * (ab * ab + bbt) * r) : Eigen::MatrixXd(ab + r * bbt * r);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (s + s.transpose()));
+    const auto es = symmetricEigen(0.5 * (s + s.transpose()));
     Spectrum out;
     out.values.resize(k);
     Eigen::MatrixXd us(m_, k);

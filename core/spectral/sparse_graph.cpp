@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "core/geometry/cell_index.h"
+#include "core/spectral/dense_eigen.h"
 #include "core/spectral/threads.h"
 
 namespace rasor::spectral {
@@ -96,7 +97,7 @@ class KnnBlock : public Block {
       note_ = "eigensolver failed, n=" + std::to_string(n);
       return trivialSpectrum(degrees_);
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(normalised_)};
+    const auto es = symmetricEigen(Eigen::MatrixXd(normalised_));
     Spectrum out;
     out.values.resize(k);
     out.vectors.resize(n, k);

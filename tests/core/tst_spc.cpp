@@ -11,6 +11,7 @@
 #include "common/library_compare.h"
 #include "core/segmentation/segmenter.h"
 #include "core/spectral/affinity.h"
+#include "core/spectral/dense_eigen.h"
 #include "core/spectral/kmeans.h"
 #include "core/spectral/nystrom.h"
 #include "core/spectral/random.h"
@@ -47,14 +48,14 @@ KernelParams patchKernel() {
 /// Dense D^-1/2 W D^-1/2 eigendecomposition (ascending eigenvalues, as Eigen returns them).
 Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> denseNormalised(const Eigen::MatrixXd& w) {
   const Eigen::VectorXd s = (w * Eigen::VectorXd::Ones(w.cols())).cwiseSqrt().cwiseInverse();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s.asDiagonal() * w * s.asDiagonal());
+  return rasor::spectral::symmetricEigen(s.asDiagonal() * w * s.asDiagonal());
 }
 
 /// Distance between the subspaces spanned by the columns of two orthonormal bases (spectral
 /// norm of the projector difference; 0 = same subspace, 1 = orthogonal directions).
 double subspaceDistance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   const Eigen::MatrixXd d = a * a.transpose() - b * b.transpose();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(d).eigenvalues().cwiseAbs().maxCoeff();
+  return rasor::spectral::symmetricEigen(d).eigenvalues().cwiseAbs().maxCoeff();
 }
 
 /// The block's eigenvectors with rows put back into feature order.
