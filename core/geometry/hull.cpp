@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/rotation.h"
+
 namespace rasor {
 
 PlaneFrame::PlaneFrame(const Eigen::Vector4f& c) {
@@ -12,7 +14,7 @@ PlaneFrame::PlaneFrame(const Eigen::Vector4f& c) {
   normal_ = n / len;
   offset_ = c[3] / len;
   // Rotation about e_n x e_y by acos(e_n . e_y); FromTwoVectors also copes with n = -e_y.
-  rotation_ = Eigen::Quaternionf::FromTwoVectors(normal_, Eigen::Vector3f::UnitY()).toRotationMatrix();
+  rotation_ = rotationBetween(normal_, Eigen::Vector3f::UnitY());
 }
 
 namespace {

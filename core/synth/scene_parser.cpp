@@ -73,6 +73,7 @@
 #include "core/common/error.h"
 #include "core/common/json.h"
 #include "core/common/math.h"
+#include "core/common/rotation.h"
 #include "core/common/input_file.h"
 #include "core/synth/scene_description.h"
 #include "core/synth/virtual_kinect.h"
@@ -115,7 +116,7 @@ Eigen::Matrix3f rotationXYZ(const Eigen::Vector3f& deg) {
 
 /// Rotation taking local +z to `n` (deterministic choice of the in-plane axes).
 Eigen::Matrix3f frameFromNormal(const Eigen::Vector3f& n) {
-  return Eigen::Quaternionf::FromTwoVectors(Eigen::Vector3f::UnitZ(), n).toRotationMatrix();
+  return rotationBetween(Eigen::Vector3f::UnitZ(), n);
 }
 
 /// "yaw_deg" or "rotation_deg" (at most one), identity when neither.
