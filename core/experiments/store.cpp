@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/segmentation/lookup.h"
 #include "core/segmentation/segmenter.h"
 
@@ -253,9 +254,10 @@ StoredSweep ResultStore::load(const std::string& folder) {
   out.algorithm = meta(db, "algorithm", path);
   out.name = meta(db, "name", path);
   out.version = meta(db, "version", path);
+  const std::string definition = meta(db, "definition", path);
   try {
-    out.definition = json::parse(meta(db, "definition", path));
-  } catch (const json::exception&) {
+    out.definition = parseJson(definition, path);
+  } catch (const FormatError&) {
     throw FormatError(path, "meta.definition", "stored definition is not valid JSON");
   }
   const Segmenter& seg = segmenterNamedIn(out.algorithm, path);
@@ -264,8 +266,8 @@ StoredSweep ResultStore::load(const std::string& folder) {
     while (s.step()) {
       json j;
       try {
-        j = json::parse(s.text(2));
-      } catch (const json::exception&) {
+        j = parseJson(s.text(2), path);
+      } catch (const FormatError&) {
         throw FormatError(path, "sets.params", "parameter set " + s.text(1) + " is not valid JSON");
       }
       out.sets.push_back(ParameterSet::fromJson(j, out.algorithm, seg.schema(), path + ": set " + s.text(1)));
@@ -301,7 +303,12 @@ StoredSweep ResultStore::load(const std::string& folder) {
       r.segments = static_cast<int>(s.integer(3));
       r.objects = static_cast<int>(s.integer(4));
       r.total_ms = s.real(5);
-      const json t = json::parse(s.text(6), nullptr, false);
+      json t;
+      try {
+        t = parseJson(s.text(6), path);
+      } catch (const FormatError&) {
+        // timings are informational only: damaged ones are left out
+      }
       if (t.is_array())
         for (const auto& e : t)
           if (e.is_array() && e.size() == 2) r.timings.push_back({e[0].get<std::string>(), e[1].get<double>()});

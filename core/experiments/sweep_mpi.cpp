@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "core/common/hash.h"
+#include "core/common/json.h"
 #include "core/common/timer.h"
 #include "core/experiments/sweep_work.h"
 
@@ -123,7 +124,7 @@ void runWorker(SweepJob& job, const std::atomic<bool>* cancel) {
     MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
     const std::string text = receiveText(status);
     if (status.MPI_TAG == kTagStop) return;
-    const auto j = nlohmann::json::parse(text);
+    const auto j = parseJson(text, "MPI batch");
     const std::size_t scan = j.at("scan").get<std::size_t>();
     if (held != scan && held != SIZE_MAX) {
       auto& old = *job.slots[held];
@@ -201,7 +202,7 @@ SweepSummary runCoordinator(const ExperimentDefinition& def, const SweepOptions&
     if (status.MPI_TAG == kTagFailed) {
       if (failure.empty()) failure = text;
     } else {
-      for (const auto& r : nlohmann::json::parse(text)) {
+      for (const auto& r : parseJson(text, "MPI results")) {
         const ExperimentResult result = fromJson(r);
         store.add(result);
         ++progress.done;

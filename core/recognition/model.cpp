@@ -149,9 +149,9 @@ VfhModel VfhModel::load(const std::string& path) {
   if (buf.size() < 16 + std::size_t(hlen) + 8) throw FormatError(path, "header", "file is truncated");
   nlohmann::json h;
   try {
-    h = nlohmann::json::parse(buf.begin() + 16, buf.begin() + 16 + hlen);
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(path, "header", std::string("is not valid JSON: ") + e.what());
+    h = parseJson(buf.substr(16, hlen), path);
+  } catch (const FormatError& e) {
+    throw FormatError(path, "header", "is " + e.problem());  // "is invalid JSON: <the parser's position>"
   }
   const ModelChecker check{path};
   VfhModel m;

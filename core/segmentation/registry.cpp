@@ -78,7 +78,6 @@ const Segmenter& SegmenterRegistry::get(const std::string& name) const {
 }  // namespace rasor
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/common/json.h"
@@ -98,9 +97,12 @@ const Segmenter& segmenterNamedIn(const std::string& name, const std::string& so
 bool isParameterSetFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::path(path).extension() != ".json" || !std::filesystem::is_regular_file(path, ec)) return false;
-  std::ifstream in(path);
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  return j.is_object() && j.contains("algorithm") && j.contains("params");
+  try {
+    const nlohmann::json j = readJsonFile(path);
+    return j.is_object() && j.contains("algorithm") && j.contains("params");
+  } catch (const Error&) {
+    return false;  // unreadable or not JSON: not a parameter set
+  }
 }
 
 ParameterSet loadParameterSetFile(const std::string& path) {

@@ -6,11 +6,11 @@
 
 #include <cmath>
 #include <map>
-#include <nlohmann/json.hpp>
 
 #include "common/cli_runner.h"
 #include "common/testdata.h"
 #include "core/common/build_info.h"
+#include "core/common/json.h"
 #include "core/io/scan.h"
 
 namespace {
@@ -66,7 +66,7 @@ class TestBench : public QObject {
     const Run r = cli({"bench", "--input", QString::fromStdString(scan), "--repeat", "2", "--json"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY2(r.err.contains("bench:"), "progress goes to stderr");
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QCOMPARE(j["repeat"].get<int>(), 2);
     QCOMPARE(j["inputs"].size(), std::size_t(1));
     // The io section: loadScan and saveLabelledPcd per scan.
@@ -80,7 +80,7 @@ class TestBench : public QObject {
     const Run list = cli({"algorithms"});
     QCOMPARE(list.code, 0);
     std::vector<std::string> registry;
-    for (const auto& a : nlohmann::json::parse(list.out.toStdString())) registry.push_back(a["name"]);
+    for (const auto& a : rasor::parseJson(list.out.toStdString(), "stdout")) registry.push_back(a["name"]);
     const std::vector<std::string> baselines{"pcl-euclidean", "pcl-rgrgb", "pcl-rgrgb-full", "pcl-lccp"};
     QCOMPARE(j["baselines"].get<std::vector<std::string>>(), baselines);
     QCOMPARE(j["algorithms"].size(), registry.size() + baselines.size());
@@ -150,7 +150,7 @@ class TestBench : public QObject {
     const Run r = cli({"bench", "--input", QString::fromStdString(scan), "-a", "cbs,pcl-euclidean", "--repeat", "1", "-q",
                        "--model", model, "--json"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     for (const auto& a : j["algorithms"]) {
       if (a["name"] == "pcl-euclidean") {
         QVERIFY(!a.contains("live_pipeline"));
@@ -185,7 +185,7 @@ class TestBench : public QObject {
     Run r = cli({"bench", "--input", QString::fromStdString(scan), "--algorithms", "euclidean,pcl-euclidean", "--repeat",
                  "1", "--params-dir", dir, "--json", "-q"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     const auto& e = j["algorithms"][0];
     QCOMPARE(e["name"].get<std::string>(), std::string("euclidean"));
     QVERIFY(QString::fromStdString(e["params"].get<std::string>()).endsWith("euclidean.json"));
@@ -207,7 +207,7 @@ class TestBench : public QObject {
     Run r = cli({"bench", "--input", QString::fromStdString(scan), "--algorithms", "euclidean,cbs", "--repeat", "1",
                  "--set", "remove_plane=false", "--json", "-q"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QCOMPARE(j["algorithms"][0]["params"].get<std::string>(), std::string("defaults + remove_plane=false"));
     QVERIFY(j["algorithms"][0]["quality"]["overlap_f"].get<double>() < 0.8);
     QCOMPARE(j["algorithms"][1]["params"].get<std::string>(), std::string("defaults"));
@@ -225,7 +225,7 @@ class TestBench : public QObject {
     Run r = cli({"bench", "--scaling", scene, "--algorithms", "euclidean", "--widths", "80,160,320", "--leaves", "0.02,0.01",
                  "--scaling-scans", "1", "--repeat", "1", "--json", "-q"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QCOMPARE(j["series"].size(), std::size_t(2));
     const auto& px = j["series"][0];
     QCOMPARE(px["axis"].get<std::string>(), std::string("pixels"));

@@ -4,11 +4,11 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <pcl/io/pcd_io.h>
 
 #include "common/cli_runner.h"
 #include "common/testdata.h"
+#include "core/common/json.h"
 #include "core/io/scan.h"
 
 namespace {
@@ -37,7 +37,7 @@ class TestCli : public QObject {
     for (const char* c : {"info", "segment", "synth", "algorithms", "evaluate", "bench"}) QVERIFY2(h.out.contains(c), c);
     const Run a = cli({"algorithms"});
     QCOMPARE(a.code, 0);
-    const auto j = nlohmann::json::parse(a.out.toStdString());
+    const auto j = rasor::parseJson(a.out.toStdString(), "stdout");
     bool found = false;
     for (const auto& alg : j)
       if (alg["name"] == "euclidean") {
@@ -54,7 +54,7 @@ class TestCli : public QObject {
     const QString output = QString::fromStdString(out("l0.pcd"));
     const Run r = cli({"segment", "--algorithm", "euclidean", "--input", input, "--output", output, "--json"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QVERIFY(j["objects"].get<int>() >= 1);
     QVERIFY(j["timings"].size() >= 2);
     const rasor::Scan s = rasor::loadScan(output.toStdString());
@@ -64,7 +64,7 @@ class TestCli : public QObject {
     QVERIFY(std::find(s.fields.begin(), s.fields.end(), "segment") != s.fields.end());
     const Run info = cli({"info", output, "--json"});
     QVERIFY2(info.code == 0, qPrintable(info.err));
-    const auto ij = nlohmann::json::parse(info.out.toStdString());
+    const auto ij = rasor::parseJson(info.out.toStdString(), "stdout");
     QCOMPARE(ij["scan_info"][0]["width"].get<int>(), 640);
     QVERIFY(ij["scan_info"][0]["organized"].get<bool>());
   }

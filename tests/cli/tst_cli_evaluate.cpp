@@ -5,9 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "common/testdata.h"
+#include "core/common/json.h"
 #include "core/io/scan.h"
 
 using namespace rasor;
@@ -65,7 +65,7 @@ class TestCliEvaluate : public QObject {
   void jsonOverFolders() {
     const Run r = cli({"evaluate", "--gt", q(gt_dir_), "--pred", q(pred_dir_), "--json"});
     QVERIFY2(r.code == 0, r.err.c_str());
-    const auto j = nlohmann::json::parse(r.out);
+    const auto j = parseJson(r.out, "stdout");
     QCOMPARE(j["scans"].size(), std::size_t(2));
     QCOMPARE(j["scans"][0]["name"].get<std::string>(), std::string("learn3"));
     QCOMPARE(j["scans"][0]["metrics"]["overlap_f"].get<double>(), 1.0);
@@ -95,7 +95,7 @@ class TestCliEvaluate : public QObject {
     saveLabelledPcd(pred, *scan.cloud, {{"label", &ids}});
     const Run r = cli({"evaluate", "--gt", q(gt), "--pred", q(pred), "--json"});
     QVERIFY2(r.code == 0, r.err.c_str());
-    const auto m = nlohmann::json::parse(r.out)["scans"][0]["metrics"];
+    const auto m = parseJson(r.out, "stdout")["scans"][0]["metrics"];
     QCOMPARE(m["overlap_f"].get<double>(), 1.0);
     QCOMPARE(m["boundary_f"].get<double>(), 1.0);
     QCOMPARE(m["percent75"].get<double>(), 1.0);

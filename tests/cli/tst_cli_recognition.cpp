@@ -5,10 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "common/cli_runner.h"
 #include "common/testdata.h"
+#include "core/common/json.h"
 
 namespace fs = std::filesystem;
 
@@ -49,7 +49,7 @@ class TestCliRecognition : public QObject {
     QVERIFY2(s.code == 0, qPrintable(s.err));
     const Run r = cli({"recognize", "--model", model_, "--input", view, "--labels", labels, "--json"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QVERIFY(!j["segments"].empty());
     bool found = false;
     double prev = -1e9;
@@ -75,12 +75,12 @@ class TestCliRecognition : public QObject {
     fs::remove_all(dir.toStdString());
     const Run a = cli({"score", "--model", model_, "--input", view, "--labels", labels, "--annotation", "PRINGLES", "--json"});
     QVERIFY2(a.code == 0, qPrintable(a.err));
-    const auto ja = nlohmann::json::parse(a.out.toStdString());
+    const auto ja = rasor::parseJson(a.out.toStdString(), "stdout");
     const double s1 = ja[0]["mean"].get<double>();
     QVERIFY(s1 > 0.0 && s1 <= 1.0);
     // An annotation naming an object that is not there scores 0.
     const Run w = cli({"score", "--model", model_, "--input", view, "--labels", labels, "--annotation", "KAFFEEKANNE", "--json"});
-    QCOMPARE(nlohmann::json::parse(w.out.toStdString())[0]["mean"].get<double>(), 0.0);
+    QCOMPARE(rasor::parseJson(w.out.toStdString(), "stdout")[0]["mean"].get<double>(), 0.0);
     // Segment-recognise-score every scan of a folder (two scans) with per-scan score file.
     const Run b = cli({"score", "--model", model_, "--input", pringles_, "-a", "euclidean", "--scans", "2", "--annotation", "PRINGLES", "--out", dir});
     QVERIFY2(b.code == 0, qPrintable(b.err));
@@ -104,7 +104,7 @@ class TestCliRecognition : public QObject {
     const QString view = pringles_ + "/view_0002.pcd", labels = out("refined.pcd");
     Run r = cli({"segment", "-a", "euclidean", "--refine", "euclidean", "--model", model_, "-i", view, "-o", labels, "--json"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QVERIFY(j.contains("recursive"));
     QCOMPARE(j["recursive"]["recognised"].size(), j["objects"].get<std::size_t>());
     QVERIFY(j["recursive"]["splits"].get<int>() <= j["recursive"]["attempts"].get<int>());
@@ -142,7 +142,7 @@ class TestCliRecognition : public QObject {
     const Run r = cli({"bench-recognition", "--known", "PRINGLES,PFANNER", "--unknown", "MUG", "--step-deg", "90", "--elevations", "40",
                        "--unknown-step-deg", "180", "--json"});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const auto j = nlohmann::json::parse(r.out.toStdString());
+    const auto j = rasor::parseJson(r.out.toStdString(), "stdout");
     QCOMPARE(j["model_descriptors"].get<int>(), 8);
     QCOMPARE(j["heldout_views"].get<int>(), 4);
     QCOMPARE(j["unknown_views"].get<int>(), 2);

@@ -11,9 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 
 #include "common/testdata.h"
+#include "core/common/json.h"
 #include "core/experiments/store.h"
 #include "core/segmentation/segmenter.h"
 
@@ -148,7 +148,7 @@ class TestCliSweep : public QObject {
   }
 
   void refusesAnotherDefinition() {
-    json other = json::parse(readAll(def_));
+    json other = readJsonFile(def_);
     other["grid"]["distance"] = {0.01};
     const std::string path = dir_ + "/other.json";
     std::ofstream(path) << other.dump();
@@ -160,7 +160,7 @@ class TestCliSweep : public QObject {
 
   void analyzeWritesEverythingHeadless() {
     // Second "algorithm" folder: sci on the same scans, for the combined profile.
-    json sci = json::parse(readAll(def_));
+    json sci = readJsonFile(def_);
     sci["name"] = "cli-test-sci";
     sci["algorithm"] = "sci";
     sci["grid"] = {{"plane_leaf", {0.02, 0.03}}};
@@ -178,7 +178,7 @@ class TestCliSweep : public QObject {
     const std::string csv = readAll(ana + "/cbs-matrix.csv");
     QVERIFY2(csv.rfind("scene,group,cbs-0,cbs-1,", 0) == 0, csv.c_str());
     QCOMPARE(std::count(csv.begin(), csv.end(), '\n'), 4L);  // header + 3 scenes
-    const json all = json::parse(readAll(ana + "/analysis.json"));
+    const json all = readJsonFile(ana + "/analysis.json");
     QCOMPARE(all["analyses"].size(), std::size_t(2));
     QCOMPARE(all["combined"]["scenes"].size(), std::size_t(3));
     QVERIFY(!all["analyses"][0]["generic"]["sets"].empty());
@@ -219,7 +219,7 @@ class TestCliSweep : public QObject {
     QVERIFY2(r.code == 0, (r.out + r.err).c_str());
     QVERIFY2(q(r.out).contains("3 scenes") && q(r.out).contains("leave-one-out knn k=1") && q(r.out).contains("leave-one-out single"),
              r.out.c_str());
-    const json j = json::parse(readAll(sel));
+    const json j = readJsonFile(sel);
     QCOMPARE(j["format"].get<std::string>(), std::string("rasor-selector"));
     QVERIFY(j["candidates"].size() >= 2 && j["candidates"].size() <= 4);
     const json& loo = j["evaluation"]["leave_one_out"]["knn k=1"];
@@ -230,7 +230,7 @@ class TestCliSweep : public QObject {
 
     r = cli({"select", "--selector", q(sel), "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "--json"});
     QVERIFY2(r.code == 0, r.err.c_str());
-    const json choice = json::parse(r.out);
+    const json choice = parseJson(r.out, "stdout");
     const std::string alg = choice["choice"]["algorithm"];
     QVERIFY2(alg == "cbs" || alg == "sci", alg.c_str());
     QCOMPARE(choice["features"].size(), std::size_t(12));
@@ -238,7 +238,7 @@ class TestCliSweep : public QObject {
     const std::string out = dir_ + "/auto.pcd";
     r = cli({"segment", "--selector", q(sel), "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "-o", q(out), "--json"});
     QVERIFY2(r.code == 0, r.err.c_str());
-    const json seg = json::parse(r.out);
+    const json seg = parseJson(r.out, "stdout");
     QCOMPARE(seg["algorithm"].get<std::string>(), alg);
     QCOMPARE(seg["parameter_set"].get<std::string>(), choice["choice"]["name"].get<std::string>());
     QVERIFY(seg["objects"].get<int>() >= 1);
@@ -252,12 +252,12 @@ class TestCliSweep : public QObject {
       QVERIFY2(r.code == 0, (r.out + r.err).c_str());
       QVERIFY2(q(r.out).contains("leave-one-out svm"), r.out.c_str());
     }
-    const json js = json::parse(readAll(svm));
+    const json js = readJsonFile(svm);
     QCOMPARE(js["classifier"]["kind"].get<std::string>(), std::string("svm"));
-    QCOMPARE(js["classifier"], json::parse(readAll(svm2))["classifier"]);
+    QCOMPARE(js["classifier"], readJsonFile(svm2)["classifier"]);
     r = cli({"select", "--selector", q(svm), "-i", q(test::dataFile("mosd/learn/learn20.pcd")), "--json"});
     QVERIFY2(r.code == 0, r.err.c_str());
-    QVERIFY(json::parse(r.out).contains("choice"));
+    QVERIFY(parseJson(r.out, "stdout").contains("choice"));
     r = cli({"train-selector", q(dir_ + "/full"), q(dir_ + "/sci"), "--out", q(dir_ + "/none.json"), "--classifier", "perceptron"});
     QCOMPARE(r.code, 1);
     QVERIFY2(q(r.err).contains("perceptron") && q(r.err).contains("xgboost"), r.err.c_str());

@@ -2,8 +2,7 @@
 /// Known-answer scenes with furniture panels (core/segmentation/furniture_panels.h), rendered by
 /// the virtual Kinect: an open drawer whose sides are panels, and a book standing on a table,
 /// which is nearly one plane too but shorter than a panel.
-#include <nlohmann/json.hpp>
-
+#include "core/common/json.h"
 #include "core/io/scan.h"
 #include "core/segmentation/segmentation.h"
 #include "common/table_scene.h"
@@ -56,7 +55,7 @@ inline Scan standingBarScan(const char* source) {
 
 /// One scan of a scene description (index 0, noise seed 7).
 inline Scan renderScene(const char* json, const char* source) {
-  return synth::renderScan(*synth::parseSceneDescription(nlohmann::json::parse(json), source), 0, 7);
+  return synth::renderScan(*synth::parseSceneDescription(parseJson(json, source), source), 0, 7);
 }
 
 /// Object candidates of a segmentation.

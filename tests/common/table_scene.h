@@ -2,11 +2,10 @@
 /// The known-answer scene most algorithm tests start from: a grey table (1.2 x 0.8 m, top at
 /// 0.75 m) seen by the virtual Kinect from 1 m at 40 deg elevation, with the test's objects (and
 /// any extra furniture) on it. Ground truth comes from the virtual Kinect.
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
 #include <string>
 
+#include "core/common/json.h"
 #include "core/io/scan.h"
 #include "core/synth/virtual_kinect.h"
 
@@ -16,14 +15,14 @@ namespace rasor::test {
 /// (comma-separated, empty for none); `source` names the test in parse errors.
 inline Scan renderOnTable(const std::string& name, const std::string& objects, const std::string& source,
                           std::uint32_t seed = 3, const std::string& furniture = "") {
-  const nlohmann::json scene = nlohmann::json::parse(R"({
+  const nlohmann::json scene = parseJson(R"({
     "name": ")" + name + R"(", "group": "tests", "seed": 3,
     "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
     "furniture": [
       {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]})" +
-                                                     (furniture.empty() ? "" : ", " + furniture) + R"(
+                                         (furniture.empty() ? "" : ", " + furniture) + R"(
     ],
-    "objects": )" + objects + "}");
+    "objects": )" + objects + "}", source);
   return synth::renderScan(*synth::parseSceneDescription(scene, source), 0, seed);
 }
 

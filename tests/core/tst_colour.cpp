@@ -11,12 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <random>
 
 #include "common/testdata.h"
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/json.h"
 #include "core/common/timer.h"
 #include "core/recognition/colour.h"
 #include "core/recognition/model.h"
@@ -52,8 +52,7 @@ std::vector<synth::TurntableView> testViews() {
 /// CHOCLAIT-CHIPS' object model with every palette colour replaced: same size, same shape, same
 /// texture layout, another colour (a green and grey box).
 std::string recolouredBox() {
-  std::ifstream in(synth::objectModelPath("CHOCLAIT-CHIPS"));
-  nlohmann::json j = nlohmann::json::parse(in);
+  nlohmann::json j = readJsonFile(synth::objectModelPath("CHOCLAIT-CHIPS"));
   j["name"] = "GREEN-BOX";
   for (auto& p : j["primitives"]) {
     auto& m = p["material"];
@@ -94,7 +93,7 @@ struct ModelBytes {
     std::memcpy(&m.version, b.data() + 8, 4);
     std::uint32_t hlen;
     std::memcpy(&hlen, b.data() + 12, 4);
-    m.header = nlohmann::json::parse(b.substr(16, hlen));
+    m.header = parseJson(b.substr(16, hlen), "model header");
     m.records = b.substr(16 + hlen, b.size() - 16 - hlen - 8);
     return m;
   }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 
 #include "common/dominant_labels.h"
 #include "common/furniture_scenes.h"
@@ -13,6 +12,7 @@
 #include "common/testdata.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/grouping/grouping.h"
 #include "core/io/scene.h"
 #include "core/scoring/metrics.h"
@@ -24,7 +24,7 @@ using namespace rasor;
 namespace {
 
 Scan render(const char* json, int index = 0) {
-  const auto scene = synth::parseSceneDescription(nlohmann::json::parse(json), "tst_grouping");
+  const auto scene = synth::parseSceneDescription(parseJson(json, "tst_grouping"), "tst_grouping");
   return synth::renderScan(*scene, index, 7);
 }
 
@@ -184,7 +184,7 @@ class TestGrouping : public QObject {
   /// drawer's bottom, which faces the sensor's up most nearly): a fixture, not an object. The two
   /// objects in the drawer stay objects.
   void handlesAreFixtures() {
-    nlohmann::json scene = nlohmann::json::parse(rasor::test::kDrawer);
+    nlohmann::json scene = parseJson(rasor::test::kDrawer, "handle-test");
     scene["furniture"].push_back({{"name", "handle"}, {"type", "box"}, {"position", {0, -0.285, 0.57}},
                                   {"size", {0.2, 0.02, 0.02}}, {"material", {200, 190, 170}}});
     const Scan scan = rasor::test::renderScene(scene.dump().c_str(), "handle-test");

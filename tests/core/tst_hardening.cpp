@@ -11,12 +11,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "common/testdata.h"
 #include "core/common/atomic_file.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/experiments/definition.h"
 #include "core/io/scan.h"
 #include "core/io/scan_check.h"
@@ -220,7 +220,7 @@ class TestHardening : public QObject {
   }
 
   void sceneDescriptionsBounded() {
-    json j = json::parse(std::ifstream(sourceDir() + "/scenes/tabletop/default.json"));
+    json j = readJsonFile(sourceDir() + "/scenes/tabletop/default.json");
     json many = j;
     many["furniture"] = json::array();
     for (int i = 0; i < 15000; ++i) many["furniture"].push_back(j["furniture"][1]);

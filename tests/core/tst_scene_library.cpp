@@ -14,6 +14,7 @@
 
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/io/scene.h"
 #include "core/synth/scene_description.h"
 #include "core/synth/turntable.h"
@@ -69,14 +70,14 @@ class TestSceneLibrary : public QObject {
     for (const char* k : kKnown) QVERIFY2(fs::exists(synth::objectModelPath(k)), k);
     for (const char* u : {"KEYBOARD", "MOUSE", "BOOK", "BOOKS", "BOWL", "MUG"}) QVERIFY2(fs::exists(synth::objectModelPath(u)), u);
     // The Pringles can is 7.5 cm x 23 cm (plus its lid).
-    const json p = json::parse(readFile(synth::objectModelPath("PRINGLES")));
+    const json p = readJsonFile(synth::objectModelPath("PRINGLES"));
     QVERIFY(std::fabs(p["size"][0].get<double>() - 0.077) < 0.005);
     QVERIFY(std::fabs(p["size"][2].get<double>() - 0.242) < 0.015);
   }
 
   // A model reference is equivalent to inlining the model's primitives at the pose.
   void modelReferenceMatchesInline() {
-    const json model = json::parse(readFile(synth::objectModelPath("PFANNER")));
+    const json model = readJsonFile(synth::objectModelPath("PFANNER"));
     json base;
     base["name"] = "t";
     base["camera"] = {{"target", {0, 0, 0.1}}, {"elevation_deg", 35}, {"distance", 0.8}};
@@ -211,7 +212,7 @@ class TestSceneLibrary : public QObject {
     o.elevations_deg = {30};
     const auto written = synth::writeTurntable("PFANNER", tmp.path().toStdString(), o);
     QCOMPARE(int(written.size()), 4);
-    const json index = json::parse(readFile(tmp.path().toStdString() + "/views.json"));
+    const json index = readJsonFile(tmp.path().toStdString() + "/views.json");
     QCOMPARE(int(index["views"].size()), 4);
     QCOMPARE(index["views"][1]["phi_deg"].get<double>(), 90.0);
     QCOMPARE(index["views"][1]["theta_deg"].get<double>(), 30.0);

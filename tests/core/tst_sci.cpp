@@ -7,12 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 
 #include "common/shared_preprocess.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/scoring/metrics.h"
 #include "core/segmentation/sci.h"
 #include "core/segmentation/segmenter.h"
@@ -27,7 +27,7 @@ namespace {
 /// one from nothing, but its prism reaches down over the table's far half). One box stands on
 /// the table below the shelf's front edge, one on the shelf, one on the table's front half.
 Scan stackedSurfaces(std::uint32_t seed = 3) {
-  const nlohmann::json scene = nlohmann::json::parse(R"({
+  const nlohmann::json scene = parseJson(R"({
     "name": "sci-stacked", "group": "tests", "seed": 3,
     "camera": {"target": [0.0, 0.15, 0.85], "elevation_deg": 35, "azimuth_deg": 0, "distance": 1.3, "up": [0, 0, 1]},
     "furniture": [
@@ -41,7 +41,7 @@ Scan stackedSurfaces(std::uint32_t seed = 3) {
        "primitives": [{"type": "cylinder", "position": [0, 0, 0.08], "radius": 0.04, "height": 0.16, "material": [40, 160, 60]}]},
       {"name": "ON_SHELF", "pose": {"position": [0.0, 0.42, 1.02], "yaw_deg": 0},
        "primitives": [{"type": "box", "position": [0, 0, 0.06], "size": [0.12, 0.08, 0.12], "material": [40, 60, 190]}]}
-    ]})");
+    ]})", "tst_sci");
   return synth::renderScan(*synth::parseSceneDescription(scene, "tst_sci"), 0, seed);
 }
 

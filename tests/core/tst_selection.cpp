@@ -11,6 +11,7 @@
 #include "common/selector_data.h"
 #include "common/testdata.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/io/scene.h"
 #include "core/segmentation/segmenter.h"
 #include "core/selection/selector.h"
@@ -146,8 +147,7 @@ class TestSelection : public QObject {
     for (const auto& s : d.scenes) QCOMPARE(back.choose(s.features).name(), sel.choose(s.features).name());
     QCOMPARE(back.choose(d.scenes[5].features).algorithm(), std::string("sci"));
 
-    std::ifstream in(path);
-    const nlohmann::json good = nlohmann::json::parse(in);
+    const nlohmann::json good = readJsonFile(path);
     auto expect = [&](const nlohmann::json& j, const char* field, bool text = false) {
       const std::string p = test::outputPath("selector_bad.json");
       {

@@ -12,6 +12,7 @@
 #include "core/common/base64.h"
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/json.h"
 #include "core/segmentation/segmenter.h"
 #include "core/selection/selector.h"
 
@@ -100,7 +101,7 @@ class TestSelectorBackends : public QObject {
       QVERIFY(!ja["models"].empty());
       // Through text, as in a file.
       auto back = makeClassifier(kind);
-      back->fromJson(nlohmann::json::parse(ja.dump()), "sel.json");
+      back->fromJson(parseJson(ja.dump(), "sel.json"), "sel.json");
       QCOMPARE(back->toJson().dump(), ja.dump());
       for (const auto& r : test.x) QCOMPARE(back->predict(r), a->predict(r));
     }
@@ -210,8 +211,7 @@ class TestSelectorBackends : public QObject {
       for (const auto& s : d.scenes) QCOMPARE(back.choose(s.features).name(), sel.choose(s.features).name());
       QCOMPARE(back.choose(d.scenes[11].features).algorithm(), std::string("sci"));
 
-      std::ifstream in(path);
-      nlohmann::json j = nlohmann::json::parse(in);
+      nlohmann::json j = readJsonFile(path);
       const std::string bytes = *base64Decode(j["classifier"]["models"][0].get<std::string>());
       j["classifier"]["models"][0] = base64Encode(bytes.substr(0, bytes.size() / 3));
       const std::string bad = test::outputPath(QString::fromStdString("selector-" + kind + "-bad.json"));

@@ -12,6 +12,7 @@
 
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/json.h"
 #include "core/synth/kinect_model.h"
 #include "core/synth/virtual_kinect.h"
 
@@ -343,9 +344,7 @@ class TestVirtualKinect : public QObject {
     QVERIFY(std::fabs(std::asin(-s.up.z()) * 180 / M_PI - 35) < 1.5);
 
     // Without the annotation key it is computed, with the same result.
-    QFile f(QString::fromStdString(rasor::sourceDir() + "/scenes/tabletop/default.json"));
-    QVERIFY(f.open(QIODevice::ReadOnly));
-    json j = json::parse(f.readAll().toStdString());
+    json j = readJsonFile(rasor::sourceDir() + "/scenes/tabletop/default.json");
     QVERIFY(synth::isSceneDescription(j));
     j.erase("annotation");
     QCOMPARE(synth::sceneAnnotation(*synth::parseSceneDescription(j, "no-annotation.json")), expected);
