@@ -1028,8 +1028,9 @@ void MainWindow::onParametersChanged(const ParameterSet&) {
 }
 
 QString MainWindow::defaultAlgorithm() {
-  // cbs has the best single generic set on mOSD learn (README, sweeps); auto picks per scan.
-  for (const char* n : {"auto", "cbs", "lccp"})
+  // The best measured algorithm (README, leave-one-category-out on mOSD learn and the generated
+  // scenes): grouping, above auto, which loses where its chooser leaves grouping wrongly.
+  for (const char* n : {"grouping", "auto", "cbs", "lccp"})
     if (SegmenterRegistry::instance().find(n)) return n;
   const auto names = SegmenterRegistry::instance().names();
   return names.empty() ? QString() : QString::fromStdString(names.front());

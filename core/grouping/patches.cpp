@@ -429,12 +429,15 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
         gap_max = std::max(gap_max, qz);
         continue;
       }
-      if (anchor >= 0 && o >= 0 && o != anchor && gap > 0 && gap <= p.max_gap &&
-          gap_max < std::min(anchor_z, qz) - p.occluder_depth) {
+      if (anchor >= 0 && o >= 0 && o != anchor && gap > 0 && gap_max < std::min(anchor_z, qz) - p.occluder_depth) {
         const PointT& a = in.points[anchor_pix];
         const PointT& q = in.points[pix];
         const float d3 = (a.getVector3fMap() - q.getVector3fMap()).norm();
-        if (d3 <= p.max_gap_distance)
+        // The occluder's width between the two rays, at the nearer end's depth: the angle between
+        // them times that depth, so no focal length or image size enters.
+        const float width = (Eigen::Vector2f(a.x / a.z, a.y / a.z) - Eigen::Vector2f(q.x / q.z, q.y / q.z)).norm() *
+                            std::min(a.z, q.z);
+        if (width <= p.occluder_width && d3 <= p.max_gap_distance)
           out.push_back({std::min(anchor, o), std::max(anchor, o), gap, d3, std::abs(a.z - q.z)});
       }
       anchor = o;
@@ -530,8 +533,9 @@ const ParameterBinding<PatchParams>& patchBinding() {
                 "RANSAC inlier distance of support planes (table, shelf, floor).")
         .number(&P::support_min_size, "support_min_size", "Support minimum size", "voxels", 100, 1000000, 50, 1500,
                 "A connected plane surface with at least this many voxels is support, not an object.")
-        .number(&P::max_gap, "max_gap", "Occlusion gap", "pixels", 2, 400, 1, 80,
-                "Two patches separated in the image by at most this many occluding or invalid pixels are related.")
+        .number(&P::occluder_width, "occluder_width", "Occluder width", "m", 0.01, 1, 0.01, 0.15,
+                "Two patches that an occluder or a depth shadow separates in the image are related when it is at most "
+                "this wide (measured at the nearer patch's depth; 0.15 m is 80 pixels of a Kinect at 1 m).")
         .number(&P::occluder_depth, "occluder_depth", "Occluder depth", "m", 0.005, 0.5, 0.005, 0.03,
                 "Gap pixels count as occluder when nearer than both patches by this much.")
         .number(&P::seed, "seed", "Random seed", "", 0, 1000000, 1, 1, "Seed of the RANSAC support planes.");

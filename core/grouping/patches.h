@@ -18,7 +18,7 @@
 namespace rasor::grouping {
 
 /// Version of the feature definitions below; a model file trained on another version is refused.
-constexpr std::uint32_t kFeatureVersion = 1;
+constexpr std::uint32_t kFeatureVersion = 2;  // 2: occluded pairs limited by metric width, not pixels
 
 /// Names of the pair features, in column order (documented in patches.cpp and README).
 const std::vector<std::string>& featureNames();
@@ -38,7 +38,7 @@ struct PatchParams {
   int support_min_size;           ///< voxels a connected support surface needs
   float support_angle = 25.f;     ///< voxel normal within this (deg) of the support normal
   int max_supports = 3;
-  int max_gap;                    ///< longest occluded image gap (pixels) that relates two patches
+  float occluder_width;           ///< widest occluder or shadow (m, at the nearer patch's depth) that relates two patches
   float occluder_depth;           ///< a gap pixel occludes when nearer than both ends by this (m)
   float max_gap_distance = 0.3f;  ///< 3-D distance across an occluded gap (m)
   std::uint32_t seed;             ///< RANSAC seed

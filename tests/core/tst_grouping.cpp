@@ -98,7 +98,7 @@ class TestGrouping : public QObject {
  private slots:
   void registeredWithSchema() {
     const Segmenter& s = SegmenterRegistry::instance().get("grouping");
-    for (const char* key : {"crop", "leaf_size", "patch_normal_angle", "patch_colour", "patch_max_size", "max_gap",
+    for (const char* key : {"crop", "leaf_size", "patch_normal_angle", "patch_colour", "patch_max_size", "occluder_width",
                             "occluder_depth", "stop_probability", "min_object_size", "support_margin"})
       QVERIFY2(s.schema().find(key), key);
     ParameterSet p = s.defaults();

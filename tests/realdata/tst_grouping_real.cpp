@@ -15,7 +15,7 @@ class TestGroupingReal : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() {
-    for (int k : {17, 19, 21, 23, 33, 35, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 29, 30, 31, 32})
+    for (int k : {17, 19, 21, 23, 33, 35, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 28, 29, 30, 31, 32})
       RASOR_REQUIRE_DATA(QString("mosd/learn/learn%1.pcd").arg(k));
     std::vector<std::string> files;
     for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43})
@@ -73,12 +73,13 @@ class TestGroupingReal : public QObject {
     QVERIFY(with.over_segmented < without.over_segmented);
   }
 
-  /// Pringles cans lying behind a box that cuts them in two (the box touches them, so the patch
+  /// A Pringles can lying behind a box that cuts it in two (the box touches it, so the patch
   /// stage relates the halves by nothing): the lying-cylinder rule joins them. Model trained on
-  /// stacked and cylindric scans only.
+  /// stacked and cylindric scans only. (learn32's can, cut by a wider box, needed the rule too
+  /// until the occluded pairs were limited by the occluder's width in metres; see below.)
   void lyingCanCutByAnOccluder_data() {
     QTest::addColumn<int>("scan");
-    for (int k : {30, 32}) QTest::newRow(qPrintable(QString("learn%1 occluded").arg(k))) << k;
+    for (int k : {30}) QTest::newRow(qPrintable(QString("learn%1 occluded").arg(k))) << k;
   }
   void lyingCanCutByAnOccluder() {
     QFETCH(int, scan);
@@ -92,6 +93,30 @@ class TestGroupingReal : public QObject {
     QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
     QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
              qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
+  }
+
+  /// Objects cut in two by an occluder 10-15 cm wide at about 1 m (learn28: a box behind a can;
+  /// learn32: a can lying behind a box): the halves are related across the occluder up to
+  /// `occluder_width` (0.15 m) at the nearer half's depth. The old limit of 80 pixels, about
+  /// 0.1 m at these depths, left them apart. Model trained on stacked and cylindric scans only.
+  void halvesRelatedAcrossAWideOccluder_data() {
+    QTest::addColumn<int>("scan");
+    for (int k : {28, 32}) QTest::newRow(qPrintable(QString("learn%1 occluded").arg(k))) << k;
+  }
+  void halvesRelatedAcrossAWideOccluder() {
+    QFETCH(int, scan);
+    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+    const Scan s = loadScan(path);
+    const GroundTruthImage gt = loadGroundTruth(path);
+    ParameterSet params("grouping", grouping::groupingSchema());
+    params.assign(grouping::groupingSchema(), "cylinder_rms=0");  // the relation alone, without the lying-can rule
+    const auto wide = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
+    params.assign(grouping::groupingSchema(), "occluder_width=0.1");
+    const auto narrow = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
+    QVERIFY2(wide.overlap_f >= 0.95, qPrintable(QString("overlap F %1 < 0.95").arg(wide.overlap_f)));
+    QVERIFY2(wide.overlap_f > narrow.overlap_f + 0.05,
+             qPrintable(QString("occluder width 0.15 m: %1, 0.1 m: %2").arg(wide.overlap_f).arg(narrow.overlap_f)));
+    QVERIFY(wide.over_segmented < narrow.over_segmented);
   }
 
  private:

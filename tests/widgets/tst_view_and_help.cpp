@@ -117,12 +117,13 @@ class TstViewAndHelp : public QObject {
 };
 
 void TstViewAndHelp::startsWithTheBestShippedAlgorithm() {
-  // auto is registered in this build: the window starts with it, not the euclidean baseline.
-  QVERIFY(SegmenterRegistry::instance().find("auto"));
-  QCOMPARE(MainWindow::defaultAlgorithm(), QString("auto"));
-  QCOMPARE(w_->algorithm(), QString("auto"));
-  QCOMPARE(w_->algorithmCombo()->currentText(), QString("auto"));
+  // grouping is registered in this build: the window starts with it, not the euclidean baseline.
+  QVERIFY(SegmenterRegistry::instance().find("grouping"));
+  QCOMPARE(MainWindow::defaultAlgorithm(), QString("grouping"));
+  QCOMPARE(w_->algorithm(), QString("grouping"));
+  QCOMPARE(w_->algorithmCombo()->currentText(), QString("grouping"));
   QVERIFY(w_->algorithmCombo()->findText("euclidean") >= 0);  // the baseline stays selectable
+  QVERIFY(w_->algorithmCombo()->findText("auto") >= 0);
 }
 
 void TstViewAndHelp::cameraPivotsOnAndFramesTheObjects() {
