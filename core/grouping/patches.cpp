@@ -484,8 +484,8 @@ const std::vector<std::string>& featureNames() {
   static const std::vector<std::string> names = {
       "adjacent",              // 1 when the patches touch in 3-D, 0 when only an occluded gap relates them
       "log_contact",           // log(1 + voxel neighbour pairs across the boundary)
-      "log_occluded_lines",    // log(1 + image rows/columns crossing an occluded gap between them)
-      "gap_px",                // mean length of those gaps (pixels; 0 without)
+      "log_occluded_lines",    // log(1 + image rows/columns crossing an occluded gap between them, in lines of a 640-wide image)
+      "gap_px",                // mean length of those gaps (pixels of a 640-wide image; 0 without)
       "gap_3d",                // mean 3-D distance across those gaps (m; 0 without)
       "centroid_distance",     // m
       "rg_similarity",         // Bhattacharyya coefficient of the rg-chromaticity histograms
@@ -587,6 +587,10 @@ PatchGraph buildPatchGraph(const Scan& scan, const PatchParams& params, Segmenta
   g.features.rows = static_cast<int>(g.pairs.size());
   g.features.data.assign(static_cast<std::size_t>(g.features.rows) * F, 0.f);
   g.weights.resize(g.pairs.size());
+  // Counts of image lines and pixels are expressed in pixels of a 640-wide image (Kinect v1, the
+  // training scans): a 320x240 scan crosses a gap on half the lines with half the pixels, and the
+  // model should see the same relation.
+  const double px = scan.cloud->width > 1 && scan.cloud->height > 1 ? 640.0 / scan.cloud->width : 1.0;
   // One feature row per pair, each from its own two patches.
 #pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t k = 0; k < g.pairs.size(); ++k) {
@@ -601,8 +605,8 @@ PatchGraph buildPatchGraph(const Scan& scan, const PatchParams& params, Segmenta
     const float dist = dc.norm();
     f[0] = adj ? 1.f : 0.f;
     f[1] = std::log1p(float(pp.contact));
-    f[2] = std::log1p(float(pp.occluded_lines));
-    f[3] = pp.occluded_lines ? float(pp.gap_px / lines) : 0.f;
+    f[2] = std::log1p(float(pp.occluded_lines * px));
+    f[3] = pp.occluded_lines ? float(pp.gap_px / lines * px) : 0.f;
     f[4] = pp.occluded_lines ? float(pp.gap_3d / lines) : 0.f;
     f[5] = dist;
     f[6] = bhattacharyya(A.rg_hist, B.rg_hist);
@@ -630,7 +634,7 @@ PatchGraph buildPatchGraph(const Scan& scan, const PatchParams& params, Segmenta
     f[28] = std::max(A.up_cos, B.up_cos);
     for (int c = 0; c < F; ++c)
       if (!std::isfinite(f[c])) f[c] = 0.f;
-    g.weights[k] = std::sqrt(double(pp.contact) + double(pp.occluded_lines));
+    g.weights[k] = std::sqrt(double(pp.contact) + pp.occluded_lines * px);
   }
   lap("relations");
   return g;

@@ -106,8 +106,28 @@ class TestGrouping : public QObject {
     QCOMPARE(grouping::featureNames().size(), std::size_t(29));
   }
 
+  /// The same scene at the Kinect's resolution and at four times its pixel count: the occluder's
+  /// width is measured in metres and the gap features in pixels of a 640-wide image, so the can
+  /// (66 pixels plus its shadow at 1280x960, more than the 80 pixels that once limited a gap)
+  /// joins the box's halves at both. (At 320x240 the default model joins the can to the box as
+  /// well: noted in the README, not solved.)
+  void occludedBoxIsOneObject_data() {
+    QTest::addColumn<int>("width");
+    for (int w : {640, 1280}) QTest::newRow(qPrintable(QString("%1x%2").arg(w).arg(w * 3 / 4))) << w;
+  }
   void occludedBoxIsOneObject() {
-    const Scan scan = render(kOccludedBox);
+    QFETCH(int, width);
+    std::string json = kOccludedBox;
+    if (width != 640) {
+      const double f = 525.0 * width / 640;
+      const std::string sensor = "\"sensor\": {\"width\": " + std::to_string(width) + ", \"height\": " +
+                                 std::to_string(width * 3 / 4) + ", \"fx\": " + std::to_string(f) + ", \"fy\": " +
+                                 std::to_string(f) + ", \"cx\": " + std::to_string(width / 2 - 0.5) + ", \"cy\": " +
+                                 std::to_string(width * 3 / 8 - 0.5) + "},";
+      json.replace(json.find("\"camera\""), 0, sensor);
+    }
+    const Scan scan = render(json.c_str());
+    QCOMPARE(int(scan.cloud->width), width);
     const auto seg = SegmenterRegistry::instance().get("grouping").segment(scan, SegmenterRegistry::instance().get("grouping").defaults());
     const auto dom = dominantLabels(scan, seg.labels);
     QCOMPARE(dom.size(), std::size_t(2));
