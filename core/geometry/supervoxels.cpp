@@ -111,9 +111,6 @@ std::vector<Eigen::Vector3f> voxelNormals(const VoxelAdjacency& a, const std::ve
   for (int v = 0; v < n; ++v) rel[v] = a.xyz[v].cast<double>() - ref;
   auto same = [&](int v, std::uint32_t q) { return !owner || (*owner)[q] == (*owner)[v]; };
   std::vector<Sums> box(n);
-  // Both passes write only their own voxel's entry (from fixed inputs): split over threads, the
-  // sums and normals are the same bit for bit.
-#pragma omp parallel for schedule(static)
   for (int v = 0; v < n; ++v) {
     Sums m;
     m.add(rel[v]);
@@ -123,7 +120,6 @@ std::vector<Eigen::Vector3f> voxelNormals(const VoxelAdjacency& a, const std::ve
     }
     box[v] = m;
   }
-#pragma omp parallel for schedule(static)
   for (int v = 0; v < n; ++v) {
     Sums m = box[v];  // B(v), the term of v as its own neighbour
     m.add(rel[v]);    // M(v)
@@ -210,16 +206,10 @@ class Growth {
     // Room for every neighbour plus the one written past the end (26 unless two voxels share a cell).
     std::uint32_t degree = 0;
     for (std::size_t v = 0; v < n; ++v) degree = std::max(degree, a_.start[v + 1] - a_.start[v]);
+    std::vector<std::int32_t> seen_buffer(degree + 1);
     for (int r = 0; r < rounds; ++r) {
       bool changed = false;
-      // Each voxel reads only the previous round's owners and writes its own entry, so the
-      // voxels split over threads and the result is the same bit for bit.
-#pragma omp parallel reduction(|| : changed)
-      {
-      std::vector<std::int32_t> seen_buffer(degree + 1);
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t vi = 0; vi < static_cast<std::ptrdiff_t>(n); ++vi) {
-        const std::size_t v = static_cast<std::size_t>(vi);
+      for (std::size_t v = 0; v < n; ++v) {
         const std::int32_t own = owner_[v];
         std::int32_t best = -1;
         float best_d = INFINITY;
@@ -242,8 +232,7 @@ class Growth {
         const bool steal = best >= 0 && best_d < dist_[v];
         next_owner[v] = steal ? best : own;
         next_dist[v] = steal ? best_d : dist_[v];
-        changed = changed || steal;
-      }
+        changed |= steal;
       }
       owner_.swap(next_owner);
       dist_.swap(next_dist);
