@@ -327,7 +327,8 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   // Consensus: the default candidate, and when to leave it. Ridge and margin by an inner
   // leave-one-group-out over the training scans' groups (categories): every (ridge, margin) of
   // the grids is scored by the mean true F its choices reach on each group, fitted on the others
-  // (default, scaling and weights included); ties go to the later, i.e. more regularised and more
+  // (default, scaling and weights included), among the settings that reach at least the inner
+  // default's F on every group; ties go to the later, i.e. more regularised and more
   // conservative, entry. One group only: ridge 1, margin 0.
   out.default_ = voteWinner(all, nc);
   std::vector<double> mean;
@@ -355,10 +356,23 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
           if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc, range.lo, range.hi)};
       }
       for (double margin : marginGrid()) {
+        // A setting that loses against the inner default on any held-out group is out: the
+        // protocol's target is never to fall below the best single candidate in a fold, and a
+        // group of the training scans is the nearest stand-in for an unseen one. Never switching
+        // always qualifies.
         double total = 0;
-        for (std::size_t i = 0; i < samples.size(); ++i)
-          total += finiteOr0(samples[i].truth_f[switchChoice(pred[i].second, pred[i].first, margin)]);
-        if (total >= best) {
+        bool loses = false;
+        for (const std::string& g : groups) {
+          double chosen = 0, kept = 0;
+          for (std::size_t i = 0; i < samples.size(); ++i) {
+            if (samples[i].group != g) continue;
+            chosen += finiteOr0(samples[i].truth_f[switchChoice(pred[i].second, pred[i].first, margin)]);
+            kept += finiteOr0(samples[i].truth_f[pred[i].first]);
+          }
+          total += chosen;
+          loses = loses || chosen < kept - 1e-9;
+        }
+        if (!loses && total >= best) {
           best = total;
           out.ridge_ = ridge;
           out.margin_ = margin;

@@ -281,6 +281,35 @@ class TestCrossval : public QObject {
     QCOMPARE(AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples).toJson().dump(), flat.toJson().dump());
   }
 
+  /// A switching rule that gains on most training groups but loses on one is not taken: the
+  /// inner leave-one-group-out keeps only settings that reach the default's F on every group.
+  /// Here the rescue pattern of the features is right in groups a and b and wrong in c; the mean
+  /// over all groups would favour switching (+2.6 F against -0.7).
+  void consensusNeverLosesAnInnerGroup() {
+    const std::size_t nf = candidateFeatureNames().size();
+    std::vector<ChooserSample> samples;
+    for (int i = 0; i < 30; ++i) {
+      ChooserSample s;
+      const bool pattern = i % 5 == 0;
+      s.group = std::string(1, char('a' + i % 3));
+      std::vector<double> a(nf, 0.5), b(nf, 0.5);
+      a[0] = pattern ? 0.40 : 0.90 + 0.001 * (i % 7);
+      b[0] = pattern ? 0.95 : 0.85 + 0.001 * (i % 3);
+      s.features = {a, b};
+      const bool misleading = pattern && s.group == "c";
+      s.truth_f = misleading ? std::vector<double>{0.95, 0.60}
+                             : pattern ? std::vector<double>{0.30, 0.95} : std::vector<double>{0.95, 0.90};
+      s.scene = {double(i % 4), 1.0};
+      samples.push_back(s);
+    }
+    const Segmenter& cbs = SegmenterRegistry::instance().get("cbs");
+    const Segmenter& sci = SegmenterRegistry::instance().get("sci");
+    const AutoChooser ch = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
+    QCOMPARE(ch.defaultCandidate(), 0);
+    QCOMPARE(ch.margin(), AutoChooser::kNeverSwitch);
+    for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), 0);
+  }
+
   /// auto with a given chooser returns exactly one of its candidates' segmentations, and the
   /// candidates share one preprocessing.
   void autoReturnsTheChosenCandidate() {
