@@ -11,6 +11,25 @@
 
 using namespace rasor;
 
+namespace {
+
+/// Overlap metrics of learn scan `scan` segmented by `model`, with the settings `first` and then
+/// with `second` applied on top ("" for none).
+std::pair<SegmentationMetrics, SegmentationMetrics> segmentTwice(int scan, const grouping::Model& model,
+                                                                 const char* first, const char* second) {
+  const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+  const Scan s = loadScan(path);
+  const GroundTruthImage gt = loadGroundTruth(path);
+  ParameterSet params("grouping", grouping::groupingSchema());
+  if (*first) params.assign(grouping::groupingSchema(), first);
+  const auto a = evaluateSegmentation(gt.objects, grouping::segment(s, params, model).labels, gt.width, gt.height, gt.valid);
+  params.assign(grouping::groupingSchema(), second);
+  const auto b = evaluateSegmentation(gt.objects, grouping::segment(s, params, model).labels, gt.width, gt.height, gt.valid);
+  return {a, b};
+}
+
+}  // namespace
+
 class TestGroupingReal : public QObject {
   Q_OBJECT
  private slots:
@@ -58,15 +77,7 @@ class TestGroupingReal : public QObject {
   }
   void containersWithoutContainerTraining() {
     QFETCH(int, scan);
-    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
-    const Scan s = loadScan(path);
-    const GroundTruthImage gt = loadGroundTruth(path);
-    ParameterSet params("grouping", grouping::groupingSchema());
-    const auto with = evaluateSegmentation(gt.objects, grouping::segment(s, params, flat_model_).labels, gt.width,
-                                           gt.height, gt.valid);
-    params.assign(grouping::groupingSchema(), "cylinder_rms=0");
-    const auto without = evaluateSegmentation(gt.objects, grouping::segment(s, params, flat_model_).labels, gt.width,
-                                              gt.height, gt.valid);
+    const auto [with, without] = segmentTwice(scan, flat_model_, "", "cylinder_rms=0");
     QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
     QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
              qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
@@ -83,13 +94,7 @@ class TestGroupingReal : public QObject {
   }
   void lyingCanCutByAnOccluder() {
     QFETCH(int, scan);
-    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
-    const Scan s = loadScan(path);
-    const GroundTruthImage gt = loadGroundTruth(path);
-    ParameterSet params("grouping", grouping::groupingSchema());
-    const auto with = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
-    params.assign(grouping::groupingSchema(), "cylinder_rms=0");
-    const auto without = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
+    const auto [with, without] = segmentTwice(scan, model_, "", "cylinder_rms=0");
     QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
     QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
              qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
@@ -105,14 +110,8 @@ class TestGroupingReal : public QObject {
   }
   void halvesRelatedAcrossAWideOccluder() {
     QFETCH(int, scan);
-    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
-    const Scan s = loadScan(path);
-    const GroundTruthImage gt = loadGroundTruth(path);
-    ParameterSet params("grouping", grouping::groupingSchema());
-    params.assign(grouping::groupingSchema(), "cylinder_rms=0");  // the relation alone, without the lying-can rule
-    const auto wide = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
-    params.assign(grouping::groupingSchema(), "occluder_width=0.1");
-    const auto narrow = evaluateSegmentation(gt.objects, grouping::segment(s, params, model_).labels, gt.width, gt.height, gt.valid);
+    // The relation alone, without the lying-can rule.
+    const auto [wide, narrow] = segmentTwice(scan, model_, "cylinder_rms=0", "occluder_width=0.1");
     QVERIFY2(wide.overlap_f >= 0.95, qPrintable(QString("overlap F %1 < 0.95").arg(wide.overlap_f)));
     QVERIFY2(wide.overlap_f > narrow.overlap_f + 0.05,
              qPrintable(QString("occluder width 0.15 m: %1, 0.1 m: %2").arg(wide.overlap_f).arg(narrow.overlap_f)));
