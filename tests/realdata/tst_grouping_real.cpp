@@ -28,6 +28,17 @@ std::pair<SegmentationMetrics, SegmentationMetrics> segmentTwice(int scan, const
   return {a, b};
 }
 
+/// `better` reaches `min_f` and beats `worse` by more than `gain` (overlap F).
+void expectGain(const SegmentationMetrics& better, const SegmentationMetrics& worse, double min_f, double gain,
+                const char* better_name, const char* worse_name) {
+  QVERIFY2(better.overlap_f >= min_f, qPrintable(QString("overlap F %1 < %2").arg(better.overlap_f).arg(min_f)));
+  QVERIFY2(better.overlap_f > worse.overlap_f + gain, qPrintable(QString("%1 %2, %3 %4")
+                                                                     .arg(better_name)
+                                                                     .arg(better.overlap_f)
+                                                                     .arg(worse_name)
+                                                                     .arg(worse.overlap_f)));
+}
+
 }  // namespace
 
 class TestGroupingReal : public QObject {
@@ -78,9 +89,8 @@ class TestGroupingReal : public QObject {
   void containersWithoutContainerTraining() {
     QFETCH(int, scan);
     const auto [with, without] = segmentTwice(scan, flat_model_, "", "cylinder_rms=0");
-    QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
-    QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
-             qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
+    expectGain(with, without, 0.9, 0.02, "with the rule", "without");
+    if (QTest::currentTestFailed()) return;
     QVERIFY(with.over_segmented < without.over_segmented);
   }
 
@@ -95,9 +105,8 @@ class TestGroupingReal : public QObject {
   void lyingCanCutByAnOccluder() {
     QFETCH(int, scan);
     const auto [with, without] = segmentTwice(scan, model_, "", "cylinder_rms=0");
-    QVERIFY2(with.overlap_f >= 0.9, qPrintable(QString("overlap F %1 < 0.9").arg(with.overlap_f)));
-    QVERIFY2(with.overlap_f > without.overlap_f + 0.02,
-             qPrintable(QString("with the rule %1, without %2").arg(with.overlap_f).arg(without.overlap_f)));
+    expectGain(with, without, 0.9, 0.02, "with the rule", "without");
+    if (QTest::currentTestFailed()) return;
   }
 
   /// Objects cut in two by an occluder 10-15 cm wide at about 1 m (learn28: a box behind a can;
@@ -112,9 +121,8 @@ class TestGroupingReal : public QObject {
     QFETCH(int, scan);
     // The relation alone, without the lying-can rule.
     const auto [wide, narrow] = segmentTwice(scan, model_, "cylinder_rms=0", "occluder_width=0.1");
-    QVERIFY2(wide.overlap_f >= 0.95, qPrintable(QString("overlap F %1 < 0.95").arg(wide.overlap_f)));
-    QVERIFY2(wide.overlap_f > narrow.overlap_f + 0.05,
-             qPrintable(QString("occluder width 0.15 m: %1, 0.1 m: %2").arg(wide.overlap_f).arg(narrow.overlap_f)));
+    expectGain(wide, narrow, 0.95, 0.05, "occluder width 0.15 m:", "0.1 m:");
+    if (QTest::currentTestFailed()) return;
     QVERIFY(wide.over_segmented < narrow.over_segmented);
   }
 
