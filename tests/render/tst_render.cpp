@@ -312,7 +312,7 @@ void TstRender::defaultSceneScreenshot() {
   if (qEnvironmentVariableIsSet("RASOR_UPDATE_SCREENSHOTS")) {
     QVERIFY(window_->loadRecognitionModel(QString::fromStdString(defaultModelPath())));
     QSignalSpy shown(window_.get(), &MainWindow::segmentationShown);
-    QVERIFY(window_->setAlgorithm("cbs"));
+    QVERIFY(window_->setAlgorithm(MainWindow::defaultAlgorithm()));
     QVERIFY(shown.wait(kWaitMs));
     QCoreApplication::sendPostedEvents();
     window_->cloudView()->grabImage();  // a GL frame with the labels before the window is grabbed
