@@ -7,6 +7,7 @@
 #include "core/geometry/hull.h"
 #include "core/geometry/moments.h"
 #include "core/geometry/plane.h"
+#include "core/segmentation/container_rims.h"
 
 namespace rasor {
 
@@ -196,6 +197,9 @@ void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& se
     }
   if (const int n = panelsToBackground(cloud, rule, planes, segments))
     diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
+  if (rule.join_rims)
+    if (const int n = joinContainerRims(cloud, planes, segments))
+      diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " container wall" : " container walls") + " joined to the inside");
   if (!rule.under_support || planes.empty()) return;
   UnderSupport under(cloud, std::move(supports), std::move(planes), cell);
   int n = 0;

@@ -42,6 +42,7 @@ struct PanelRule {
   float min_length = 0.f;  ///< m (majorLength)
   float min_width = 0.f;   ///< m (the extent along the second axis, measured as majorLength)
   bool under_support = false;  ///< what lies under a support, inside its hull, is background (UnderSupport)
+  bool join_rims = false;      ///< an open container's outer wall joins its inside (container_rims.h)
 };
 
 /// Whether a support plane (unit normal towards the sensor) faces the sensor's up (-y) within
@@ -94,7 +95,10 @@ ParameterBinding<Config>& bindPanelRule(ParameterBinding<Config>& b, PanelRule C
       .flag([rule](Config& c) -> bool& { return (c.*rule).under_support; }, "under_support", "Nothing under supports",
             true,
             "A candidate 90 % below a support facing the sensor's up and half inside its hull carries it (a table's "
-            "legs and frame seen below its edge), not an object.");
+            "legs and frame seen below its edge), not an object.")
+      .flag([rule](Config& c) -> bool& { return (c.*rule).join_rims; }, "join_rims", "Join container rims", true,
+            "A bowl's or cup's outer wall, cut from its inside at the rim, joins it when both rims lie on one "
+            "circle above the support and both parts lie under it.");
 }
 
 /// True when at least `inliers` of the voxels `idx` lie within kPanelBand of one plane, fitted as
@@ -115,8 +119,9 @@ int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std:
                            VoxelSegments& segments);
 
 /// Turns every Object segment that is a panel on one of the Support segments' (least-squares)
-/// planes, or (with `under_support`) that lies under one of them, into Background, and when any
-/// was, notes how many (the same words in every algorithm's diagnostics). `cell`: hull cell (m).
+/// planes, or (with `under_support`) that lies under one of them, into Background, and (with
+/// `join_rims`) joins open containers' outer walls to their insides (joinContainerRims); when
+/// any was, notes how many (the same words in every algorithm's diagnostics). `cell`: hull cell (m).
 void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& segments, Diagnostics& diagnostics,
                     float cell = 0.01f);
 

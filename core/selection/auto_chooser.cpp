@@ -326,10 +326,10 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
 
   // Consensus: the default candidate, and when to leave it. Ridge and margin by an inner
   // leave-one-group-out over the training scans' groups (categories): every (ridge, margin) of
-  // the grids is scored by the mean true F its choices reach on each group, fitted on the others
+  // the grids is scored by the true F its choices reach on each group, fitted on the others
   // (default, scaling and weights included), among the settings that reach at least the inner
-  // default's F on every group; ties go to the later, i.e. more regularised and more
-  // conservative, entry. One group only: ridge 1, margin 0.
+  // default's F on every group; of those within one standard error of the best, the most
+  // conservative (largest margin, then strongest ridge). One group only: ridge 1, margin 0.
   out.default_ = voteWinner(all, nc);
   std::vector<double> mean;
   standardisation(all, nf, mean, out.scale_);
@@ -339,7 +339,14 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   out.ridge_ = 1.0;
   out.margin_ = 0.0;
   if (groups.size() >= 2) {
-    double best = -1;
+    // Every (ridge, margin) that never loses against the inner default on a held-out group,
+    // with its per-scan F.
+    struct Setting {
+      double ridge, margin;
+      std::vector<double> f;
+      double total = 0;
+    };
+    std::vector<Setting> admitted;
     for (double ridge : ridgeGrid()) {
       // Per held-out group: the inner fit's default and gains of its scans.
       std::vector<std::pair<int, std::vector<double>>> pred(samples.size());
@@ -360,25 +367,44 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
         // protocol's target is never to fall below the best single candidate in a fold, and a
         // group of the training scans is the nearest stand-in for an unseen one. Never switching
         // always qualifies.
-        double total = 0;
+        Setting st{ridge, margin, std::vector<double>(samples.size(), 0.0)};
         bool loses = false;
         for (const std::string& g : groups) {
           double chosen = 0, kept = 0;
           for (std::size_t i = 0; i < samples.size(); ++i) {
             if (samples[i].group != g) continue;
-            chosen += finiteOr0(samples[i].truth_f[switchChoice(pred[i].second, pred[i].first, margin)]);
+            st.f[i] = finiteOr0(samples[i].truth_f[switchChoice(pred[i].second, pred[i].first, margin)]);
+            chosen += st.f[i];
             kept += finiteOr0(samples[i].truth_f[pred[i].first]);
           }
-          total += chosen;
+          st.total += chosen;
           loses = loses || chosen < kept - 1e-9;
         }
-        if (!loses && total >= best) {
-          best = total;
-          out.ridge_ = ridge;
-          out.margin_ = margin;
-        }
+        if (!loses) admitted.push_back(std::move(st));
       }
     }
+    // The one-standard-error rule: of the settings whose mean F is within one standard error
+    // (of the per-scan differences) of the best one's, the most conservative: the largest
+    // margin, then the strongest ridge. A gain the inner folds cannot tell from noise is not
+    // worth leaving the default for on scans unlike them.
+    const Setting* top = &admitted.front();
+    for (const auto& st : admitted)
+      if (st.total > top->total + 1e-12) top = &st;
+    const double n = double(samples.size());
+    const Setting* pick = top;
+    for (const auto& st : admitted) {
+      double sum = 0, sum2 = 0;
+      for (std::size_t i = 0; i < samples.size(); ++i) {
+        const double d = top->f[i] - st.f[i];
+        sum += d;
+        sum2 += d * d;
+      }
+      const double mean = sum / n, var = n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0;
+      if (mean > std::sqrt(var / n) + 1e-12) continue;
+      if (st.margin > pick->margin || (st.margin == pick->margin && st.ridge >= pick->ridge)) pick = &st;
+    }
+    out.ridge_ = pick->ridge;
+    out.margin_ = pick->margin;
   }
   out.weights_ = fitGain(all, out.default_, out.ridge_, out.scale_);
   DeltaRange range = deltaRange(all, out.default_, out.scale_);

@@ -115,7 +115,7 @@ class TestAlgorithms : public QObject {
     QFETCH(QString, name);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
     const std::vector<const char*> keys{"max_object_size", "max_object_length", "panel_inliers", "panel_min_length",
-                                        "panel_min_width", "under_support"};
+                                        "panel_min_width", "under_support", "join_rims"};
     if (name == "euclidean" || name == "auto") {
       for (const char* key : keys) QVERIFY2(!s.schema().find(key), key);
       return;

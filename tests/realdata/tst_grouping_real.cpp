@@ -13,17 +13,18 @@ using namespace rasor;
 
 namespace {
 
-/// Overlap metrics of learn scan `scan` segmented by `model`, with the settings `first` and then
-/// with `second` applied on top ("" for none).
+/// Overlap metrics of learn scan `scan` segmented by `model`, with the setting `first` ("" for
+/// none) and then with the settings `second` applied on top.
 std::pair<SegmentationMetrics, SegmentationMetrics> segmentTwice(int scan, const grouping::Model& model,
-                                                                 const char* first, const char* second) {
+                                                                 const char* first,
+                                                                 std::initializer_list<const char*> second) {
   const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
   const Scan s = loadScan(path);
   const GroundTruthImage gt = loadGroundTruth(path);
   ParameterSet params("grouping", grouping::groupingSchema());
   if (*first) params.assign(grouping::groupingSchema(), first);
   const auto a = evaluateSegmentation(gt.objects, grouping::segment(s, params, model).labels, gt.width, gt.height, gt.valid);
-  params.assign(grouping::groupingSchema(), second);
+  for (const char* kv : second) params.assign(grouping::groupingSchema(), kv);
   const auto b = evaluateSegmentation(gt.objects, grouping::segment(s, params, model).labels, gt.width, gt.height, gt.valid);
   return {a, b};
 }
@@ -45,7 +46,7 @@ class TestGroupingReal : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() {
-    for (int k : {17, 19, 21, 23, 33, 35, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 28, 29, 30, 31, 32})
+    for (int k : {17, 19, 21, 23, 33, 34, 35, 36, 37, 38, 39, 41, 43, 2, 7, 13, 25, 27, 28, 29, 30, 31, 32})
       RASOR_REQUIRE_DATA(QString("mosd/learn/learn%1.pcd").arg(k));
     std::vector<std::string> files;
     for (int k : {17, 19, 21, 23, 33, 35, 37, 39, 41, 43})
@@ -81,17 +82,31 @@ class TestGroupingReal : public QObject {
 
   /// Containers (a pot, cups) scored with the model that has seen none: the classifier splits
   /// their inside from their outside and drops their floor as table; the round-object rule of
-  /// the grouping step holds them together.
+  /// the grouping step holds them together (compared with the rim rule off in both runs).
   void containersWithoutContainerTraining_data() {
     QTest::addColumn<int>("scan");
     for (int k : {37, 38, 39}) QTest::newRow(qPrintable(QString("learn%1 cylindric").arg(k))) << k;
   }
   void containersWithoutContainerTraining() {
     QFETCH(int, scan);
-    const auto [with, without] = segmentTwice(scan, flat_model_, "", "cylinder_rms=0");
+    // Both container rules off for the comparison: the rim rule joins these cups too.
+    const auto [with, without] = segmentTwice(scan, flat_model_, "join_rims=false", {"cylinder_rms=0"});
     expectGain(with, without, 0.9, 0.02, "with the rule", "without");
     if (QTest::currentTestFailed()) return;
     QVERIFY(with.over_segmented < without.over_segmented);
+  }
+
+  /// Bowls and cups seen from above (learn33-36), with the model that has seen none: the band of
+  /// the outer wall below the near rim comes out apart from the inside; the rim rule
+  /// (container_rims.h) joins them because both rims lie on one circle.
+  void containersJoinedAtTheRim_data() {
+    QTest::addColumn<int>("scan");
+    for (int k : {33, 34, 35, 36}) QTest::newRow(qPrintable(QString("learn%1 cylindric").arg(k))) << k;
+  }
+  void containersJoinedAtTheRim() {
+    QFETCH(int, scan);
+    const auto [with, without] = segmentTwice(scan, flat_model_, "", {"join_rims=false"});
+    expectGain(with, without, 0.8, 0.02, "rims joined", "apart");
   }
 
   /// A Pringles can lying behind a box that cuts it in two (the box touches it, so the patch
@@ -104,7 +119,7 @@ class TestGroupingReal : public QObject {
   }
   void lyingCanCutByAnOccluder() {
     QFETCH(int, scan);
-    const auto [with, without] = segmentTwice(scan, model_, "", "cylinder_rms=0");
+    const auto [with, without] = segmentTwice(scan, model_, "", {"cylinder_rms=0"});
     expectGain(with, without, 0.9, 0.02, "with the rule", "without");
     if (QTest::currentTestFailed()) return;
   }
@@ -120,7 +135,7 @@ class TestGroupingReal : public QObject {
   void halvesRelatedAcrossAWideOccluder() {
     QFETCH(int, scan);
     // The relation alone, without the lying-can rule.
-    const auto [wide, narrow] = segmentTwice(scan, model_, "cylinder_rms=0", "occluder_width=0.1");
+    const auto [wide, narrow] = segmentTwice(scan, model_, "cylinder_rms=0", {"occluder_width=0.1"});
     expectGain(wide, narrow, 0.95, 0.05, "occluder width 0.15 m:", "0.1 m:");
     if (QTest::currentTestFailed()) return;
     QVERIFY(wide.over_segmented < narrow.over_segmented);
