@@ -65,10 +65,10 @@ int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& su
       if (!fit.solve(c, r2)) continue;
       const double radius = std::sqrt(r2);
       if (radius > kRimMaxRadius) continue;
-      // Both rims on it, and on opposite sides of it (the far rim above the inside, the near rim
-      // above the outer wall): their mean directions from the centre at least 90 deg apart.
-      // Both rims are thin arcs on it, not faces: nearly every rim voxel near the circle and
-      // hardly any in its middle (a box's or a can's flat top fills it).
+      // Both rims are thin arcs on it, not faces (nearly every rim voxel near the circle, hardly
+      // any in its middle: a box's or a can's flat top fills it), on opposite sides of it (the
+      // far rim above the inside, the near rim above the outer wall: mean directions from the
+      // centre at least 90 deg apart).
       double worst = 0;
       Eigen::Vector2d dir[2] = {{0, 0}, {0, 0}};
       int side = 0;
