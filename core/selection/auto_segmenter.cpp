@@ -161,6 +161,18 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
 #if RASOR_HAVE_GROUPING
   if (!model) model = &grouping::defaultModel();
 #endif
+  if (kind == "consensus" && ch.margin() >= AutoChooser::kNeverSwitch) {
+    // A chooser that never leaves its default (the one shipped since 24 Dec late night) would
+    // return the default's segmentation whatever the others scored: run only that one.
+    const int d = ch.defaultCandidate();
+    CandidateRun run = runCandidates(scan, {sets[d]}, progress, false, model);
+    Segmentation out = std::move(run.segmentations[0]);
+    out.timings = {{"auto: " + ch.labels()[d] + " (the chooser never switches)", run.candidates_ms}};
+    out.diagnostics.notes.push_back("auto (consensus) chose " + ch.labels()[d]);
+    out.diagnostics.notes.push_back("the chooser never leaves " + ch.labels()[d] +
+                                    " (margin: never, fitted on mOSD learn), so no other candidate ran");
+    return out;
+  }
   CandidateRun run = runCandidates(scan, sets, progress, true, model);
   checkCancel(progress);
   std::vector<double> scene;

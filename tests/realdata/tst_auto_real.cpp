@@ -42,9 +42,17 @@ class TestAutoReal : public QObject {
       const std::string& why = notes.back();
       const AutoChooser& ch = AutoChooser::shipped();
       QVERIFY2(chose.rfind("auto (consensus) chose ", 0) == 0, chose.c_str());
-      QVERIFY2(why.rfind("predicted F gain over " + ch.labels()[ch.defaultCandidate()] + ":", 0) == 0, why.c_str());
-      for (std::size_t c = 0; c < ch.labels().size(); ++c)
-        if (static_cast<int>(c) != ch.defaultCandidate()) QVERIFY2(why.find(" " + ch.labels()[c] + " ") != std::string::npos, why.c_str());
+      if (ch.margin() >= AutoChooser::kNeverSwitch) {
+        // A chooser that never switches runs its default alone and says so.
+        QCOMPARE(chose, "auto (consensus) chose " + ch.labels()[ch.defaultCandidate()]);
+        QVERIFY2(why.rfind("the chooser never leaves " + ch.labels()[ch.defaultCandidate()], 0) == 0, why.c_str());
+        QCOMPARE(s.timings.size(), std::size_t(1));
+      } else {
+        QVERIFY2(why.rfind("predicted F gain over " + ch.labels()[ch.defaultCandidate()] + ":", 0) == 0, why.c_str());
+        for (std::size_t c = 0; c < ch.labels().size(); ++c)
+          if (static_cast<int>(c) != ch.defaultCandidate())
+            QVERIFY2(why.find(" " + ch.labels()[c] + " ") != std::string::npos, why.c_str());
+      }
       qInfo("%s: auto overlap F %.3f (%s; %s; %.1f ms)", name, f, chose.c_str(), why.c_str(), s.totalMs());
       QVERIFY2(f >= 0.80, name);
       sum += f;
