@@ -1029,7 +1029,7 @@ void MainWindow::onParametersChanged(const ParameterSet&) {
 
 QString MainWindow::defaultAlgorithm() {
   // The best measured algorithm (README, leave-one-category-out on mOSD learn and the generated
-  // scenes): grouping, at least as good as auto on both and faster.
+  // scenes): grouping, at least as good as auto on both (whose shipped chooser returns it).
   for (const char* n : {"grouping", "auto", "cbs", "lccp"})
     if (SegmenterRegistry::instance().find(n)) return n;
   const auto names = SegmenterRegistry::instance().names();
