@@ -109,8 +109,9 @@ class TestGrouping : public QObject {
   /// The same scene at the Kinect's resolution and at four times its pixel count: the occluder's
   /// width is measured in metres and the gap features in pixels of a 640-wide image, so the can
   /// (66 pixels plus its shadow at 1280x960, more than the 80 pixels that once limited a gap)
-  /// joins the box's halves at both. (At 320x240 the default model joins the can to the box as
-  /// well: noted in the README, not solved.)
+  /// joins the box's halves at both. (At 320x240 the virtual Kinect's noise, set in pixels, is
+  /// twice as coarse in metres and the can joins the box; without that noise the scene segments
+  /// right: README, Learned grouping, step 2.)
   void occludedBoxIsOneObject_data() {
     QTest::addColumn<int>("width");
     for (int w : {640, 1280}) QTest::newRow(qPrintable(QString("%1x%2").arg(w).arg(w * 3 / 4))) << w;
