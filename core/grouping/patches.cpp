@@ -436,7 +436,7 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
         // The occluder's width between the two rays, at the nearer end's depth: the angle between
         // them times that depth, so no focal length or image size enters.
         const float width = (Eigen::Vector2f(a.x / a.z, a.y / a.z) - Eigen::Vector2f(q.x / q.z, q.y / q.z)).norm() *
-                            std::min(a.z, q.z);
+                            std::min(std::abs(a.z), std::abs(q.z));  // a cloud not in the sensor frame may have z < 0
         if (width <= p.occluder_width && d3 <= p.max_gap_distance)
           out.push_back({std::min(anchor, o), std::max(anchor, o), gap, d3, std::abs(a.z - q.z)});
       }
