@@ -697,11 +697,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   const int walls = wallPiecesToBackground(cloud, gp.panels, g.support_planes, kept);
   panels += walls;
   objects -= walls;
-  if (gp.panels.join_rims) {
-    const int rims = joinContainerRims(cloud, g.support_planes, kept);
-    objects -= rims;
-    if (rims) result.diagnostics.notes.push_back(std::to_string(rims) + (rims == 1 ? " container wall" : " container walls") + " joined to the inside");
-  }
+  if (gp.panels.join_rims) objects -= joinContainerRims(cloud, g.support_planes, kept, result.diagnostics);
   result.addTiming("grouping", sw.lap());
   appendExpanded(g.pre, std::move(kept), result);
   int occluded = 0;

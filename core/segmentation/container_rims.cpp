@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "core/geometry/circle_fit.h"
 #include "core/geometry/hull.h"
@@ -9,7 +10,8 @@
 
 namespace rasor {
 
-int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& supports, VoxelSegments& segments) {
+int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& supports, VoxelSegments& segments,
+                      Diagnostics& diagnostics) {
   const auto up = std::find_if(supports.begin(), supports.end(), [](const Eigen::Vector4f& p) { return facesSensorUp(p); });
   if (up == supports.end()) return 0;
   const PlaneFrame frame(*up);
@@ -22,18 +24,22 @@ int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& su
   // kRimBand of the top, projected onto the support.
   struct Shape {
     float top = -INFINITY, median = 0;
-    std::vector<Eigen::Vector2f> rim;
+    std::vector<Eigen::Vector2f> uv, rim;  ///< every voxel projected; the rim's
   };
   std::vector<Shape> shape(segments.size());
   for (int s : objects) {
+    Shape& sh = shape[s];
     std::vector<float> h;
-    for (int v : segments[s].voxels) h.push_back(frame.height(cloud.points[v].getVector3fMap()));
-    std::vector<float> sorted = h;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    shape[s].median = sorted[sorted.size() / 2];
-    shape[s].top = *std::max_element(h.begin(), h.end());
+    for (int v : segments[s].voxels) {
+      const Eigen::Vector3f p = cloud.points[v].getVector3fMap();
+      h.push_back(frame.height(p));
+      sh.uv.push_back(frame.project(p));
+    }
+    sh.top = *std::max_element(h.begin(), h.end());
     for (std::size_t k = 0; k < h.size(); ++k)
-      if (h[k] >= shape[s].top - kRimBand) shape[s].rim.push_back(frame.project(cloud.points[segments[s].voxels[k]].getVector3fMap()));
+      if (h[k] >= sh.top - kRimBand) sh.rim.push_back(sh.uv[k]);
+    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+    sh.median = h[h.size() / 2];
   }
 
   // Smallest candidates first, each into the larger one whose rim continues its own best.
@@ -91,10 +97,9 @@ int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& su
       // Everything of both lies under the rim: the inside within it, the outer wall below it
       // at most a wall's thickness further out (a bowl narrows downwards, a cup goes straight).
       std::size_t outside = 0;
-      for (int s : {a, b})
-        for (int v : segments[s].voxels)
-          outside += (frame.project(cloud.points[v].getVector3fMap()).cast<double>() - mean - c).norm() > radius + kRimOff;
-      if (outside > kRimStray * double(segments[a].voxels.size() + segments[b].voxels.size())) continue;
+      for (const auto* all : {&A.uv, &B.uv})
+        for (const auto& q : *all) outside += (q.cast<double>() - mean - c).norm() > radius + kRimOff;
+      if (outside > kRimStray * double(A.uv.size() + B.uv.size())) continue;
       if (dir[0].normalized().dot(dir[1].normalized()) > 0) continue;
       if (worst < best_rms) best_rms = worst, best = a;
     }
@@ -117,6 +122,8 @@ int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& su
   for (std::size_t s = 0; s < segments.size(); ++s)
     if (into[s] < 0) kept.push_back(std::move(segments[s]));
   segments = std::move(kept);
+  diagnostics.notes.push_back(std::to_string(joined) + (joined == 1 ? " container wall" : " container walls") +
+                              " joined to the inside");
   return joined;
 }
 

@@ -35,7 +35,9 @@ constexpr double kRimOff = 0.015;        ///< a rim voxel this far from the circ
 constexpr double kRimStray = 0.05;       ///< at most this share of the rim voxels in the middle, and off the circle
 
 /// Joins each outer band into the inside it belongs to (see above); `supports` are the support
-/// planes (unit normals towards the sensor). Returns how many candidates were joined into others.
-int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& supports, VoxelSegments& segments);
+/// planes (unit normals towards the sensor). Returns how many candidates were joined into others
+/// and, when any was, notes it (the same words in every algorithm's diagnostics).
+int joinContainerRims(const Cloud& cloud, const std::vector<Eigen::Vector4f>& supports, VoxelSegments& segments,
+                      Diagnostics& diagnostics);
 
 }  // namespace rasor

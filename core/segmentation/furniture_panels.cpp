@@ -197,9 +197,7 @@ void applyPanelRule(const Cloud& cloud, const PanelRule& rule, VoxelSegments& se
     }
   if (const int n = panelsToBackground(cloud, rule, planes, segments))
     diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " furniture panel" : " furniture panels") + " as background");
-  if (rule.join_rims)
-    if (const int n = joinContainerRims(cloud, planes, segments))
-      diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " container wall" : " container walls") + " joined to the inside");
+  if (rule.join_rims) joinContainerRims(cloud, planes, segments, diagnostics);
   if (!rule.under_support || planes.empty()) return;
   UnderSupport under(cloud, std::move(supports), std::move(planes), cell);
   int n = 0;
