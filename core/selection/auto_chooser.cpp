@@ -399,8 +399,8 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
         sum += d;
         sum2 += d * d;
       }
-      const double mean = sum / n, var = n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0;
-      if (mean > std::sqrt(var / n) + 1e-12) continue;
+      const double loss = sum / n, var = n > 1 ? std::max(0.0, (sum2 - n * loss * loss) / (n - 1)) : 0.0;
+      if (loss > std::sqrt(var / n) + 1e-12) continue;
       if (st.margin > pick->margin || (st.margin == pick->margin && st.ridge >= pick->ridge)) pick = &st;
     }
     out.ridge_ = pick->ridge;

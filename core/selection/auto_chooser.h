@@ -113,6 +113,8 @@ class AutoChooser {
   int choiceFromGain(const std::vector<double>& gain) const;
   int defaultCandidate() const { return default_; }
   double margin() const { return margin_; }
+  /// True when the consensus chooser always keeps its default (margin kNeverSwitch).
+  bool neverSwitches() const { return margin_ >= kNeverSwitch; }
   double ridge() const { return ridge_; }
 
   const std::vector<ParameterSet>& candidates() const { return candidates_; }

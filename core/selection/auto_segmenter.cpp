@@ -161,7 +161,7 @@ Segmentation AutoSegmenter::segment(const Scan& scan, const ParameterSet& params
 #if RASOR_HAVE_GROUPING
   if (!model) model = &grouping::defaultModel();
 #endif
-  if (kind == "consensus" && ch.margin() >= AutoChooser::kNeverSwitch) {
+  if (kind == "consensus" && ch.neverSwitches()) {
     // A chooser that never leaves its default (the one shipped since 24 Dec late night) would
     // return the default's segmentation whatever the others scored: run only that one.
     const int d = ch.defaultCandidate();

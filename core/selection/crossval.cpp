@@ -290,7 +290,7 @@ class FittedAuto : public FittedMethod {
     if (kind_ != "consensus") return kind_ + " chooser";
     const double m = chooser_->margin();
     return "consensus (default " + chooser_->labels().at(chooser_->defaultCandidate()) + ", margin " +
-           (m >= AutoChooser::kNeverSwitch ? std::string("never") : fixed(m, 3)) + ", ridge " + fixed(chooser_->ridge(), 1) + ")";
+           (chooser_->neverSwitches() ? std::string("never") : fixed(m, 3)) + ", ridge " + fixed(chooser_->ridge(), 1) + ")";
   }
   ScanScore score(const ProtocolData& data, std::size_t i) const override {
     const unsigned ctx = data.contextFor(categories_, i);

@@ -42,7 +42,7 @@ class TestAutoReal : public QObject {
       const std::string& why = notes.back();
       const AutoChooser& ch = AutoChooser::shipped();
       QVERIFY2(chose.rfind("auto (consensus) chose ", 0) == 0, chose.c_str());
-      if (ch.margin() >= AutoChooser::kNeverSwitch) {
+      if (ch.neverSwitches()) {
         // A chooser that never switches runs its default alone and says so.
         QCOMPARE(chose, "auto (consensus) chose " + ch.labels()[ch.defaultCandidate()]);
         QVERIFY2(why.rfind("the chooser never leaves " + ch.labels()[ch.defaultCandidate()], 0) == 0, why.c_str());
