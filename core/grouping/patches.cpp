@@ -388,6 +388,10 @@ void touchingPairs(PatchGraph& g, const Neighbours& nb, std::unordered_map<std::
 /// Pairs that an occluder or a depth shadow separates: along every image row and column, two
 /// patch pixels whose in-between pixels are all invalid (shadow, no return) or nearer than both
 /// ends by occluder_depth. Only the organized image shows this.
+/// Steepest depth change (depth per lateral metre, about 72 deg from the image plane) of a surface
+/// taken to run on behind an occluder between two patches.
+constexpr float kMaxHiddenSlope = 3.f;
+
 void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::unordered_map<std::uint64_t, int>& index) {
   const Cloud& in = *scan.cloud;
   if (in.height <= 1 || g.pre.point_to_voxel.size() != in.size()) return;
@@ -407,6 +411,7 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
   struct Crossing {
     int lo, hi, gap;
     float d3, dz;
+    bool continues;  // a surface can run on hidden behind the occluder between the two ends
   };
   auto scanLine = [&](int start, int stride, int count, std::vector<Crossing>& out) {
     int anchor = -1000, anchor_pix = -1, gap = 0;
@@ -437,8 +442,14 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
         // them times that depth, so no focal length or image size enters.
         const float width = (Eigen::Vector2f(a.x / a.z, a.y / a.z) - Eigen::Vector2f(q.x / q.z, q.y / q.z)).norm() *
                             std::min(std::abs(a.z), std::abs(q.z));  // a cloud not in the sensor frame may have z < 0
+        // A surface hidden behind the occluder spans the rays' angle at its own (farther) depth; one
+        // end far behind the other across a narrow gap is no such surface but a silhouette: the
+        // nearer end's object hides what lies behind it (a box behind a box, seen across the shadow
+        // at the front one's edge).
+        const float hidden = width / std::min(std::abs(a.z), std::abs(q.z)) * std::max(std::abs(a.z), std::abs(q.z));
+        const bool continues = std::abs(a.z - q.z) <= kMaxHiddenSlope * hidden + p.occluder_depth;
         if (width <= p.occluder_width && d3 <= p.max_gap_distance)
-          out.push_back({std::min(anchor, o), std::max(anchor, o), gap, d3, std::abs(a.z - q.z)});
+          out.push_back({std::min(anchor, o), std::max(anchor, o), gap, d3, std::abs(a.z - q.z), continues});
       }
       anchor = o;
       anchor_z = qz;
@@ -469,6 +480,7 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
       }
       PatchPair& pp = g.pairs[it->second];
       ++pp.occluded_lines;
+      pp.continuing_lines += c.continues;
       pp.gap_px += c.gap;
       pp.gap_3d += c.d3;
       pp.gap_dz += c.dz;
@@ -634,7 +646,12 @@ PatchGraph buildPatchGraph(const Scan& scan, const PatchParams& params, Segmenta
     f[28] = std::max(A.up_cos, B.up_cos);
     for (int c = 0; c < F; ++c)
       if (!std::isfinite(f[c])) f[c] = 0.f;
-    g.weights[k] = std::sqrt(double(pp.contact) + pp.occluded_lines * px);
+    // A gap is evidence for the grouping only where a surface can run on behind the occluder.
+    // Where most lines between two patches cross silhouettes instead (the nearer patch hides
+    // the other; a line near a corner may pass), the gap counts for nothing. The features keep
+    // every line, so models train on the same pairs as before.
+    const int evidence = 2 * pp.continuing_lines >= pp.occluded_lines ? pp.occluded_lines : 0;
+    g.weights[k] = std::sqrt(double(pp.contact) + evidence * px);
   }
   lap("relations");
   return g;

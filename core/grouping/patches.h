@@ -76,6 +76,10 @@ struct PatchPair {
   int a = 0, b = 0;
   int contact = 0;         ///< voxel neighbour pairs across the boundary (0 when not touching)
   int occluded_lines = 0;  ///< image rows/columns crossing an occluded gap from a to b
+  /// Of those, the lines across which a surface can run on hidden behind the occluder (one end at
+  /// most 3 times the hidden width plus occluder_depth behind the other). Unless they are at
+  /// least half the lines, the gap adds nothing to the pair's grouping weight.
+  int continuing_lines = 0;
   double gap_px = 0, gap_3d = 0, gap_dz = 0;  ///< sums over those lines
   double cos_sum = 0, convex = 0, dz_sum = 0, colour_sum = 0;  ///< sums over contacts
 };
@@ -94,7 +98,7 @@ struct PatchGraph {
   bool has_support = false;
   std::vector<PatchPair> pairs;
   FeatureMatrix features;  ///< one row per pair, raw (unstandardised)
-  std::vector<double> weights;  ///< per pair: sqrt(contact + occluded lines), the grouping weight
+  std::vector<double> weights;  ///< per pair: sqrt(contact + occluded lines, those only where they mostly continue), the grouping weight
 };
 
 /// Builds patches, supports and pair features; stage timings go into `timings` when given.

@@ -3,6 +3,7 @@
 #include <QtTest>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 
@@ -62,6 +63,24 @@ const char* kTouchingBoxes = R"({
      "primitives": [{"type": "box", "position": [0, 0, 0.10], "size": [0.12, 0.16, 0.20], "material": [220, 200, 40]}]}
   ],
   "annotation": ["GREEN", "YELLOW"]
+})";
+
+/// A tall red box in front of a blue one standing 14 cm behind it and further right: the blue
+/// box shows right of the red one, and along the red box's edge the depth-edge dropout leaves a
+/// few pixels without depth between the two (as between learn5's boxes).
+const char* kBoxBehindBox = R"({
+  "name": "grouping-box-behind-box", "group": "tests", "seed": 8,
+  "camera": {"target": [0.0, 0.05, 0.82], "elevation_deg": 25, "azimuth_deg": 0, "distance": 0.9, "up": [0, 0, 1]},
+  "furniture": [
+    {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [170, 160, 150]}
+  ],
+  "objects": [
+    {"name": "FRONT", "pose": {"position": [0.0, -0.04, 0.75], "yaw_deg": 0},
+     "primitives": [{"type": "box", "position": [0, 0, 0.13], "size": [0.10, 0.08, 0.26], "material": [190, 45, 40]}]},
+    {"name": "BACK", "pose": {"position": [0.12, 0.14, 0.75], "yaw_deg": 0},
+     "primitives": [{"type": "box", "position": [0, 0, 0.10], "size": [0.20, 0.10, 0.20], "material": [40, 70, 170]}]}
+  ],
+  "annotation": ["FRONT", "BACK"]
 })";
 
 /// Per ground-truth object: the predicted label covering most of it and that share.
@@ -152,6 +171,64 @@ class TestGrouping : public QObject {
       split_row = runs >= 2;
     }
     QVERIFY(split_row);
+  }
+
+  /// A gap relates patches for the grouping only where a surface can run on hidden behind what is
+  /// in front: a box seen across a few pixels without depth beside the edge of a box 14 cm nearer
+  /// cannot continue behind it, so that pair gets no weight. (The halves of a box on either side
+  /// of a can in front do continue: occludedBoxIsOneObject.)
+  void noRelationAcrossASilhouette() {
+    const Scan scan = render(kBoxBehindBox);
+    const grouping::Evidence ev = grouping::evidence(scan, grouping::defaultModel());
+    const auto& g = ev.graph;
+    // Per patch: the ground-truth object most of its voxels show.
+    const auto gt = scan.groundTruthObjects();
+    std::vector<std::map<std::uint32_t, int>> votes(g.patches.size());
+    for (std::size_t i = 0; i < gt.size(); ++i) {
+      const int v = g.pre.point_to_voxel[i];
+      if (v >= 0 && g.voxel_patch[v] >= 0) ++votes[g.voxel_patch[v]][gt[i]];
+    }
+    std::vector<std::uint32_t> object(g.patches.size(), 0);
+    for (std::size_t p = 0; p < votes.size(); ++p)
+      for (const auto& [o, n] : votes[p])
+        if (!object[p] || n > votes[p].at(object[p])) object[p] = o;
+    // Lines relating the two boxes across a gap, and of those the ones a surface continues behind.
+    int lines = 0, continuing = 0, gap_rows = 0;
+    double weight = 0, weight_all_lines = 0;
+    const double px = 640.0 / scan.cloud->width;
+    for (std::size_t k = 0; k < g.pairs.size(); ++k) {
+      const auto& pair = g.pairs[k];
+      if (!object[pair.a] || !object[pair.b] || object[pair.a] == object[pair.b]) continue;
+      lines += pair.occluded_lines;
+      continuing += pair.continuing_lines;
+      weight += g.weights[k];
+      weight_all_lines += std::sqrt(pair.contact + pair.occluded_lines * px);
+    }
+    // The scene does hold such gaps: rows where the front box meets the back one across pixels
+    // without depth.
+    const int W = static_cast<int>(scan.cloud->width);
+    for (int y = 0; y < static_cast<int>(scan.cloud->height); ++y)
+      for (int x = 1, last = 0; x < W; ++x) {
+        const std::uint32_t o = gt[y * W + x];
+        const bool valid = std::isfinite(scan.cloud->points[y * W + x].z);
+        if (valid && o) {
+          gap_rows += last && o != last && !std::isfinite(scan.cloud->points[y * W + x - 1].z);
+          last = o;
+        }
+      }
+    QVERIFY2(gap_rows >= 5, qPrintable(QString("%1 rows cross a gap between the boxes").arg(gap_rows)));
+    // The pairs across those gaps are found (the classifier sees them, as in training), but
+    // nearly every line between the boxes is a silhouette and only the others weigh.
+    QVERIFY2(lines >= 5, qPrintable(QString("%1 lines relate the boxes").arg(lines)));
+    QVERIFY2(4 * continuing <= lines, qPrintable(QString("%1 of %2 lines continue").arg(continuing).arg(lines)));
+    QVERIFY2(weight < 0.5 * weight_all_lines, qPrintable(QString("weight %1 of %2").arg(weight).arg(weight_all_lines)));
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    const auto seg = s.segment(scan, s.defaults());
+    const auto dom = dominantLabels(scan, seg.labels);
+    QCOMPARE(dom.size(), std::size_t(2));
+    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
+    QVERIFY2(dom.at(1).second >= 0.8 && dom.at(2).second >= 0.8,
+             qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
   }
 
   void touchingBoxesOfDifferentColourAreTwo() {

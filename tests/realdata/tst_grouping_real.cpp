@@ -59,6 +59,10 @@ class TestGroupingReal : public QObject {
     for (int k : {2, 7, 13, 17, 19, 21, 23, 25, 27, 29})
       flat.push_back(test::dataFile(QString("mosd/learn/learn%1.pcd").arg(k)));
     flat_model_ = grouping::trainFiles(flat, o);
+    // The protocol's boxes fold: every stacked, occluded and cylindric scan.
+    std::vector<std::string> no_boxes;
+    for (int k = 17; k <= 44; ++k) no_boxes.push_back(test::dataFile(QString("mosd/learn/learn%1.pcd").arg(k)));
+    no_boxes_model_ = grouping::trainFiles(no_boxes, o);
   }
 
   void unseenCategories_data() {
@@ -78,6 +82,22 @@ class TestGroupingReal : public QObject {
     const GroundTruthImage gt = loadGroundTruth(path);
     const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
     QVERIFY2(m.overlap_f >= min_f, qPrintable(QString("overlap F %1 < %2").arg(m.overlap_f).arg(min_f)));
+  }
+
+  /// learn5: a box stands behind and to the right of a larger one, seen across a few pixels
+  /// without depth along the front box's edge. The boxes fold's model (every scan but the boxes)
+  /// calls that pair the same object, as it calls halves of an occluded object; but no surface
+  /// can run on behind a gap that narrow with one end 14 cm behind the other, so the gap adds no
+  /// grouping weight and the boxes stay two (one object, F 0.81, when every gap counted).
+  void boxBehindABoxAcrossItsEdge() {
+    RASOR_REQUIRE_DATA("mosd/learn/learn5.pcd");
+    const std::string path = test::dataFile("mosd/learn/learn5.pcd");
+    const Scan s = loadScan(path);
+    const auto seg = grouping::segment(s, ParameterSet("grouping", grouping::groupingSchema()), no_boxes_model_);
+    const GroundTruthImage gt = loadGroundTruth(path);
+    const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+    QCOMPARE(m.predicted_objects, 2.0);
+    QVERIFY2(m.overlap_f >= 0.95, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
   }
 
   /// Containers (a pot, cups) scored with the model that has seen none: the classifier splits
@@ -142,7 +162,7 @@ class TestGroupingReal : public QObject {
   }
 
  private:
-  grouping::Model model_, flat_model_;
+  grouping::Model model_, flat_model_, no_boxes_model_;
 };
 
 QTEST_GUILESS_MAIN(TestGroupingReal)
