@@ -179,7 +179,9 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
         .number(&G::fixture_depth, "fixture_depth", "Fixture depth", "m", 0, 0.2, 0.005, 0.04,
                 "A candidate with 90 % of its voxels at most this far in front of a support standing perpendicular on the floor (a cabinet front, a wall) is a fixture on it, a handle or a switch, not an object; 0 turns it off.")
         .number(&G::nested_support_min_size, "nested_support_min_size", "Inner support size", "voxels", 0, 1000000, 50, 400,
-                "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.");
+                "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.")
+        .number(&G::support_band, "support_band", "Support band", "RMS", 0, 5, 0.25, 2,
+                "Points of an object within this many RMS of a support's own points from its plane are the support's (the voxels at an object's foot hold both); objects reaching below the band keep all their points; 0 turns it off.");
     bindPanelRule(b, &G::panels);
     return b;
   }();
@@ -206,6 +208,66 @@ bool defaultPatchGraph(const ParameterSet& params) {
       if (!(params.value(spec.key) == defaults.value(spec.key))) return false;
   return true;
 }
+
+namespace {
+
+/// The support's own band: a table's points spread about its plane by the sensor's noise, and
+/// the voxels at an object's foot hold both, so the table's points within `band` RMS of the
+/// support's points (per plane and scan; 2: about 95 % of them) come out of the objects standing
+/// on it. An object that reaches below the band (on a lower shelf, across the plane's extension)
+/// or lies mostly within it keeps all its points.
+void trimSupportBand(const Cloud& in, const PatchGraph& g, double band, Segmentation& result) {
+  if (band <= 0) return;
+  Segment trimmed;
+  trimmed.kind = SegmentKind::Support;
+  // Each support's RMS over every fourth input point: tens of thousands of a table's points
+  // are plenty for a spread.
+  const std::size_t planes = g.support_planes.size();
+  std::vector<std::int8_t> support_of(g.pre.voxel_size.size(), -1);
+  for (std::size_t k = 0; k < planes && k < 127; ++k)
+    for (int v : g.support_voxels[k]) support_of[v] = static_cast<std::int8_t>(k);
+  std::vector<double> ss(planes, 0.0);
+  std::vector<std::size_t> count(planes, 0);
+  for (std::size_t i = 0; i < g.pre.point_to_voxel.size(); i += 4) {
+    const int v = g.pre.point_to_voxel[i];
+    const int k = v >= 0 ? support_of[v] : -1;
+    if (k < 0) continue;
+    const Eigen::Vector4f& pl = g.support_planes[k];
+    const double h = pl.head<3>().dot(in.points[i].getVector3fMap()) + pl[3];
+    ss[k] += h * h;
+    ++count[k];
+  }
+  for (std::size_t k = 0; k < planes; ++k) {
+    if (count[k] == 0) continue;
+    const Eigen::Vector4f& pl = g.support_planes[k];
+    auto height = [&](int i) { return pl.head<3>().dot(in.points[i].getVector3fMap()) + pl[3]; };
+    const float skin = static_cast<float>(band * std::sqrt(ss[k] / count[k]));
+    std::vector<float> h;
+    for (Segment& seg : result.segments) {
+      if (!seg.isObject()) continue;
+      h.resize(seg.indices.size());
+      std::size_t below = 0, in_band = 0;
+      for (std::size_t j = 0; j < h.size(); ++j) {
+        h[j] = height(seg.indices[j]);
+        below += h[j] < -skin;
+        in_band += std::abs(h[j]) <= skin;
+      }
+      // Reaching below the band, or lying flat within it (a sheet of paper): not standing on it.
+      if (below > 0.02 * seg.indices.size() || 2 * in_band > seg.indices.size() || in_band == 0) continue;
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < h.size(); ++j) {
+        if (std::abs(h[j]) <= skin)
+          trimmed.indices.push_back(seg.indices[j]);
+        else
+          seg.indices[kept++] = seg.indices[j];
+      }
+      seg.indices.resize(kept);
+    }
+  }
+  if (!trimmed.indices.empty()) result.segments.push_back(std::move(trimmed));
+}
+
+}  // namespace
 
 Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& model, ProgressSink* progress,
                      Evidence* evidence) {
@@ -700,6 +762,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   if (gp.panels.join_rims) objects -= joinContainerRims(cloud, g.support_planes, kept, result.diagnostics);
   result.addTiming("grouping", sw.lap());
   appendExpanded(g.pre, std::move(kept), result);
+  trimSupportBand(*scan.cloud, g, gp.support_band, result);
   int occluded = 0;
   for (const auto& pp : g.pairs) occluded += pp.contact == 0;
   result.diagnostics.notes.push_back(std::to_string(m) + " patches, " + std::to_string(g.pairs.size()) + " pairs (" +

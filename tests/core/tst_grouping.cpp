@@ -243,6 +243,29 @@ class TestGrouping : public QObject {
              qPrintable(QString("shares %1 %2").arg(dom.at(1).second).arg(dom.at(2).second)));
   }
 
+  /// Table points at a box's foot share voxels with the box; those within two RMS of the table's
+  /// own spread about its plane go back to the table (170 -> 27 here), and the boxes lose only
+  /// their lowest few millimetres (under 1.5 % of their points).
+  void tablePointsAtTheFootAreSupport() {
+    const Scan scan = render(kTouchingBoxes);
+    const auto& s = SegmenterRegistry::instance().get("grouping");
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "support_band=0");
+    const auto with = s.segment(scan, s.defaults()), without = s.segment(scan, off);
+    const auto gt = scan.groundTruthObjects();
+    auto counts = [&](const Segmentation& seg) {
+      std::pair<int, int> table_in_objects{0, 0};  // (table points, object points) labelled as objects
+      for (std::size_t i = 0; i < gt.size(); ++i)
+        if (seg.labels[i]) ++(gt[i] ? table_in_objects.second : table_in_objects.first);
+      return table_in_objects;
+    };
+    const auto [table_with, objects_with] = counts(with);
+    const auto [table_without, objects_without] = counts(without);
+    QVERIFY2(table_without >= 50, qPrintable(QString("%1 table points in objects without the band").arg(table_without)));
+    QVERIFY2(2 * table_with <= table_without, qPrintable(QString("%1 with the band, %2 without").arg(table_with).arg(table_without)));
+    QVERIFY2(objects_with >= 0.985 * objects_without, qPrintable(QString("object points %1, %2").arg(objects_with).arg(objects_without)));
+  }
+
   /// A group larger than any object is cut again on stronger evidence: in the library's box-4
   /// (four objects in an open cardboard box), objects joined to the box's bottom and walls come
   /// out as objects of their own.

@@ -100,6 +100,20 @@ class TestGroupingReal : public QObject {
     QVERIFY2(m.overlap_f >= 0.95, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
   }
 
+  /// The voxels at an object's foot hold table points too. Those within two RMS of the table's
+  /// own points from its plane go back to the table: overlap precision rises, F with it.
+  void tablePointsAtTheFootAreSupport_data() {
+    QTest::addColumn<int>("scan");
+    for (int k : {2, 7, 13}) QTest::newRow(qPrintable(QString("learn%1").arg(k))) << k;
+  }
+  void tablePointsAtTheFootAreSupport() {
+    QFETCH(int, scan);
+    const auto [with, without] = segmentTwice(scan, no_boxes_model_, "", {"support_band=0"});
+    QVERIFY2(with.overlap_precision > without.overlap_precision + 0.003,
+             qPrintable(QString("precision %1, without the band %2").arg(with.overlap_precision).arg(without.overlap_precision)));
+    expectGain(with, without, 0.98, 0.0, "with the band", "without");
+  }
+
   /// Containers (a pot, cups) scored with the model that has seen none: the classifier splits
   /// their inside from their outside and drops their floor as table; the round-object rule of
   /// the grouping step holds them together (compared with the rim rule off in both runs).
