@@ -34,6 +34,14 @@ int panelsToBackground(const Cloud& cloud, const PanelRule& rule, const std::vec
 
 /// Share of a candidate's voxels below a support for UnderSupport.
 constexpr double kUnderShare = 0.9;
+/// Share of a candidate's voxels more than half the band below a support, for a candidate no higher
+/// than the band: the support's edge.
+constexpr double kEdgeShare = 0.5;
+/// How deep (m) a support's edge reaches below its plane: a table top's thickness.
+constexpr float kEdgeDepth = 0.05f;
+/// How far (m) the support's edge may lie outside its hull: the near rim of a table top, which
+/// the support's voxels (normal-aligned, so not the rounded rim) stop short of.
+constexpr float kEdgeReach = 0.03f;
 /// Smallest support (m^2, voxels times the cell area) whose underside UnderSupport judges: a
 /// table, a shelf board or a floor, not the top of a box that another stands on (sci's stacked
 /// surfaces), under which the box itself lies.
@@ -157,14 +165,22 @@ bool UnderSupport::operator()(const std::vector<int>& idx) {
   for (std::size_t k = 0; k < planes_.size() && k < supports_.size(); ++k) {
     const Eigen::Vector4f& pl = planes_[k];
     if (!facesSensorUp(pl) || double(supports_[k].size()) * cell_ * cell_ < kCarriedArea) continue;
-    std::size_t below = 0;
-    float top = -INFINITY;
+    std::size_t below = 0, hanging = 0;
+    float top = -INFINITY, bottom = INFINITY;
     for (int i : idx) {
       const float h = pl.head<3>().dot(cloud_.points[i].getVector3fMap()) + pl[3];
       below += h < -kPanelBand;
+      hanging += h < -0.5f * kPanelBand;
       top = std::max(top, h);
+      bottom = std::min(bottom, h);
     }
-    if (double(below) < kUnderShare * double(idx.size()) || top < -kCarrierReach) continue;
+    // Below the support, or hanging from it: the support's own front edge (a table top's few
+    // centimetres of thickness, seen below its near side) rises no higher than the band, reaches
+    // mostly below it and no deeper than kEdgeDepth; whatever stands on a support lies above
+    // the plane, and a board whose top is the support reaches deeper.
+    const bool under = double(below) >= kUnderShare * double(idx.size());
+    const bool edge = top <= kPanelBand && bottom >= -kEdgeDepth && double(hanging) >= kEdgeShare * double(idx.size());
+    if (!(under || edge) || top < -kCarrierReach) continue;
     if (!shapes_[k]) {
       auto shape = std::make_unique<Shape>();
       shape->frame = PlaneFrame(pl);
@@ -176,8 +192,20 @@ bool UnderSupport::operator()(const std::vector<int>& idx) {
       shape->hull = GridHull(uv, ho);
       shapes_[k] = std::move(shape);
     }
+    // Under the support: inside its hull. Its edge: along the hull's border, so within
+    // kEdgeReach of the hull in some direction.
+    const GridHull& hull = shapes_[k]->hull;
     std::size_t inside = 0;
-    for (int i : idx) inside += shapes_[k]->hull.contains(shapes_[k]->frame.project(cloud_.points[i].getVector3fMap()));
+    for (int i : idx) {
+      const Eigen::Vector2f q = shapes_[k]->frame.project(cloud_.points[i].getVector3fMap());
+      bool in = hull.contains(q);
+      if (!under)
+        for (int d = 0; d < 8 && !in; ++d) {
+          const float a = 0.7853982f * d;
+          in = hull.contains(q + kEdgeReach * Eigen::Vector2f(std::cos(a), std::sin(a)));
+        }
+      inside += in;
+    }
     if (2 * inside >= idx.size()) return true;
   }
   return false;

@@ -50,13 +50,17 @@ struct PanelRule {
 /// largest support may be a cabinet front, a shelf's side or a wall.
 inline bool facesSensorUp(const Eigen::Vector4f& plane) { return -plane[1] >= 0.5f; }
 
-/// What carries a support: a candidate with 90 % of its voxels more than kPanelBand below a
-/// support plane that facesSensorUp and holds at least 0.1 m^2 (voxels times the cell area),
-/// whose highest voxel reaches within 6 cm of that plane, and with half of its voxels inside the
-/// support's hull (a GridHull of its voxels), is a table's legs or frame, seen below its front
-/// edge. Seen from above the
-/// table, nothing a robot looks for stands there; objects on the floor in front of a table lie
-/// outside its hull. Hulls are built on first use.
+/// What carries a support, or is its edge. On a support plane that facesSensorUp and holds at
+/// least 0.1 m^2 (voxels times the cell area):
+///  - a candidate with 90 % of its voxels more than kPanelBand below the plane, whose highest
+///    voxel reaches within 10 cm of it, and with half of its voxels inside the support's hull (a
+///    GridHull of its voxels), is a table's legs or frame, seen below its front edge;
+///  - a candidate no higher than kPanelBand above the plane, at most 5 cm below it, with half
+///    of its voxels more than half the band below it and within 3 cm of the hull, is the
+///    support's own edge (a table top's front face, seen below its near rim).
+/// Seen from above the table, nothing a robot looks for stands there (whatever stands on a
+/// support lies above its plane); objects on the floor in front of a table lie outside its hull.
+/// Hulls are built on first use.
 class UnderSupport {
  public:
   /// @param supports voxel indices of each support surface; @param planes their planes

@@ -168,6 +168,39 @@ class TestAlgorithms : public QObject {
     QVERIFY(test::objectCount(c.on) < test::objectCount(c.off));
   }
 
+  /// Known answer: a table top seen from close by shows its 3 cm front edge below the top, along
+  /// the near border of the support's hull and just outside it. It rises no higher than the
+  /// support's band and hangs mostly below it, so it is the support's edge, not a candidate (the
+  /// shared rule of furniture_panels.h); nothing standing on a table lies below its plane.
+  void tableEdgeIsBackground_data() {
+    QTest::addColumn<QString>("name");
+    for (const char* n : {"cbs", "sci", "lccp", "spc", "grouping"}) QTest::newRow(n) << QString(n);
+  }
+  void tableEdgeIsBackground() {
+    QFETCH(QString, name);
+    static const char* kScene = R"({
+      "name": "table-edge", "group": "tests", "seed": 5012,
+      "camera": {"target": [0.04, 0.07, 0.80], "elevation_deg": 31.5, "distance": 0.95, "azimuth_deg": 7, "up": [0, 0, 1]},
+      "furniture": [
+        {"name": "table top", "type": "box", "position": [0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [226, 224, 218]}
+      ],
+      "objects": [
+        {"name": "PINK", "pose": {"position": [0.30, 0.10, 0.75]},
+         "primitives": [{"type": "cylinder", "position": [0, 0, 0.08], "radius": 0.029, "height": 0.16, "material": [244, 73, 152]}]},
+        {"name": "YELLOW", "pose": {"position": [-0.10, -0.05, 0.75]},
+         "primitives": [{"type": "cylinder", "position": [0, 0, 0.125], "radius": 0.066, "height": 0.25, "material": [218, 219, 80]}]}
+      ]
+    })";
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Scan scan = test::renderScene(kScene, "tst_algorithms");
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "under_support=false");
+    const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
+    qInfo("%s: %d candidates, %d without the rule", qPrintable(name), test::objectCount(on), test::objectCount(without));
+    QCOMPARE(test::objectCount(on), 2);
+    if (name == "grouping") QCOMPARE(test::objectCount(without), 3);  // the edge, which the scene must show
+  }
+
   /// The library's box-4: the objects in the open box cut the inside of its back wall into
   /// pieces shorter than a panel. Upright flat candidates in one plane, apart from each other,
   /// are judged as one panel (the shared rule); with the panel rule off they come back.
