@@ -8,7 +8,7 @@ RASOR_DATA ?= $(abspath $(CURDIR)/../shared/data)
 # Lets clones in other folders share the ccache (paths under the checkout become relative).
 export CCACHE_BASEDIR := $(CURDIR)
 
-.PHONY: all deps configure build run test bench bench-live bench-scaling screenshots model grouping-model auto-chooser crossval package package-check clean fuzz sanitize robustness
+.PHONY: all deps configure build run test bench bench-live bench-scaling screenshots model grouping-model auto-chooser crossval clutter-eval package package-check clean fuzz sanitize robustness
 
 # The default recognition model ships in resources/models (generated, committed): `make run`
 # opens the window without training. `make model` retrains it from its recipe
@@ -76,6 +76,11 @@ bench-live: build
 auto-chooser: build
 	$(BUILD_DIR)/app/rasor-cli crossval --input $(RASOR_DATA)/mosd/learn --methods auto \
 	  --write-chooser resources/auto/chooser.json
+
+# A third domain: 60 random virtual-Kinect clutter scenes (scenes/make_clutter.py), every
+# algorithm's defaults, overlap F per algorithm (a few minutes; not part of `make test`).
+clutter-eval: build
+	bash scripts/clutter-eval.sh $(BUILD_DIR)/app/rasor-cli $(BUILD_DIR)/clutter
 
 # The protocol table of the README: every method, per fold, plus the generated scenes.
 crossval: build
