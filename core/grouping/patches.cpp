@@ -385,13 +385,14 @@ void touchingPairs(PatchGraph& g, const Neighbours& nb, std::unordered_map<std::
   }
 }
 
-/// Pairs that an occluder or a depth shadow separates: along every image row and column, two
-/// patch pixels whose in-between pixels are all invalid (shadow, no return) or nearer than both
-/// ends by occluder_depth. Only the organized image shows this.
 /// Steepest depth change (depth per lateral metre, about 72 deg from the image plane) of a surface
 /// taken to run on behind an occluder between two patches.
 constexpr float kMaxHiddenSlope = 3.f;
 
+/// Pairs that an occluder or a depth shadow separates: along every image row and column, two
+/// patch pixels whose in-between pixels are all invalid (shadow, no return) or nearer than both
+/// ends by occluder_depth. Only the organized image shows this. Each line also tells whether a
+/// surface can continue behind the gap (kMaxHiddenSlope).
 void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::unordered_map<std::uint64_t, int>& index) {
   const Cloud& in = *scan.cloud;
   if (in.height <= 1 || g.pre.point_to_voxel.size() != in.size()) return;
