@@ -441,13 +441,13 @@ void occludedPairs(PatchGraph& g, const Scan& scan, const PatchParams& p, std::u
         const float d3 = (a.getVector3fMap() - q.getVector3fMap()).norm();
         // The occluder's width between the two rays, at the nearer end's depth: the angle between
         // them times that depth, so no focal length or image size enters.
-        const float width = (Eigen::Vector2f(a.x / a.z, a.y / a.z) - Eigen::Vector2f(q.x / q.z, q.y / q.z)).norm() *
-                            std::min(std::abs(a.z), std::abs(q.z));  // a cloud not in the sensor frame may have z < 0
-        // A surface hidden behind the occluder spans the rays' angle at its own (farther) depth; one
-        // end far behind the other across a narrow gap is no such surface but a silhouette: the
-        // nearer end's object hides what lies behind it (a box behind a box, seen across the shadow
-        // at the front one's edge).
-        const float hidden = width / std::min(std::abs(a.z), std::abs(q.z)) * std::max(std::abs(a.z), std::abs(q.z));
+        const float angle = (Eigen::Vector2f(a.x / a.z, a.y / a.z) - Eigen::Vector2f(q.x / q.z, q.y / q.z)).norm();
+        const float width = angle * std::min(std::abs(a.z), std::abs(q.z));  // a cloud not in the sensor frame may have z < 0
+        // A surface hidden behind the occluder spans that angle at its own (farther) depth; one end
+        // far behind the other across a narrow gap is no such surface but a silhouette: the nearer
+        // end's object hides what lies behind it (a box behind a box, seen across the shadow at the
+        // front one's edge).
+        const float hidden = angle * std::max(std::abs(a.z), std::abs(q.z));
         const bool continues = std::abs(a.z - q.z) <= kMaxHiddenSlope * hidden + p.occluder_depth;
         if (width <= p.occluder_width && d3 <= p.max_gap_distance)
           out.push_back({std::min(anchor, o), std::max(anchor, o), gap, d3, std::abs(a.z - q.z), continues});

@@ -189,22 +189,16 @@ bool UnderSupport::operator()(const std::vector<int>& idx) {
       for (int i : supports_[k]) uv.push_back(shape->frame.project(cloud_.points[i].getVector3fMap()));
       HullOptions ho;
       ho.resolution = cell_;
+      ho.max_distance = kEdgeReach;  // GridHull::distance, for the support's edge
       shape->hull = GridHull(uv, ho);
       shapes_[k] = std::move(shape);
     }
-    // Under the support: inside its hull. Its edge: along the hull's border, so within
-    // kEdgeReach of the hull in some direction.
+    // Under the support: inside its hull. Its edge: along the hull's border, within kEdgeReach.
     const GridHull& hull = shapes_[k]->hull;
     std::size_t inside = 0;
     for (int i : idx) {
       const Eigen::Vector2f q = shapes_[k]->frame.project(cloud_.points[i].getVector3fMap());
-      bool in = hull.contains(q);
-      if (!under)
-        for (int d = 0; d < 8 && !in; ++d) {
-          const float a = 0.7853982f * d;
-          in = hull.contains(q + kEdgeReach * Eigen::Vector2f(std::cos(a), std::sin(a)));
-        }
-      inside += in;
+      inside += under ? hull.contains(q) : hull.distance(q) <= kEdgeReach;
     }
     if (2 * inside >= idx.size()) return true;
   }
