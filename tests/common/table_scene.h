@@ -11,13 +11,19 @@
 
 namespace rasor::test {
 
+/// The camera of renderOnTable unless a test needs another view.
+inline const char* kTableCamera =
+    R"({"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]})";
+
 /// `objects`: a JSON array of scene objects; `furniture`: JSON objects to add after the table
-/// (comma-separated, empty for none); `source` names the test in parse errors.
+/// (comma-separated, empty for none); `camera`: the scene's camera object; `source` names the
+/// test in parse errors.
 inline Scan renderOnTable(const std::string& name, const std::string& objects, const std::string& source,
-                          std::uint32_t seed = 3, const std::string& furniture = "") {
+                          std::uint32_t seed = 3, const std::string& furniture = "",
+                          const std::string& camera = kTableCamera) {
   const nlohmann::json scene = parseJson(R"({
     "name": ")" + name + R"(", "group": "tests", "seed": 3,
-    "camera": {"target": [0.0, 0.0, 0.78], "elevation_deg": 40, "azimuth_deg": 0, "distance": 1.0, "up": [0, 0, 1]},
+    "camera": )" + camera + R"(,
     "furniture": [
       {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [150, 150, 150]})" +
                                          (furniture.empty() ? "" : ", " + furniture) + R"(

@@ -178,21 +178,14 @@ class TestAlgorithms : public QObject {
   }
   void tableEdgeIsBackground() {
     QFETCH(QString, name);
-    static const char* kScene = R"({
-      "name": "table-edge", "group": "tests", "seed": 5012,
-      "camera": {"target": [0.04, 0.07, 0.80], "elevation_deg": 31.5, "distance": 0.95, "azimuth_deg": 7, "up": [0, 0, 1]},
-      "furniture": [
-        {"name": "table top", "type": "box", "position": [0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [226, 224, 218]}
-      ],
-      "objects": [
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Scan scan = test::renderOnTable("table-edge", R"([
         {"name": "PINK", "pose": {"position": [0.30, 0.10, 0.75]},
          "primitives": [{"type": "cylinder", "position": [0, 0, 0.08], "radius": 0.029, "height": 0.16, "material": [244, 73, 152]}]},
         {"name": "YELLOW", "pose": {"position": [-0.10, -0.05, 0.75]},
-         "primitives": [{"type": "cylinder", "position": [0, 0, 0.125], "radius": 0.066, "height": 0.25, "material": [218, 219, 80]}]}
-      ]
-    })";
-    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
-    const Scan scan = test::renderScene(kScene, "tst_algorithms");
+         "primitives": [{"type": "cylinder", "position": [0, 0, 0.125], "radius": 0.066, "height": 0.25, "material": [218, 219, 80]}]}])",
+                                          "tst_algorithms", 7, "",
+                                          R"({"target": [0.04, 0.07, 0.80], "elevation_deg": 31.5, "distance": 0.95, "azimuth_deg": 7, "up": [0, 0, 1]})");
     ParameterSet off = s.defaults();
     off.assign(s.schema(), "under_support=false");
     const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);

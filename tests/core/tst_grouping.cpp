@@ -10,6 +10,7 @@
 #include "common/dominant_labels.h"
 #include "common/furniture_scenes.h"
 #include "common/library_compare.h"
+#include "common/table_scene.h"
 #include "common/testdata.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
@@ -68,20 +69,15 @@ const char* kTouchingBoxes = R"({
 /// A tall red box in front of a blue one standing 14 cm behind it and further right: the blue
 /// box shows right of the red one, and along the red box's edge the depth-edge dropout leaves a
 /// few pixels without depth between the two (as between learn5's boxes).
-const char* kBoxBehindBox = R"({
-  "name": "grouping-box-behind-box", "group": "tests", "seed": 8,
-  "camera": {"target": [0.0, 0.05, 0.82], "elevation_deg": 25, "azimuth_deg": 0, "distance": 0.9, "up": [0, 0, 1]},
-  "furniture": [
-    {"name": "table top", "type": "box", "position": [0.0, 0.05, 0.735], "size": [1.2, 0.8, 0.03], "material": [170, 160, 150]}
-  ],
-  "objects": [
-    {"name": "FRONT", "pose": {"position": [0.0, -0.04, 0.75], "yaw_deg": 0},
-     "primitives": [{"type": "box", "position": [0, 0, 0.13], "size": [0.10, 0.08, 0.26], "material": [190, 45, 40]}]},
-    {"name": "BACK", "pose": {"position": [0.12, 0.14, 0.75], "yaw_deg": 0},
-     "primitives": [{"type": "box", "position": [0, 0, 0.10], "size": [0.20, 0.10, 0.20], "material": [40, 70, 170]}]}
-  ],
-  "annotation": ["FRONT", "BACK"]
-})";
+Scan renderBoxBehindBox() {
+  return test::renderOnTable("grouping-box-behind-box", R"([
+      {"name": "FRONT", "pose": {"position": [0.0, -0.04, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.13], "size": [0.10, 0.08, 0.26], "material": [190, 45, 40]}]},
+      {"name": "BACK", "pose": {"position": [0.12, 0.14, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.10], "size": [0.20, 0.10, 0.20], "material": [40, 70, 170]}]}])",
+                             "tst_grouping", 7, "",
+                             R"({"target": [0.0, 0.05, 0.82], "elevation_deg": 25, "azimuth_deg": 0, "distance": 0.9, "up": [0, 0, 1]})");
+}
 
 /// Per ground-truth object: the predicted label covering most of it and that share.
 std::map<std::uint32_t, std::pair<std::uint32_t, double>> dominantLabels(const Scan& scan, const std::vector<std::uint32_t>& pred) {
@@ -178,7 +174,7 @@ class TestGrouping : public QObject {
   /// cannot continue behind it, so that pair gets no weight. (The halves of a box on either side
   /// of a can in front do continue: occludedBoxIsOneObject.)
   void noRelationAcrossASilhouette() {
-    const Scan scan = render(kBoxBehindBox);
+    const Scan scan = renderBoxBehindBox();
     const grouping::Evidence ev = grouping::evidence(scan, grouping::defaultModel());
     const auto& g = ev.graph;
     // Per patch: the ground-truth object most of its voxels show.
