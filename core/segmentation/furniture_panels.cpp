@@ -37,6 +37,8 @@ constexpr double kUnderShare = 0.9;
 /// Share of a candidate's voxels more than half the band below a support, for a candidate no higher
 /// than the band: the support's edge.
 constexpr double kEdgeShare = 0.5;
+/// Percent of a candidate's voxels at either end of its height range that the edge test ignores.
+constexpr std::size_t kEdgeOutliers = 10;
 /// How deep (m) a support's edge reaches below its plane: a table top's thickness.
 constexpr float kEdgeDepth = 0.05f;
 /// How far (m) the support's edge may lie outside its hull: the near rim of a table top, which
@@ -166,20 +168,28 @@ bool UnderSupport::operator()(const std::vector<int>& idx) {
     const Eigen::Vector4f& pl = planes_[k];
     if (!facesSensorUp(pl) || double(supports_[k].size()) * cell_ * cell_ < kCarriedArea) continue;
     std::size_t below = 0, hanging = 0;
-    float top = -INFINITY, bottom = INFINITY;
+    float top = -INFINITY;
+    heights_.clear();
     for (int i : idx) {
       const float h = pl.head<3>().dot(cloud_.points[i].getVector3fMap()) + pl[3];
       below += h < -kPanelBand;
       hanging += h < -0.5f * kPanelBand;
       top = std::max(top, h);
-      bottom = std::min(bottom, h);
+      heights_.push_back(h);
     }
+    // The edge's extent without its stray voxels: seen from above, the near rim's noise lifts a
+    // few voxels 2-3 cm above the plane, and the front face's jitter reaches below kEdgeDepth.
+    const std::size_t cut = heights_.size() * kEdgeOutliers / 100;
+    std::nth_element(heights_.begin(), heights_.begin() + cut, heights_.end());
+    const float low = heights_[cut];
+    std::nth_element(heights_.begin(), heights_.end() - 1 - cut, heights_.end());
+    const float high = heights_[heights_.size() - 1 - cut];
     // Below the support, or hanging from it: the support's own front edge (a table top's few
     // centimetres of thickness, seen below its near side) rises no higher than the band, reaches
     // mostly below it and no deeper than kEdgeDepth; whatever stands on a support lies above
     // the plane, and a board whose top is the support reaches deeper.
     const bool under = double(below) >= kUnderShare * double(idx.size());
-    const bool edge = top <= kPanelBand && bottom >= -kEdgeDepth && double(hanging) >= kEdgeShare * double(idx.size());
+    const bool edge = high <= kPanelBand && low >= -kEdgeDepth && double(hanging) >= kEdgeShare * double(idx.size());
     if (!(under || edge) || top < -kCarrierReach) continue;
     if (!shapes_[k]) {
       auto shape = std::make_unique<Shape>();

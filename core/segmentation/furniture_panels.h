@@ -55,9 +55,10 @@ inline bool facesSensorUp(const Eigen::Vector4f& plane) { return -plane[1] >= 0.
 ///  - a candidate with 90 % of its voxels more than kPanelBand below the plane, whose highest
 ///    voxel reaches within 10 cm of it, and with half of its voxels inside the support's hull (a
 ///    GridHull of its voxels), is a table's legs or frame, seen below its front edge;
-///  - a candidate no higher than kPanelBand above the plane, at most 5 cm below it, with half
-///    of its voxels more than half the band below it and within 3 cm of the hull, is the
-///    support's own edge (a table top's front face, seen below its near rim).
+///  - a candidate no higher than kPanelBand above the plane, at most 5 cm below it (both without
+///    its highest and lowest 10 % of voxels: the rim's noise), with half of its voxels more than
+///    half the band below it and within 3 cm of the hull, is the support's own edge (a table
+///    top's front face, seen below its near rim).
 /// Seen from above the table, nothing a robot looks for stands there (whatever stands on a
 /// support lies above its plane); objects on the floor in front of a table lie outside its hull.
 /// Hulls are built on first use.
@@ -77,6 +78,7 @@ class UnderSupport {
   std::vector<Eigen::Vector4f> planes_;
   float cell_;
   std::vector<std::unique_ptr<Shape>> shapes_;
+  std::vector<float> heights_;  ///< scratch: a candidate's voxel heights above a support (m)
 };
 
 /// Declares `panel_inliers`, `panel_min_length` and `panel_min_width` for the PanelRule member `rule`.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -169,29 +170,58 @@ class TestAlgorithms : public QObject {
   }
 
   /// Known answer: a table top seen from close by shows its 3 cm front edge below the top, along
-  /// the near border of the support's hull and just outside it. It rises no higher than the
-  /// support's band and hangs mostly below it, so it is the support's edge, not a candidate (the
-  /// shared rule of furniture_panels.h); nothing standing on a table lies below its plane.
+  /// the near border of the support's hull and just outside it. It hangs below the support's
+  /// plane and rises no higher than its band, so it is the support's edge, not a candidate (the
+  /// shared rule of furniture_panels.h); nothing standing on a table lies below its plane. Seen
+  /// from higher up ("above"), the candidate also holds the noisy rim of the top: a few of its
+  /// voxels rise above the band, and only a third of them hang below it.
   void tableEdgeIsBackground_data() {
     QTest::addColumn<QString>("name");
-    for (const char* n : {"cbs", "sci", "lccp", "spc", "grouping"}) QTest::newRow(n) << QString(n);
+    QTest::addColumn<QString>("camera");
+    QTest::addColumn<int>("seed");
+    for (const char* n : {"cbs", "sci", "lccp", "spc", "grouping"}) {
+      QTest::newRow((std::string(n) + " near").c_str())
+          << QString(n) << R"({"target": [0.04, 0.07, 0.80], "elevation_deg": 31.5, "distance": 0.95, "azimuth_deg": 7, "up": [0, 0, 1]})" << 7;
+      QTest::newRow((std::string(n) + " above").c_str())
+          << QString(n) << R"({"target": [0.0, 0.06, 0.80], "elevation_deg": 58, "distance": 1.18, "azimuth_deg": -20, "up": [0, 0, 1]})" << 3;
+    }
   }
   void tableEdgeIsBackground() {
     QFETCH(QString, name);
+    QFETCH(QString, camera);
+    QFETCH(int, seed);
     const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
     const Scan scan = test::renderOnTable("table-edge", R"([
         {"name": "PINK", "pose": {"position": [0.30, 0.10, 0.75]},
          "primitives": [{"type": "cylinder", "position": [0, 0, 0.08], "radius": 0.029, "height": 0.16, "material": [244, 73, 152]}]},
         {"name": "YELLOW", "pose": {"position": [-0.10, -0.05, 0.75]},
          "primitives": [{"type": "cylinder", "position": [0, 0, 0.125], "radius": 0.066, "height": 0.25, "material": [218, 219, 80]}]}])",
-                                          "tst_algorithms", 7, "",
-                                          R"({"target": [0.04, 0.07, 0.80], "elevation_deg": 31.5, "distance": 0.95, "azimuth_deg": 7, "up": [0, 0, 1]})");
+                                          "tst_algorithms", static_cast<std::uint32_t>(seed), "", camera.toStdString());
     ParameterSet off = s.defaults();
     off.assign(s.schema(), "under_support=false");
     const auto on = s.segment(scan, s.defaults(), nullptr), without = s.segment(scan, off, nullptr);
-    qInfo("%s: %d candidates, %d without the rule", qPrintable(name), test::objectCount(on), test::objectCount(without));
-    QCOMPARE(test::objectCount(on), 2);
-    if (name == "grouping") QCOMPARE(test::objectCount(without), 3);  // the edge, which the scene must show
+    // Candidates made mostly of table points (or of none with ground truth): the edge.
+    const auto phantoms = [&scan](const Segmentation& seg) {
+      const std::vector<std::uint32_t> gt = scan.groundTruthObjects();
+      std::map<std::uint32_t, std::pair<std::size_t, std::size_t>> table_and_all;
+      for (std::size_t i = 0; i < seg.labels.size(); ++i)
+        if (seg.labels[i] != 0) {
+          auto& c = table_and_all[seg.labels[i]];
+          c.first += gt[i] == 0 ? 1 : 0;
+          ++c.second;
+        }
+      int n = 0;
+      for (const auto& [label, c] : table_and_all) n += 2 * c.first > c.second ? 1 : 0;
+      return n;
+    };
+    qInfo("%s: %d candidates (%d of the table), without the rule %d (%d)", qPrintable(name), test::objectCount(on),
+          phantoms(on), test::objectCount(without), phantoms(without));
+    QCOMPARE(phantoms(on), 0);
+    // Both objects found, whatever else an algorithm splits off them (cbs: the yellow lid).
+    const auto dom = test::dominantLabels(scan.groundTruthObjects(), on.labels);
+    QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
+    if (QByteArray(QTest::currentDataTag()).endsWith("near")) QCOMPARE(test::objectCount(on), 2);
+    if (name == "grouping") QVERIFY(phantoms(without) >= 1);  // the edge, which the scene must show
   }
 
   /// The library's box-4: the objects in the open box cut the inside of its back wall into
