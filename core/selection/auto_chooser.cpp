@@ -327,8 +327,8 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   // Consensus: the default candidate, and when to leave it. Ridge and margin by an inner
   // leave-one-group-out over the training scans' groups (categories): every (ridge, margin) of
   // the grids is scored by the true F its choices reach on each group, fitted on the others
-  // (default, scaling and weights included), among the settings that reach at least the inner
-  // default's F on every group; of those within one standard error of the best, the most
+  // (scaling and weights; the default is the chooser's own), among the settings that reach at
+  // least the default's F on every group; of those within one standard error of the best, the most
   // conservative (largest margin, then strongest ridge). One group only: ridge 1, margin 0.
   out.default_ = voteWinner(all, nc);
   std::vector<double> mean;
@@ -339,7 +339,7 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
   out.ridge_ = 1.0;
   out.margin_ = 0.0;
   if (groups.size() >= 2) {
-    // Every (ridge, margin) that never loses against the inner default on a held-out group,
+    // Every (ridge, margin) that never loses against the default on a held-out group,
     // with its per-scan F.
     struct Setting {
       double ridge, margin;
@@ -348,13 +348,16 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
     };
     std::vector<Setting> admitted;
     for (double ridge : ridgeGrid()) {
-      // Per held-out group: the inner fit's default and gains of its scans.
+      // Per held-out group: the gains of its scans over the chooser's own default, fitted on the
+      // other groups. The default is the one the chooser will leave, so the inner folds judge
+      // leaving that one (an inner vote could pick another default, and a margin found for
+      // leaving, say, lccp for grouping was then applied to leaving grouping).
       std::vector<std::pair<int, std::vector<double>>> pred(samples.size());
       for (const std::string& g : groups) {
         std::vector<const ChooserSample*> train;
         for (const auto& s : samples)
           if (s.group != g) train.push_back(&s);
-        const int d = voteWinner(train, nc);
+        const int d = out.default_;
         std::vector<double> m, sc;
         standardisation(train, nf, m, sc);
         const std::vector<double> w = fitGain(train, d, ridge, sc);
@@ -363,7 +366,7 @@ AutoChooser AutoChooser::fit(const std::vector<ParameterSet>& candidates, const 
           if (samples[i].group == g) pred[i] = {d, gains(samples[i].features, d, w, sc, range.lo, range.hi)};
       }
       for (double margin : marginGrid()) {
-        // A setting that loses against the inner default on any held-out group is out: the
+        // A setting that loses against the default on any held-out group is out: the
         // protocol's target is never to fall below the best single candidate in a fold, and a
         // group of the training scans is the nearest stand-in for an unseen one. Never switching
         // always qualifies.

@@ -310,6 +310,40 @@ class TestCrossval : public QObject {
     for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), 0);
   }
 
+  /// The inner folds judge leaving the chooser's own default. Candidate 0 wins groups b and c and
+  /// is the default; candidate 1 wins group a (12 scans), so a vote on a and one other group
+  /// makes candidate 1 the inner default, and leaving it for candidate 0 pays there. But leaving
+  /// candidate 0 on the features' word, learnt from a, loses on a quarter of b's and c's scans,
+  /// where the features promise candidate 1 and it is far worse: fitted without b, the rule
+  /// switches on b's and loses. So the chooser never switches (an inner vote's default gave
+  /// margin 0.005 and switched on those scans).
+  void consensusJudgesLeavingItsOwnDefault() {
+    const std::size_t nf = candidateFeatureNames().size();
+    std::vector<ChooserSample> samples;
+    for (int i = 0; i < 28; ++i) {
+      ChooserSample s;
+      s.group = i < 12 ? "a" : i < 20 ? "b" : "c";
+      std::vector<double> a(nf, 0.5), b(nf, 0.5);
+      const bool misleading = s.group != "a" && i % 4 == 0;
+      if (s.group == "a") {
+        s.truth_f = {0.70 + 0.002 * (i % 5), 0.95};
+      } else {
+        s.truth_f = misleading ? std::vector<double>{0.95, 0.60} : std::vector<double>{0.95, 0.93 - 0.002 * (i % 3)};
+      }
+      a[0] = s.truth_f[0];
+      b[0] = misleading ? 0.95 + 0.25 : s.truth_f[1];
+      s.features = {a, b};
+      s.scene = {double(i % 4), 1.0};
+      samples.push_back(s);
+    }
+    const Segmenter& cbs = SegmenterRegistry::instance().get("cbs");
+    const Segmenter& sci = SegmenterRegistry::instance().get("sci");
+    const AutoChooser ch = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
+    QCOMPARE(ch.defaultCandidate(), 0);
+    QCOMPARE(ch.margin(), AutoChooser::kNeverSwitch);
+    for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), 0);
+  }
+
   /// auto with a given chooser returns exactly one of its candidates' segmentations, and the
   /// candidates share one preprocessing.
   void autoReturnsTheChosenCandidate() {
