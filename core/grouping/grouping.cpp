@@ -215,8 +215,9 @@ namespace {
 /// the voxels at an object's foot hold both, so the table's points within `band` RMS of the
 /// support's points (per plane and scan; 2: about 95 % of them) come out of the objects standing
 /// on it. An object that reaches below the band (on a lower shelf, across the plane's extension)
-/// or lies mostly within it keeps all its points.
-void trimSupportBand(const Cloud& in, const PatchGraph& g, double band, Segmentation& result) {
+/// or lies mostly within it keeps all its points, and a container keeps its floor (`floor_voxel`).
+void trimSupportBand(const Cloud& in, const PatchGraph& g, double band, const std::vector<char>& floor_voxel,
+                     Segmentation& result) {
   if (band <= 0) return;
   Segment trimmed;
   trimmed.kind = SegmentKind::Support;
@@ -256,7 +257,8 @@ void trimSupportBand(const Cloud& in, const PatchGraph& g, double band, Segmenta
       if (below > 0.02 * seg.indices.size() || 2 * in_band > seg.indices.size() || in_band == 0) continue;
       std::size_t kept = 0;
       for (std::size_t j = 0; j < h.size(); ++j) {
-        if (std::abs(h[j]) <= skin)
+        const int v = g.pre.point_to_voxel[seg.indices[j]];
+        if (std::abs(h[j]) <= skin && !(v >= 0 && floor_voxel[v]))
           trimmed.indices.push_back(seg.indices[j]);
         else
           seg.indices[kept++] = seg.indices[j];
@@ -324,6 +326,9 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   }
   std::vector<std::vector<int>> sets(groups);
   std::vector<char> round_object(groups, 0);  // round groups that took in others: never support
+  // Voxels of container floors joined to their walls: a pot's floor lies as low as the table
+  // and would otherwise go back to it with the support's band.
+  std::vector<char> floor_voxel(cloud.size(), 0);
   for (int p = 0; p < m; ++p) {
     const int t = final_group[group_of[p]];
     if (t >= 0) sets[t].insert(sets[t].end(), g.patch_voxels[p].begin(), g.patch_voxels[p].end());
@@ -383,6 +388,9 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
       const int n = static_cast<int>(sets[q].size());
       return !support_like[q] && n >= min_object && n <= max_object && fp[q].up_cos <= gp.cylinder_up_cos;
     };
+    // RMS of a container's wall footprints about their circle, as a fraction of its radius, up to
+    // which they surround a floor (a bowl's walls slope from its foot to its rim).
+    constexpr double kFloorRing = 0.25;
     auto roundEnough = [&](const Circle& c) {
       return c.valid() && c.radius >= 0.015 && c.radius <= gp.cylinder_max_radius && c.rms <= gp.cylinder_rms;
     };
@@ -445,8 +453,13 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
           const Circle c = fitCircle(pw);
           int inside = 0;
           for (const auto& q : fp[f].xy) inside += (q - c.centre).norm() < c.radius;
-          if (!roundEnough(c) || inside < gp.cylinder_floor * double(fp[f].xy.size())) continue;
+          // A bowl's walls slope, so their footprint is a ring rather than a circle: the floor
+          // needs them around it, not on one thin circle.
+          const bool around = c.valid() && c.radius >= 0.015 && c.radius <= gp.cylinder_max_radius &&
+                              c.rms <= std::max(gp.cylinder_rms, kFloorRing * c.radius);
+          if (!around || inside < gp.cylinder_floor * double(fp[f].xy.size())) continue;
           merged.parent[f] = w;
+          for (int i : sets[f]) floor_voxel[i] = 1;
           support_like[f] = 0;
           ++generation[w];
           changed = true;
@@ -762,7 +775,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   if (gp.panels.join_rims) objects -= joinContainerRims(cloud, g.support_planes, kept, result.diagnostics);
   result.addTiming("grouping", sw.lap());
   appendExpanded(g.pre, std::move(kept), result);
-  trimSupportBand(*scan.cloud, g, gp.support_band, result);
+  trimSupportBand(*scan.cloud, g, gp.support_band, floor_voxel, result);
   int occluded = 0;
   for (const auto& pp : g.pairs) occluded += pp.contact == 0;
   result.diagnostics.notes.push_back(std::to_string(m) + " patches, " + std::to_string(g.pairs.size()) + " pairs (" +

@@ -130,6 +130,24 @@ class TestGroupingReal : public QObject {
     QVERIFY(with.over_segmented < without.over_segmented);
   }
 
+  /// A container's floor lies as low as the table: a bowl's (learn36) inside its sloping walls,
+  /// whose footprint is a ring rather than a thin circle, and a pot's (learn37, 38) within the
+  /// support's band. With the model that has seen no container, the floor stays with its walls:
+  /// recall 0.99 (0.96-0.98 when the bowl's floor went to the table and the pot's to the band).
+  void containerFloorsStayWithTheirWalls_data() {
+    QTest::addColumn<int>("scan");
+    for (int k : {36, 37, 38}) QTest::newRow(qPrintable(QString("learn%1 cylindric").arg(k))) << k;
+  }
+  void containerFloorsStayWithTheirWalls() {
+    QFETCH(int, scan);
+    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+    const GroundTruthImage gt = loadGroundTruth(path);
+    const auto seg = grouping::segment(loadScan(path), ParameterSet("grouping", grouping::groupingSchema()), flat_model_);
+    const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+    QVERIFY2(m.overlap_recall >= 0.988, qPrintable(QString("overlap recall %1").arg(m.overlap_recall)));
+    QVERIFY2(m.overlap_f >= 0.99, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
+  }
+
   /// Bowls and cups seen from above (learn33-36), with the model that has seen none: the band of
   /// the outer wall below the near rim comes out apart from the inside; the rim rule
   /// (container_rims.h) joins them because both rims lie on one circle.
