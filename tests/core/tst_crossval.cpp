@@ -71,6 +71,16 @@ std::vector<std::uint32_t> image(std::initializer_list<std::uint32_t> v) { retur
 
 class TestCrossval : public QObject {
   Q_OBJECT
+  /// The chooser fitted on `samples` (candidates cbs and sci) keeps candidate 0 on every scan.
+  static void expectNeverLeavesCandidate0(const std::vector<ChooserSample>& samples) {
+    const Segmenter& cbs = SegmenterRegistry::instance().get("cbs");
+    const Segmenter& sci = SegmenterRegistry::instance().get("sci");
+    const AutoChooser ch = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
+    QCOMPARE(ch.defaultCandidate(), 0);
+    QCOMPARE(ch.margin(), AutoChooser::kNeverSwitch);
+    for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), 0);
+  }
+
  private slots:
   void foldsAreTheCategories() {
     const ProtocolData d = handMadeData();
@@ -302,12 +312,7 @@ class TestCrossval : public QObject {
       s.scene = {double(i % 4), 1.0};
       samples.push_back(s);
     }
-    const Segmenter& cbs = SegmenterRegistry::instance().get("cbs");
-    const Segmenter& sci = SegmenterRegistry::instance().get("sci");
-    const AutoChooser ch = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
-    QCOMPARE(ch.defaultCandidate(), 0);
-    QCOMPARE(ch.margin(), AutoChooser::kNeverSwitch);
-    for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), 0);
+    expectNeverLeavesCandidate0(samples);
   }
 
   /// The inner folds judge leaving the chooser's own default. Candidate 0 wins groups b and c and
@@ -336,12 +341,7 @@ class TestCrossval : public QObject {
       s.scene = {double(i % 4), 1.0};
       samples.push_back(s);
     }
-    const Segmenter& cbs = SegmenterRegistry::instance().get("cbs");
-    const Segmenter& sci = SegmenterRegistry::instance().get("sci");
-    const AutoChooser ch = AutoChooser::fit({cbs.defaults(), sci.defaults()}, {"cbs", "sci"}, samples);
-    QCOMPARE(ch.defaultCandidate(), 0);
-    QCOMPARE(ch.margin(), AutoChooser::kNeverSwitch);
-    for (const auto& s : samples) QCOMPARE(ch.choose("consensus", s.features, s.scene), 0);
+    expectNeverLeavesCandidate0(samples);
   }
 
   /// auto with a given chooser returns exactly one of its candidates' segmentations, and the
