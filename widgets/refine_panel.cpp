@@ -1,5 +1,6 @@
 #include "widgets/refine_panel.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QFormLayout>
 #include <QLabel>
@@ -58,6 +59,15 @@ RefinePanel::RefinePanel(QWidget* parent) : QGroupBox(tr("Refine unrecognised ca
   form->addRow(label(tr("Stage"), "refineStageLabel"), algorithm_);
   form->addRow(label(tr("Depth"), "refineDepthLabel"), depth_);
   form->addRow(label(tr("Minimum size"), "refineMinPointsLabel"), min_points_);
+  join_ = new QCheckBox(tr("Join parts of known objects"), body);
+  join_->setObjectName("refineJoinCheck");
+  join_->setChecked(defaults.join);
+  join_->setToolTip(tr("Join touching candidates whose union is recognised as a known object (one that a stage cut "
+                       "into parts), matching it no worse than a known part did"));
+  form->addRow(join_);
+  connect(join_, &QCheckBox::toggled, this, [this] {
+    if (isChecked()) emit changed();
+  });
   connect(this, &QGroupBox::toggled, this, [this, body, outer](bool on) {
     body->setVisible(on);
     outer->setContentsMargins(on ? QMargins(6, 2, 6, 2) : QMargins());
@@ -80,6 +90,7 @@ std::optional<Refinement> RefinePanel::refinement() const {
   r.stages.emplace_back(s->name(), s->schema());
   r.options.max_depth = depth_->value();
   r.options.min_points = min_points_->value();
+  r.options.join = join_->isChecked();
   return r;
 }
 

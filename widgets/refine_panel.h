@@ -1,13 +1,15 @@
 #pragma once
 /// The Refine box: recursive refinement of object candidates the recognition model does not
 /// know (thesis section 3.6; `rasor-cli segment --refine ALG --depth D --min-points N`). Unknown
-/// candidates are segmented again with the stage algorithm's defaults, down to the given depth.
+/// candidates are segmented again with the stage algorithm's defaults, down to the given depth;
+/// touching candidates whose union is recognised are joined unless "Join" is off (`--no-join`).
 #include <QGroupBox>
 
 #include <optional>
 
 #include "widgets/segmentation_worker.h"
 
+class QCheckBox;
 class QComboBox;
 class QSpinBox;
 
@@ -31,13 +33,14 @@ class RefinePanel : public QGroupBox {
   void setModelAvailable(bool available);
 
  signals:
-  /// The refinement changed (checked, unchecked, algorithm, depth or size).
+  /// The refinement changed (checked, unchecked, algorithm, depth, size or join).
   void changed();
 
  private:
   QComboBox* algorithm_ = nullptr;
   QSpinBox* depth_ = nullptr;
   QSpinBox* min_points_ = nullptr;
+  QCheckBox* join_ = nullptr;
 };
 
 }  // namespace rasor

@@ -172,6 +172,7 @@ void SegmentationWorker::drain() {
         out.recognitions = std::move(rs.recognitions);
         out.refine_attempts = rs.attempts;
         out.refine_splits = rs.splits;
+        out.refine_joins = rs.joins;
         recognised = true;
       } else {
         const Segmenter& segmenter = SegmenterRegistry::instance().get(job.algorithm.toStdString());

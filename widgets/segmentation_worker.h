@@ -44,6 +44,7 @@ struct SegmentationResult {
   /// Candidates segmented again and splits kept by a refinement; both 0 without one.
   int refine_attempts = 0;
   int refine_splits = 0;
+  int refine_joins = 0;
 };
 
 /// Recursive refinement of candidates the model does not recognise (rasor-cli segment --refine):

@@ -39,8 +39,12 @@ void addSegmentCommand(CLI::App& app) {
   cmd->add_option("--min-points", recursion.min_points, "Candidates with fewer points are not refined")
       ->check(CLI::Range(1, kMaxRecursionMinPoints))
       ->capture_default_str();
+  static bool no_join = false;
+  cmd->add_flag("--no-join", no_join,
+                "With --refine: do not join touching candidates whose union is recognised (a known object cut into parts)");
   cmd->add_flag("--json", as_json, "Print a JSON summary with timings");
   cmd->callback([] {
+    recursion.join = !no_join;
     if (!refine.empty() && model_path.empty()) throw ParameterError("segment", "--model", "--refine needs a recognition model");
     if (algorithm.empty() == selector.empty()) throw ParameterError("segment", "--algorithm/--selector", "give exactly one of them");
     if (!selector.empty() && !params_file.empty()) throw ParameterError("segment", "--params", "the selector chooses the parameter set");
@@ -73,7 +77,7 @@ void addSegmentCommand(CLI::App& app) {
       result = rs.segmentation;
       nlohmann::json names = nlohmann::json::array();
       for (const auto& r : rs.recognitions) names.push_back(r.known ? nlohmann::json(r.name) : nlohmann::json(nullptr));
-      recursive = {{"attempts", rs.attempts}, {"splits", rs.splits}, {"recognised", names}};
+      recursive = {{"attempts", rs.attempts}, {"splits", rs.splits}, {"joins", rs.joins}, {"recognised", names}};
     }
     const std::vector<LabelField> fields{{"label", &result.labels}, {"segment", &result.segment_labels}};
     if (std::filesystem::path(output).extension() == ".ply")

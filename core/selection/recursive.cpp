@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 #include "core/common/error.h"
+#include "core/geometry/clustering.h"
 #include "core/segmentation/segmenter.h"
 
 namespace rasor {
@@ -56,9 +58,62 @@ class Recursion {
     return known;
   }
 
+  /// Joins touching pieces whose union is recognised (recursive.h), best union first (lowest
+  /// descriptor distance); returns how many joins were made.
+  int join(std::vector<Piece>& pieces) {
+    int joins = 0;
+    while (pieces.size() >= 2) {
+      checkCancel(progress_);
+      // Touching: points of two pieces within kJoinReach, on every third point of each (a
+      // candidate's boundary is many points long).
+      std::vector<int> owner(scan_.size(), -1), sample;
+      for (std::size_t p = 0; p < pieces.size(); ++p)
+        for (std::size_t k = 0; k < pieces[p].indices.size(); k += 3) {
+          owner[pieces[p].indices[k]] = static_cast<int>(p);
+          sample.push_back(pieces[p].indices[k]);
+        }
+      const RadiusGrid grid(*scan_.cloud, sample, kJoinReach);
+      std::set<std::pair<int, int>> touching;
+      for (int i : sample)
+        grid.forNeighbours(i, [&](int j) {
+          if (owner[j] != owner[i]) touching.emplace(std::min(owner[i], owner[j]), std::max(owner[i], owner[j]));
+        });
+      int best_a = -1, best_b = -1;
+      Recognition best;
+      std::vector<int> best_union;
+      for (const auto& [a, b] : touching) {
+        const Recognition& ra = pieces[a].recognition;
+        const Recognition& rb = pieces[b].recognition;
+        if (ra.known && rb.known) continue;
+        std::vector<int> u = pieces[a].indices;
+        u.insert(u.end(), pieces[b].indices.begin(), pieces[b].indices.end());
+        std::sort(u.begin(), u.end());
+        Recognition r = recognise(u);
+        if (!r.known) continue;
+        // A known part stays what it was, and the union must describe it no worse.
+        bool keeps = true;
+        for (const Recognition* part : {&ra, &rb})
+          if (part->known && (part->name != r.name || r.error > part->error)) keeps = false;
+        if (keeps && (best_a < 0 || r.error < best.error)) {
+          best_a = a, best_b = b, best = std::move(r), best_union = std::move(u);
+        }
+      }
+      if (best_a < 0) break;
+      pieces[best_a].indices = std::move(best_union);
+      pieces[best_a].recognition = std::move(best);
+      pieces.erase(pieces.begin() + best_b);
+      ++joins;
+    }
+    return joins;
+  }
+
   int result_attempts = 0, result_splits = 0;
 
  private:
+  /// How close (m) two candidates' points come for the candidates to touch: a gap of one or two
+  /// Kinect pixels at a metre, not the width of an occluder.
+  static constexpr float kJoinReach = 0.015f;
+
   Recognition recognise(const std::vector<int>& indices) {
     if (indices.empty()) return {};
     std::vector<std::uint32_t> labels(scan_.size(), 0);
@@ -114,6 +169,7 @@ RecursiveSegmentation segmentRecursively(const Scan& scan, const std::vector<Par
     else
       seg.segments.push_back(s);
   }
+  if (options.join) out.joins = rec.join(pieces);
   for (auto& p : pieces) seg.segments.push_back({std::move(p.indices), SegmentKind::Object});
   seg.finalizeLabels(scan.size());
   out.attempts = rec.result_attempts;

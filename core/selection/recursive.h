@@ -5,6 +5,10 @@
 /// pieces are recognised and refined the same way. A split is kept only when it pays off: at least
 /// one piece below it is recognised. Recursion stops at known objects, at candidates smaller than
 /// `min_points`, at `max_depth`, and when a stage does not split a candidate (no progress).
+/// Then the opposite, for what a stage cut too finely (a coffee machine's jug and base apart
+/// from its body): two touching candidates, not both known, are joined when their union is
+/// recognised, as the object a known part already was and matching it no worse; the best
+/// such join first, until none is left.
 #include <vector>
 
 #include "core/common/progress.h"
@@ -24,6 +28,7 @@ inline constexpr int kMaxRecursionMinPoints = 10000000;
 struct RecursionOptions {
   int max_depth = 3;      ///< levels below the scene; 0 = the first stage only
   int min_points = 200;   ///< candidates with fewer input points are not split again
+  bool join = true;       ///< join touching candidates whose union is recognised (see above)
   RecognitionParams recognition;
 };
 
@@ -34,6 +39,7 @@ struct RecursiveSegmentation {
   std::vector<Recognition> recognitions;
   int attempts = 0;  ///< candidates segmented again
   int splits = 0;    ///< of those, splits kept
+  int joins = 0;     ///< pairs of touching candidates joined because their union is recognised
 };
 
 /// Segments `scan` with `stages[0]`, then refines unknown candidates at depth d with

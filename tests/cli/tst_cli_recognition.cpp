@@ -108,10 +108,14 @@ class TestCliRecognition : public QObject {
     QVERIFY(j.contains("recursive"));
     QCOMPARE(j["recursive"]["recognised"].size(), j["objects"].get<std::size_t>());
     QVERIFY(j["recursive"]["splits"].get<int>() <= j["recursive"]["attempts"].get<int>());
+    QCOMPARE(j["recursive"]["joins"].get<int>(), 0);  // one object: nothing to join
     bool pringles = false;
     for (const auto& n : j["recursive"]["recognised"]) pringles = pringles || n == "PRINGLES";
     QVERIFY2(pringles, r.out.toUtf8().constData());
     QVERIFY(fs::exists(labels.toStdString()));
+    r = cli({"segment", "-a", "euclidean", "--refine", "euclidean", "--model", model_, "--no-join", "-i", view, "-o", labels, "--json"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QCOMPARE(rasor::parseJson(r.out.toStdString(), "stdout")["recursive"]["joins"].get<int>(), 0);
     r = cli({"segment", "-a", "euclidean", "--refine", "euclidean", "-i", view, "-o", labels});
     QCOMPARE(r.code, 1);
     QVERIFY2(r.err.contains("--model"), qPrintable(r.err));

@@ -1,10 +1,13 @@
 // Recursive segmentation: a coarse Euclidean stage that merges the objects of the default tabletop
 // into unknown candidates, refined by a fine stage, gives the objects back and recognises them;
-// a refinement that cannot split changes nothing, and depth 0 is the first stage alone.
+// a refinement that cannot split changes nothing, and depth 0 is the first stage alone. The
+// opposite step joins the parts of a known object that a stage cut apart.
 #include <QtTest>
 
 #include "core/common/build_info.h"
 #include "common/default_scene_model.h"
+#include "common/dominant_labels.h"
+#include "common/table_scene.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
 #include "core/recognition/model.h"
@@ -74,6 +77,57 @@ class TestRecursive : public QObject {
     QCOMPARE(same.splits, 0);
     QCOMPARE(same.segmentation.objectCount(), alone.objectCount());
     QVERIFY_THROWS_EXCEPTION(ParameterError, segmentRecursively(scan_, {}, model_));
+  }
+
+  /// The library's tabletop-2: grouping cuts the coffee machine into its body, its jug and a
+  /// piece of its base (a box on a box, a cylinder under an overhang: geometry alone cannot tell
+  /// them from separate objects). The shipped model knows the body as KAFFEEMASCHINE; the union
+  /// with each touching part is recognised as it, matching no worse, so the parts join. Without
+  /// the join the machine stays cut.
+  void joinsAKnownObjectCutIntoParts() {
+    const VfhModel shipped = VfhModel::load(rasor::sourceDir() + "/resources/models/default.vfh");
+    const Scan scan = openScene(rasor::sourceDir() + "/scenes/tabletop/tabletop-2.json").scan(0);
+    std::uint32_t machine = 0;
+    for (const auto& [id, name] : scan.object_names)
+      if (name == "KAFFEEMASCHINE") machine = id;
+    QVERIFY(machine != 0);
+    const std::vector<ParameterSet> stages{SegmenterRegistry::instance().get("grouping").defaults()};
+    RecursionOptions off;
+    off.join = false;
+    const RecursiveSegmentation joined = segmentRecursively(scan, stages, shipped, RecursionOptions{});
+    const RecursiveSegmentation apart = segmentRecursively(scan, stages, shipped, off);
+    const auto dj = test::dominantLabels(scan.groundTruthObjects(), joined.segmentation.labels).at(machine);
+    const auto da = test::dominantLabels(scan.groundTruthObjects(), apart.segmentation.labels).at(machine);
+    qInfo("joins %d: the machine's largest candidate holds %.3f of it (%.3f without joins, %zu -> %zu candidates)",
+          joined.joins, dj.second, da.second, apart.recognitions.size(), joined.recognitions.size());
+    QVERIFY(joined.joins >= 1);
+    QCOMPARE(apart.joins, 0);
+    QVERIFY2(dj.second >= 0.95, qPrintable(QString::number(dj.second)));
+    QVERIFY2(da.second < 0.85, qPrintable(QString::number(da.second)));
+    bool named = false;
+    for (const auto& r : joined.recognitions) named = named || (r.label == dj.first && r.name == "KAFFEEMASCHINE");
+    QVERIFY(named);
+  }
+
+  /// Unknown objects stay apart: two touching boxes that the shipped model does not know (each
+  /// unknown, and so is their union) come out as two candidates with or without the join.
+  void joinLeavesUnknownNeighboursApart() {
+    const VfhModel shipped = VfhModel::load(rasor::sourceDir() + "/resources/models/default.vfh");
+    const Scan scan = test::renderOnTable("touching-unknown", R"([
+        {"name": "GREEN", "pose": {"position": [-0.06, 0.0, 0.75]},
+         "primitives": [{"type": "box", "position": [0, 0, 0.07], "size": [0.12, 0.10, 0.14], "material": [40, 150, 60]}]},
+        {"name": "YELLOW", "pose": {"position": [0.06, 0.0, 0.75]},
+         "primitives": [{"type": "box", "position": [0, 0, 0.10], "size": [0.12, 0.16, 0.20], "material": [220, 200, 40]}]}])",
+                                          "tst_recursive");
+    const std::vector<ParameterSet> stages{SegmenterRegistry::instance().get("grouping").defaults()};
+    RecursionOptions off;
+    off.join = false;
+    const RecursiveSegmentation joined = segmentRecursively(scan, stages, shipped, RecursionOptions{});
+    const RecursiveSegmentation apart = segmentRecursively(scan, stages, shipped, off);
+    QCOMPARE(apart.segmentation.objectCount(), std::size_t(2));
+    for (const auto& r : apart.recognitions) QVERIFY(!r.known);
+    QCOMPARE(joined.joins, 0);
+    QVERIFY(joined.segmentation.labels == apart.segmentation.labels);
   }
 };
 

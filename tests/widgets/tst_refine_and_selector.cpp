@@ -3,6 +3,7 @@
 // file opened into the algorithm box chooses algorithm and parameter set per scan until another
 // algorithm is picked.
 #include <QComboBox>
+#include <QCheckBox>
 #include <QGroupBox>
 #include <QSignalSpy>
 #include <QtTest>
@@ -76,6 +77,9 @@ void TstRefineAndSelector::refineFromTheWindow() {
   QCOMPARE(r->stages.front().algorithm(), std::string("euclidean"));
   QCOMPARE(r->options.max_depth, 2);
   QCOMPARE(r->options.min_points, 50);
+  QVERIFY(r->options.join);  // parts of a known object are joined unless the box says no
+  auto* join = w.findChild<QCheckBox*>("refineJoinCheck");
+  QVERIFY(join && join->isChecked());
   QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult() && w.currentResult()->refine_attempts > 0, kWaitMs);
   const SegmentationResult* refined = w.currentResult();
   qInfo("joined %zu candidate(s); refined: %d attempts, %d splits, %zu candidates", joined, refined->refine_attempts,
@@ -87,6 +91,13 @@ void TstRefineAndSelector::refineFromTheWindow() {
   if (refined->refine_splits == 0) QCOMPARE(refined->segmentation.objectCount(), joined);
   QVERIFY2(w.findChild<QGroupBox*>("resultGroup")->title().contains("refined with euclidean"),
            qPrintable(w.findChild<QGroupBox*>("resultGroup")->title()));
+
+  // The join can be switched off (rasor-cli segment --no-join); that re-segments too.
+  shown.clear();
+  join->setChecked(false);
+  QVERIFY(!w.refinement()->options.join);
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1, kWaitMs);
+  QCOMPARE(w.currentResult()->refine_joins, 0);
 
   // Unchecking the box re-segments without refinement.
   shown.clear();
