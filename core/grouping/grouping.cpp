@@ -13,6 +13,7 @@
 #include "core/segmentation/container_rims.h"
 #include "core/common/timer.h"
 #include "core/geometry/circle_fit.h"
+#include "core/geometry/clustering.h"
 #include "core/geometry/hull.h"
 #include "core/geometry/moments.h"
 #include "core/geometry/plane.h"
@@ -181,7 +182,9 @@ const ParameterBinding<GroupingParams>& groupingBinding() {
         .number(&G::nested_support_min_size, "nested_support_min_size", "Inner support size", "voxels", 0, 1000000, 50, 400,
                 "A group larger than any object, even when cut again, whose up-facing patches at one height hold at least this many voxels stands on them: they become support and the rest is grouped again (the floor of a box or drawer, a couch seat); 0 turns it off.")
         .number(&G::support_band, "support_band", "Support band", "RMS", 0, 5, 0.25, 2,
-                "Points of an object within this many RMS of a support's own points from its plane are the support's (the voxels at an object's foot hold both); objects reaching below the band keep all their points; 0 turns it off.");
+                "Points of an object within this many RMS of a support's own points from its plane are the support's (the voxels at an object's foot hold both); objects reaching below the band keep all their points; 0 turns it off.")
+        .number(&G::bump_angle, "support_bump_angle", "Support bump angle", "deg", 0, 45, 0.5, 10,
+                "A candidate whose voxels next to a support meet it with normals within this mean angle continues the support without a crease (a cushion's dome, a fold of cloth) and is background; whatever rests on a surface meets it at a crease; 0 turns it off.");
     bindPanelRule(b, &G::panels);
     return b;
   }();
@@ -267,6 +270,47 @@ void trimSupportBand(const Cloud& in, const PatchGraph& g, double band, const st
     }
   }
   if (!trimmed.indices.empty()) result.segments.push_back(std::move(trimmed));
+}
+
+/// Voxel pairs across a candidate's boundary with the supports that supportBumpsToBackground
+/// needs before it judges: a few pairs at a corner say nothing about a crease.
+constexpr int kBumpPairs = 20;
+
+/// Support bumps: whatever rests on a surface meets it at a crease, where the normal turns (at
+/// the 1 cm grid by 28 deg or more on every mOSD learn object, against 5-9 deg for a couch
+/// cushion's domes). An object candidate whose voxel pairs with the supports' voxels (within
+/// `adjacency`, at least kBumpPairs) have normals within `angle_deg` on average continues a
+/// support smoothly and is background. Returns how many became background.
+int supportBumpsToBackground(const PatchGraph& g, float adjacency, double angle_deg, VoxelSegments& kept) {
+  if (angle_deg <= 0) return 0;
+  const Cloud& cloud = *g.pre.cloud;
+  std::vector<int> support;
+  for (const auto& s : kept)
+    if (s.kind == SegmentKind::Support) support.insert(support.end(), s.voxels.begin(), s.voxels.end());
+  if (support.empty()) return 0;
+  const RadiusGrid grid(cloud, support, adjacency);
+  const double min_cos = std::cos(angle_deg * kDegToRad);
+  int bumps = 0;
+  for (auto& s : kept) {
+    if (s.kind != SegmentKind::Object) continue;
+    double sum = 0;
+    int pairs = 0;
+    for (int v : s.voxels) {
+      const Eigen::Vector3f& nv = g.normals[v];
+      if (!std::isfinite(nv.x())) continue;
+      grid.forNeighbours(v, [&](int j) {
+        const Eigen::Vector3f& nj = g.normals[j];
+        if (!std::isfinite(nj.x())) return;
+        sum += std::abs(nv.dot(nj));
+        ++pairs;
+      });
+    }
+    if (pairs >= kBumpPairs && sum / pairs >= min_cos) {
+      s.kind = SegmentKind::Background;
+      ++bumps;
+    }
+  }
+  return bumps;
 }
 
 }  // namespace
@@ -773,6 +817,8 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   panels += walls;
   objects -= walls;
   if (gp.panels.join_rims) objects -= joinContainerRims(cloud, g.support_planes, kept, result.diagnostics);
+  const int bumps = supportBumpsToBackground(g, pp.adjacency, gp.bump_angle, kept);
+  objects -= bumps;
   result.addTiming("grouping", sw.lap());
   appendExpanded(g.pre, std::move(kept), result);
   trimSupportBand(*scan.cloud, g, gp.support_band, floor_voxel, result);
@@ -782,9 +828,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(occluded) + " across occlusions), " +
                                      std::to_string(g.support_voxels.size()) + " support planes, " +
                                      std::to_string(objects) + " object candidates; model " + model.backend());
-  if (panels || recut || nested || fixtures || carriers)
+  if (panels || recut || nested || fixtures || carriers || bumps)
     result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels, " + std::to_string(fixtures) +
-                                       " fixtures and " + std::to_string(carriers) + " parts under supports as background, " +
+                                       " fixtures, " + std::to_string(carriers) + " parts under supports and " +
+                                       std::to_string(bumps) + " support bumps as background, " +
                                        std::to_string(recut) + " oversized groups cut again, " + std::to_string(nested) +
                                        " surfaces inside them as support");
   result.finalizeLabels(scan.cloud->size());

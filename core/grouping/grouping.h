@@ -101,6 +101,7 @@ struct GroupingParams {
   double fixture_depth;     ///< handles and switches: 90 % of the voxels this close in front of a wall-like support (m; 0 = off)
   int nested_support_min_size;  ///< up-facing patches at one height inside an oversized group are support from this size (voxels; 0 = off)
   double support_band;          ///< object points within this many RMS of a support's points from its plane are support (0 = off)
+  double bump_angle;            ///< a candidate meeting the supports with voxel normals within this mean angle is a bump of them (deg; 0 = off)
 };
 const ParameterBinding<GroupingParams>& groupingBinding();
 

@@ -204,7 +204,7 @@ class TestGrouping : public QObject {
     // without depth.
     const int W = static_cast<int>(scan.cloud->width);
     for (int y = 0; y < static_cast<int>(scan.cloud->height); ++y)
-      for (int x = 1, last = 0; x < W; ++x) {
+      for (std::uint32_t x = 1, last = 0; x < scan.cloud->width; ++x) {
         const std::uint32_t o = gt[y * W + x];
         const bool valid = std::isfinite(scan.cloud->points[y * W + x].z);
         if (valid && o) {
@@ -282,6 +282,16 @@ class TestGrouping : public QObject {
     QCOMPARE(rasor::test::objectCount(c.on), 3);
     // The floor is reported as a support plane, next to the table's.
     QCOMPARE(c.on.diagnostics.planes.size(), c.off.diagnostics.planes.size() + 1);
+  }
+
+  /// The library's couch-2, second scan: two cushion domes rise above the seat that the grouping
+  /// takes for support and continue it without a crease (voxel normals within 6-8 deg across the
+  /// boundary; every mOSD learn object meets its table at 28 deg or more). They are support
+  /// bumps, background; with the rule off they come back as two candidates.
+  void cushionDomesAreSupportBumps() {
+    const auto c = rasor::test::compareSetting("grouping", "couch/couch-2.json", 1, "support_bump_angle=0");
+    QVERIFY2(c.f > c.f_off + 0.1, qPrintable(QString("F %1, with the domes %2").arg(c.f).arg(c.f_off)));
+    QCOMPARE(rasor::test::objectCount(c.off) - rasor::test::objectCount(c.on), 2);
   }
 
   /// In the library's shelf-3 every support plane found stands upright (the back wall, the
