@@ -819,6 +819,8 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
   if (gp.panels.join_rims) objects -= joinContainerRims(cloud, g.support_planes, kept, result.diagnostics);
   const int bumps = supportBumpsToBackground(g, pp.adjacency, gp.bump_angle, kept);
   objects -= bumps;
+  const int cropped = cropPiecesToBackground(cloud, pp.pre, kept);
+  objects -= cropped;
   result.addTiming("grouping", sw.lap());
   appendExpanded(g.pre, std::move(kept), result);
   trimSupportBand(*scan.cloud, g, gp.support_band, floor_voxel, result);
@@ -828,10 +830,11 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
                                      std::to_string(occluded) + " across occlusions), " +
                                      std::to_string(g.support_voxels.size()) + " support planes, " +
                                      std::to_string(objects) + " object candidates; model " + model.backend());
-  if (panels || recut || nested || fixtures || carriers || bumps)
+  if (panels || recut || nested || fixtures || carriers || bumps || cropped)
     result.diagnostics.notes.push_back(std::to_string(panels) + " furniture panels, " + std::to_string(fixtures) +
-                                       " fixtures, " + std::to_string(carriers) + " parts under supports and " +
-                                       std::to_string(bumps) + " support bumps as background, " +
+                                       " fixtures, " + std::to_string(carriers) + " parts under supports, " +
+                                       std::to_string(bumps) + " support bumps and " + std::to_string(cropped) +
+                                       " pieces cut by the crop box as background, " +
                                        std::to_string(recut) + " oversized groups cut again, " + std::to_string(nested) +
                                        " surfaces inside them as support");
   result.finalizeLabels(scan.cloud->size());

@@ -115,6 +115,29 @@ int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std:
 }
 
 
+int cropPiecesToBackground(const Cloud& voxels, const PreprocessParams& pre, VoxelSegments& segments) {
+  if (!pre.crop) return 0;
+  constexpr double kFlat = 0.9;
+  const float reach = 1.5f * std::max(pre.leaf, 0.002f);
+  int changed = 0;
+  for (auto& s : segments) {
+    if (s.kind != SegmentKind::Object || s.voxels.size() < 3) continue;
+    int faces = 0;
+    for (int axis = 0; axis < 3; ++axis)
+      for (const float bound : {pre.box_min[axis], pre.box_max[axis]}) {
+        std::size_t along = 0;
+        for (int v : s.voxels) along += std::abs(voxels.points[v].getVector3fMap()[axis] - bound) <= reach;
+        faces += along >= 3 && double(along) >= 0.02 * double(s.voxels.size());
+      }
+    Eigen::Vector4f plane;
+    if (faces >= 2 && panelPlane(voxels, s.voxels, kFlat, plane)) {
+      s.kind = SegmentKind::Background;
+      ++changed;
+    }
+  }
+  return changed;
+}
+
 bool panelPlane(const Cloud& cloud, const std::vector<int>& idx, double inliers, Eigen::Vector4f& plane) {
   if (inliers <= 0 || idx.size() < 3) return false;
   // Least squares, then twice on the voxels within the band of the last plane.

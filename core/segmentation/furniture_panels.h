@@ -124,6 +124,13 @@ bool isFurniturePanel(const Cloud& cloud, const std::vector<int>& idx, const std
 int wallPiecesToBackground(const Cloud& cloud, const PanelRule& rule, const std::vector<Eigen::Vector4f>& supports,
                            VoxelSegments& segments);
 
+/// Flat pieces that the field-of-view crop (PreprocessParams::crop) cut out of a larger surface:
+/// a flat candidate (90 % of its voxels within kPanelBand of its plane) with voxels along two or
+/// more faces of the crop box (within 1.5 voxel edges of a face; per face at least 3 voxels and
+/// 2 % of the candidate) is the corner of a wall or a board reaching beyond the box, not an
+/// object. Turns those Object segments into Background; returns how many.
+int cropPiecesToBackground(const Cloud& voxels, const PreprocessParams& pre, VoxelSegments& segments);
+
 /// Turns every Object segment that is a panel on one of the Support segments' (least-squares)
 /// planes, or (with `under_support`) that lies under one of them, into Background, and (with
 /// `join_rims`) joins open containers' outer walls to their insides (joinContainerRims); when

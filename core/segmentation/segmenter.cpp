@@ -1,5 +1,7 @@
 #include "core/segmentation/segmenter.h"
 
+#include "core/segmentation/furniture_panels.h"
+
 namespace rasor {
 
 void appendExpanded(const Preprocessed& pre, VoxelSegments&& segments, Segmentation& result) {
@@ -28,6 +30,9 @@ Segmentation VoxelSegmenter::segment(const Scan& scan, const ParameterSet& param
   VoxelFrame frame(scan, pre, pp, result, progress, started);
   frame.stage("preprocess", 0.1);
   VoxelSegments voxel_segments = voxelStep(frame, params);
+  if (const int n = cropPiecesToBackground(*pre.cloud, pp, voxel_segments))
+    result.diagnostics.notes.push_back(std::to_string(n) + (n == 1 ? " piece" : " pieces") +
+                                       " of a surface cut by the crop box as background");
 
   appendExpanded(pre, std::move(voxel_segments), result);
   result.finalizeLabels(scan.cloud->size());

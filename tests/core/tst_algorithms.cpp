@@ -20,6 +20,7 @@
 #include "core/io/scene.h"
 #include "core/params/schema.h"
 #include "core/scoring/metrics.h"
+#include "core/segmentation/furniture_panels.h"
 #include "core/segmentation/object_limits.h"
 #include "core/segmentation/segmenter.h"
 
@@ -222,6 +223,69 @@ class TestAlgorithms : public QObject {
     QVERIFY(dom.at(1).first != 0 && dom.at(2).first != 0 && dom.at(1).first != dom.at(2).first);
     if (QByteArray(QTest::currentDataTag()).endsWith("near")) QCOMPARE(test::objectCount(on), 2);
     if (name == "grouping") QVERIFY(phantoms(without) >= 1);  // the edge, which the scene must show
+  }
+
+  /// Known answer for the shared crop rule: a flat 12 x 12 cm piece of voxels in a corner of the
+  /// crop box (along its left and top faces, at the far end) is a surface cut by the box, not an
+  /// object; the same piece in the middle, a piece along one face only, and a box's corner (two
+  /// faces at right angles, not flat) in the same crop corner stay objects. Without cropping
+  /// nothing is cut.
+  void cropPiecesAreBackground() {
+    PreprocessParams pre;  // box x, y in [-0.5, 0.5], z in [0.4, 1.5]; 1 cm voxels
+    Cloud voxels;
+    auto square = [&voxels](float x0, float y0, float z, bool bent) {
+      std::vector<int> idx;
+      for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j) {
+          PointT p;
+          p.x = x0 + 0.01f * i;
+          p.y = y0 + 0.01f * j;
+          p.z = bent && i >= 6 ? z - 0.01f * (i - 5) : z;
+          if (bent && i >= 6) p.x = x0 + 0.06f;
+          idx.push_back(static_cast<int>(voxels.size()));
+          voxels.push_back(p);
+        }
+      return idx;
+    };
+    VoxelSegments segs = {{square(-0.495f, -0.495f, 1.495f, false), SegmentKind::Object},
+                          {square(-0.06f, -0.06f, 1.0f, false), SegmentKind::Object},
+                          {square(-0.495f, -0.06f, 1.0f, false), SegmentKind::Object},
+                          {square(0.385f, -0.495f, 1.495f, true), SegmentKind::Object}};
+    VoxelSegments uncropped = segs;
+    QCOMPARE(cropPiecesToBackground(voxels, pre, segs), 1);
+    QCOMPARE(segs[0].kind, SegmentKind::Background);
+    for (int k : {1, 2, 3}) QCOMPARE(segs[k].kind, SegmentKind::Object);
+    pre.crop = false;
+    QCOMPARE(cropPiecesToBackground(voxels, pre, uncropped), 0);
+  }
+
+  /// The library's desk-2: the crop box cuts the wall behind the monitor into two flat corner
+  /// pieces, which cbs, spc and grouping took for objects (lccp did not); now
+  /// none is.
+  void wallCornersCutByTheCropBox_data() {
+    QTest::addColumn<QString>("name");
+    for (const char* n : {"cbs", "spc", "grouping"}) QTest::newRow(n) << QString(n);
+  }
+  void wallCornersCutByTheCropBox() {
+    QFETCH(QString, name);
+    const Scan scan = openScene(rasor::sourceDir() + "/scenes/desk/desk-2.json", 2).scan(1);
+    const Segmenter& s = SegmenterRegistry::instance().get(name.toStdString());
+    const Segmentation seg = s.segment(scan, s.defaults(), nullptr);
+    const std::vector<std::uint32_t> gt = scan.groundTruthObjects();
+    int corners = 0;
+    for (const auto& g : seg.segments) {
+      if (!g.isObject()) continue;
+      float x_lo = INFINITY, x_hi = -INFINITY, y_lo = INFINITY;
+      std::size_t none = 0;
+      for (int i : g.indices) {
+        const auto& p = scan.cloud->points[i];
+        x_lo = std::min(x_lo, p.x), x_hi = std::max(x_hi, p.x), y_lo = std::min(y_lo, p.y);
+        none += gt[i] == 0;
+      }
+      // Without ground truth, up at the top edge of the box and out at its left or right one.
+      corners += 2 * none > g.indices.size() && y_lo < -0.48f && (x_lo < -0.48f || x_hi > 0.48f);
+    }
+    QCOMPARE(corners, 0);
   }
 
   /// The library's box-4: the objects in the open box cut the inside of its back wall into
