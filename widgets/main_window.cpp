@@ -1050,6 +1050,10 @@ void MainWindow::updateResultTitle() {
   QString refined;
   if (const auto r = refine_panel_ ? refine_panel_->refinement() : std::nullopt; r && !r->stages.empty())
     refined = tr(", refined with %1").arg(QString::fromStdString(r->stages.front().algorithm()));
+  if (const SegmentationResult* shown = controller_->shown(); !refined.isEmpty() && shown &&
+                                                             (shown->refine_splits > 0 || shown->refine_joins > 0))
+    refined += (shown->refine_splits == 1 ? tr(" (1 split") : tr(" (%1 splits").arg(shown->refine_splits)) +
+               (shown->refine_joins == 1 ? tr(", 1 join)") : tr(", %1 joins)").arg(shown->refine_joins));
   if (!selector_entry_.isEmpty()) {
     const SegmentationResult* shown = controller_->shown();
     const QString chose = shown && !shown->params.algorithm().empty()
@@ -1103,7 +1107,8 @@ void MainWindow::onResult(quint64 id, const SegmentationResult& result, bool str
   }
   const bool first_result = !had_result_for_scan_;
   had_result_for_scan_ = true;
-  if (!selector_entry_.isEmpty()) updateResultTitle();  // names what the selector chose
+  // Names what the selector chose, and what refinement split and joined.
+  if (!selector_entry_.isEmpty() || result.refine_attempts > 0 || result.refine_joins > 0) updateResultTitle();
   applyDisplayMode();
   if (first_result && !stream) pivotOnObjects();
   updateStatus();

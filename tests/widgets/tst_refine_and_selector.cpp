@@ -12,6 +12,8 @@
 #include "common/selector_data.h"
 #include "common/synthetic_tabletop.h"
 #include "common/testdata.h"
+#include "core/common/build_info.h"
+#include "core/io/scene.h"
 #include "core/recognition/default_model.h"
 #include "core/segmentation/segmenter.h"
 #include "core/selection/selector.h"
@@ -43,6 +45,7 @@ class TstRefineAndSelector : public QObject {
 
  private slots:
   void refineFromTheWindow();
+  void joinsShownInTheTitle();
   void selectorFromTheAlgorithmBox();
 };
 
@@ -99,11 +102,28 @@ void TstRefineAndSelector::refineFromTheWindow() {
   QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1, kWaitMs);
   QCOMPARE(w.currentResult()->refine_joins, 0);
 
+
   // Unchecking the box re-segments without refinement.
   shown.clear();
   box->setChecked(false);
   QVERIFY(!w.refinement());
   QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult()->refine_attempts == 0, kWaitMs);
+}
+
+/// The library's sideboard-2 with grouping refined by grouping: the coffee machine's parts join
+/// (the shipped model knows the machine), and the result box's title says how many.
+void TstRefineAndSelector::joinsShownInTheTitle() {
+  MainWindow w;
+  w.setErrorDialogsEnabled(false);
+  QVERIFY(w.loadRecognitionModel(QString::fromStdString(defaultModelPath())));
+  QSignalSpy shown(&w, &MainWindow::segmentationShown);
+  w.findChild<QComboBox*>("algorithmCombo")->setCurrentText("grouping");
+  QVERIFY(w.setRefinement("grouping", 3, 200));
+  w.setScan(openScene(rasor::sourceDir() + "/scenes/sideboard/sideboard-2.json").scan(0));
+  QTRY_VERIFY_WITH_TIMEOUT(shown.count() >= 1 && w.currentResult() && w.currentResult()->refine_joins > 0, kWaitMs);
+  const int joins = w.currentResult()->refine_joins;
+  const QString title = w.findChild<QGroupBox*>("resultGroup")->title();
+  QVERIFY2(title.contains(joins == 1 ? QString("1 join)") : QString("%1 joins)").arg(joins)), qPrintable(title));
 }
 
 void TstRefineAndSelector::selectorFromTheAlgorithmBox() {
