@@ -435,9 +435,10 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
     // RMS of a container's wall footprints about their circle, as a fraction of its radius, up to
     // which they surround a floor (a bowl's walls slope from its foot to its rim).
     constexpr double kFloorRing = 0.25;
-    auto roundEnough = [&](const Circle& c) {
-      return c.valid() && c.radius >= 0.015 && c.radius <= gp.cylinder_max_radius && c.rms <= gp.cylinder_rms;
+    auto roundWithin = [&](const Circle& c, double rms) {
+      return c.valid() && c.radius >= 0.015 && c.radius <= gp.cylinder_max_radius && c.rms <= rms;
     };
+    auto roundEnough = [&](const Circle& c) { return roundWithin(c, gp.cylinder_rms); };
     // The wall footprints of everything joined to root r so far, and their height range.
     auto walls = [&](int r, double& hmin, double& hmax) {
       std::vector<const std::vector<Eigen::Vector2d>*> parts;
@@ -499,9 +500,7 @@ Segmentation segment(const Scan& scan, const ParameterSet& params, const Model& 
           for (const auto& q : fp[f].xy) inside += (q - c.centre).norm() < c.radius;
           // A bowl's walls slope, so their footprint is a ring rather than a circle: the floor
           // needs them around it, not on one thin circle.
-          const bool around = c.valid() && c.radius >= 0.015 && c.radius <= gp.cylinder_max_radius &&
-                              c.rms <= std::max(gp.cylinder_rms, kFloorRing * c.radius);
-          if (!around || inside < gp.cylinder_floor * double(fp[f].xy.size())) continue;
+          if (!roundWithin(c, std::max(gp.cylinder_rms, kFloorRing * c.radius)) || inside < gp.cylinder_floor * double(fp[f].xy.size())) continue;
           merged.parent[f] = w;
           for (int i : sets[f]) floor_voxel[i] = 1;
           support_like[f] = 0;

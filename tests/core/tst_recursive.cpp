@@ -10,6 +10,7 @@
 #include "common/table_scene.h"
 #include "core/common/error.h"
 #include "core/io/scene.h"
+#include "core/recognition/default_model.h"
 #include "core/recognition/model.h"
 #include "core/selection/recursive.h"
 #include "core/segmentation/segmenter.h"
@@ -37,11 +38,13 @@ int knownCount(const std::vector<Recognition>& rs) {
 class TestRecursive : public QObject {
   Q_OBJECT
   VfhModel model_;
+  VfhModel shipped_;  ///< resources/models/default.vfh, which knows the library's objects
   Scan scan_;
 
  private slots:
   void initTestCase() {
     model_ = test::defaultSceneModel();
+    shipped_ = VfhModel::load(defaultModelPath());
     scan_ = openScene(rasor::sourceDir() + "/scenes/tabletop/default.json").scan(0);
   }
 
@@ -85,7 +88,6 @@ class TestRecursive : public QObject {
   /// with each touching part is recognised as it, matching no worse, so the parts join. Without
   /// the join the machine stays cut.
   void joinsAKnownObjectCutIntoParts() {
-    const VfhModel shipped = VfhModel::load(rasor::sourceDir() + "/resources/models/default.vfh");
     const Scan scan = openScene(rasor::sourceDir() + "/scenes/tabletop/tabletop-2.json").scan(0);
     std::uint32_t machine = 0;
     for (const auto& [id, name] : scan.object_names)
@@ -94,8 +96,8 @@ class TestRecursive : public QObject {
     const std::vector<ParameterSet> stages{SegmenterRegistry::instance().get("grouping").defaults()};
     RecursionOptions off;
     off.join = false;
-    const RecursiveSegmentation joined = segmentRecursively(scan, stages, shipped, RecursionOptions{});
-    const RecursiveSegmentation apart = segmentRecursively(scan, stages, shipped, off);
+    const RecursiveSegmentation joined = segmentRecursively(scan, stages, shipped_, RecursionOptions{});
+    const RecursiveSegmentation apart = segmentRecursively(scan, stages, shipped_, off);
     const auto dj = test::dominantLabels(scan.groundTruthObjects(), joined.segmentation.labels).at(machine);
     const auto da = test::dominantLabels(scan.groundTruthObjects(), apart.segmentation.labels).at(machine);
     qInfo("joins %d: the machine's largest candidate holds %.3f of it (%.3f without joins, %zu -> %zu candidates)",
@@ -112,7 +114,6 @@ class TestRecursive : public QObject {
   /// Unknown objects stay apart: two touching boxes that the shipped model does not know (each
   /// unknown, and so is their union) come out as two candidates with or without the join.
   void joinLeavesUnknownNeighboursApart() {
-    const VfhModel shipped = VfhModel::load(rasor::sourceDir() + "/resources/models/default.vfh");
     const Scan scan = test::renderOnTable("touching-unknown", R"([
         {"name": "GREEN", "pose": {"position": [-0.06, 0.0, 0.75]},
          "primitives": [{"type": "box", "position": [0, 0, 0.07], "size": [0.12, 0.10, 0.14], "material": [40, 150, 60]}]},
@@ -122,8 +123,8 @@ class TestRecursive : public QObject {
     const std::vector<ParameterSet> stages{SegmenterRegistry::instance().get("grouping").defaults()};
     RecursionOptions off;
     off.join = false;
-    const RecursiveSegmentation joined = segmentRecursively(scan, stages, shipped, RecursionOptions{});
-    const RecursiveSegmentation apart = segmentRecursively(scan, stages, shipped, off);
+    const RecursiveSegmentation joined = segmentRecursively(scan, stages, shipped_, RecursionOptions{});
+    const RecursiveSegmentation apart = segmentRecursively(scan, stages, shipped_, off);
     QCOMPARE(apart.segmentation.objectCount(), std::size_t(2));
     for (const auto& r : apart.recognitions) QVERIFY(!r.known);
     QCOMPARE(joined.joins, 0);

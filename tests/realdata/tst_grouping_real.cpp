@@ -13,6 +13,14 @@ using namespace rasor;
 
 namespace {
 
+/// Overlap metrics of learn scan `scan` segmented by `model` with the schema defaults.
+SegmentationMetrics segmentOnce(int scan, const grouping::Model& model) {
+  const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
+  const GroundTruthImage gt = loadGroundTruth(path);
+  const auto seg = grouping::segment(loadScan(path), ParameterSet("grouping", grouping::groupingSchema()), model);
+  return evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+}
+
 /// Overlap metrics of learn scan `scan` segmented by `model`, with the setting `first` ("" for
 /// none) and then with the settings `second` applied on top.
 std::pair<SegmentationMetrics, SegmentationMetrics> segmentTwice(int scan, const grouping::Model& model,
@@ -76,11 +84,7 @@ class TestGroupingReal : public QObject {
   void unseenCategories() {
     QFETCH(int, scan);
     QFETCH(double, min_f);
-    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
-    const Scan s = loadScan(path);
-    const auto seg = grouping::segment(s, ParameterSet("grouping", grouping::groupingSchema()), model_);
-    const GroundTruthImage gt = loadGroundTruth(path);
-    const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+    const auto m = segmentOnce(scan, model_);
     QVERIFY2(m.overlap_f >= min_f, qPrintable(QString("overlap F %1 < %2").arg(m.overlap_f).arg(min_f)));
   }
 
@@ -91,11 +95,7 @@ class TestGroupingReal : public QObject {
   /// grouping weight and the boxes stay two (one object, F 0.81, when every gap counted).
   void boxBehindABoxAcrossItsEdge() {
     RASOR_REQUIRE_DATA("mosd/learn/learn5.pcd");
-    const std::string path = test::dataFile("mosd/learn/learn5.pcd");
-    const Scan s = loadScan(path);
-    const auto seg = grouping::segment(s, ParameterSet("grouping", grouping::groupingSchema()), no_boxes_model_);
-    const GroundTruthImage gt = loadGroundTruth(path);
-    const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+    const auto m = segmentOnce(5, no_boxes_model_);
     QCOMPARE(m.predicted_objects, 2.0);
     QVERIFY2(m.overlap_f >= 0.95, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
   }
@@ -140,10 +140,7 @@ class TestGroupingReal : public QObject {
   }
   void containerFloorsStayWithTheirWalls() {
     QFETCH(int, scan);
-    const std::string path = test::dataFile(QString("mosd/learn/learn%1.pcd").arg(scan));
-    const GroundTruthImage gt = loadGroundTruth(path);
-    const auto seg = grouping::segment(loadScan(path), ParameterSet("grouping", grouping::groupingSchema()), flat_model_);
-    const auto m = evaluateSegmentation(gt.objects, seg.labels, gt.width, gt.height, gt.valid);
+    const auto m = segmentOnce(scan, flat_model_);
     QVERIFY2(m.overlap_recall >= 0.988, qPrintable(QString("overlap recall %1").arg(m.overlap_recall)));
     QVERIFY2(m.overlap_f >= 0.99, qPrintable(QString("overlap F %1").arg(m.overlap_f)));
   }
