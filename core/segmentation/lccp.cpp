@@ -18,6 +18,10 @@ namespace rasor {
 
 namespace {
 
+/// RANSAC hypotheses for rule 0: the table holds most voxels, so 50 find it as reliably as 200
+/// (same learn labels) in a quarter of the time.
+constexpr int kSupportFirstIterations = 50;
+
 /// Shape of one segment: least-squares plane, how well it fits, how wide it is.
 struct SegmentShape {
   Eigen::Vector4f plane{0, 0, 0, 0};
@@ -79,6 +83,85 @@ bool liesOnPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::V
   const std::size_t hi = dist.size() - 1 - dist.size() * 2 / 100;
   std::nth_element(dist.begin(), dist.begin() + hi, dist.end());
   return dist[hi] <= 2.f * margin;
+}
+
+/// Rule 0 (lccp.h): the dominant plane's interior, found before any supervoxel grows.
+struct PlaneInterior {
+  std::vector<int> interior;  ///< voxels of the interior (ascending); empty when there is none
+  std::vector<int> rest;      ///< every other voxel (ascending)
+  Eigen::Vector4f plane{0, 0, 0, 0};
+  /// Per voxel: a plane voxel outside the interior whose band cell touches an interior cell.
+  std::vector<std::uint8_t> border;
+};
+
+/// RANSAC inlier distance is `support_first_distance`, not `support_margin`: a 1.5 cm slab also
+/// holds the tops of flat boxes lying on the table (learn25), whose insides would then be table.
+PlaneInterior planeInterior(const Cloud& voxels, const Eigen::Vector3f& origin, const LccpConfig& c) {
+  PlaneInterior out;
+  RansacOptions o;
+  o.distance = c.support_first_distance;
+  o.iterations = kSupportFirstIterations;
+  o.seed = c.seed;
+  const PlaneFit fit = ransacPlane(voxels, {}, o);
+  if (!fit.valid()) return out;
+  const std::size_t n = voxels.size();
+  std::vector<std::uint8_t> on(n, 0);
+  for (int v : fit.inliers) on[v] = 1;
+  // Every voxel off the plane marks the cells of half the band's edge within two cells of its own
+  // (at least one band, at most 1.5); inliers in unmarked cells are the interior.
+  const float cell = 0.5f * c.support_first_band;
+  std::vector<Eigen::Vector3i> key(n);
+  Eigen::Vector3i lo = Eigen::Vector3i::Constant(INT32_MAX), hi = Eigen::Vector3i::Constant(INT32_MIN);
+  for (std::size_t v = 0; v < n; ++v) {
+    key[v] = ((voxels.points[v].getVector3fMap() - origin) / cell).array().floor().cast<int>().matrix();
+    lo = lo.cwiseMin(key[v]);
+    hi = hi.cwiseMax(key[v]);
+  }
+  const Eigen::Vector3i dims = hi - lo + Eigen::Vector3i::Ones();
+  if (static_cast<std::uint64_t>(dims.x()) * dims.y() * dims.z() > (std::uint64_t(1) << 26)) return out;  // absurd band
+  std::vector<std::uint8_t> near(static_cast<std::size_t>(dims.x()) * dims.y() * dims.z(), 0);
+  auto at = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * dims.y() + y) * dims.x() + x; };
+  for (std::size_t v = 0; v < n; ++v) {
+    if (on[v]) continue;
+    const Eigen::Vector3i k = key[v] - lo;
+    for (int z = std::max(0, k.z() - 2); z <= std::min(dims.z() - 1, k.z() + 2); ++z)
+      for (int y = std::max(0, k.y() - 2); y <= std::min(dims.y() - 1, k.y() + 2); ++y)
+        for (int x = std::max(0, k.x() - 2); x <= std::min(dims.x() - 1, k.x() + 2); ++x) near[at(x, y, z)] = 1;
+  }
+  // Cell states: 1 near something off the plane, 2 holding interior voxels.
+  for (std::size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3i k = key[v] - lo;
+    std::uint8_t& state = near[at(k.x(), k.y(), k.z())];
+    if (on[v] && state != 1) {
+      state = 2;
+      out.interior.push_back(static_cast<int>(v));
+    } else {
+      out.rest.push_back(static_cast<int>(v));
+    }
+  }
+  // Only a plane that rule 1 calls support is taken out; a box top filling the view is not.
+  const SegmentShape shape = out.interior.size() >= 3 ? shapeOf(voxels, out.interior) : SegmentShape{};
+  if (out.interior.size() < 3 || shape.rms > c.support_max_rms || shape.minor < c.support_min_extent) {
+    out.interior.clear();
+    out.rest.clear();
+    return out;
+  }
+  out.plane = fit.coefficients;
+  out.border.assign(n, 0);
+  for (int v : out.rest) {
+    if (!on[v]) continue;
+    const Eigen::Vector3i k = key[v] - lo;
+    bool touches = false;
+    for (int z = std::max(0, k.z() - 1); z <= std::min(dims.z() - 1, k.z() + 1) && !touches; ++z)
+      for (int y = std::max(0, k.y() - 1); y <= std::min(dims.y() - 1, k.y() + 1) && !touches; ++y)
+        for (int x = std::max(0, k.x() - 1); x <= std::min(dims.x() - 1, k.x() + 1); ++x)
+          if (near[at(x, y, z)] == 2) {
+            touches = true;
+            break;
+          }
+    out.border[v] = touches;
+  }
+  return out;
 }
 
 /// Rule 1b (lccp.h): segments beyond the object limits give their widest plane's largest
@@ -246,7 +329,19 @@ ParameterBinding<LccpConfig> lccpBinding() {
       .flag(&C::split_supports, "split_supports", "Split supports off", true,
             "A segment larger or longer than any object keeps its widest plane as support and falls apart into the "
             "connected pieces of the rest (a table that LCCP joined to an object standing on it).")
-      .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1, "Seed of the RANSAC plane that splits supports off.");
+      .flag(&C::support_first, "support_first", "Support first", true,
+            "Find the dominant plane before the supervoxels and take its interior as one support segment "
+            "(only when rule 1 would call it support): on a tabletop that is 90 % of the voxels, which then "
+            "grow no supervoxels (about 4x faster, the same segments around the objects).")
+      .number(&C::support_first_distance, "support_first_distance", "Support-first plane distance", "m", 0.002,
+              0.05, 0.001, 0.008,
+              "Voxels within this distance of the dominant plane belong to it; a flat box lying on the table "
+              "rises above it.")
+      .number(&C::support_first_band, "support_first_band", "Support-first band", "m", 0.01, 0.2, 0.005, 0.04,
+              "Plane voxels closer than this to anything off the plane still grow supervoxels, so objects "
+              "meet the table as they would without the shortcut.")
+      .number(&C::seed, "seed", "Random seed", "", 0, 1000000, 1, 1,
+              "Seed of the RANSAC planes (rule 0's dominant plane, rule 1b's split).");
   bindObjectLimits(b, &C::limits);
   bindPanelRule(b, &C::panels);
   return b;
@@ -254,7 +349,8 @@ ParameterBinding<LccpConfig> lccpBinding() {
 
 /// RASOR's supervoxels + convexity merging (core/geometry/supervoxels.h) on the preprocessing
 /// voxels, or on cells of voxel_resolution when that is coarser (or there is no voxel grid).
-/// False when there are no supervoxels.
+/// With `support_first`, the interior of the dominant plane (rule 0) grows no supervoxels and
+/// joins the LCCP segments that meet it flat into one segment. False when there are no supervoxels.
 bool rasorSupervoxelLccp(VoxelFrame& frame, const LccpConfig& c, std::vector<std::uint32_t>& voxel_segment,
                          std::size_t& supervoxels) {
   const Cloud& cloud = *frame.pre.cloud;
@@ -269,11 +365,25 @@ bool rasorSupervoxelLccp(VoxelFrame& frame, const LccpConfig& c, std::vector<std
     p.leaf = c.voxel_resolution;
     coarse = preprocessUncached(cloud, p);
   }
-  const Cloud& voxels = own_grid ? cloud : *coarse.cloud;
+  const Cloud& cells = own_grid ? cloud : *coarse.cloud;
+  const Eigen::Vector3f origin = own_grid ? frame.pre.grid_origin : coarse.grid_origin;
+  PlaneInterior plane;
+  Cloud rest;  // the voxels that still grow supervoxels, when rule 0 took the interior out
+  if (c.support_first) {
+    plane = planeInterior(cells, origin, c);
+    rest.resize(plane.rest.size());
+    for (std::size_t k = 0; k < plane.rest.size(); ++k) rest.points[k] = cells.points[plane.rest[k]];
+    if (!plane.interior.empty())
+      frame.diagnostics.notes.push_back("support first: " + std::to_string(plane.interior.size()) + " of " +
+                                        std::to_string(cells.size()) + " voxels are the dominant plane's interior");
+    frame.stage("support first", 0.2);
+  }
+  const bool reduced = !plane.interior.empty();
+  const Cloud& voxels = reduced ? rest : cells;
 
   SupervoxelSettings s;
   s.voxel_edge = own_grid ? leaf : c.voxel_resolution;
-  s.grid_origin = own_grid ? frame.pre.grid_origin : coarse.grid_origin;
+  s.grid_origin = origin;
   s.seed_resolution = c.seed_resolution;
   s.colour_importance = c.colour_importance;
   s.spatial_importance = c.spatial_importance;
@@ -282,7 +392,7 @@ bool rasorSupervoxelLccp(VoxelFrame& frame, const LccpConfig& c, std::vector<std
   const SupervoxelGraph graph = computeSupervoxels(voxels, s);
   supervoxels = graph.supervoxels.size();
   frame.stage("supervoxels", 0.4);
-  if (graph.supervoxels.empty()) return false;
+  if (graph.supervoxels.empty() && !reduced) return false;
 
   ConvexitySettings m;
   m.concavity_tolerance = c.concavity_tolerance;
@@ -296,11 +406,36 @@ bool rasorSupervoxelLccp(VoxelFrame& frame, const LccpConfig& c, std::vector<std
   const std::vector<std::uint32_t> segment = convexSegments(graph, m);
   frame.stage("lccp", 0.7);
 
+  // Segment + 1 per cell; the interior takes the label after the last LCCP segment's.
+  std::vector<std::uint32_t> cell_segment(cells.size(), 0);
+  for (std::size_t k = 0; k < voxels.size(); ++k) {
+    const std::int32_t sv = graph.voxel_supervoxel[k];
+    if (sv >= 0) cell_segment[reduced ? plane.rest[k] : k] = segment[sv] + 1;
+  }
+  if (reduced) {
+    // Without the shortcut, LCCP joins the plane's interior to every segment that meets it across
+    // a flat connection: those whose supervoxels at the interior's border lie on the plane.
+    const std::uint32_t interior_label =
+        (segment.empty() ? 0u : *std::max_element(segment.begin(), segment.end()) + 1u) + 1u;
+    std::vector<std::uint8_t> at_border(graph.supervoxels.size(), 0);
+    for (std::size_t k = 0; k < voxels.size(); ++k)
+      if (plane.border[plane.rest[k]] && graph.voxel_supervoxel[k] >= 0) at_border[graph.voxel_supervoxel[k]] = 1;
+    const float cos_flat = std::cos(c.concavity_tolerance * 0.017453293f);
+    std::vector<std::uint8_t> joins(segment.empty() ? 0 : interior_label, 0);
+    for (std::size_t t = 0; t < graph.supervoxels.size(); ++t) {
+      const Supervoxel& sv = graph.supervoxels[t];
+      if (at_border[t] && std::abs(plane.plane.head<3>().dot(sv.centroid) + plane.plane[3]) <= c.support_first_distance &&
+          std::abs(plane.plane.head<3>().dot(sv.normal)) >= cos_flat)
+        joins[segment[t] + 1] = 1;
+    }
+    for (auto& label : cell_segment)
+      if (label < joins.size() && joins[label]) label = interior_label;
+    for (int v : plane.interior) cell_segment[v] = interior_label;
+  }
   voxel_segment.assign(cloud.size(), 0);
   for (std::size_t v = 0; v < cloud.size(); ++v) {
     const int cell = own_grid ? static_cast<int>(v) : coarse.point_to_voxel[v];
-    const std::int32_t sv = cell >= 0 ? graph.voxel_supervoxel[cell] : -1;
-    if (sv >= 0) voxel_segment[v] = segment[sv] + 1;
+    if (cell >= 0) voxel_segment[v] = cell_segment[cell];
   }
   return true;
 }

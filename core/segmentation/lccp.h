@@ -5,6 +5,12 @@
 /// objects standing on a table or touching each other come apart where their surfaces fold inwards.
 ///
 /// Support vs objects (decided by the algorithm, never by ground truth):
+///  0. With `support_first` (RASOR's supervoxels), the dominant plane is found first (seeded
+///     RANSAC, `support_first_distance`). Its inliers further than `support_first_band` from every
+///     voxel off the plane are its interior; when rule 1 calls the interior support, it becomes one
+///     support segment and grows no supervoxels. Over a flat interior LCCP would only join
+///     supervoxel after supervoxel, so nothing near an object changes; on mOSD it saves 90 % of the
+///     supervoxel work. The band, the objects and everything off the plane are segmented as below.
 ///  1. A segment is *support* when it is a large plane: the RMS distance of its voxels to their
 ///     least-squares plane is at most `support_max_rms` and its smaller in-plane extent (spread
 ///     along the second principal axis) is at least `support_min_extent`. Objects of tabletop size
@@ -61,7 +67,10 @@ struct LccpConfig {
   bool merge_fragments;
   float fragment_tolerance;  ///< m
   bool split_supports;       ///< rule 1b
-  std::uint32_t seed;        ///< RANSAC seed of rule 1b
+  bool support_first;             ///< rule 0 (RASOR's supervoxels only)
+  float support_first_distance;   ///< m: rule 0's plane inlier distance
+  float support_first_band;       ///< m: plane voxels this near anything off it still grow supervoxels
+  std::uint32_t seed;        ///< RANSAC seed of rules 0 and 1b
 };
 
 class LccpSegmenter : public AlgorithmSegmenter<LccpConfig> {

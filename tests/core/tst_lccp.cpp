@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <random>
 
@@ -30,6 +31,30 @@ Scan touchingBoxes() {
       {"name": "TALL", "pose": {"position": [0.06, 0.0, 0.75], "yaw_deg": 0},
        "primitives": [{"type": "box", "position": [0, 0, 0.09], "size": [0.12, 0.16, 0.18], "material": [150, 150, 150]}]}])",
                              "tst_lccp");
+}
+
+/// Two flat things on the table in front of the touching boxes: a closed box of 2.2 cm lying on
+/// its large face (learn25 has two such) and a keyboard-like slab of 2.2 cm, 44 cm wide.
+Scan flatThingsOnTheTable() {
+  return test::renderOnTable("lccp-flat-things", R"([
+      {"name": "LOW", "pose": {"position": [-0.06, 0.0, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.06], "size": [0.12, 0.10, 0.12], "material": [150, 150, 150]}]},
+      {"name": "TALL", "pose": {"position": [0.06, 0.0, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.09], "size": [0.12, 0.16, 0.18], "material": [150, 150, 150]}]},
+      {"name": "FLAT", "pose": {"position": [-0.22, -0.16, 0.75], "yaw_deg": 10},
+       "primitives": [{"type": "box", "position": [0, 0, 0.015], "size": [0.2, 0.15, 0.03], "material": [150, 150, 150]}]},
+      {"name": "SLAB", "pose": {"position": [0.16, -0.2, 0.75], "yaw_deg": 0},
+       "primitives": [{"type": "box", "position": [0, 0, 0.011], "size": [0.44, 0.14, 0.022], "material": [150, 150, 150]}]}])",
+                             "tst_lccp");
+}
+
+/// The note rule 0 leaves: "support first: N of M voxels ...", as (N, M); (0, 0) without it.
+std::pair<long, long> interiorNote(const Segmentation& r) {
+  for (const auto& n : r.diagnostics.notes) {
+    long a = 0, b = 0;
+    if (std::sscanf(n.c_str(), "support first: %ld of %ld", &a, &b) == 2) return {a, b};
+  }
+  return {0, 0};
 }
 
 using test::dominantLabels;
@@ -108,6 +133,50 @@ class TestLccp : public QObject {
     // Same seed, same labels.
     QVERIFY(rasor::test::compareSetting("lccp", "tabletop/tabletop-2.json", 0, "split_supports=false").on.labels ==
             c.on.labels);
+  }
+
+  /// Rule 0: the table's interior is taken out before the supervoxels grow, and what stands on
+  /// the table comes back as without the shortcut, flat things included.
+  void supportFirstLeavesTheObjectsAsTheyWere() {
+    const Scan scan = flatThingsOnTheTable();
+    const Segmenter& s = SegmenterRegistry::instance().get("lccp");
+    ParameterSet off = s.defaults();
+    off.assign(s.schema(), "support_first=false");
+    const Segmentation r = s.segment(scan, s.defaults(), nullptr), r_off = s.segment(scan, off, nullptr);
+    const auto [interior, voxels] = interiorNote(r);
+    QVERIFY2(interior > voxels / 2, qPrintable(QString("interior %1 of %2 voxels").arg(interior).arg(voxels)));
+    QCOMPARE(interiorNote(r_off).first, 0L);
+
+    const auto gt = scan.groundTruthObjects();
+    const auto dom = dominantLabels(gt, r.labels), dom_off = dominantLabels(gt, r_off.labels);
+    QCOMPARE(int(dom.size()), 4);
+    std::vector<std::uint32_t> seen;
+    for (const auto& [id, best] : dom) {
+      QVERIFY2(best.first != 0 && best.second > 0.85,
+               qPrintable(QString("object %1: label %2 covers %3").arg(id).arg(best.first).arg(best.second)));
+      QVERIFY2(best.second > dom_off.at(id).second - 0.05,
+               qPrintable(QString("object %1 covered %2, without rule 0 %3").arg(id).arg(best.second).arg(dom_off.at(id).second)));
+      QVERIFY2(std::find(seen.begin(), seen.end(), best.first) == seen.end(), "two objects share a candidate");
+      seen.push_back(best.first);
+    }
+    QCOMPARE(int(r.objectCount()), 4);
+  }
+
+  /// Rule 0 joins the interior to the segments that meet it flat before any rule judges them. In
+  /// the library's desk-3 the keyboard (2.3 cm, unknown) lies near the desk's front edge: the strip
+  /// of desk in front of it is no interior, LCCP joins it to the keyboard, and alone that strip
+  /// is neither wide enough for a support nor short enough for an object. Joined to the interior
+  /// it is the desk again, whose plane rule 1b splits the keyboard off as without the shortcut.
+  void flatNeighboursJoinTheInteriorFirst() {
+    const auto c = rasor::test::compareSetting("lccp", "desk/desk-3.json", 0, "support_first=false");
+    QVERIFY(interiorNote(c.on).first > 0);
+    const Scene scene = openScene(sourceDir() + "/scenes/desk/desk-3.json", 1);
+    const auto gt = scene.scan(0).groundTruthObjects();
+    const auto keyboard = dominantLabels(gt, c.on.labels).at(1), keyboard_off = dominantLabels(gt, c.off.labels).at(1);
+    // Measured: 0.77 with and without rule 0; without the join the keyboard is table (label 0).
+    QVERIFY2(keyboard.first != 0 && keyboard.second > 0.7 && keyboard.second >= keyboard_off.second - 0.02,
+             qPrintable(QString("keyboard covered %1 (label %2), without rule 0 %3")
+                            .arg(keyboard.second).arg(keyboard.first).arg(keyboard_off.second)));
   }
 
   void deterministic() {

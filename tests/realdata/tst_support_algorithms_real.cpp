@@ -3,7 +3,8 @@
 // below what the defaults measured when they were chosen:
 //   lccp: learn0 0.993, learn20 0.971, learn26 0.993, learn36 0.904 (a bowl, whose concave inside
 //         LCCP shatters into fragments), learn40 0.956; every object detected (%75 = 1). With
-//         RASOR's own supervoxels (issue 13): 0.988, 0.967, 0.994, 0.903, 0.963.
+//         RASOR's own supervoxels (issue 13): 0.988, 0.967, 0.994, 0.903, 0.963; with rule 0
+//         (support first, issue 13): 0.988, 0.974, 0.995, 0.958, 0.965.
 //   sci:  learn0 0.988, learn10 0.989, learn18 0.901, learn22 0.748, learn27 0.959, learn31 0.980,
 //         learn36 0.727, learn42 0.956 (mean 0.906); stacked boxes seen from the side and the bowl
 //         are where Scene Interpretation is weakest.
@@ -62,6 +63,26 @@ class TestSupportAlgorithmsReal : public QObject {
         table_as_object += r.labels[i] ? 1 : 0;
       }
     QVERIFY2(table_as_object * 50 < table, qPrintable(QString("%1 of %2 table points are objects").arg(table_as_object).arg(table)));
+  }
+
+  /// lccp's rule 0 takes the dominant plane's interior as support before the supervoxels grow.
+  /// learn25's two flat boxes lie on the table: within the support margin (1.5 cm), a tilted
+  /// RANSAC slab holds the table and their tops, so the plane needs its own, tighter distance.
+  /// Measured: F 0.978 with 0.8 cm (0.978 without rule 0), 0.513 with 1.5 cm.
+  void lccpSupportFirstKeepsFlatBoxes() {
+    RASOR_REQUIRE_DATA("mosd/learn/learn25.pcd");
+    const Scan scan = loadScan(test::dataFile("mosd/learn/learn25.pcd"));
+    const Segmenter& s = SegmenterRegistry::instance().get("lccp");
+    auto f = [&](const char* setting) {
+      ParameterSet p = s.defaults();
+      if (setting) p.assign(s.schema(), setting);
+      const Segmentation r = s.segment(scan, p, nullptr);
+      return evaluateSegmentation(scan.groundTruthObjects(), r.labels, r.width, r.height).overlap_f;
+    };
+    const double on = f(nullptr), off = f("support_first=false"), slab = f("support_first_distance=0.015");
+    qInfo("learn25 lccp: F %.3f, without rule 0 %.3f, with a 1.5 cm plane %.3f", on, off, slab);
+    QVERIFY2(on >= off - 0.01 && on > 0.95, qPrintable(QString("F %1, without rule 0 %2").arg(on).arg(off)));
+    QVERIFY2(slab < on - 0.2, qPrintable(QString("a 1.5 cm plane kept F %1: the test lost its point").arg(slab)));
   }
 };
 
