@@ -1,20 +1,15 @@
 #include "core/geometry/plane.h"
 
+#include "core/geometry/moments.h"
+
 #include <Eigen/Eigenvalues>
 #include <random>
 
 namespace rasor {
 
 Eigen::Vector4f fitPlaneLeastSquares(const Cloud& cloud, const std::vector<int>& indices) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : indices) mean += cloud.points[i].getVector3fMap().cast<double>();
-  mean /= std::max<std::size_t>(1, indices.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : indices) {
-    const Eigen::Vector3d d = cloud.points[i].getVector3fMap().cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Eigen::Vector3d mean = meanOf(cloud, indices);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatterAbout(cloud, indices, mean));
   const Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
   return {static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()), static_cast<float>(-n.dot(mean))};
 }
@@ -62,6 +57,8 @@ PlaneFit ransacPlane(const Cloud& cloud, const std::vector<int>& indices_in, con
     const float d = -n.dot(a);
     const float nx = n.x(), ny = n.y(), nz = n.z(), dist = o.distance;
     std::size_t count = 0;
+    // Integer counts: the same with or without SIMD, which the compiler does not risk on its own.
+#pragma omp simd reduction(+ : count)
     for (std::size_t j = 0; j < ns; ++j) count += std::abs(nx * sx[j] + ny * sy[j] + nz * sz[j] + d) <= dist ? 1 : 0;
     if (count > best_count) {
       best_count = count;

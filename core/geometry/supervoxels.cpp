@@ -13,6 +13,9 @@ namespace rasor {
 
 namespace {
 
+/// Voxel loops of at least this many voxels run on the OpenMP team (normals, growth rounds).
+constexpr int kParallelVoxels = 1000;
+
 /// Smallest-variance direction of the covariance `cov`, facing the sensor at the origin from `p`;
 /// zero when the points do not span a plane.
 Eigen::Vector3f planeNormalOf(const Eigen::Matrix3f& cov, const Eigen::Vector3f& p) {
@@ -111,6 +114,8 @@ std::vector<Eigen::Vector3f> voxelNormals(const VoxelAdjacency& a, const std::ve
   for (int v = 0; v < n; ++v) rel[v] = a.xyz[v].cast<double>() - ref;
   auto same = [&](int v, std::uint32_t q) { return !owner || (*owner)[q] == (*owner)[v]; };
   std::vector<Sums> box(n);
+  // Every voxel's sums and normal depend on its own neighbourhood only: the same on any team.
+#pragma omp parallel for schedule(static) if (n >= kParallelVoxels)
   for (int v = 0; v < n; ++v) {
     Sums m;
     m.add(rel[v]);
@@ -120,6 +125,7 @@ std::vector<Eigen::Vector3f> voxelNormals(const VoxelAdjacency& a, const std::ve
     }
     box[v] = m;
   }
+#pragma omp parallel for schedule(static) if (n >= kParallelVoxels)
   for (int v = 0; v < n; ++v) {
     Sums m = box[v];  // B(v), the term of v as its own neighbour
     m.add(rel[v]);    // M(v)
@@ -206,10 +212,14 @@ class Growth {
     // Room for every neighbour plus the one written past the end (26 unless two voxels share a cell).
     std::uint32_t degree = 0;
     for (std::size_t v = 0; v < n; ++v) degree = std::max(degree, a_.start[v + 1] - a_.start[v]);
-    std::vector<std::int32_t> seen_buffer(degree + 1);
+    const int count = static_cast<int>(n);
     for (int r = 0; r < rounds; ++r) {
       bool changed = false;
-      for (std::size_t v = 0; v < n; ++v) {
+#pragma omp parallel reduction(|| : changed) if (count >= kParallelVoxels)
+      {
+      std::vector<std::int32_t> seen_buffer(degree + 1);
+#pragma omp for schedule(static)
+      for (int v = 0; v < count; ++v) {
         const std::int32_t own = owner_[v];
         std::int32_t best = -1;
         float best_d = INFINITY;
@@ -232,7 +242,8 @@ class Growth {
         const bool steal = best >= 0 && best_d < dist_[v];
         next_owner[v] = steal ? best : own;
         next_dist[v] = steal ? best_d : dist_[v];
-        changed |= steal;
+        changed = changed || steal;
+      }
       }
       owner_.swap(next_owner);
       dist_.swap(next_dist);

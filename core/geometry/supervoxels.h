@@ -10,8 +10,10 @@
 ///  - voxels are the points of the cloud; two are adjacent when their grid cells touch (26
 ///    neighbours, found on a CellIndex aligned to the grid: no octree) and their centroids lie
 ///    within 1.5 voxel edges, which keeps stray voxels at depth jumps from connecting surfaces.
-/// Serial on purpose: one OpenMP barrier per growth round cost more than it saved (2 shared cores,
-/// and auto already runs its candidates in parallel); nothing depends on the thread count.
+/// Voxel normals and each growth round run on the OpenMP team from 1000 voxels on (one barrier
+/// per round: 0.4 of 1.6 ms saved on lccp's 2000-voxel remainder of a learn scan, 2 cores); a
+/// round reads only the previous round's owners, so nothing depends on the thread count. Inside
+/// auto's parallel candidates the team is one thread.
 #include <Eigen/Core>
 #include <cstdint>
 #include <utility>

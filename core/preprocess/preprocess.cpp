@@ -1,10 +1,33 @@
 #include "core/preprocess/preprocess.h"
 
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <unordered_map>
 
 namespace rasor {
+
+namespace {
+/// Halves of at least this many points run on two threads; below it a thread costs more than it saves.
+constexpr std::size_t kParallelPoints = 50000;
+
+/// f(0) and f(1), on two threads when `parallel`. An exception may not leave an OpenMP region, so
+/// each half's is caught there and the first rethrown after both ran.
+template <typename F>
+void inHalves(bool parallel, F&& f) {
+  std::exception_ptr failed[2];
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (parallel)
+  for (int h = 0; h < 2; ++h) {
+    try {
+      f(h);
+    } catch (...) {
+      failed[h] = std::current_exception();
+    }
+  }
+  for (const auto& e : failed)
+    if (e) std::rethrow_exception(e);
+}
+}  // namespace
 
 const ParameterBinding<PreprocessParams>& preprocessBinding() {
   using P = PreprocessParams;
@@ -81,101 +104,193 @@ Preprocessed preprocess(const Cloud& input, const PreprocessParams& params) {
   return preprocessUncached(input, params);
 }
 
+namespace {
+
+/// Sums of one voxel, in double, in point order.
+struct Acc {
+  double x = 0, y = 0, z = 0, r = 0, g = 0, b = 0;
+  int n = 0;
+  void add(const PointT& p) {
+    x += p.x, y += p.y, z += p.z, r += p.r, g += p.g, b += p.b;
+    ++n;
+  }
+};
+
+/// One half of the points (in point order): pass 1's survivors and bounds, pass 2's voxels.
+struct Half {
+  std::vector<int> keep;            ///< surviving point indices, ascending
+  Eigen::Vector3f lo, hi;           ///< their bounds (m)
+  std::vector<int> local;           ///< per survivor: voxel in this half's first-appearance numbering
+  std::vector<Acc> acc;             ///< per such voxel
+  std::vector<std::uint32_t> cell;  ///< per such voxel: its grid cell
+  std::vector<int>* grid = nullptr; ///< cell -> voxel of this half (-1: none); see denseGrid()
+};
+
+/// The calling thread's dense cell grid for half `h` with at least `cells` cells, all -1. Kept
+/// between calls (a frame's 4 MB grid costs more to clear than to use); whoever uses it sets
+/// back the cells it wrote.
+std::vector<int>& denseGrid(int h, std::uint64_t cells) {
+  thread_local std::vector<int> grids[2];
+  std::vector<int>& g = grids[h];
+  if (g.size() < cells) g.assign(cells, -1);
+  return g;
+}
+
+/// Pass 1 over points [b, e): which survive, and their bounds. Without branches: a Kinect frame's
+/// invalid pixels come in ragged patches, so a branch per point mispredicts often. Every index is
+/// written and the count advances only for the kept ones. NaN fails every comparison, so a finite
+/// crop box drops non-finite points too; without cropping the box is infinite and the test explicit.
+void survivors(const Cloud& input, const PreprocessParams& params, std::size_t b, std::size_t e, Half& h) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const Eigen::Vector3f box_lo = params.crop ? params.box_min : Eigen::Vector3f::Constant(-inf);
+  const Eigen::Vector3f box_hi = params.crop ? params.box_max : Eigen::Vector3f::Constant(inf);
+  h.keep.resize(e - b);
+  std::size_t kept = 0;
+  float lx = inf, ly = inf, lz = inf, hx = -inf, hy = -inf, hz = -inf;
+  for (std::size_t i = b; i < e; ++i) {
+    const float x = input.points[i].x, y = input.points[i].y, z = input.points[i].z;
+    const bool in = (x >= box_lo.x()) & (x <= box_hi.x()) & (y >= box_lo.y()) & (y <= box_hi.y()) &
+                    (z >= box_lo.z()) & (z <= box_hi.z()) & (std::abs(x) < inf) & (std::abs(y) < inf) &
+                    (std::abs(z) < inf);
+    h.keep[kept] = static_cast<int>(i);
+    kept += in;
+    lx = std::min(lx, in ? x : inf), ly = std::min(ly, in ? y : inf), lz = std::min(lz, in ? z : inf);
+    hx = std::max(hx, in ? x : -inf), hy = std::max(hy, in ? y : -inf), hz = std::max(hz, in ? z : -inf);
+  }
+  h.keep.resize(kept);
+  h.lo = Eigen::Vector3f(lx, ly, lz);
+  h.hi = Eigen::Vector3f(hx, hy, hz);
+}
+
+/// Dense grids (one per half) up to this many cells (64 MB each); wider, sparse clouds hash.
+constexpr std::uint64_t kDenseCells = std::uint64_t(1) << 24;
+
+}  // namespace
+
 Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& params) {
   Preprocessed out;
   const std::size_t n = input.size();
   out.point_to_voxel.assign(n, -1);
 
-  // Pass 1: which points survive, and their bounds (needed for the voxel index). Without
-  // branches: a Kinect frame's invalid pixels come in ragged patches, so a branch per point
-  // mispredicts often (0.8 instead of 1.0 ms per 640x480 frame). Every index is written and the
-  // count advances only for the kept ones. NaN fails every comparison, so the finite crop box
-  // drops non-finite points too; without cropping the box is infinite and the test is explicit.
-  std::vector<int> keep(n);
-  std::size_t kept = 0;
-  const float inf = std::numeric_limits<float>::infinity();
-  const Eigen::Vector3f box_lo = params.crop ? params.box_min : Eigen::Vector3f::Constant(-inf);
-  const Eigen::Vector3f box_hi = params.crop ? params.box_max : Eigen::Vector3f::Constant(inf);
-  float lx = inf, ly = inf, lz = inf, hx = -inf, hy = -inf, hz = -inf;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float x = input.points[i].x, y = input.points[i].y, z = input.points[i].z;
-    const bool in = (x >= box_lo.x()) & (x <= box_hi.x()) & (y >= box_lo.y()) & (y <= box_hi.y()) &
-                    (z >= box_lo.z()) & (z <= box_hi.z()) & (std::abs(x) < inf) & (std::abs(y) < inf) &
-                    (std::abs(z) < inf);
-    keep[kept] = static_cast<int>(i);
-    kept += in;
-    lx = std::min(lx, in ? x : inf), ly = std::min(ly, in ? y : inf), lz = std::min(lz, in ? z : inf);
-    hx = std::max(hx, in ? x : -inf), hy = std::max(hy, in ? y : -inf), hz = std::max(hz, in ? z : -inf);
-  }
-  keep.resize(kept);
-  if (keep.empty()) return out;
-  const Eigen::Vector3f lo(lx, ly, lz), hi(hx, hy, hz);
+  // Two halves of the point order, one thread each (a 640x480 frame: 2.6 -> 1.8 ms on 2 cores).
+  // The merge below makes the result bit for bit that of one pass over all points: the same
+  // voxel numbering (first appearance) and every voxel's sums added in point order.
+  Half half[2];
+  const bool parallel = n >= 2 * kParallelPoints;
+  inHalves(parallel, [&](int h) { survivors(input, params, n * h / 2, n * (h + 1) / 2, half[h]); });
+  Half& A = half[0];
+  Half& B = half[1];
+  if (A.keep.empty() && B.keep.empty()) return out;
+  const Eigen::Vector3f lo = A.lo.cwiseMin(B.lo), hi = A.hi.cwiseMax(B.hi);
   out.grid_origin = lo;
 
-  struct Acc {
-    double x = 0, y = 0, z = 0, r = 0, g = 0, b = 0;
-    int n = 0;
+  std::vector<Acc> acc;  // per voxel, when the halves are not merged below
+  const float inv = params.leaf > 0.f ? 1.f / params.leaf : 0.f;
+  const Eigen::Vector3i dims = params.leaf > 0.f ? Eigen::Vector3i(((hi - lo) * inv).array().floor().cast<int>() + 1)
+                                                 : Eigen::Vector3i::Ones();
+  auto cell = [&](const PointT& p) {
+    const int ix = std::min(dims.x() - 1, static_cast<int>((p.x - lo.x()) * inv));
+    const int iy = std::min(dims.y() - 1, static_cast<int>((p.y - lo.y()) * inv));
+    const int iz = std::min(dims.z() - 1, static_cast<int>((p.z - lo.z()) * inv));
+    return (static_cast<std::uint64_t>(iz) * dims.y() + iy) * dims.x() + ix;
   };
-  std::vector<Acc> acc;
-  auto add = [&](int voxel, const PointT& p) {
-    Acc& a = acc[voxel];
-    a.x += p.x; a.y += p.y; a.z += p.z; a.r += p.r; a.g += p.g; a.b += p.b; ++a.n;
-  };
+  const std::uint64_t cells = static_cast<std::uint64_t>(dims.x()) * dims.y() * dims.z();
+  std::vector<const Acc*> order;  // per voxel, its sums
 
   if (params.leaf <= 0.f) {
-    acc.resize(keep.size());
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-      out.point_to_voxel[keep[k]] = static_cast<int>(k);
-      add(static_cast<int>(k), input.points[keep[k]]);
-    }
-  } else {
-    const float inv = 1.f / params.leaf;
-    const Eigen::Vector3i dims = ((hi - lo) * inv).array().floor().cast<int>() + 1;
-    const std::uint64_t cells = static_cast<std::uint64_t>(dims.x()) * dims.y() * dims.z();
-    auto cell = [&](const PointT& p) {
-      const int ix = std::min(dims.x() - 1, static_cast<int>((p.x - lo.x()) * inv));
-      const int iy = std::min(dims.y() - 1, static_cast<int>((p.y - lo.y()) * inv));
-      const int iz = std::min(dims.z() - 1, static_cast<int>((p.z - lo.z()) * inv));
-      return (static_cast<std::uint64_t>(iz) * dims.y() + iy) * dims.x() + ix;
-    };
-    acc.reserve(keep.size() / 4 + 16);
-    if (cells <= (1ull << 25)) {  // dense grid: 128 MB at most, O(n) with no hashing
-      std::vector<int> grid(cells, -1);
-      for (int i : keep) {
-        const auto& p = input.points[i];
-        int& v = grid[cell(p)];
-        if (v < 0) { v = static_cast<int>(acc.size()); acc.emplace_back(); }
-        out.point_to_voxel[i] = v;
-        add(v, p);
+    // Every survivor is a voxel of its own.
+    for (const Half* h : {&A, &B})
+      for (int i : h->keep) {
+        out.point_to_voxel[i] = static_cast<int>(acc.size());
+        acc.emplace_back().add(input.points[i]);
       }
-    } else {
-      std::unordered_map<std::uint64_t, int> grid;
-      grid.reserve(keep.size() / 4);
-      for (int i : keep) {
+  } else if (cells > kDenseCells) {  // wide, sparse cloud: hashed cells, one pass
+    std::unordered_map<std::uint64_t, int> grid;
+    grid.reserve((A.keep.size() + B.keep.size()) / 4);
+    for (const Half* h : {&A, &B})
+      for (int i : h->keep) {
         const auto& p = input.points[i];
         auto [it, inserted] = grid.try_emplace(cell(p), static_cast<int>(acc.size()));
         if (inserted) acc.emplace_back();
         out.point_to_voxel[i] = it->second;
-        add(it->second, p);
+        acc[it->second].add(p);
       }
+  } else {
+    // Pass 2 per half: its voxels, numbered by first appearance within the half.
+    // Each half's grid belongs to the thread that fills it; A's is the caller's, as the merge is.
+    auto pass2 = [&](int k) {
+      Half& h = half[k];
+      h.grid = &denseGrid(k, cells);
+      std::vector<int>& grid = *h.grid;
+      h.local.resize(h.keep.size());
+      h.acc.reserve(h.keep.size() / 4 + 16);
+      for (std::size_t j = 0; j < h.keep.size(); ++j) {
+        const auto& p = input.points[h.keep[j]];
+        const std::uint32_t c = static_cast<std::uint32_t>(cell(p));
+        int& v = grid[c];
+        if (v < 0) {
+          v = static_cast<int>(h.acc.size());
+          h.acc.emplace_back();
+          h.cell.push_back(c);
+        }
+        h.local[j] = v;
+        h.acc[v].add(p);
+      }
+      // A's grid is read by the merge below and cleared after it.
+      if (k == 1)
+        for (const std::uint32_t c : h.cell) grid[c] = -1;
+    };
+    try {
+      inHalves(parallel, pass2);
+    } catch (...) {
+      // Grids are kept for the next call: none may keep a voxel of this one.
+      for (const Half& h : half)
+        if (h.grid) std::fill(h.grid->begin(), h.grid->end(), -1);
+      throw;
     }
+    // A's numbering is the global one (its points come first). B's voxels that A also has are
+    // A's: their sums continue A's with B's points, in order. B's others follow A's, in B's order.
+    const int na = static_cast<int>(A.acc.size());
+    std::vector<int> global(B.acc.size());
+    std::vector<std::uint8_t> shared(B.acc.size(), 0);
+    int next = na;
+    for (std::size_t v = 0; v < B.acc.size(); ++v) {
+      const int a = (*A.grid)[B.cell[v]];
+      shared[v] = a >= 0;
+      global[v] = a >= 0 ? a : next++;
+    }
+    for (std::size_t j = 0; j < A.keep.size(); ++j) out.point_to_voxel[A.keep[j]] = A.local[j];
+    for (std::size_t j = 0; j < B.keep.size(); ++j) {
+      const int v = B.local[j];
+      out.point_to_voxel[B.keep[j]] = global[v];
+      if (shared[v]) A.acc[global[v]].add(input.points[B.keep[j]]);
+    }
+    order.resize(next);
+    for (const std::uint32_t c : A.cell) (*A.grid)[c] = -1;
+    for (int v = 0; v < na; ++v) order[v] = &A.acc[v];
+    for (std::size_t v = 0; v < B.acc.size(); ++v)
+      if (!shared[v]) order[global[v]] = &B.acc[v];
+  }
+  if (order.empty()) {
+    order.resize(acc.size());
+    for (std::size_t v = 0; v < acc.size(); ++v) order[v] = &acc[v];
   }
 
-  out.cloud->resize(acc.size());
-  out.cloud->width = static_cast<std::uint32_t>(acc.size());
+  out.cloud->resize(order.size());
+  out.cloud->width = static_cast<std::uint32_t>(order.size());
   out.cloud->height = 1;
   out.cloud->is_dense = true;
-  out.voxel_size.resize(acc.size());
-  for (std::size_t v = 0; v < acc.size(); ++v) {
-    const Acc& a = acc[v];
-    const double inv = 1.0 / a.n;
+  out.voxel_size.resize(order.size());
+  for (std::size_t v = 0; v < order.size(); ++v) {
+    const Acc& a = *order[v];
+    const double inv_n = 1.0 / a.n;
     PointT& p = out.cloud->points[v];
-    p.x = static_cast<float>(a.x * inv);
-    p.y = static_cast<float>(a.y * inv);
-    p.z = static_cast<float>(a.z * inv);
-    p.r = static_cast<std::uint8_t>(std::lround(a.r * inv));
-    p.g = static_cast<std::uint8_t>(std::lround(a.g * inv));
-    p.b = static_cast<std::uint8_t>(std::lround(a.b * inv));
+    p.x = static_cast<float>(a.x * inv_n);
+    p.y = static_cast<float>(a.y * inv_n);
+    p.z = static_cast<float>(a.z * inv_n);
+    p.r = static_cast<std::uint8_t>(std::lround(a.r * inv_n));
+    p.g = static_cast<std::uint8_t>(std::lround(a.g * inv_n));
+    p.b = static_cast<std::uint8_t>(std::lround(a.b * inv_n));
     p.a = 255;
     out.voxel_size[v] = a.n;
   }

@@ -26,8 +26,7 @@ constexpr int kSupportFirstIterations = 50;
 struct SegmentShape {
   Eigen::Vector4f plane{0, 0, 0, 0};
   float rms = INFINITY;  ///< RMS point-to-plane distance (m)
-  float minor = 0;       ///< in-plane extent along the second principal axis (m)
-  float major = 0;       ///< in-plane extent along the first principal axis (m)
+  float minor = 0;       ///< in-plane extent along the second principal axis (m); 0 when not measured
 };
 
 /// Spread of values between the 2nd and 98th percentile: the extent without stray voxels.
@@ -40,25 +39,23 @@ float robustSpread(std::vector<float>& v) {
   return v[hi] - a;
 }
 
-SegmentShape shapeOf(const Cloud& cloud, const std::vector<int>& idx) {
+/// The extent costs two selections over the segment; it is measured only when the fit is within
+/// `max_rms`, the only case in which a caller asks for it.
+SegmentShape shapeOf(const Cloud& cloud, const std::vector<int>& idx, float max_rms = INFINITY) {
   SegmentShape s;
   if (idx.size() < 3) return s;
   const Moments m = momentsOf(cloud, idx);
   const Eigen::Vector3d& mean = m.mean;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m.cov);
   const Eigen::Vector3d n = es.eigenvectors().col(0);
-  const Eigen::Vector3d e1 = es.eigenvectors().col(1), e2 = es.eigenvectors().col(2);
+  const Eigen::Vector3d e1 = es.eigenvectors().col(1);
   s.rms = static_cast<float>(std::sqrt(std::max(0.0, es.eigenvalues()(0))));
-  std::vector<float> p1, p2;
-  p1.reserve(idx.size());
-  p2.reserve(idx.size());
-  for (int i : idx) {
-    const Eigen::Vector3d d = cloud.points[i].getVector3fMap().cast<double>() - mean;
-    p1.push_back(static_cast<float>(d.dot(e1)));
-    p2.push_back(static_cast<float>(d.dot(e2)));
+  if (s.rms <= max_rms) {
+    std::vector<float> p1;
+    p1.reserve(idx.size());
+    for (int i : idx) p1.push_back(static_cast<float>((cloud.points[i].getVector3fMap().cast<double>() - mean).dot(e1)));
+    s.minor = robustSpread(p1);
   }
-  s.minor = robustSpread(p1);
-  s.major = robustSpread(p2);
   // Orient the normal towards the sensor at the origin, like ransacPlane does.
   Eigen::Vector4f pl(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
                      static_cast<float>(-n.dot(mean)));
@@ -66,7 +63,6 @@ SegmentShape shapeOf(const Cloud& cloud, const std::vector<int>& idx) {
   s.plane = pl;
   return s;
 }
-
 
 /// True when nearly all of `idx` lies within `margin` of `plane` and nothing rises above 2 x margin.
 bool liesOnPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::Vector4f& plane, float margin) {
@@ -140,7 +136,8 @@ PlaneInterior planeInterior(const Cloud& voxels, const Eigen::Vector3f& origin, 
     }
   }
   // Only a plane that rule 1 calls support is taken out; a box top filling the view is not.
-  const SegmentShape shape = out.interior.size() >= 3 ? shapeOf(voxels, out.interior) : SegmentShape{};
+  const SegmentShape shape =
+      out.interior.size() >= 3 ? shapeOf(voxels, out.interior, c.support_max_rms) : SegmentShape{};
   if (out.interior.size() < 3 || shape.rms > c.support_max_rms || shape.minor < c.support_min_extent) {
     out.interior.clear();
     out.rest.clear();
@@ -210,7 +207,7 @@ std::vector<std::pair<Eigen::Vector4f, int>> classifySegments(const Cloud& cloud
   kind.assign(sets.size(), SegmentKind::Object);
   for (std::size_t s = 0; s < sets.size(); ++s) {
     if (sets[s].size() < 3) continue;
-    const SegmentShape shape = shapeOf(cloud, sets[s]);
+    const SegmentShape shape = shapeOf(cloud, sets[s], r.support_max_rms);
     if (shape.rms <= r.support_max_rms && shape.minor >= r.support_min_extent) {
       kind[s] = SegmentKind::Support;
       planes.emplace_back(shape.plane, static_cast<int>(sets[s].size()));
