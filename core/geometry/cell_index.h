@@ -26,6 +26,11 @@ class CellIndex {
   CellIndex(const Cloud& cloud, const std::vector<int>& indices, float cell, const Eigen::Vector3f& origin,
             std::size_t max_cells = std::size_t(1) << 22);
 
+  /// Cell layers along z (the slowest axis of cellOrder()).
+  int layers() const { return dims_[2]; }
+  /// First position of layer z in cellOrder() (z = layers(): the end).
+  std::uint32_t layerStart(int z) const { return row_start_[static_cast<std::size_t>(z) * dims_[1]]; }
+
   /// Lower corner of cell (0, 0, 0) (m).
   const Eigen::Vector3f& origin() const { return origin_; }
 
@@ -78,11 +83,15 @@ class CellIndex {
   /// The same sweep in positions of cellOrder(): f(pos, ranges), where ranges(g) calls g(lo, hi)
   /// for each neighbouring row's contiguous run [lo, hi) of positions, so per-point data laid
   /// out in cell order is read as a few contiguous runs.
+  /// `z_begin`, `z_end`: only the cell layers [z_begin, z_end) (all by default); the sweep of a
+  /// layer range visits the positions of those layers, in order, which follow each other in
+  /// cellOrder(), so ranges split between threads cover every position once.
   template <typename F>
-  void sweepPositions(int reach, F&& f) const {
+  void sweepPositions(int reach, F&& f, int z_begin = 0, int z_end = -1) const {
     const int span = 2 * reach + 1;
     std::vector<std::uint32_t> lo(span * span), hi(span * span), end(span * span);
-    for (int z = 0; z < dims_[2]; ++z)
+    if (z_end < 0 || z_end > dims_[2]) z_end = dims_[2];
+    for (int z = std::max(0, z_begin); z < z_end; ++z)
       for (int y = 0; y < dims_[1]; ++y) {
         const std::size_t row = static_cast<std::size_t>(z) * dims_[1] + y;
         const std::uint32_t b = row_start_[row], e = row_start_[row + 1];

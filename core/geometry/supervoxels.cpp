@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -60,29 +61,54 @@ VoxelAdjacency buildAdjacency(const Cloud& cloud, const CellIndex& grid) {
     a.rgb[q] = Eigen::Vector3f(p.r, p.g, p.b);
   }
   a.start.assign(n + 1, 0);
-  // Written without branching on the distance test: every candidate is stored and the count
-  // advances only for the kept ones, so the array needs room for all of a voxel's candidates.
-  a.neighbours.resize(n * 16 + 64);
-  std::uint32_t count = 0;
   // Cells that touch hold voxels up to 3.5 edges apart. Beyond 1.5 edges (a face neighbour is
   // about 1, a corner neighbour 1.7) two voxels are mostly a surface and a stray "veil" voxel at
   // a depth jump, which would connect a foreground object to what lies behind it.
   const float r2 = 2.25f * grid.cell() * grid.cell();
-  grid.sweepPositions(1, [&](std::uint32_t pos, auto&& ranges) {
-    std::size_t candidates = 0;
-    ranges([&](std::uint32_t lo, std::uint32_t hi) { candidates += hi - lo; });
-    if (count + candidates > a.neighbours.size()) a.neighbours.resize(2 * (count + candidates));
-    std::uint32_t* const out = a.neighbours.data();
-    const Eigen::Vector3f p = a.xyz[pos];
-    ranges([&](std::uint32_t lo, std::uint32_t hi) {
-      for (std::uint32_t q = lo; q < hi; ++q) {
-        out[count] = q;
-        count += (q != pos) & ((a.xyz[q] - p).squaredNorm() <= r2) ? 1 : 0;
-      }
-    });
-    a.start[pos + 1] = count;
-  });
-  a.neighbours.resize(count);
+  // Two runs of cell layers, one thread each, with about half the voxels each; positions follow
+  // the layers, so the second run's lists are appended to the first's.
+  int mid = 0;
+  while (mid < grid.layers() && grid.layerStart(mid) < n / 2) ++mid;
+  std::vector<std::uint32_t> part[2];
+  std::uint32_t count[2] = {0, 0};
+  std::exception_ptr failed[2];
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (static_cast<int>(n) >= kParallelVoxels)
+  for (int k = 0; k < 2; ++k) {
+    try {
+      // Written without branching on the distance test: every candidate is stored and the count
+      // advances only for the kept ones, so the array needs room for all of a voxel's candidates.
+      std::vector<std::uint32_t>& nb = part[k];
+      nb.resize(n * 8 + 64);
+      std::uint32_t c = 0;
+      grid.sweepPositions(
+          1,
+          [&](std::uint32_t pos, auto&& ranges) {
+            std::size_t candidates = 0;
+            ranges([&](std::uint32_t lo, std::uint32_t hi) { candidates += hi - lo; });
+            if (c + candidates > nb.size()) nb.resize(2 * (c + candidates));
+            std::uint32_t* const out = nb.data();
+            const Eigen::Vector3f p = a.xyz[pos];
+            ranges([&](std::uint32_t lo, std::uint32_t hi) {
+              for (std::uint32_t q = lo; q < hi; ++q) {
+                out[c] = q;
+                c += (q != pos) & ((a.xyz[q] - p).squaredNorm() <= r2) ? 1 : 0;
+              }
+            });
+            a.start[pos + 1] = c;  // relative to the run; the second run's are shifted below
+          },
+          k == 0 ? 0 : mid, k == 0 ? mid : -1);
+      count[k] = c;
+    } catch (...) {
+      failed[k] = std::current_exception();
+    }
+  }
+  for (const auto& e : failed)
+    if (e) std::rethrow_exception(e);
+  const std::uint32_t first = mid < grid.layers() ? grid.layerStart(mid) : static_cast<std::uint32_t>(n);
+  for (std::size_t pos = first; pos < n; ++pos) a.start[pos + 1] += count[0];
+  a.neighbours = std::move(part[0]);
+  a.neighbours.resize(count[0]);
+  a.neighbours.insert(a.neighbours.end(), part[1].begin(), part[1].begin() + count[1]);
   return a;
 }
 

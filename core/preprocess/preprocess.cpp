@@ -120,7 +120,7 @@ struct Acc {
 struct Half {
   std::vector<int> keep;            ///< surviving point indices, ascending
   Eigen::Vector3f lo, hi;           ///< their bounds (m)
-  std::vector<int> local;           ///< per survivor: voxel in this half's first-appearance numbering
+  std::vector<int> local;           ///< B only, per survivor: voxel in B's first-appearance numbering
   std::vector<Acc> acc;             ///< per such voxel
   std::vector<std::uint32_t> cell;  ///< per such voxel: its grid cell
   std::vector<int>* grid = nullptr; ///< cell -> voxel of this half (-1: none); see denseGrid()
@@ -222,7 +222,7 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
       Half& h = half[k];
       h.grid = &denseGrid(k, cells);
       std::vector<int>& grid = *h.grid;
-      h.local.resize(h.keep.size());
+      if (k == 1) h.local.resize(h.keep.size());
       h.acc.reserve(h.keep.size() / 4 + 16);
       for (std::size_t j = 0; j < h.keep.size(); ++j) {
         const auto& p = input.points[h.keep[j]];
@@ -233,7 +233,10 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
           h.acc.emplace_back();
           h.cell.push_back(c);
         }
-        h.local[j] = v;
+        if (k == 0)
+          out.point_to_voxel[h.keep[j]] = v;  // A's numbering is the global one
+        else
+          h.local[j] = v;
         h.acc[v].add(p);
       }
       // A's grid is read by the merge below and cleared after it.
@@ -259,7 +262,6 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
       shared[v] = a >= 0;
       global[v] = a >= 0 ? a : next++;
     }
-    for (std::size_t j = 0; j < A.keep.size(); ++j) out.point_to_voxel[A.keep[j]] = A.local[j];
     for (std::size_t j = 0; j < B.keep.size(); ++j) {
       const int v = B.local[j];
       out.point_to_voxel[B.keep[j]] = global[v];
