@@ -328,8 +328,8 @@ ParameterBinding<LccpConfig> lccpBinding() {
             "connected pieces of the rest (a table that LCCP joined to an object standing on it).")
       .flag(&C::support_first, "support_first", "Support first", true,
             "Find the dominant plane before the supervoxels and take its interior as one support segment "
-            "(only when rule 1 would call it support): on a tabletop that is 90 % of the voxels, which then "
-            "grow no supervoxels (about 4x faster, the same segments around the objects).")
+            "(only when rule 1 would call it support): on mOSD's tabletops 65-88 % of the voxels, which then "
+            "grow no supervoxels (lccp about twice as fast, the same segments around the objects).")
       .number(&C::support_first_distance, "support_first_distance", "Support-first plane distance", "m", 0.002,
               0.05, 0.001, 0.008,
               "Voxels within this distance of the dominant plane belong to it; a flat box lying on the table "

@@ -7,10 +7,13 @@
 /// Support vs objects (decided by the algorithm, never by ground truth):
 ///  0. With `support_first` (RASOR's supervoxels), the dominant plane is found first (seeded
 ///     RANSAC, `support_first_distance`). Its inliers further than `support_first_band` from every
-///     voxel off the plane are its interior; when rule 1 calls the interior support, it becomes one
-///     support segment and grows no supervoxels. Over a flat interior LCCP would only join
-///     supervoxel after supervoxel, so nothing near an object changes; on mOSD it saves 90 % of the
-///     supervoxel work. The band, the objects and everything off the plane are segmented as below.
+///     voxel off the plane are its interior; when rule 1 calls the interior support, the interior
+///     grows no supervoxels. After LCCP it is joined to every segment that meets it flat (a
+///     supervoxel at its border on the plane, normal within `concavity_tolerance`), as LCCP would
+///     have joined them, and the rules below judge that segment like any other. Over a flat
+///     interior LCCP only joins supervoxel after supervoxel; on mOSD the interior is 65-88 % of
+///     the voxels. Near the band's edge the supervoxels differ a little from a full run, which
+///     can join or cut touching objects differently (learn F 0.958 -> 0.959 with the rule).
 ///  1. A segment is *support* when it is a large plane: the RMS distance of its voxels to their
 ///     least-squares plane is at most `support_max_rms` and its smaller in-plane extent (spread
 ///     along the second principal axis) is at least `support_min_extent`. Objects of tabletop size
