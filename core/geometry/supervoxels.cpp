@@ -6,6 +6,7 @@
 #include <exception>
 #include <limits>
 #include <numeric>
+#include <omp.h>
 #include <unordered_map>
 
 #include "core/geometry/cell_index.h"
@@ -239,18 +240,20 @@ class Growth {
     std::uint32_t degree = 0;
     for (std::size_t v = 0; v < n; ++v) degree = std::max(degree, a_.start[v + 1] - a_.start[v]);
     const int count = static_cast<int>(n);
+    // One scratch row per thread, allocated here: an exception may not leave an OpenMP region.
+    const int team = count >= kParallelVoxels ? std::max(1, omp_get_max_threads()) : 1;
+    std::vector<std::int32_t> seen_buffer(static_cast<std::size_t>(team) * (degree + 1));
     for (int r = 0; r < rounds; ++r) {
       bool changed = false;
-#pragma omp parallel reduction(|| : changed) if (count >= kParallelVoxels)
+#pragma omp parallel num_threads(team) reduction(|| : changed) if (team > 1)
       {
-      std::vector<std::int32_t> seen_buffer(degree + 1);
+      std::int32_t* const seen = seen_buffer.data() + static_cast<std::size_t>(omp_get_thread_num()) * (degree + 1);
 #pragma omp for schedule(static)
       for (int v = 0; v < count; ++v) {
         const std::int32_t own = owner_[v];
         std::int32_t best = -1;
         float best_d = INFINITY;
         // Each challenger once: a voxel rarely has more than three owners among its neighbours.
-        std::int32_t* const seen = seen_buffer.data();
         int nseen = 0;
         // First the challengers (in order of first appearance), without branches on the owners.
         for (std::uint32_t k = a_.start[v]; k < a_.start[v + 1]; ++k) {

@@ -251,6 +251,13 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
         if (h.grid) std::fill(h.grid->begin(), h.grid->end(), -1);
       throw;
     }
+    // A's grid is kept for the next call: its cells are set back however the merge ends.
+    struct ClearOnExit {
+      const Half& h;
+      ~ClearOnExit() {
+        for (const std::uint32_t c : h.cell) (*h.grid)[c] = -1;
+      }
+    } clear_a{A};
     // A's numbering is the global one (its points come first). B's voxels that A also has are
     // A's: their sums continue A's with B's points, in order. B's others follow A's, in B's order.
     const int na = static_cast<int>(A.acc.size());
@@ -268,7 +275,6 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
       if (shared[v]) A.acc[global[v]].add(input.points[B.keep[j]]);
     }
     order.resize(next);
-    for (const std::uint32_t c : A.cell) (*A.grid)[c] = -1;
     for (int v = 0; v < na; ++v) order[v] = &A.acc[v];
     for (std::size_t v = 0; v < B.acc.size(); ++v)
       if (!shared[v]) order[global[v]] = &B.acc[v];
