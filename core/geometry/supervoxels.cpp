@@ -73,7 +73,7 @@ VoxelAdjacency buildAdjacency(const Cloud& cloud, const CellIndex& grid) {
   std::vector<std::uint32_t> part[2];
   std::uint32_t count[2] = {0, 0};
   std::exception_ptr failed[2];
-#pragma omp parallel for num_threads(2) schedule(static, 1) if (static_cast<int>(n) >= kParallelVoxels)
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (static_cast<int>(n) >= kParallelVoxels && omp_get_max_threads() > 1)
   for (int k = 0; k < 2; ++k) {
     try {
       // Written without branching on the distance test: every candidate is stored and the count

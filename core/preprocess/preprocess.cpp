@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <exception>
+#include <omp.h>
 #include <limits>
 #include <unordered_map>
 
@@ -11,12 +12,14 @@ namespace {
 /// Halves of at least this many points run on two threads; below it a thread costs more than it saves.
 constexpr std::size_t kParallelPoints = 50000;
 
-/// f(0) and f(1), on two threads when `parallel`. An exception may not leave an OpenMP region, so
-/// each half's is caught there and the first rethrown after both ran.
+/// f(0) and f(1), on two threads when `parallel` and the caller's OpenMP setting allows more than
+/// one (sweep and cross-validation workers run one experiment per thread with one OpenMP thread
+/// each). An exception may not leave an OpenMP region, so each half's is caught there and the
+/// first rethrown after both ran.
 template <typename F>
 void inHalves(bool parallel, F&& f) {
   std::exception_ptr failed[2];
-#pragma omp parallel for num_threads(2) schedule(static, 1) if (parallel)
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (parallel && omp_get_max_threads() > 1)
   for (int h = 0; h < 2; ++h) {
     try {
       f(h);

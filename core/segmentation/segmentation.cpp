@@ -1,6 +1,7 @@
 #include "core/segmentation/segmentation.h"
 
 #include <exception>
+#include <omp.h>
 
 namespace rasor {
 
@@ -32,7 +33,7 @@ void Segmentation::finalizeLabels(std::size_t n) {
   std::size_t points = 0;
   for (const auto& s : segments) points += s.indices.size();
   std::exception_ptr failed[2];
-#pragma omp parallel sections num_threads(2) if (points >= 100000)
+#pragma omp parallel sections num_threads(2) if (points >= 100000 && omp_get_max_threads() > 1)
   {
 #pragma omp section
     try {

@@ -1,8 +1,14 @@
 // Crop box + colour-averaging voxel grid + back-projection, and the euclidean baseline segmenter.
 #include <QtTest>
 
+#include <omp.h>
+
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <map>
 #include <random>
+#include <tuple>
 
 #include "core/geometry/clustering.h"
 #include "core/geometry/plane.h"
@@ -31,6 +37,52 @@ Scan tableWithTwoBoxes() {
   c.height = 1;
   return s;
 }
+/// The voxel grid as one pass over the points defines it: voxels numbered by first appearance,
+/// sums in double in point order. preprocessUncached splits the points in two halves, one
+/// thread each, and must give exactly this.
+Preprocessed onePass(const Cloud& in, const PreprocessParams& p) {
+  Preprocessed out;
+  out.point_to_voxel.assign(in.size(), -1);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;
+  std::vector<int> keep;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3f q = in.points[i].getVector3fMap();
+    if (!q.allFinite() || (p.crop && ((q.array() < p.box_min.array()).any() || (q.array() > p.box_max.array()).any())))
+      continue;
+    keep.push_back(static_cast<int>(i));
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  }
+  if (keep.empty()) return out;
+  out.grid_origin = lo;
+  const Eigen::Vector3i dims = ((hi - lo) / p.leaf).array().floor().cast<int>() + 1;
+  std::map<std::tuple<int, int, int>, int> id;
+  std::vector<std::array<double, 6>> sum;
+  for (int i : keep) {
+    const auto& q = in.points[i];
+    const auto key = std::make_tuple(std::min(dims.x() - 1, static_cast<int>((q.x - lo.x()) * (1.f / p.leaf))),
+                                     std::min(dims.y() - 1, static_cast<int>((q.y - lo.y()) * (1.f / p.leaf))),
+                                     std::min(dims.z() - 1, static_cast<int>((q.z - lo.z()) * (1.f / p.leaf))));
+    const auto [it, fresh] = id.try_emplace(key, static_cast<int>(sum.size()));
+    if (fresh) {
+      sum.push_back({0, 0, 0, 0, 0, 0});
+      out.voxel_size.push_back(0);
+    }
+    auto& a = sum[it->second];
+    a[0] += q.x, a[1] += q.y, a[2] += q.z, a[3] += q.r, a[4] += q.g, a[5] += q.b;
+    ++out.voxel_size[it->second];
+    out.point_to_voxel[i] = it->second;
+  }
+  for (std::size_t v = 0; v < sum.size(); ++v) {
+    const double inv = 1.0 / out.voxel_size[v];
+    out.cloud->push_back(pt(static_cast<float>(sum[v][0] * inv), static_cast<float>(sum[v][1] * inv),
+                            static_cast<float>(sum[v][2] * inv), static_cast<std::uint8_t>(std::lround(sum[v][3] * inv)),
+                            static_cast<std::uint8_t>(std::lround(sum[v][4] * inv)),
+                            static_cast<std::uint8_t>(std::lround(sum[v][5] * inv))));
+  }
+  return out;
+}
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 }  // namespace
 
 class TestPreprocess : public QObject {
@@ -57,6 +109,45 @@ class TestPreprocess : public QObject {
     const auto ex = out.expand({{1}, {0}});
     QCOMPARE(ex[0], (std::vector<int>{4}));
     QCOMPARE(ex[1], (std::vector<int>{0, 1}));
+  }
+
+  /// A frame-sized organised cloud whose halves share voxels (a slanted surface crossing the
+  /// middle row, NaN holes, colour noise): the two-half result equals the one-pass reference bit
+  /// for bit, with one OpenMP thread and with two, and a second call on the kept grids too.
+  void twoHalvesGiveTheOnePassVoxels() {
+    Cloud c;
+    constexpr std::uint32_t kWidth = 640, kHeight = 480;  // above the two-thread threshold
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> noise(-0.004f, 0.004f);
+    std::uniform_int_distribution<int> colour(0, 255);
+    for (std::uint32_t r = 0; r < kHeight; ++r)
+      for (std::uint32_t k = 0; k < kWidth; ++k) {
+        // Seven rows per 1 cm: rows 238-244 (the halves meet at row 240) share voxels.
+        const float x = (k - 320.f) / 600.f, y = (r - 240.f) / 700.f;
+        const bool hole = (r / 9 + k / 13) % 7 == 0;
+        c.push_back(hole ? pt(NAN, NAN, NAN)
+                         : pt(x, y, 0.9f + 0.4f * y + noise(rng), static_cast<std::uint8_t>(colour(rng)),
+                              static_cast<std::uint8_t>(colour(rng)), static_cast<std::uint8_t>(colour(rng))));
+      }
+    c.width = kWidth;
+    c.height = kHeight;
+    PreprocessParams p;
+    const Preprocessed want = onePass(c, p);
+    QVERIFY2(want.cloud->size() > 1000, qPrintable(QString::number(want.cloud->size())));
+    const int threads = omp_get_max_threads();
+    for (const int t : {1, 2, 2}) {
+      omp_set_num_threads(t);
+      const Preprocessed got = preprocessUncached(c, p);
+      QCOMPARE(got.point_to_voxel, want.point_to_voxel);
+      QCOMPARE(got.voxel_size, want.voxel_size);
+      QCOMPARE(got.cloud->size(), want.cloud->size());
+      for (std::size_t v = 0; v < want.cloud->size(); ++v) {
+        const auto &a = got.cloud->points[v], &b = want.cloud->points[v];
+        QVERIFY2(sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z) && a.rgba == b.rgba,
+                 qPrintable(QString("voxel %1 of %2 threads").arg(v).arg(t)));
+      }
+    }
+    omp_set_num_threads(threads);
   }
 
   void leafZeroKeepsEveryPoint() {
