@@ -19,7 +19,7 @@ constexpr std::size_t kParallelPoints = 50000;
 template <typename F>
 void inHalves(bool parallel, F&& f) {
   std::exception_ptr failed[2];
-#pragma omp parallel for num_threads(2) schedule(static, 1) if (parallel && omp_get_max_threads() > 1)
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (parallel)
   for (int h = 0; h < 2; ++h) {
     try {
       f(h);
@@ -126,18 +126,8 @@ struct Half {
   std::vector<int> local;           ///< B only, per survivor: voxel in B's first-appearance numbering
   std::vector<Acc> acc;             ///< per such voxel
   std::vector<std::uint32_t> cell;  ///< per such voxel: its grid cell
-  std::vector<int>* grid = nullptr; ///< cell -> voxel of this half (-1: none); see denseGrid()
+  std::vector<int> grid;            ///< cell -> voxel of this half (-1: none)
 };
-
-/// The calling thread's dense cell grid for half `h` with at least `cells` cells, all -1. Kept
-/// between calls (a frame's 4 MB grid costs more to clear than to use); whoever uses it sets
-/// back the cells it wrote.
-std::vector<int>& denseGrid(int h, std::uint64_t cells) {
-  thread_local std::vector<int> grids[2];
-  std::vector<int>& g = grids[h];
-  if (g.size() < cells) g.assign(cells, -1);
-  return g;
-}
 
 /// Pass 1 over points [b, e): which survive, and their bounds. Without branches: a Kinect frame's
 /// invalid pixels come in ragged patches, so a branch per point mispredicts often. Every index is
@@ -179,8 +169,10 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
   // The merge below makes the result bit for bit that of one pass over all points: the same
   // voxel numbering (first appearance) and every voxel's sums added in point order.
   Half half[2];
-  const bool parallel = n >= 2 * kParallelPoints;
-  inHalves(parallel, [&](int h) { survivors(input, params, n * h / 2, n * (h + 1) / 2, half[h]); });
+  // On one thread B stays empty and A is the one pass over all points (no merge to pay for).
+  const bool parallel = n >= 2 * kParallelPoints && omp_get_max_threads() > 1;
+  const std::size_t cut = parallel ? n / 2 : n;
+  inHalves(parallel, [&](int h) { survivors(input, params, h ? cut : 0, h ? n : cut, half[h]); });
   Half& A = half[0];
   Half& B = half[1];
   if (A.keep.empty() && B.keep.empty()) return out;
@@ -220,47 +212,40 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
       }
   } else {
     // Pass 2 per half: its voxels, numbered by first appearance within the half.
-    // Each half's grid belongs to the thread that fills it; A's is the caller's, as the merge is.
+    // A fresh grid per call and half: clearing it brings it into the cache, so the random
+    // accesses that follow hit there (a grid kept between calls was 0.2 ms slower per frame).
     auto pass2 = [&](int k) {
       Half& h = half[k];
-      h.grid = &denseGrid(k, cells);
-      std::vector<int>& grid = *h.grid;
-      if (k == 1) h.local.resize(h.keep.size());
-      h.acc.reserve(h.keep.size() / 4 + 16);
-      for (std::size_t j = 0; j < h.keep.size(); ++j) {
-        const auto& p = input.points[h.keep[j]];
+      if (h.keep.empty()) return;
+      // Locals, not the Half's members, in the loop: the compiler then keeps them in registers.
+      std::vector<int> grid(cells, -1);
+      std::vector<Acc> acc_h;
+      std::vector<std::uint32_t> cells_h;
+      acc_h.reserve(h.keep.size() / 4 + 16);
+      cells_h.reserve(h.keep.size() / 4 + 16);
+      // A's numbers are the global ones (its points come first); B's are renumbered below.
+      std::vector<int>& number = k == 0 ? out.point_to_voxel : h.local;
+      if (k == 1) number.resize(h.keep.size());
+      int* const to = number.data();
+      const int* const keep = h.keep.data();
+      const std::size_t kept = h.keep.size();
+      for (std::size_t j = 0; j < kept; ++j) {
+        const auto& p = input.points[keep[j]];
         const std::uint32_t c = static_cast<std::uint32_t>(cell(p));
         int& v = grid[c];
         if (v < 0) {
-          v = static_cast<int>(h.acc.size());
-          h.acc.emplace_back();
-          h.cell.push_back(c);
+          v = static_cast<int>(acc_h.size());
+          acc_h.emplace_back();
+          cells_h.push_back(c);
         }
-        if (k == 0)
-          out.point_to_voxel[h.keep[j]] = v;  // A's numbering is the global one
-        else
-          h.local[j] = v;
-        h.acc[v].add(p);
+        to[k == 0 ? keep[j] : static_cast<int>(j)] = v;
+        acc_h[v].add(p);
       }
-      // A's grid is read by the merge below and cleared after it.
-      if (k == 1)
-        for (const std::uint32_t c : h.cell) grid[c] = -1;
+      h.grid = std::move(grid);
+      h.acc = std::move(acc_h);
+      h.cell = std::move(cells_h);
     };
-    try {
-      inHalves(parallel, pass2);
-    } catch (...) {
-      // Grids are kept for the next call: none may keep a voxel of this one.
-      for (const Half& h : half)
-        if (h.grid) std::fill(h.grid->begin(), h.grid->end(), -1);
-      throw;
-    }
-    // A's grid is kept for the next call: its cells are set back however the merge ends.
-    struct ClearOnExit {
-      const Half& h;
-      ~ClearOnExit() {
-        for (const std::uint32_t c : h.cell) (*h.grid)[c] = -1;
-      }
-    } clear_a{A};
+    inHalves(parallel, pass2);
     // A's numbering is the global one (its points come first). B's voxels that A also has are
     // A's: their sums continue A's with B's points, in order. B's others follow A's, in B's order.
     const int na = static_cast<int>(A.acc.size());
@@ -268,7 +253,7 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
     std::vector<std::uint8_t> shared(B.acc.size(), 0);
     int next = na;
     for (std::size_t v = 0; v < B.acc.size(); ++v) {
-      const int a = (*A.grid)[B.cell[v]];
+      const int a = A.grid.empty() ? -1 : A.grid[B.cell[v]];  // no grid: A kept no point
       shared[v] = a >= 0;
       global[v] = a >= 0 ? a : next++;
     }

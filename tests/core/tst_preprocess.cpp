@@ -112,8 +112,9 @@ class TestPreprocess : public QObject {
   }
 
   /// A frame-sized organised cloud whose halves share voxels (a slanted surface crossing the
-  /// middle row, NaN holes, colour noise): the two-half result equals the one-pass reference bit
-  /// for bit, with one OpenMP thread and with two, and a second call on the kept grids too.
+  /// middle row, NaN holes, colour noise), and the same with an empty first half: the two-half
+  /// result equals the one-pass reference bit for bit, with one OpenMP thread and with two, and
+  /// a second call on the kept grids too.
   void twoHalvesGiveTheOnePassVoxels() {
     Cloud c;
     constexpr std::uint32_t kWidth = 640, kHeight = 480;  // above the two-thread threshold
@@ -131,20 +132,25 @@ class TestPreprocess : public QObject {
       }
     c.width = kWidth;
     c.height = kHeight;
+    // The same frame with its upper half invalid: the first half keeps no point at all.
+    Cloud lower = c;
+    for (std::size_t i = 0; i < lower.size() / 2; ++i) lower.points[i].x = lower.points[i].y = lower.points[i].z = NAN;
     PreprocessParams p;
-    const Preprocessed want = onePass(c, p);
-    QVERIFY2(want.cloud->size() > 1000, qPrintable(QString::number(want.cloud->size())));
     const int threads = omp_get_max_threads();
-    for (const int t : {1, 2, 2}) {
-      omp_set_num_threads(t);
-      const Preprocessed got = preprocessUncached(c, p);
-      QCOMPARE(got.point_to_voxel, want.point_to_voxel);
-      QCOMPARE(got.voxel_size, want.voxel_size);
-      QCOMPARE(got.cloud->size(), want.cloud->size());
-      for (std::size_t v = 0; v < want.cloud->size(); ++v) {
-        const auto &a = got.cloud->points[v], &b = want.cloud->points[v];
-        QVERIFY2(sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z) && a.rgba == b.rgba,
-                 qPrintable(QString("voxel %1 of %2 threads").arg(v).arg(t)));
+    for (const Cloud* frame : {&c, &lower}) {
+      const Preprocessed want = onePass(*frame, p);
+      QVERIFY2(want.cloud->size() > 1000, qPrintable(QString::number(want.cloud->size())));
+      for (const int t : {1, 2, 2}) {
+        omp_set_num_threads(t);
+        const Preprocessed got = preprocessUncached(*frame, p);
+        QCOMPARE(got.point_to_voxel, want.point_to_voxel);
+        QCOMPARE(got.voxel_size, want.voxel_size);
+        QCOMPARE(got.cloud->size(), want.cloud->size());
+        for (std::size_t v = 0; v < want.cloud->size(); ++v) {
+          const auto &a = got.cloud->points[v], &b = want.cloud->points[v];
+          QVERIFY2(sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z) && a.rgba == b.rgba,
+                   qPrintable(QString("voxel %1 of %2 threads").arg(v).arg(t)));
+        }
       }
     }
     omp_set_num_threads(threads);
