@@ -327,9 +327,9 @@ ParameterBinding<LccpConfig> lccpBinding() {
             "A segment larger or longer than any object keeps its widest plane as support and falls apart into the "
             "connected pieces of the rest (a table that LCCP joined to an object standing on it).")
       .flag(&C::support_first, "support_first", "Support first", true,
-            "Find the dominant plane before the supervoxels and take its interior as one support segment "
-            "(only when rule 1 would call it support): on mOSD's tabletops 65-88 % of the voxels, which then "
-            "grow no supervoxels (lccp about twice as fast, the same segments around the objects).")
+            "Find the dominant plane before the supervoxels: when rule 1 would call its interior support, the "
+            "interior grows no supervoxels and is joined to the segments that meet it flat. On mOSD's tabletops "
+            "that is 65-88 % of the voxels (lccp about twice as fast, equal quality).")
       .number(&C::support_first_distance, "support_first_distance", "Support-first plane distance", "m", 0.002,
               0.05, 0.001, 0.008,
               "Voxels within this distance of the dominant plane belong to it; a flat box lying on the table "
