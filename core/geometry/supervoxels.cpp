@@ -3,12 +3,12 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <numeric>
 #include <omp.h>
 #include <unordered_map>
 
+#include "core/common/two_threads.h"
 #include "core/geometry/cell_index.h"
 
 namespace rasor {
@@ -72,39 +72,31 @@ VoxelAdjacency buildAdjacency(const Cloud& cloud, const CellIndex& grid) {
   while (mid < grid.layers() && grid.layerStart(mid) < n / 2) ++mid;
   std::vector<std::uint32_t> part[2];
   std::uint32_t count[2] = {0, 0};
-  std::exception_ptr failed[2];
-#pragma omp parallel for num_threads(2) schedule(static, 1) if (static_cast<int>(n) >= kParallelVoxels && omp_get_max_threads() > 1)
-  for (int k = 0; k < 2; ++k) {
-    try {
-      // Written without branching on the distance test: every candidate is stored and the count
-      // advances only for the kept ones, so the array needs room for all of a voxel's candidates.
-      std::vector<std::uint32_t>& nb = part[k];
-      nb.resize(n * 8 + 64);
-      std::uint32_t c = 0;
-      grid.sweepPositions(
-          1,
-          [&](std::uint32_t pos, auto&& ranges) {
-            std::size_t candidates = 0;
-            ranges([&](std::uint32_t lo, std::uint32_t hi) { candidates += hi - lo; });
-            if (c + candidates > nb.size()) nb.resize(2 * (c + candidates));
-            std::uint32_t* const out = nb.data();
-            const Eigen::Vector3f p = a.xyz[pos];
-            ranges([&](std::uint32_t lo, std::uint32_t hi) {
-              for (std::uint32_t q = lo; q < hi; ++q) {
-                out[c] = q;
-                c += (q != pos) & ((a.xyz[q] - p).squaredNorm() <= r2) ? 1 : 0;
-              }
-            });
+  inTwoParts(static_cast<int>(n) >= kParallelVoxels, [&](int k) {
+    // Written without branching on the distance test: every candidate is stored and the count
+    // advances only for the kept ones, so the array needs room for all of a voxel's candidates.
+    std::vector<std::uint32_t>& nb = part[k];
+    nb.resize(n * 8 + 64);
+    std::uint32_t c = 0;
+    grid.sweepPositions(
+        1,
+        [&](std::uint32_t pos, auto&& ranges) {
+          std::size_t candidates = 0;
+          ranges([&](std::uint32_t lo, std::uint32_t hi) { candidates += hi - lo; });
+          if (c + candidates > nb.size()) nb.resize(2 * (c + candidates));
+          std::uint32_t* const out = nb.data();
+          const Eigen::Vector3f p = a.xyz[pos];
+          ranges([&](std::uint32_t lo, std::uint32_t hi) {
+            for (std::uint32_t q = lo; q < hi; ++q) {
+              out[c] = q;
+              c += (q != pos) & ((a.xyz[q] - p).squaredNorm() <= r2) ? 1 : 0;
+            }
+          });
             a.start[pos + 1] = c;  // relative to the run; the second run's are shifted below
           },
           k == 0 ? 0 : mid, k == 0 ? mid : -1);
       count[k] = c;
-    } catch (...) {
-      failed[k] = std::current_exception();
-    }
-  }
-  for (const auto& e : failed)
-    if (e) std::rethrow_exception(e);
+  });
   const std::uint32_t first = mid < grid.layers() ? grid.layerStart(mid) : static_cast<std::uint32_t>(n);
   for (std::size_t pos = first; pos < n; ++pos) a.start[pos + 1] += count[0];
   a.neighbours = std::move(part[0]);

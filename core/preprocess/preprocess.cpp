@@ -1,10 +1,12 @@
 #include "core/preprocess/preprocess.h"
 
-#include <cmath>
-#include <exception>
 #include <omp.h>
+
+#include <cmath>
 #include <limits>
 #include <unordered_map>
+
+#include "core/common/two_threads.h"
 
 namespace rasor {
 
@@ -12,24 +14,6 @@ namespace {
 /// Halves of at least this many points run on two threads; below it a thread costs more than it saves.
 constexpr std::size_t kParallelPoints = 50000;
 
-/// f(0) and f(1), on two threads when `parallel` and the caller's OpenMP setting allows more than
-/// one (sweep and cross-validation workers run one experiment per thread with one OpenMP thread
-/// each). An exception may not leave an OpenMP region, so each half's is caught there and the
-/// first rethrown after both ran.
-template <typename F>
-void inHalves(bool parallel, F&& f) {
-  std::exception_ptr failed[2];
-#pragma omp parallel for num_threads(2) schedule(static, 1) if (parallel)
-  for (int h = 0; h < 2; ++h) {
-    try {
-      f(h);
-    } catch (...) {
-      failed[h] = std::current_exception();
-    }
-  }
-  for (const auto& e : failed)
-    if (e) std::rethrow_exception(e);
-}
 }  // namespace
 
 const ParameterBinding<PreprocessParams>& preprocessBinding() {
@@ -125,8 +109,8 @@ struct Half {
   Eigen::Vector3f lo, hi;           ///< their bounds (m)
   std::vector<int> local;           ///< B only, per survivor: voxel in B's first-appearance numbering
   std::vector<Acc> acc;             ///< per such voxel
-  std::vector<std::uint32_t> cell;  ///< per such voxel: its grid cell
-  std::vector<int> grid;            ///< cell -> voxel of this half (-1: none)
+  std::vector<std::uint32_t> cell;  ///< B only, per such voxel: its grid cell
+  std::vector<int> grid;            ///< A only: cell -> voxel of A (-1: none)
 };
 
 /// Pass 1 over points [b, e): which survive, and their bounds. Without branches: a Kinect frame's
@@ -172,7 +156,7 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
   // On one thread B stays empty and A is the one pass over all points (no merge to pay for).
   const bool parallel = n >= 2 * kParallelPoints && omp_get_max_threads() > 1;
   const std::size_t cut = parallel ? n / 2 : n;
-  inHalves(parallel, [&](int h) { survivors(input, params, h ? cut : 0, h ? n : cut, half[h]); });
+  inTwoParts(parallel, [&](int h) { survivors(input, params, h ? cut : 0, h ? n : cut, half[h]); });
   Half& A = half[0];
   Half& B = half[1];
   if (A.keep.empty() && B.keep.empty()) return out;
@@ -215,14 +199,14 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
     // A fresh grid per call and half: clearing it brings it into the cache, so the random
     // accesses that follow hit there (a grid kept between calls was 0.2 ms slower per frame).
     auto pass2 = [&](int k) {
-      Half& h = half[k];
+      Half& h = k == 0 ? A : B;
       if (h.keep.empty()) return;
       // Locals, not the Half's members, in the loop: the compiler then keeps them in registers.
       std::vector<int> grid(cells, -1);
       std::vector<Acc> acc_h;
       std::vector<std::uint32_t> cells_h;
       acc_h.reserve(h.keep.size() / 4 + 16);
-      cells_h.reserve(h.keep.size() / 4 + 16);
+      if (k == 1) cells_h.reserve(h.keep.size() / 4 + 16);
       // A's numbers are the global ones (its points come first); B's are renumbered below.
       std::vector<int>& number = k == 0 ? out.point_to_voxel : h.local;
       if (k == 1) number.resize(h.keep.size());
@@ -236,16 +220,17 @@ Preprocessed preprocessUncached(const Cloud& input, const PreprocessParams& para
         if (v < 0) {
           v = static_cast<int>(acc_h.size());
           acc_h.emplace_back();
-          cells_h.push_back(c);
+          if (k == 1) cells_h.push_back(c);
         }
         to[k == 0 ? keep[j] : static_cast<int>(j)] = v;
         acc_h[v].add(p);
       }
-      h.grid = std::move(grid);
+      // The merge looks B's cells up in A's grid: A keeps its grid, B its cells.
+      if (k == 0) h.grid = std::move(grid);
       h.acc = std::move(acc_h);
       h.cell = std::move(cells_h);
     };
-    inHalves(parallel, pass2);
+    inTwoParts(parallel, pass2);
     // A's numbering is the global one (its points come first). B's voxels that A also has are
     // A's: their sums continue A's with B's points, in order. B's others follow A's, in B's order.
     const int na = static_cast<int>(A.acc.size());

@@ -116,18 +116,23 @@ PlaneInterior planeInterior(const Cloud& voxels, const Eigen::Vector3f& origin, 
   const Eigen::Vector3i dims = hi - lo + Eigen::Vector3i::Ones();
   if (static_cast<std::uint64_t>(dims.x()) * dims.y() * dims.z() > (std::uint64_t(1) << 26)) return out;  // absurd band
   std::vector<std::uint8_t> near(static_cast<std::size_t>(dims.x()) * dims.y() * dims.z(), 0);
-  auto at = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * dims.y() + y) * dims.x() + x; };
-  for (std::size_t v = 0; v < n; ++v) {
-    if (on[v]) continue;
+  auto at = [&](const Eigen::Vector3i& k) { return (static_cast<std::size_t>(k.z()) * dims.y() + k.y()) * dims.x() + k.x(); };
+  // Calls f(cell state) for the cells within `reach` cells of voxel v's (a cube, inside the
+  // grid) until f returns true; returns whether it did.
+  auto around = [&](std::size_t v, int reach, auto&& f) {
     const Eigen::Vector3i k = key[v] - lo;
-    for (int z = std::max(0, k.z() - 2); z <= std::min(dims.z() - 1, k.z() + 2); ++z)
-      for (int y = std::max(0, k.y() - 2); y <= std::min(dims.y() - 1, k.y() + 2); ++y)
-        for (int x = std::max(0, k.x() - 2); x <= std::min(dims.x() - 1, k.x() + 2); ++x) near[at(x, y, z)] = 1;
-  }
+    const Eigen::Vector3i from = (k.array() - reach).cwiseMax(0), to = (k + Eigen::Vector3i::Constant(reach)).cwiseMin(dims - Eigen::Vector3i::Ones());
+    for (int z = from.z(); z <= to.z(); ++z)
+      for (int y = from.y(); y <= to.y(); ++y)
+        for (int x = from.x(); x <= to.x(); ++x)
+          if (f(near[at({x, y, z})])) return true;
+    return false;
+  };
+  for (std::size_t v = 0; v < n; ++v)
+    if (!on[v]) around(v, 2, [](std::uint8_t& state) { return state = 1, false; });
   // Cell states: 1 near something off the plane, 2 holding interior voxels.
   for (std::size_t v = 0; v < n; ++v) {
-    const Eigen::Vector3i k = key[v] - lo;
-    std::uint8_t& state = near[at(k.x(), k.y(), k.z())];
+    std::uint8_t& state = near[at(key[v] - lo)];
     if (on[v] && state != 1) {
       state = 2;
       out.interior.push_back(static_cast<int>(v));
@@ -145,19 +150,8 @@ PlaneInterior planeInterior(const Cloud& voxels, const Eigen::Vector3f& origin, 
   }
   out.plane = fit.coefficients;
   out.border.assign(n, 0);
-  for (int v : out.rest) {
-    if (!on[v]) continue;
-    const Eigen::Vector3i k = key[v] - lo;
-    bool touches = false;
-    for (int z = std::max(0, k.z() - 1); z <= std::min(dims.z() - 1, k.z() + 1) && !touches; ++z)
-      for (int y = std::max(0, k.y() - 1); y <= std::min(dims.y() - 1, k.y() + 1) && !touches; ++y)
-        for (int x = std::max(0, k.x() - 1); x <= std::min(dims.x() - 1, k.x() + 1); ++x)
-          if (near[at(x, y, z)] == 2) {
-            touches = true;
-            break;
-          }
-    out.border[v] = touches;
-  }
+  for (int v : out.rest)
+    out.border[v] = on[v] && around(v, 1, [](std::uint8_t& state) { return state == 2; });
   return out;
 }
 

@@ -1,7 +1,6 @@
 #include "core/segmentation/segmentation.h"
 
-#include <exception>
-#include <omp.h>
+#include "core/common/two_threads.h"
 
 namespace rasor {
 
@@ -28,41 +27,20 @@ double Segmentation::totalMs() const {
 
 void Segmentation::finalizeLabels(std::size_t n) {
   // The two label images are independent: one thread each, both visiting the segments in order,
-  // so a point in two segments takes the later one's labels. An exception may not leave an
-  // OpenMP region: each section keeps its own, rethrown after both.
+  // so a point in two segments takes the later one's labels.
   std::size_t points = 0;
   for (const auto& s : segments) points += s.indices.size();
-  std::exception_ptr failed[2];
-#pragma omp parallel sections num_threads(2) if (points >= 100000 && omp_get_max_threads() > 1)
-  {
-#pragma omp section
-    try {
-      segment_labels.assign(n, 0);
-      std::uint32_t seg = 0;
-      for (const auto& s : segments) {
-        ++seg;
-        for (int i : s.indices)
-          if (i >= 0 && static_cast<std::size_t>(i) < n) segment_labels[i] = seg;
-      }
-    } catch (...) {
-      failed[0] = std::current_exception();
+  inTwoParts(points >= 100000, [&](int part) {
+    std::vector<std::uint32_t>& image = part == 0 ? segment_labels : labels;
+    image.assign(n, 0);
+    std::uint32_t label = 0;
+    for (const auto& s : segments) {
+      if (part == 1 && !s.isObject()) continue;
+      ++label;
+      for (int i : s.indices)
+        if (i >= 0 && static_cast<std::size_t>(i) < n) image[i] = label;
     }
-#pragma omp section
-    try {
-      labels.assign(n, 0);
-      std::uint32_t obj = 0;
-      for (const auto& s : segments) {
-        if (!s.isObject()) continue;
-        ++obj;
-        for (int i : s.indices)
-          if (i >= 0 && static_cast<std::size_t>(i) < n) labels[i] = obj;
-      }
-    } catch (...) {
-      failed[1] = std::current_exception();
-    }
-  }
-  for (const auto& e : failed)
-    if (e) std::rethrow_exception(e);
+  });
 }
 
 }  // namespace rasor
